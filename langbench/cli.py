@@ -1,0 +1,124 @@
+"""The langbench command line: thin commands over the library; library errors become one-line messages."""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from langbench import __version__
+from langbench.errors import LangbenchError
+
+
+class UserError(click.ClickException):
+    """A user error: one line on stderr and exit code 2, never a traceback."""
+
+    exit_code = 2
+
+
+def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return command(*args, **kwargs)
+        except LangbenchError as exc:
+            raise UserError(str(exc)) from None
+
+    return wrapper
+
+
+def emit_json(data: Any) -> None:
+    click.echo(json.dumps(data, indent=2, sort_keys=True))
+
+
+dataset_dir = click.argument("directory", type=click.Path(path_type=Path, file_okay=False))
+json_option = click.option("--json", "as_json", is_flag=True, help="Print the result as JSON for machines.")
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="langbench")
+def cli() -> None:
+    """Generate, validate and inspect the Language Rearrangement benchmark."""
+
+
+@cli.command()
+@click.option("--split", default="train", show_default=True, help="Split to generate (see data/splits.yaml).")
+@click.option("--num-episodes", type=click.IntRange(min=1), help="Episodes to generate [default: the split's size].")
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), default=Path("data/datasets/default"), show_default=True, help="Dataset directory to write.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Master seed; same seed and version give identical shards.")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Local worker processes [default: all cores].")
+@click.option("--shard-size", type=click.IntRange(min=1), default=500, show_default=True, help="Episodes per shard.")
+@user_errors
+def generate(split: str, num_episodes: int | None, out: Path, seed: int, workers: int | None, shard_size: int) -> None:
+    """Generate a split as gzip JSONL shards plus manifest.json; rerun to resume an interrupted run."""
+    from tqdm import tqdm
+
+    from langbench.pipeline.generate import generate_split
+    from langbench.pipeline.splits import load_splits
+
+    splits = load_splits()
+    if split not in splits:
+        raise UserError(f"--split: unknown split {split!r}; known: {', '.join(sorted(splits))}")
+    spec = splits[split]
+    total = num_episodes or spec.episodes
+    with tqdm(total=total, unit="ep", desc=split, disable=None) as bar:
+        manifest = generate_split(spec, out / split, total, seed, workers or os.cpu_count() or 1, shard_size, bar.update)
+    rejected = sum(manifest.rejections.values())
+    click.echo(f"{split}: {manifest.episodes} episodes in {len(manifest.shards)} shards -> {out / split} ({rejected} candidates rejected)")
+
+
+@cli.command()
+@dataset_dir
+@json_option
+@user_errors
+def validate(directory: Path, as_json: bool) -> None:
+    """Check a split directory: checksums, schema, and each plan replayed (goal false at start, true at end).
+
+    Exits 1 when any check fails.
+    """
+    from langbench.validate import validate_dataset
+
+    report = validate_dataset(directory)
+    if as_json:
+        emit_json(report.to_json())
+    else:
+        for name, tally in sorted(report.checks.items()):
+            click.echo(f"{name:<16} passed {tally.passed:>7}  failed {tally.failed:>5}")
+            for example in tally.examples:
+                click.echo(f"  {example}")
+        click.echo(f"{'OK' if report.ok else 'FAILED'}: {report.episodes} episodes checked")
+    if not report.ok:
+        raise SystemExit(1)
+
+
+@cli.command()
+@dataset_dir
+@json_option
+@user_errors
+def stats(directory: Path, as_json: bool) -> None:
+    """Count episodes, unique instructions and words per instruction of a split directory."""
+    from langbench.stats import dataset_stats
+
+    result = dataset_stats(directory)
+    if as_json:
+        emit_json(result)
+        return
+    for key, value in result.items():
+        click.echo(f"{key:<20} {value}")
+
+
+@cli.command()
+def schema() -> None:
+    """Print the JSON Schema of an episode (one line of a shard)."""
+    from langbench.episodes import Episode
+
+    emit_json(Episode.model_json_schema())
+
+
+def main() -> None:
+    cli(prog_name="langbench")

@@ -1,0 +1,83 @@
+"""The episode and manifest formats: what any agent or tool reads, published as JSON Schema."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+SCHEMA_VERSION = 1
+
+
+class ObjectState(BaseModel):
+    """One object: its category, the receptacle it rests on or in, its settled pose."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    id: str
+    category: str
+    receptacle: str
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float] = Field(description="quaternion x, y, z, w")
+
+
+class ReceptacleState(BaseModel):
+    """One receptacle of the house: where it stands, which way it faces, whether it is open."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: str
+    kind: str = Field(description="surface or container")
+    position: tuple[float, float, float]
+    yaw: float
+    size: tuple[float, float, float]
+    opened: bool = False
+
+
+class Episode(BaseModel):
+    """A grounded instruction in a populated house, with the optimal plan that solves it."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    schema_version: int = SCHEMA_VERSION
+    episode_id: str
+    split: str
+    family: str
+    phrasing_index: int
+    instruction: str
+    binding: dict[str, str] = Field(description="placeholder -> category or receptacle")
+    goal: dict[str, Any] = Field(description="goal tree: atom / and / or / not / exists / forall")
+    goal_pddl: str
+    house_id: str
+    receptacles: list[ReceptacleState]
+    objects: list[ObjectState]
+    plan: list[str] = Field(description="optimal skill sequence, e.g. nav(sink), pick(apple)")
+    subgoals: list[list[str]] = Field(description="per plan step, the facts it makes true")
+    seed: list[int] = Field(description="SeedSequence entropy and spawn key this episode was drawn from")
+
+
+class ShardInfo(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+    file: str
+    episodes: int
+    sha256: str
+    bytes: int
+
+
+class Manifest(BaseModel):
+    """What a dataset directory holds and how it was made."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    schema_version: int = SCHEMA_VERSION
+    langbench_version: str
+    split: str
+    seed: int
+    episodes: int
+    shard_size: int
+    shards: list[ShardInfo]
+    template_digest: str
+    catalogue_digest: str
+    rejections: dict[str, int] = Field(default_factory=dict)
+    timings: dict[str, float] = Field(default_factory=dict)

@@ -1,0 +1,1 @@
+"""Split definitions, seeds, the per-shard episode factory and the executors that run it."""

@@ -1,0 +1,110 @@
+"""Make one episode: template -> grounding -> scene -> planning, each stage free to reject the candidate."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from langbench.episodes import Episode, ObjectState, ReceptacleState
+from langbench.episodes.symbolic import episode_symbols, fact_text, initial_facts, type_members
+from langbench.errors import LangbenchError, Rejection
+from langbench.grounding import ground_template
+from langbench.logic import to_json, to_pddl
+from langbench.pipeline.splits import CategorySet, SplitSpec
+from langbench.planning.solve import Verdict, solve
+from langbench.resources import data_file
+from langbench.scenes import House, house_set, sample_scene
+from langbench.scenes.physics import PhysicsWorld
+from langbench.templates import Template, TemplateLibrary, load_library
+from langbench.world import Catalogue, load_catalogue
+
+
+@dataclass
+class World:
+    """Everything episode making reads: loaded once per process, never mutated."""
+
+    catalogue: Catalogue
+    library: TemplateLibrary
+    catalogue_digest: str
+
+    @classmethod
+    def load(cls) -> "World":
+        path = data_file("catalogue.yaml")
+        return cls(load_catalogue(path), load_library(), hashlib.sha256(path.read_bytes()).hexdigest())
+
+    @cached_property
+    def physics(self) -> PhysicsWorld:
+        return PhysicsWorld()
+
+
+@dataclass(frozen=True)
+class SplitPlan:
+    """A split resolved against the world: its templates, houses and categories."""
+
+    spec: SplitSpec
+    templates: tuple[Template, ...]
+    houses: tuple[House, ...]
+    categories: tuple[str, ...]
+
+    @classmethod
+    def resolve(cls, spec: SplitSpec, world: World) -> "SplitPlan":
+        templates = tuple(t for dataset in spec.datasets for t in world.library.for_dataset(dataset))
+        if not templates:
+            raise LangbenchError(f"split {spec.name!r}: no template family has dataset in {list(spec.datasets)}")
+        try:
+            houses = tuple(house_set(spec.houses, world.catalogue))
+        except KeyError:
+            raise LangbenchError(f"split {spec.name!r}: unknown house set {spec.houses!r}") from None
+        catalogue = world.catalogue
+        categories = {
+            CategorySet.TRAINING: catalogue.training_categories,
+            CategorySet.HELDOUT: catalogue.heldout_categories,
+            CategorySet.ALL: tuple(catalogue.categories),
+        }[spec.categories]
+        return cls(spec, templates, houses, categories)
+
+
+def make_episode(plan: SplitPlan, world: World, rng: np.random.Generator, episode_id: str, seed: list[int]) -> Episode:
+    """One planner-validated, physics-settled episode, or Rejection with the stage's reason."""
+    catalogue = world.catalogue
+    template = plan.templates[int(rng.integers(len(plan.templates)))]
+    task = ground_template(template, catalogue, rng, plan.categories)
+    house = plan.houses[int(rng.integers(len(plan.houses)))]
+    named = task.named_categories
+    clutter_pool = [c for c in catalogue.training_categories if c not in named]
+    low, high = plan.spec.clutter
+    scene = sample_scene(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng, world.physics)
+    draft = Episode(
+        episode_id=episode_id,
+        split=plan.spec.name,
+        family=task.family,
+        phrasing_index=task.phrasing_index,
+        instruction=task.instruction,
+        binding=dict(task.binding),
+        goal=to_json(task.goal),
+        goal_pddl=to_pddl(task.goal),
+        house_id=house.house_id,
+        receptacles=[
+            ReceptacleState(
+                name=name, kind=catalogue.receptacles[name].kind.value, position=(p.x, p.y, 0.0),
+                yaw=round(p.yaw, 6), size=p.size, opened=catalogue.receptacles[name].default_open,
+            )
+            for name, p in house.receptacles.items()
+        ],
+        objects=[
+            ObjectState(id=o.object_id, category=o.category, receptacle=o.receptacle, position=o.position, orientation=o.orientation)
+            for o in scene.objects
+        ],
+        plan=[],
+        subgoals=[],
+        seed=seed,
+    )
+    result = solve(task.goal, initial_facts(draft), episode_symbols(draft), type_members(draft, catalogue))
+    if result.verdict is not Verdict.SOLVED:
+        raise Rejection(result.verdict)
+    draft.plan = list(result.skills)
+    draft.subgoals = [[fact_text(fact) for fact in step] for step in result.subgoals]
+    return draft

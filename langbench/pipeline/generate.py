@@ -1,0 +1,203 @@
+"""Generate a split as fixed-size shards: each shard from (seed, split, index) alone, resumable, locked.
+
+A shard is complete when its file and its `.done` record both exist and agree (sha256); an
+interrupted run leaves at most temporary files and partial shards, which the next run rebuilds.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections import Counter
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel
+
+from langbench import __version__
+from langbench.episodes import Manifest, ShardInfo, write_manifest, write_shard
+from langbench.episodes.shards import atomic_write, sha256_file
+from langbench.errors import LangbenchError, Rejection
+from langbench.pipeline.factory import SplitPlan, World, make_episode
+from langbench.pipeline.seeds import attempt_seed, seed_record
+from langbench.pipeline.splits import SplitSpec
+
+DEFAULT_SHARD_SIZE = 500
+ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
+LOCK = ".langbench.lock"
+
+
+@dataclass(frozen=True)
+class ShardJob:
+    spec: SplitSpec
+    seed: int
+    index: int
+    episodes: int
+    directory: Path
+
+    @property
+    def path(self) -> Path:
+        return self.directory / f"{self.spec.name}-{self.index:05d}.jsonl.gz"
+
+    @property
+    def record_path(self) -> Path:
+        return self.directory / f".{self.spec.name}-{self.index:05d}.done.json"
+
+
+class ShardRecord(BaseModel):
+    """What building one shard produced, kept beside it so a resumed run can trust it."""
+
+    info: ShardInfo
+    rejections: dict[str, int]
+    seconds: float
+
+
+_WORLD: World | None = None
+
+
+def _world() -> World:
+    """The per-process world, loaded on first use in each worker."""
+    global _WORLD
+    if _WORLD is None:
+        _WORLD = World.load()
+    return _WORLD
+
+
+def build_shard(job: ShardJob) -> ShardRecord:
+    """Draw episodes until the shard is full; attempt k of the shard always uses the same seed."""
+    started = time.perf_counter()
+    world = _world()
+    plan = SplitPlan.resolve(job.spec, world)
+    rejections: Counter[str] = Counter()
+    episodes = []
+    attempt = 0
+    while len(episodes) < job.episodes:
+        if attempt >= job.episodes * ATTEMPTS_PER_EPISODE:
+            top = ", ".join(f"{k}={v}" for k, v in rejections.most_common(3))
+            raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: too many rejections ({top})")
+        sequence = attempt_seed(job.seed, job.spec.name, job.index, attempt)
+        attempt += 1
+        rng = np.random.default_rng(sequence)
+        episode_id = f"{job.spec.name}-{job.index:05d}-{len(episodes):05d}"
+        try:
+            episodes.append(make_episode(plan, world, rng, episode_id, seed_record(sequence)))
+        except Rejection as rejection:
+            rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
+    info = write_shard(job.path, episodes)
+    record = ShardRecord(info=info, rejections=dict(rejections), seconds=round(time.perf_counter() - started, 3))
+    atomic_write(job.record_path, record.model_dump_json().encode())
+    return record
+
+
+def completed_record(job: ShardJob) -> ShardRecord | None:
+    """The shard's record if the shard on disk is whole and matches it; None means rebuild."""
+    try:
+        record = ShardRecord.model_validate_json(job.record_path.read_bytes())
+    except (FileNotFoundError, ValueError):
+        return None
+    if record.info.episodes != job.episodes or not job.path.exists() or sha256_file(job.path) != record.info.sha256:
+        return None
+    return record
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextmanager
+def directory_lock(directory: Path) -> Iterator[None]:
+    """One generate per directory; a lock left by a killed process (dead pid) is taken over."""
+    path = directory / LOCK
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            break
+        except FileExistsError:
+            try:
+                holder = int(path.read_text().strip() or 0)
+            except (OSError, ValueError):
+                holder = 0
+            if holder and _pid_alive(holder) and holder != os.getpid():
+                raise LangbenchError(f"another langbench generate (pid {holder}) is writing here; remove {LOCK} if it is not", directory) from None
+            path.unlink(missing_ok=True)
+    else:
+        raise LangbenchError("cannot take the directory lock", path)
+    try:
+        os.write(fd, str(os.getpid()).encode())
+        os.close(fd)
+        yield
+    finally:
+        path.unlink(missing_ok=True)
+
+
+def shard_jobs(spec: SplitSpec, episodes: int, seed: int, directory: Path, shard_size: int) -> list[ShardJob]:
+    count = math.ceil(episodes / shard_size)
+    return [
+        ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size), directory)
+        for index in range(count)
+    ]
+
+
+def generate_split(
+    spec: SplitSpec,
+    directory: Path,
+    episodes: int,
+    seed: int,
+    workers: int = 1,
+    shard_size: int = DEFAULT_SHARD_SIZE,
+    progress: Callable[[int], None] = lambda done: None,
+) -> Manifest:
+    """Build (or finish building) every shard of a split and write its manifest last."""
+    directory.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    world = _world()
+    SplitPlan.resolve(spec, world)  # fail fast on a bad split before any worker starts
+    with directory_lock(directory):
+        jobs = shard_jobs(spec, episodes, seed, directory, shard_size)
+        records: dict[int, ShardRecord] = {}
+        for job in jobs:
+            record = completed_record(job)
+            if record is not None:
+                records[job.index] = record
+                progress(record.info.episodes)
+        pending = [job for job in jobs if job.index not in records]
+        if workers <= 1 or len(pending) <= 1:
+            for job in pending:
+                records[job.index] = build_shard(job)
+                progress(job.episodes)
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for job, record in zip(pending, pool.map(build_shard, pending)):
+                    records[job.index] = record
+                    progress(job.episodes)
+        rejections: Counter[str] = Counter()
+        for record in records.values():
+            rejections.update(record.rejections)
+        manifest = Manifest(
+            langbench_version=__version__,
+            split=spec.name,
+            seed=seed,
+            episodes=episodes,
+            shard_size=shard_size,
+            shards=[records[job.index].info for job in jobs],
+            template_digest=world.library.digest,
+            catalogue_digest=world.catalogue_digest,
+            rejections=dict(sorted(rejections.items())),
+            timings={
+                "wall_seconds": round(time.perf_counter() - started, 3),
+                "shard_seconds_total": round(sum(r.seconds for r in records.values()), 3),
+            },
+        )
+        write_manifest(directory, manifest)
+    return manifest

@@ -1,0 +1,21 @@
+"""Seeds that depend only on (seed, split, shard, attempt): never on Python's randomised hash()."""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+
+
+def split_key(split: str) -> int:
+    """A stable 32-bit number for a split name (CRC-32 of its UTF-8 bytes)."""
+    return zlib.crc32(split.encode("utf-8"))
+
+
+def attempt_seed(seed: int, split: str, shard: int, attempt: int) -> np.random.SeedSequence:
+    return np.random.SeedSequence(entropy=seed, spawn_key=(split_key(split), shard, attempt))
+
+
+def seed_record(sequence: np.random.SeedSequence) -> list[int]:
+    """What an episode stores to be re-drawn exactly: entropy followed by the spawn key."""
+    return [int(sequence.entropy), *map(int, sequence.spawn_key)]

@@ -1,0 +1,94 @@
+"""The skill semantics of BENCHMARK.md on symbolic states: the transition model the env executes.
+
+Skills are named as the agent names them: nav(sink), pick(apple), place(sofa), open(fridge),
+close(fridge). pick(category) takes the accessible instance with the smallest id, so a skill
+sequence has exactly one outcome. The planner searches instance-level STRIPS operators
+(planning/task.py) and its plan is turned into these skills and replayed here.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from langbench.logic import Fact
+
+START = "start"  # where the robot stands before its first nav; not a receptacle
+HAND_EMPTY: Fact = ("hand_empty",)
+
+_SKILL = re.compile(r"^(nav|pick|place|open|close)\(([a-z0-9_]+)\)$")
+
+
+@dataclass(frozen=True, slots=True)
+class SceneSymbols:
+    """The entities of one episode: what each object is and what kind each receptacle is."""
+
+    object_category: Mapping[str, str]  # object id -> category
+    containers: frozenset[str]  # receptacles that open and hold objects inside
+    receptacles: tuple[str, ...]
+
+
+def parse_skill(skill: str) -> tuple[str, str]:
+    match = _SKILL.match(skill)
+    if not match:
+        raise ValueError(f"not a skill: {skill!r}")
+    return match.group(1), match.group(2)
+
+
+def robot_location(facts: frozenset[Fact]) -> str:
+    for fact in facts:
+        if fact[0] == "robot_at":
+            return fact[1]
+    raise ValueError("state has no robot_at fact")
+
+
+def held_object(facts: frozenset[Fact]) -> str | None:
+    for fact in facts:
+        if fact[0] == "holding":
+            return fact[1]
+    return None
+
+
+def accessible_objects(facts: frozenset[Fact], receptacle: str, symbols: SceneSymbols) -> list[str]:
+    """Objects an agent at `receptacle` can pick: on top of it, or inside it while it is open."""
+    if receptacle in symbols.containers:
+        if ("opened", receptacle) not in facts:
+            return []
+        return sorted(f[1] for f in facts if f[0] == "inside" and f[2] == receptacle)
+    return sorted(f[1] for f in facts if f[0] == "on_top" and f[2] == receptacle)
+
+
+def apply_skill(facts: frozenset[Fact], skill: str, symbols: SceneSymbols) -> frozenset[Fact] | None:
+    """The state after `skill`, or None when the skill is invalid here (a no-op with a penalty)."""
+    name, argument = parse_skill(skill)
+    here = robot_location(facts)
+    if name == "nav":
+        if argument not in symbols.receptacles:
+            return None
+        return (facts - {("robot_at", here)}) | {("robot_at", argument)}
+    if name == "pick":
+        if HAND_EMPTY not in facts or here == START:
+            return None
+        for obj in accessible_objects(facts, here, symbols):
+            if symbols.object_category[obj] == argument:
+                rest = {("on_top", obj, here), ("inside", obj, here), HAND_EMPTY}
+                return (facts - rest) | {("holding", obj)}
+        return None
+    if name == "place":
+        held = held_object(facts)
+        if held is None or argument != here:
+            return None
+        if here in symbols.containers:
+            if ("opened", here) not in facts:
+                return None
+            put: Fact = ("inside", held, here)
+        else:
+            put = ("on_top", held, here)
+        return (facts - {("holding", held)}) | {put, HAND_EMPTY}
+    if argument != here or argument not in symbols.containers:
+        return None
+    before, after = (("closed", "opened") if name == "open" else ("opened", "closed"))
+    if (before, argument) not in facts:
+        return None
+    return (facts - {(before, argument)}) | {(after, argument)}

@@ -1,0 +1,82 @@
+"""Prove an episode solvable within the step limit and keep its optimal plan and subgoals."""
+
+from __future__ import annotations
+
+import enum
+import logging
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from pyperplan.heuristics.lm_cut import LmCutHeuristic
+from pyperplan.search import astar_search
+
+from langbench.logic import Expr, Fact, evaluate
+from langbench.planning.skills import SceneSymbols, apply_skill
+from langbench.planning.task import GoalTooLarge, build_task
+
+MAX_STEPS = 32
+
+logging.getLogger("pyperplan").setLevel(logging.WARNING)
+
+
+class Verdict(str, enum.Enum):
+    """Why a planning attempt did or did not give a usable episode."""
+
+    SOLVED = "solved"
+    ALREADY_TRUE = "goal_true_at_start"
+    UNSOLVABLE = "unsolvable"
+    TOO_LONG = "plan_too_long"
+    GOAL_TOO_LARGE = "goal_too_large"
+    AMBIGUOUS_PLAN = "plan_not_replayable"
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    verdict: Verdict
+    skills: tuple[str, ...] = ()
+    subgoals: tuple[tuple[Fact, ...], ...] = ()
+
+
+def replay(
+    skills: tuple[str, ...], initial: frozenset[Fact], symbols: SceneSymbols
+) -> list[frozenset[Fact]] | None:
+    """The states along a skill sequence (initial first), or None if some skill is invalid."""
+    states = [initial]
+    for skill in skills:
+        after = apply_skill(states[-1], skill, symbols)
+        if after is None:
+            return None
+        states.append(after)
+    return states
+
+
+def solve(
+    goal: Expr,
+    initial: frozenset[Fact],
+    symbols: SceneSymbols,
+    members: Mapping[str, tuple[str, ...]],
+    max_steps: int = MAX_STEPS,
+    prune: bool = True,
+) -> PlanResult:
+    """A* with the admissible LM-cut heuristic: the plan is optimal in the number of skills.
+
+    Subgoals are the facts each step of the optimal plan makes true, replayed through the same
+    skill semantics the environment executes.
+    """
+    if evaluate(goal, initial, members):
+        return PlanResult(Verdict.ALREADY_TRUE)
+    try:
+        task, actions = build_task(goal, initial, symbols, members, prune=prune)
+    except GoalTooLarge:
+        return PlanResult(Verdict.GOAL_TOO_LARGE)
+    operators = astar_search(task, LmCutHeuristic(task))
+    if operators is None:
+        return PlanResult(Verdict.UNSOLVABLE)
+    skills = tuple(actions[op.name].skill for op in operators if op.name in actions)
+    if len(skills) > max_steps:
+        return PlanResult(Verdict.TOO_LONG)
+    states = replay(skills, initial, symbols)
+    if states is None or not evaluate(goal, states[-1], members):
+        return PlanResult(Verdict.AMBIGUOUS_PLAN)
+    subgoals = tuple(tuple(sorted(after - before)) for before, after in zip(states, states[1:]))
+    return PlanResult(Verdict.SOLVED, skills, subgoals)

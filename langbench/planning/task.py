@@ -1,0 +1,170 @@
+"""Build the episode's STRIPS task in memory for pyperplan, with the goal compiled to ground literals.
+
+Concepts across layers: a goal tree (logic/) is grounded over the objects present and turned
+into disjunctive normal form; each disjunct becomes a `reach-goal` operator whose
+preconditions are the disjunct and whose add effect is the single task goal, so alternatives (exists, or) need no
+special search. Negated facts are tracked by complement facts "(not-on_top a b)" that every
+operator keeps in step. Clutter whose category no goal mentions is pruned: the hand starts
+empty and nothing ever requires moving it.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from pyperplan.task import Operator, Task
+
+from langbench.logic import And, Atom, Expr, Fact, Not, Or, ground_quantifiers
+from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
+
+GOAL_FACT = "(goal-reached)"
+MAX_DISJUNCTS = 4096
+
+
+class GoalTooLarge(ValueError):
+    """The goal's normal form has more alternatives than a search can reasonably take."""
+
+
+@dataclass(frozen=True, slots=True)
+class Literal:
+    fact: Fact
+    positive: bool
+
+
+def fact_name(fact: Fact) -> str:
+    return "(" + " ".join(fact) + ")"
+
+
+def complement_name(fact: Fact) -> str:
+    return "(not-" + " ".join(fact) + ")"
+
+
+def to_dnf(expr: Expr) -> list[frozenset[Literal]]:
+    """Disjunctive normal form of a quantifier-free expression, contradictory disjuncts dropped."""
+
+    def dnf(node: Expr, positive: bool) -> list[frozenset[Literal]]:
+        if isinstance(node, Atom):
+            return [frozenset({Literal((node.predicate, *node.args), positive)})]
+        if isinstance(node, Not):
+            return dnf(node.child, not positive)
+        conjunctive = isinstance(node, And) == positive
+        parts = [dnf(child, positive) for child in node.children]  # type: ignore[union-attr]
+        if not conjunctive:
+            return [clause for part in parts for clause in part]
+        result = [frozenset()]
+        for part in parts:
+            result = [a | b for a in result for b in part]
+            if len(result) > MAX_DISJUNCTS:
+                raise GoalTooLarge(f"more than {MAX_DISJUNCTS} alternatives")
+        return result
+
+    clauses = dnf(expr, True)
+    consistent = [c for c in clauses if not any(Literal(l.fact, not l.positive) in c for l in c)]
+    return list(dict.fromkeys(consistent))
+
+
+@dataclass(frozen=True, slots=True)
+class GroundAction:
+    """An instance-level STRIPS operator; `skill` is the agent's name for it, e.g. pick(apple)."""
+
+    name: str
+    skill: str
+    pre: frozenset[Fact]
+    add: frozenset[Fact]
+    delete: frozenset[Fact]
+
+
+def ground_actions(symbols: SceneSymbols, objects: Iterable[str]) -> list[GroundAction]:
+    """Every nav / pick / place / open / close operator over the given objects and the scene's receptacles."""
+    actions = []
+    for source, target in itertools.product((START, *symbols.receptacles), symbols.receptacles):
+        if source != target:
+            actions.append(GroundAction(
+                f"nav({source},{target})", f"nav({target})",
+                frozenset({("robot_at", source)}), frozenset({("robot_at", target)}),
+                frozenset({("robot_at", source)}),
+            ))
+    for obj, receptacle in itertools.product(objects, symbols.receptacles):
+        category = symbols.object_category[obj]
+        at = ("robot_at", receptacle)
+        if receptacle in symbols.containers:
+            where: Fact = ("inside", obj, receptacle)
+            access = {("opened", receptacle)}
+        else:
+            where = ("on_top", obj, receptacle)
+            access = set()
+        actions.append(GroundAction(
+            f"pick({obj},{receptacle})", f"pick({category})",
+            frozenset({at, where, HAND_EMPTY, *access}), frozenset({("holding", obj)}),
+            frozenset({where, HAND_EMPTY}),
+        ))
+        actions.append(GroundAction(
+            f"place({obj},{receptacle})", f"place({receptacle})",
+            frozenset({at, ("holding", obj), *access}), frozenset({where, HAND_EMPTY}),
+            frozenset({("holding", obj)}),
+        ))
+    for container in symbols.containers:
+        at = ("robot_at", container)
+        for skill, before, after in (("open", "closed", "opened"), ("close", "opened", "closed")):
+            actions.append(GroundAction(
+                f"{skill}({container})", f"{skill}({container})",
+                frozenset({at, (before, container)}), frozenset({(after, container)}),
+                frozenset({(before, container)}),
+            ))
+    return actions
+
+
+def relevant_objects(goal: Expr, symbols: SceneSymbols, members: Mapping[str, tuple[str, ...]]) -> list[str]:
+    """Objects the goal can mention after grounding; the rest is clutter the search never needs."""
+    grounded = ground_quantifiers(goal, members)
+    named = {arg for atom in _atoms(grounded) for arg in atom.args}
+    return sorted(obj for obj in symbols.object_category if obj in named)
+
+
+def _atoms(expr: Expr) -> Iterable[Atom]:
+    if isinstance(expr, Atom):
+        yield expr
+    elif isinstance(expr, Not):
+        yield from _atoms(expr.child)
+    else:
+        for child in expr.children:  # type: ignore[union-attr]
+            yield from _atoms(child)
+
+
+def build_task(
+    goal: Expr,
+    initial: frozenset[Fact],
+    symbols: SceneSymbols,
+    members: Mapping[str, tuple[str, ...]],
+    prune: bool = True,
+) -> tuple[Task, dict[str, GroundAction]]:
+    """The pyperplan Task for reaching `goal` from `initial`, and its operators by name."""
+    objects = relevant_objects(goal, symbols, members) if prune else sorted(symbols.object_category)
+    actions = ground_actions(symbols, objects)
+    clauses = to_dnf(ground_quantifiers(goal, members))
+    negated = {lit.fact for clause in clauses for lit in clause if not lit.positive}
+
+    def names(facts: Iterable[Fact], complements: Iterable[Fact] = ()) -> frozenset[str]:
+        return frozenset([fact_name(f) for f in facts] + [complement_name(f) for f in complements])
+
+    operators = []
+    for action in actions:
+        operators.append(Operator(
+            action.name,
+            names(action.pre),
+            names(action.add, negated & action.delete),
+            names(action.delete, negated & action.add),
+        ))
+    for index, clause in enumerate(clauses):
+        positives = [lit.fact for lit in clause if lit.positive]
+        negatives = [lit.fact for lit in clause if not lit.positive]
+        operators.append(Operator(f"reach-goal-{index}", names(positives, negatives), frozenset({GOAL_FACT}), frozenset()))
+
+    initial_names = names(initial, (fact for fact in negated if fact not in initial))
+    facts = set(initial_names) | {GOAL_FACT}
+    for op in operators:
+        facts |= op.preconditions | op.add_effects | op.del_effects
+    task = Task("episode", facts, frozenset(initial_names), frozenset({GOAL_FACT}), operators)
+    return task, {action.name: action for action in actions}
