@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,6 +32,18 @@ class ObjectRequest:
 
 
 @dataclass(frozen=True, slots=True)
+class GroundingContext:
+    """What grounding may know of the house chosen for the episode.
+
+    `neighbours` maps each receptacle to its (left, right) neighbours as seen facing it
+    (None at a corner); it comes from the house geometry (scenes/), passed in as plain data.
+    """
+
+    receptacles: tuple[str, ...]
+    neighbours: Mapping[str, tuple[str | None, str | None]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
 class GroundedTask:
     """A template with every placeholder bound: the goal, the sentence and what the scene must contain."""
 
@@ -40,6 +53,8 @@ class GroundedTask:
     goal: Expr
     instruction: str
     requests: tuple[ObjectRequest, ...]
+    avoid_in_clutter: frozenset[str] = frozenset()  # categories clutter must not add (named, described)
+    opened: frozenset[str] = frozenset()  # containers that start open
 
     @property
     def named_categories(self) -> set[str]:
@@ -63,6 +78,7 @@ def ground_template(
     catalogue: Catalogue,
     rng: np.random.Generator,
     categories: tuple[str, ...],
+    context: GroundingContext,
     phrasing_index: int | None = None,
 ) -> GroundedTask:
     """Bind placeholders in declaration order, each drawn uniformly from what the constraints leave.
@@ -73,7 +89,10 @@ def ground_template(
     binding: dict[str, str] = {}
     for name in template.placeholders:
         taken = {binding[other] for pair in template.distinct if name in pair for other in pair if other in binding}
-        pool = [entity for entity in candidates(template, name, catalogue, categories) if entity not in taken]
+        pool = [
+            entity for entity in candidates(template, name, catalogue, categories)
+            if entity not in taken and (entity in context.receptacles or entity not in catalogue.receptacles)
+        ]
         if not pool:
             raise Rejection(RejectReason.NO_CANDIDATES, f"{template.family}.{name}")
         binding[name] = pool[int(rng.integers(len(pool)))]
@@ -90,4 +109,5 @@ def ground_template(
         goal=substitute(template.goal_tree, binding),
         instruction=realise(template.phrasings[phrasing_index], binding, catalogue),
         requests=tuple(requests),
+        avoid_in_clutter=frozenset(request.category for request in requests),
     )

@@ -11,12 +11,12 @@ import numpy as np
 from langbench.episodes import Episode, ObjectState, ReceptacleState
 from langbench.episodes.symbolic import episode_symbols, fact_text, initial_facts, type_members
 from langbench.errors import LangbenchError, Rejection
-from langbench.grounding import ground_template
+from langbench.grounding import GroundingContext, ground_template
 from langbench.logic import to_json, to_pddl
 from langbench.pipeline.splits import CategorySet, SplitSpec
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
-from langbench.scenes import House, house_set, sample_scene
+from langbench.scenes import House, house_set, receptacle_neighbours, sample_scene
 from langbench.scenes.physics import PhysicsWorld
 from langbench.templates import Template, TemplateLibrary, load_library
 from langbench.world import Catalogue, load_catalogue
@@ -70,11 +70,11 @@ class SplitPlan:
 def make_episode(plan: SplitPlan, world: World, rng: np.random.Generator, episode_id: str, seed: list[int]) -> Episode:
     """One planner-validated, physics-settled episode, or Rejection with the stage's reason."""
     catalogue = world.catalogue
-    template = plan.templates[int(rng.integers(len(plan.templates)))]
-    task = ground_template(template, catalogue, rng, plan.categories)
     house = plan.houses[int(rng.integers(len(plan.houses)))]
-    named = task.named_categories
-    clutter_pool = [c for c in catalogue.training_categories if c not in named]
+    template = plan.templates[int(rng.integers(len(plan.templates)))]
+    context = GroundingContext(receptacles=tuple(house.receptacles), neighbours=receptacle_neighbours(house))
+    task = ground_template(template, catalogue, rng, plan.categories, context)
+    clutter_pool = [c for c in catalogue.training_categories if c not in task.avoid_in_clutter]
     low, high = plan.spec.clutter
     scene = sample_scene(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng, world.physics)
     draft = Episode(
@@ -90,7 +90,7 @@ def make_episode(plan: SplitPlan, world: World, rng: np.random.Generator, episod
         receptacles=[
             ReceptacleState(
                 name=name, kind=catalogue.receptacles[name].kind.value, position=(p.x, p.y, 0.0),
-                yaw=round(p.yaw, 6), size=p.size, opened=catalogue.receptacles[name].default_open,
+                yaw=round(p.yaw, 6), size=p.size, opened=name in task.opened or catalogue.receptacles[name].default_open,
             )
             for name, p in house.receptacles.items()
         ],

@@ -93,3 +93,8 @@ def house_set(name: str, catalogue: Catalogue) -> list[House]:
     if name not in HOUSE_SETS:
         raise KeyError(name)
     return [first_house(catalogue)]
+
+
+def receptacle_neighbours(house: House) -> dict[str, tuple[str | None, str | None]]:
+    """Each receptacle's (left, right) neighbour as seen facing it; the foundation knows none yet."""
+    return {name: (None, None) for name in house.receptacles}
