@@ -6,28 +6,32 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import ctypes
+from collections.abc import Iterator
+from contextlib import contextmanager
 import os
 import sys
 
 import numpy as np
 
 
-def _import_pybullet_quietly():
-    """pybullet prints its build date to the C stdout on import; keep it out of --json output."""
+@contextmanager
+def _c_stdout_silenced() -> Iterator[None]:
+    """pybullet prints its build date on the C stdout when it connects; keep it out of --json output."""
     sys.stdout.flush()
     saved = os.dup(1)
     with open(os.devnull, "wb") as devnull:
         os.dup2(devnull.fileno(), 1)
         try:
-            import pybullet as module
+            yield
         finally:
             ctypes.CDLL(None).fflush(None)
             os.dup2(saved, 1)
             os.close(saved)
-    return module
 
 
-pybullet = _import_pybullet_quietly()
+with _c_stdout_silenced():
+    import pybullet
+
 
 from langbench.scenes.house import House
 from langbench.scenes.geometry import category_mesh
@@ -50,7 +54,8 @@ class PhysicsWorld:
     """One pybullet DIRECT client reused across episodes; reset for each settle."""
 
     def __init__(self) -> None:
-        self.client = pybullet.connect(pybullet.DIRECT)
+        with _c_stdout_silenced():
+            self.client = pybullet.connect(pybullet.DIRECT)
         self._shape_cache: dict[str, int] = {}
 
     def close(self) -> None:
