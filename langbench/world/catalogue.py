@@ -144,16 +144,23 @@ def load_catalogue(path: Path | None = None) -> Catalogue:
         raise CatalogueError(f"not valid YAML: {exc}".splitlines()[0], path) from None
     try:
         groups = dict(raw["groups"])
-        categories = {
-            _snake(key): Category(name=_snake(key), **value) for key, value in raw["categories"].items()
-        }
-        receptacles = {key: Receptacle(name=key, **value) for key, value in raw["receptacles"].items()}
+        sections = (("categories", raw["categories"]), ("receptacles", raw["receptacles"]))
     except (KeyError, TypeError) as exc:
         raise CatalogueError(f"missing or malformed section {exc}", path) from None
-    except ValidationError as exc:
-        error = exc.errors()[0]
-        field = ".".join(str(part) for part in error["loc"])
-        raise CatalogueError(f"{field}: {error['msg']}", path) from None
+    entries: dict[str, dict] = {"categories": {}, "receptacles": {}}
+    for section, items in sections:
+        model = Category if section == "categories" else Receptacle
+        for key, value in (items or {}).items():
+            name = _snake(key) if section == "categories" else key
+            try:
+                entries[section][name] = model(name=name, **value)
+            except TypeError:
+                raise CatalogueError(f"{section}.{key}: expected a mapping of fields", path) from None
+            except ValidationError as exc:
+                error = exc.errors()[0]
+                field = ".".join(str(part) for part in error["loc"])
+                raise CatalogueError(f"{section}.{key}.{field}: {error['msg']}", path) from None
+    categories, receptacles = entries["categories"], entries["receptacles"]
     for category in categories.values():
         if category.group not in groups:
             raise CatalogueError(f"category {category.name!r} names unknown group {category.group!r}", path)

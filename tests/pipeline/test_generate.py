@@ -1,0 +1,69 @@
+"""Generation contracts: determinism across workers, resume after interruption, one writer per directory."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from langbench.episodes import read_manifest, read_shard
+from langbench.errors import LangbenchError
+from langbench.pipeline.generate import LOCK, directory_lock, generate_split, shard_jobs
+from langbench.pipeline.splits import load_splits
+
+TRAIN = load_splits()["train"]
+
+
+def shard_bytes(directory: Path) -> dict[str, bytes]:
+    return {path.name: path.read_bytes() for path in sorted(directory.glob("*.jsonl.gz"))}
+
+
+def test_one_and_two_workers_write_identical_bytes(small_train: Path, tmp_path: Path) -> None:
+    parallel = tmp_path / "parallel"
+    generate_split(TRAIN, parallel, episodes=12, seed=7, workers=2, shard_size=4)
+    assert shard_bytes(parallel) == shard_bytes(small_train)
+    assert read_manifest(parallel).shards == read_manifest(small_train).shards
+
+
+def test_other_seed_gives_other_episodes(small_train: Path, tmp_path: Path) -> None:
+    other = tmp_path / "other"
+    generate_split(TRAIN, other, episodes=4, seed=8, workers=1, shard_size=4)
+    first = next(read_shard(sorted(other.glob("*.jsonl.gz"))[0]))
+    original = next(read_shard(sorted(small_train.glob("*.jsonl.gz"))[0]))
+    assert first.objects != original.objects
+
+
+def test_episodes_record_their_seed_and_are_unique(small_train: Path) -> None:
+    episodes = [e for path in sorted(small_train.glob("*.jsonl.gz")) for e in read_shard(path)]
+    assert len({e.episode_id for e in episodes}) == 12
+    assert all(e.seed[0] == 7 for e in episodes)
+
+
+def test_resume_rebuilds_only_missing_or_partial_shards(small_train: Path, tmp_path: Path) -> None:
+    directory = tmp_path / "resume"
+    generate_split(TRAIN, directory, episodes=12, seed=7, workers=1, shard_size=4)
+    shards = sorted(directory.glob("*.jsonl.gz"))
+    untouched = shards[0].stat().st_mtime_ns
+    shards[1].write_bytes(shards[1].read_bytes()[:100])  # a partial shard, as after kill -9
+    shards[2].unlink()
+    (directory / "manifest.json").unlink()
+    (directory / LOCK).write_text("999999999")  # stale lock of a killed run
+    generate_split(TRAIN, directory, episodes=12, seed=7, workers=1, shard_size=4)
+    assert shard_bytes(directory) == shard_bytes(small_train)
+    assert shards[0].stat().st_mtime_ns == untouched
+    assert not (directory / LOCK).exists()
+    assert not list(directory.glob(".*.tmp-*"))
+
+
+def test_a_live_lock_stops_a_second_writer(tmp_path: Path) -> None:
+    (tmp_path / LOCK).write_text(str(os.getppid()))
+    with pytest.raises(LangbenchError, match="another langbench generate"):
+        with directory_lock(tmp_path):
+            pass
+
+
+def test_shard_sizes_cover_the_request() -> None:
+    jobs = shard_jobs(TRAIN, 10, 0, Path("x"), 4)
+    assert [job.episodes for job in jobs] == [4, 4, 2]
+    assert [job.path.name for job in jobs] == ["train-00000.jsonl.gz", "train-00001.jsonl.gz", "train-00002.jsonl.gz"]
