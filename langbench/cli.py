@@ -13,6 +13,7 @@ import click
 
 from langbench import __version__
 from langbench.errors import LangbenchError
+from langbench.pipeline.executors import ExecutorKind
 
 
 class UserError(click.ClickException):
@@ -47,29 +48,41 @@ def cli() -> None:
 
 
 @cli.command()
-@click.option("--split", default="train", show_default=True, help="Split to generate (see data/splits.yaml).")
-@click.option("--num-episodes", type=click.IntRange(min=1), help="Episodes to generate [default: the split's size].")
-@click.option("--out", type=click.Path(path_type=Path, file_okay=False), default=Path("data/datasets/default"), show_default=True, help="Dataset directory to write.")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Master seed; same seed and version give identical shards.")
-@click.option("--workers", type=click.IntRange(min=1), default=None, help="Local worker processes [default: all cores].")
+@click.option("--split", default="train", show_default=True, help="Split to generate, or 'all' for every split in the splits file.")
+@click.option("--num-episodes", type=click.IntRange(min=1), help="Episodes per split [default: the split's size: 150,000 train, 100 evaluation].")
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), default=Path("data/datasets/default"), show_default=True, help="Dataset root; each split goes to OUT/<split>.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Master seed; the same seed and version give identical shards.")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Worker processes (or Ray CPUs) [default: all cores].")
 @click.option("--shard-size", type=click.IntRange(min=1), default=500, show_default=True, help="Episodes per shard.")
+@click.option("--splits-file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="YAML split definitions [default: the packaged data/splits.yaml].")
+@click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help="Run shards in local processes or as Ray tasks (pip install 'langbench[ray]').")
+@click.option("--ray-address", default=None, help="Address of a running Ray cluster [default: start a local Ray instance].")
 @user_errors
-def generate(split: str, num_episodes: int | None, out: Path, seed: int, workers: int | None, shard_size: int) -> None:
-    """Generate a split as gzip JSONL shards plus manifest.json; rerun to resume an interrupted run."""
+def generate(
+    split: str, num_episodes: int | None, out: Path, seed: int, workers: int | None, shard_size: int,
+    splits_file: Path | None, executor: str, ray_address: str | None,
+) -> None:
+    """Generate planner-validated, physics-settled episodes as gzip JSONL shards plus manifest.json.
+
+    Rerunning the same command resumes: complete shards are kept, partial ones rebuilt.
+    """
     from tqdm import tqdm
 
     from langbench.pipeline.generate import generate_split
     from langbench.pipeline.splits import load_splits
 
-    splits = load_splits()
-    if split not in splits:
-        raise UserError(f"--split: unknown split {split!r}; known: {', '.join(sorted(splits))}")
-    spec = splits[split]
-    total = num_episodes or spec.episodes
-    with tqdm(total=total, unit="ep", desc=split, disable=None) as bar:
-        manifest = generate_split(spec, out / split, total, seed, workers or os.cpu_count() or 1, shard_size, bar.update)
-    rejected = sum(manifest.rejections.values())
-    click.echo(f"{split}: {manifest.episodes} episodes in {len(manifest.shards)} shards -> {out / split} ({rejected} candidates rejected)")
+    splits = load_splits(splits_file)
+    if split != "all" and split not in splits:
+        raise UserError(f"--split: unknown split {split!r}; known: all, {', '.join(splits)}")
+    for spec in splits.values() if split == "all" else [splits[split]]:
+        total = num_episodes or spec.episodes
+        with tqdm(total=total, unit="ep", desc=spec.name, disable=None, dynamic_ncols=True) as bar:
+            manifest = generate_split(
+                spec, out / spec.name, total, seed, workers or os.cpu_count() or 1, shard_size, bar.update,
+                ExecutorKind(executor), ray_address,
+            )
+        rejected = sum(manifest.rejections.values())
+        click.echo(f"{spec.name}: {manifest.episodes} episodes in {len(manifest.shards)} shards -> {out / spec.name} ({rejected} candidates rejected)")
 
 
 @cli.command()

@@ -1,17 +1,19 @@
 """Generate a split as fixed-size shards: each shard from (seed, split, index) alone, resumable, locked.
 
-A shard is complete when its file and its `.done` record both exist and agree (sha256); an
-interrupted run leaves at most temporary files and partial shards, which the next run rebuilds.
+`make_shard` is a pure function of its job (no filesystem), so it runs unchanged in a local
+process or a Ray task; the driver writes what it returns. A shard is complete when its file and
+its `.done` record both exist and agree (sha256); an interrupted run leaves at most temporary
+files and stale records, and the next run rebuilds exactly the shards that are not complete.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,9 +22,10 @@ import numpy as np
 from pydantic import BaseModel
 
 from langbench import __version__
-from langbench.episodes import Manifest, ShardInfo, write_manifest, write_shard
-from langbench.episodes.shards import atomic_write, sha256_file
+from langbench.episodes import Manifest, ShardInfo, write_manifest
+from langbench.episodes.shards import atomic_write, encode_shard, sha256_file
 from langbench.errors import LangbenchError, Rejection
+from langbench.pipeline.executors import ExecutorKind, run_jobs
 from langbench.pipeline.factory import SplitPlan, World, make_episode
 from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
@@ -34,19 +37,24 @@ LOCK = ".langbench.lock"
 
 @dataclass(frozen=True)
 class ShardJob:
+    """Everything one shard depends on; the episodes it holds are a function of this alone."""
+
     spec: SplitSpec
     seed: int
     index: int
     episodes: int
-    directory: Path
 
     @property
-    def path(self) -> Path:
-        return self.directory / f"{self.spec.name}-{self.index:05d}.jsonl.gz"
+    def file_name(self) -> str:
+        return f"{self.spec.name}-{self.index:05d}.jsonl.gz"
 
-    @property
-    def record_path(self) -> Path:
-        return self.directory / f".{self.spec.name}-{self.index:05d}.done.json"
+
+@dataclass(frozen=True)
+class ShardOutput:
+    data: bytes
+    episodes: int
+    rejections: dict[str, int]
+    seconds: float
 
 
 class ShardRecord(BaseModel):
@@ -68,8 +76,8 @@ def _world() -> World:
     return _WORLD
 
 
-def build_shard(job: ShardJob) -> ShardRecord:
-    """Draw episodes until the shard is full; attempt k of the shard always uses the same seed."""
+def make_shard(job: ShardJob) -> ShardOutput:
+    """Draw episodes until the shard is full; attempt k of shard i of a split always uses the same seed."""
     started = time.perf_counter()
     world = _world()
     plan = SplitPlan.resolve(job.spec, world)
@@ -82,25 +90,36 @@ def build_shard(job: ShardJob) -> ShardRecord:
             raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: too many rejections ({top})")
         sequence = attempt_seed(job.seed, job.spec.name, job.index, attempt)
         attempt += 1
-        rng = np.random.default_rng(sequence)
         episode_id = f"{job.spec.name}-{job.index:05d}-{len(episodes):05d}"
         try:
-            episodes.append(make_episode(plan, world, rng, episode_id, seed_record(sequence)))
+            episodes.append(make_episode(plan, world, np.random.default_rng(sequence), episode_id, seed_record(sequence)))
         except Rejection as rejection:
             rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
-    info = write_shard(job.path, episodes)
-    record = ShardRecord(info=info, rejections=dict(rejections), seconds=round(time.perf_counter() - started, 3))
-    atomic_write(job.record_path, record.model_dump_json().encode())
+    return ShardOutput(encode_shard(episodes), len(episodes), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3))
+
+
+def _record_path(directory: Path, job: ShardJob) -> Path:
+    return directory / f".{job.file_name}.done.json"
+
+
+def save_shard(directory: Path, job: ShardJob, output: ShardOutput) -> ShardRecord:
+    """Write the shard, then its record: a record never exists without the whole shard before it."""
+    path = directory / job.file_name
+    atomic_write(path, output.data)
+    info = ShardInfo(file=job.file_name, episodes=output.episodes, sha256=hashlib.sha256(output.data).hexdigest(), bytes=len(output.data))
+    record = ShardRecord(info=info, rejections=output.rejections, seconds=output.seconds)
+    atomic_write(_record_path(directory, job), record.model_dump_json().encode())
     return record
 
 
-def completed_record(job: ShardJob) -> ShardRecord | None:
+def completed_record(directory: Path, job: ShardJob) -> ShardRecord | None:
     """The shard's record if the shard on disk is whole and matches it; None means rebuild."""
     try:
-        record = ShardRecord.model_validate_json(job.record_path.read_bytes())
+        record = ShardRecord.model_validate_json(_record_path(directory, job).read_bytes())
     except (FileNotFoundError, ValueError):
         return None
-    if record.info.episodes != job.episodes or not job.path.exists() or sha256_file(job.path) != record.info.sha256:
+    path = directory / job.file_name
+    if record.info.episodes != job.episodes or not path.exists() or sha256_file(path) != record.info.sha256:
         return None
     return record
 
@@ -128,8 +147,10 @@ def directory_lock(directory: Path) -> Iterator[None]:
                 holder = int(path.read_text().strip() or 0)
             except (OSError, ValueError):
                 holder = 0
-            if holder and _pid_alive(holder) and holder != os.getpid():
-                raise LangbenchError(f"another langbench generate (pid {holder}) is writing here; remove {LOCK} if it is not", directory) from None
+            if holder and _pid_alive(holder):
+                raise LangbenchError(
+                    f"another langbench generate (pid {holder}) is writing here; remove {LOCK} if it is not", directory
+                ) from None
             path.unlink(missing_ok=True)
     else:
         raise LangbenchError("cannot take the directory lock", path)
@@ -141,12 +162,9 @@ def directory_lock(directory: Path) -> Iterator[None]:
         path.unlink(missing_ok=True)
 
 
-def shard_jobs(spec: SplitSpec, episodes: int, seed: int, directory: Path, shard_size: int) -> list[ShardJob]:
+def shard_jobs(spec: SplitSpec, episodes: int, seed: int, shard_size: int) -> list[ShardJob]:
     count = math.ceil(episodes / shard_size)
-    return [
-        ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size), directory)
-        for index in range(count)
-    ]
+    return [ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size)) for index in range(count)]
 
 
 def generate_split(
@@ -157,6 +175,8 @@ def generate_split(
     workers: int = 1,
     shard_size: int = DEFAULT_SHARD_SIZE,
     progress: Callable[[int], None] = lambda done: None,
+    executor: ExecutorKind = ExecutorKind.LOCAL,
+    ray_address: str | None = None,
 ) -> Manifest:
     """Build (or finish building) every shard of a split and write its manifest last."""
     directory.mkdir(parents=True, exist_ok=True)
@@ -164,23 +184,19 @@ def generate_split(
     world = _world()
     SplitPlan.resolve(spec, world)  # fail fast on a bad split before any worker starts
     with directory_lock(directory):
-        jobs = shard_jobs(spec, episodes, seed, directory, shard_size)
+        for stale in directory.glob(".*.tmp-*"):
+            stale.unlink()
+        jobs = shard_jobs(spec, episodes, seed, shard_size)
         records: dict[int, ShardRecord] = {}
         for job in jobs:
-            record = completed_record(job)
+            record = completed_record(directory, job)
             if record is not None:
                 records[job.index] = record
                 progress(record.info.episodes)
         pending = [job for job in jobs if job.index not in records]
-        if workers <= 1 or len(pending) <= 1:
-            for job in pending:
-                records[job.index] = build_shard(job)
-                progress(job.episodes)
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for job, record in zip(pending, pool.map(build_shard, pending)):
-                    records[job.index] = record
-                    progress(job.episodes)
+        for job, output in run_jobs(make_shard, pending, executor, workers, ray_address):
+            records[job.index] = save_shard(directory, job, output)
+            progress(output.episodes)
         rejections: Counter[str] = Counter()
         for record in records.values():
             rejections.update(record.rejections)

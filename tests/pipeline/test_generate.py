@@ -64,6 +64,6 @@ def test_a_live_lock_stops_a_second_writer(tmp_path: Path) -> None:
 
 
 def test_shard_sizes_cover_the_request() -> None:
-    jobs = shard_jobs(TRAIN, 10, 0, Path("x"), 4)
+    jobs = shard_jobs(TRAIN, 10, 0, 4)
     assert [job.episodes for job in jobs] == [4, 4, 2]
-    assert [job.path.name for job in jobs] == ["train-00000.jsonl.gz", "train-00001.jsonl.gz", "train-00002.jsonl.gz"]
+    assert [job.file_name for job in jobs] == ["train-00000.jsonl.gz", "train-00001.jsonl.gz", "train-00002.jsonl.gz"]

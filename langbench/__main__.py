@@ -1,0 +1,5 @@
+"""`python -m langbench` runs the command line."""
+
+from langbench.cli import main
+
+main()

@@ -1,0 +1,66 @@
+"""Run shard jobs: inline, in local processes, or as Ray tasks; the shard function is the same everywhere."""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import TypeVar
+
+from langbench.errors import LangbenchError
+
+Job = TypeVar("Job")
+Result = TypeVar("Result")
+
+
+class ExecutorKind(str, enum.Enum):
+    LOCAL = "local"
+    RAY = "ray"
+
+
+def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Iterator[tuple[Job, Result]]:
+    """Jobs in worker processes (inline for one worker), yielded as they finish."""
+    if workers <= 1 or len(jobs) <= 1:
+        for job in jobs:
+            yield job, function(job)
+        return
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+        futures = {pool.submit(function, job): job for job in jobs}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+
+
+def run_ray(
+    function: Callable[[Job], Result], jobs: Sequence[Job], workers: int, address: str | None
+) -> Iterator[tuple[Job, Result]]:
+    """Jobs as Ray tasks on a cluster at `address`, or on a local Ray instance with `workers` CPUs."""
+    try:
+        import ray
+    except ImportError:
+        raise LangbenchError("--executor ray needs Ray: pip install 'langbench[ray]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        options = {"address": address} if address else {"num_cpus": workers}
+        ray.init(**options, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
+    try:
+        task = ray.remote(function)
+        pending = {task.remote(job): job for job in jobs}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for reference in done:
+                yield pending.pop(reference), ray.get(reference)
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def run_jobs(
+    function: Callable[[Job], Result],
+    jobs: Sequence[Job],
+    kind: ExecutorKind = ExecutorKind.LOCAL,
+    workers: int = 1,
+    address: str | None = None,
+) -> Iterator[tuple[Job, Result]]:
+    if kind is ExecutorKind.RAY:
+        return run_ray(function, jobs, workers, address)
+    return run_local(function, jobs, workers)

@@ -1,0 +1,42 @@
+"""The same shard function on other executors: a real kill -9 and resume, and Ray tasks."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from langbench.pipeline.executors import ExecutorKind
+from langbench.pipeline.generate import generate_split
+from langbench.pipeline.splits import load_splits
+
+TRAIN = load_splits()["train"]
+
+
+def shard_bytes(directory: Path) -> dict[str, bytes]:
+    return {path.name: path.read_bytes() for path in sorted(directory.glob("*.jsonl.gz"))}
+
+
+def test_ray_tasks_write_the_same_shards_as_local_processes(small_train: Path, tmp_path: Path) -> None:
+    directory = tmp_path / "ray"
+    generate_split(TRAIN, directory, episodes=12, seed=7, workers=2, shard_size=4, executor=ExecutorKind.RAY)
+    assert shard_bytes(directory) == shard_bytes(small_train)
+
+
+def test_kill_9_then_rerun_finishes_with_identical_shards(small_train: Path, tmp_path: Path) -> None:
+    out = tmp_path / "killed"
+    command = [sys.executable, "-m", "langbench", "generate", "--num-episodes", "12", "--shard-size", "4",
+               "--seed", "7", "--workers", "1", "--out", str(out)]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while not list((out / "train").glob(".*.done.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not (out / "train" / "manifest.json").exists()
+    rerun = subprocess.run(command, capture_output=True, text=True, check=False)
+    assert rerun.returncode == 0, rerun.stderr
+    assert shard_bytes(out / "train") == shard_bytes(small_train)
