@@ -10,9 +10,10 @@ from dataclasses import dataclass
 from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.search import astar_search
 
-from langbench.logic import Expr, Fact, evaluate
+from langbench.logic import Expr, Fact, evaluate, ground_quantifiers
+from langbench.planning.search import SkillTask
 from langbench.planning.skills import SceneSymbols, apply_skill
-from langbench.planning.task import GoalTooLarge, build_task
+from langbench.planning.task import GoalTooLarge, build_task, relevant_objects, to_dnf
 
 MAX_STEPS = 32
 
@@ -58,11 +59,39 @@ def solve(
     max_steps: int = MAX_STEPS,
     prune: bool = True,
 ) -> PlanResult:
-    """A* with the admissible LM-cut heuristic: the plan is optimal in the number of skills.
+    """A* over the agent's skills with an admissible bound: the plan is optimal in the number of skills.
 
-    Subgoals are the facts each step of the optimal plan makes true, replayed through the same
-    skill semantics the environment executes.
+    The goal is grounded over the entities present and put in normal form (planning/task.py);
+    a search that finds nothing within max_steps means TOO_LONG when some disjunct is
+    consistent (every consistent disjunct is reachable in this domain), UNSOLVABLE otherwise.
+    Subgoals are the facts each step of the plan makes true, replayed through the same skill
+    semantics the environment executes.
     """
+    if evaluate(goal, initial, members):
+        return PlanResult(Verdict.ALREADY_TRUE)
+    try:
+        clauses = to_dnf(ground_quantifiers(goal, members))
+    except GoalTooLarge:
+        return PlanResult(Verdict.GOAL_TOO_LARGE)
+    objects = relevant_objects(goal, symbols, members) if prune else sorted(symbols.object_category)
+    task = SkillTask.build(clauses, initial, symbols, objects)
+    if not task.clauses:
+        return PlanResult(Verdict.UNSOLVABLE)
+    skills = task.search(max_steps)
+    if skills is None:
+        return PlanResult(Verdict.TOO_LONG)
+    return _checked(skills, goal, initial, symbols, members)
+
+
+def solve_with_pyperplan(
+    goal: Expr,
+    initial: frozenset[Fact],
+    symbols: SceneSymbols,
+    members: Mapping[str, tuple[str, ...]],
+    max_steps: int = MAX_STEPS,
+    prune: bool = True,
+) -> PlanResult:
+    """The reference path: the instance-level STRIPS task searched by pyperplan's A* with LM-cut."""
     if evaluate(goal, initial, members):
         return PlanResult(Verdict.ALREADY_TRUE)
     try:
@@ -75,6 +104,17 @@ def solve(
     skills = tuple(actions[op.name].skill for op in operators if op.name in actions)
     if len(skills) > max_steps:
         return PlanResult(Verdict.TOO_LONG)
+    return _checked(skills, goal, initial, symbols, members)
+
+
+def _checked(
+    skills: tuple[str, ...],
+    goal: Expr,
+    initial: frozenset[Fact],
+    symbols: SceneSymbols,
+    members: Mapping[str, tuple[str, ...]],
+) -> PlanResult:
+    """The plan with its subgoals if it replays to a goal state, else AMBIGUOUS_PLAN."""
     states = replay(skills, initial, symbols)
     if states is None or not evaluate(goal, states[-1], members):
         return PlanResult(Verdict.AMBIGUOUS_PLAN)

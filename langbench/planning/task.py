@@ -4,8 +4,9 @@ Concepts across layers: a goal tree (logic/) is grounded over the objects presen
 into disjunctive normal form; each disjunct becomes a `reach-goal` operator whose
 preconditions are the disjunct and whose add effect is the single task goal, so alternatives (exists, or) need no
 special search. Negated facts are tracked by complement facts "(not-on_top a b)" that every
-operator keeps in step. Clutter whose category no goal mentions is pruned: the hand starts
-empty and nothing ever requires moving it.
+operator keeps in step. Clutter whose category no goal mentions is pruned (see relevant_objects).
+This pyperplan task is the reference the fast skill search (planning/search.py) is tested against
+and the model the PDDL files (langbench/pddl/) mirror.
 """
 
 from __future__ import annotations
@@ -117,10 +118,21 @@ def ground_actions(symbols: SceneSymbols, objects: Iterable[str]) -> list[Ground
 
 
 def relevant_objects(goal: Expr, symbols: SceneSymbols, members: Mapping[str, tuple[str, ...]]) -> list[str]:
-    """Objects the goal can mention after grounding; the rest is clutter the search never needs."""
+    """Objects that can matter to the goal: the rest is clutter that no optimal plan touches.
+
+    An object matters if the grounded goal names it, or if it shares a category with one that
+    is named (pick(category) may take it instead). Any other object is never worth picking: no
+    skill needs an object moved out of the way, the hand starts empty, and capacity is not
+    symbolic. A goal on the hand itself (hand_empty) can be met by holding anything, so then
+    every object matters.
+    """
     grounded = ground_quantifiers(goal, members)
-    named = {arg for atom in _atoms(grounded) for arg in atom.args}
-    return sorted(obj for obj in symbols.object_category if obj in named)
+    found = list(_atoms(grounded))
+    if any(atom.predicate == "hand_empty" for atom in found):
+        return sorted(symbols.object_category)
+    named = {arg for atom in found for arg in atom.args}
+    categories = {category for obj, category in symbols.object_category.items() if obj in named}
+    return sorted(obj for obj, category in symbols.object_category.items() if category in categories)
 
 
 def _atoms(expr: Expr) -> Iterable[Atom]:

@@ -1,0 +1,159 @@
+"""Optimal search over the agent's own skills: A* on compact states with the admissible clause bound.
+
+The search expands exactly the skills of BENCHMARK.md with the semantics of planning/skills.py
+(pick(category) takes the accessible instance with the smallest id), so every plan it returns
+is a skill sequence the environment executes as found. Only relevant objects are tracked
+(planning/task.py explains why the rest cannot matter). Two receptacles that no goal literal
+names, that hold no tracked object and are alike (both surfaces, or containers in the same
+state) lead to states that differ only by renaming them, so one nav stands for both.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+from langbench.logic import Fact
+from langbench.planning.clauses import HELD, IMPOSSIBLE, NOWHERE, Clause, Layout, State, compile_clause
+from langbench.planning.skills import SceneSymbols, held_object, robot_location
+from langbench.planning.task import Literal
+
+
+@lru_cache(maxsize=256)
+def scene_layout(receptacles: tuple[str, ...], containers: frozenset[str]) -> Layout:
+    """The static part of the task, shared by every episode of the same house."""
+    return Layout.of(receptacles, containers)
+
+
+@dataclass(frozen=True, slots=True)
+class SkillTask:
+    """A goal as clauses over the compact states of one scene, ready to search."""
+
+    layout: Layout
+    objects: tuple[str, ...]  # tracked objects, sorted by id (the order pick() breaks ties in)
+    categories: tuple[str, ...]  # per tracked object
+    clauses: tuple[Clause, ...]
+    named: frozenset[int]  # receptacle indices some goal literal names
+    start: State
+
+    @classmethod
+    def build(
+        cls,
+        clauses: Sequence[frozenset[Literal]],
+        initial: frozenset[Fact],
+        symbols: SceneSymbols,
+        objects: Sequence[str],
+    ) -> "SkillTask":
+        layout = scene_layout(symbols.receptacles, symbols.containers)
+        tracked = tuple(sorted(objects))
+        index = {obj: i for i, obj in enumerate(tracked)}
+        where: dict[str, int] = {}
+        for fact in initial:
+            if fact[0] in ("on_top", "inside") and fact[1] in index:
+                where[fact[1]] = layout.index(fact[2])
+        held = held_object(initial)
+        opened = 0
+        for fact in initial:
+            if fact[0] == "opened" and fact[1] in symbols.containers:
+                opened |= layout.container_bit[layout.index(fact[1])]
+        start = (
+            layout.index(robot_location(initial)),
+            index[held] if held in index else NOWHERE,
+            opened,
+            tuple(where.get(obj, HELD) for obj in tracked),
+        )
+        compiled = [compile_clause(clause, initial, layout, index) for clause in clauses]
+        names = {arg for clause in clauses for literal in clause for arg in literal.fact[1:]}
+        named = frozenset(i for i, name in enumerate(layout.receptacles) if name in names)
+        return cls(
+            layout, tracked, tuple(symbols.object_category[obj] for obj in tracked),
+            tuple(dict.fromkeys(c for c in compiled if c is not None)), named, start,
+        )
+
+    def heuristic(self, state: State) -> int:
+        layout = self.layout
+        return min((clause.bound(state, layout) for clause in self.clauses), default=IMPOSSIBLE)
+
+    def successors(self, state: State) -> list[tuple[str, State]]:
+        """Every valid skill that changes the state, with the state it leads to."""
+        robot, held, opened, positions = state
+        layout = self.layout
+        bits = layout.container_bit
+        result: list[tuple[str, State]] = []
+        occupied = set(positions)
+        alike: set[tuple[int, bool]] = set()
+        for target, name in enumerate(layout.receptacles):
+            if target == robot:
+                continue
+            if target not in self.named and target not in occupied:
+                kind = (bits[target], bool(opened & bits[target]))
+                if kind in alike:
+                    continue
+                alike.add(kind)
+            result.append((f"nav({name})", (target, held, opened, positions)))
+        if robot == layout.start:
+            return result
+        bit = bits[robot]
+        here = layout.receptacles[robot]
+        if not bit or opened & bit:
+            if held == NOWHERE:
+                seen: set[str] = set()
+                for obj, place in enumerate(positions):
+                    category = self.categories[obj]
+                    if place == robot and category not in seen:
+                        seen.add(category)
+                        moved = positions[:obj] + (HELD,) + positions[obj + 1:]
+                        result.append((f"pick({category})", (robot, obj, opened, moved)))
+            else:
+                moved = positions[:held] + (robot,) + positions[held + 1:]
+                result.append((f"place({here})", (robot, NOWHERE, opened, moved)))
+        if bit:
+            skill = "close" if opened & bit else "open"
+            result.append((f"{skill}({here})", (robot, held, opened ^ bit, positions)))
+        return result
+
+    def search(self, max_steps: int) -> tuple[str, ...] | None:
+        """A shortest skill sequence reaching some clause within max_steps, or None.
+
+        Ties on f go to the deeper node; a node reached again on a shorter path is expanded
+        again, so the plan stays optimal even where the bound is not consistent.
+        """
+        start = self.start
+        h0 = self.heuristic(start)
+        if h0 > max_steps:
+            return None
+        best = {start: 0}
+        parent: dict[State, tuple[State, str]] = {}
+        estimate = {start: h0}
+        frontier = [(h0, 0, 0, start)]
+        counter = 0
+        while frontier:
+            _, negative_g, _, state = heapq.heappop(frontier)
+            g = -negative_g
+            if g > best[state]:
+                continue
+            if estimate[state] == 0:
+                return self._path(parent, state)
+            for skill, child in self.successors(state):
+                if g + 1 >= best.get(child, IMPOSSIBLE):
+                    continue
+                h = estimate.get(child)
+                if h is None:
+                    h = estimate[child] = self.heuristic(child)
+                if g + 1 + h > max_steps:
+                    continue
+                best[child] = g + 1
+                parent[child] = (state, skill)
+                counter += 1
+                heapq.heappush(frontier, (g + 1 + h, -(g + 1), counter, child))
+        return None
+
+    @staticmethod
+    def _path(parent: Mapping[State, tuple[State, str]], state: State) -> tuple[str, ...]:
+        skills = []
+        while state in parent:
+            state, skill = parent[state]
+            skills.append(skill)
+        return tuple(reversed(skills))
