@@ -133,5 +133,24 @@ def schema() -> None:
     emit_json(Episode.model_json_schema())
 
 
+@cli.command()
+@click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, or module:Class built as Class(action_names, rng).")
+@click.option("--data", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root with split subdirectories, or one split directory.")
+@click.option("--harder", is_flag=True, help="The harder variant: an invalid skill ends the episode and success needs STOP.")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the agent's random choices.")
+@json_option
+@user_errors
+def evaluate(agent: str, data: Path, harder: bool, seed: int, as_json: bool) -> None:
+    """Run an agent on every episode and print success and efficiency per split and per aggregate."""
+    from langbench.env.agents import agent_factory
+    from langbench.env.evaluate import evaluate_dataset
+
+    result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed)
+    if as_json:
+        emit_json(result.to_json())
+    else:
+        click.echo(result.table())
+
+
 def main() -> None:
     cli(prog_name="langbench")

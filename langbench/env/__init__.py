@@ -1,0 +1,19 @@
+"""Gymnasium environments over langbench shards, baseline agents and their evaluation.
+
+Importing this package registers `langbench/LanguageRearrangement-v0` and
+`langbench/LanguageRearrangementHarder-v0`; without the import, use
+gymnasium.make("langbench.env:langbench/LanguageRearrangement-v0", data=DIR).
+"""
+
+import gymnasium
+
+from langbench.env.actions import STOP, action_space_names
+from langbench.env.env import LanguageRearrangementEnv
+
+ENV_IDS = ("langbench/LanguageRearrangement-v0", "langbench/LanguageRearrangementHarder-v0")
+
+for _env_id, _harder in zip(ENV_IDS, (False, True)):
+    if _env_id not in gymnasium.registry:
+        gymnasium.register(id=_env_id, entry_point="langbench.env.env:LanguageRearrangementEnv", kwargs={"harder": _harder})
+
+__all__ = ["ENV_IDS", "STOP", "LanguageRearrangementEnv", "action_space_names"]

@@ -1,0 +1,183 @@
+"""The Language Rearrangement environment: an episode from a shard, the fixed skill actions, the paper's reward.
+
+reward = 10 * success + 5 * (new subgoals) - 0.1 * invalid - 0.01 per step. Subgoals are the
+states along the stored optimal plan and are reached in order: step i of the plan makes
+subgoal i true, and each pays once, the first time it holds after all earlier ones did.
+The standard variant ends on success; invalid skills are no-ops. The harder variant ends on the
+first invalid skill and succeeds only on STOP with the goal true. Both truncate after 32 steps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from langbench.env.actions import SkillKind, build_actions
+from langbench.env.dataset import CompiledEpisode, compile_episode, load_episodes
+from langbench.env.observe import CHARSET, TEXT_LENGTH, Observer
+from langbench.env.state import SkillState
+from langbench.episodes import Episode
+from langbench.errors import LangbenchError
+from langbench.logic.evaluate import holds
+from langbench.planning.solve import MAX_STEPS
+from langbench.world import Catalogue, load_catalogue
+
+SUCCESS_REWARD = 10.0
+SUBGOAL_REWARD = 5.0
+INVALID_PENALTY = 0.1
+STEP_PENALTY = 0.01
+IMAGE_SIZE = 128
+
+Observation = dict[str, Any]
+
+
+class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
+    """Rearrange objects in a house as an English instruction asks, one high-level skill per step.
+
+    `data` is a split directory, a dataset root (all its splits) or a sequence of episodes.
+    reset(options={"episode_index": i}) plays episode i; otherwise `np_random` draws one.
+    The reset info carries the stored `plan`: privileged, for oracles and imitation only.
+    """
+
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 2}
+
+    def __init__(
+        self,
+        data: Path | str | Sequence[Episode],
+        *,
+        harder: bool = False,
+        rgb: bool = False,
+        render_mode: str | None = None,
+        catalogue: Catalogue | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise LangbenchError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
+        self.catalogue = catalogue or load_catalogue()
+        self.episodes = load_episodes(data)
+        self.harder = harder
+        self.rgb = rgb
+        self.render_mode = render_mode
+        self.actions = build_actions(self.catalogue)
+        self.action_names = tuple(action.name for action in self.actions)
+        self.action_space = spaces.Discrete(len(self.actions))
+        self.observer = Observer(self.catalogue)
+        observation = self.observer.space()
+        if rgb:
+            observation["rgb"] = spaces.Box(0, 255, (IMAGE_SIZE, IMAGE_SIZE, 3), np.uint8)
+        self.observation_space = spaces.Dict(observation)
+        self._compiled: dict[int, CompiledEpisode] = {}
+        self._camera: Any = None
+        self._current: CompiledEpisode | None = None
+        self._state: SkillState | None = None
+        self._steps = 0
+        self._progress = 0
+        self._feedback = ""
+
+    def _episode(self, index: int) -> CompiledEpisode:
+        compiled = self._compiled.get(index)
+        if compiled is None:
+            episode = self.episodes[index]
+            if len(episode.instruction) > TEXT_LENGTH or not CHARSET.issuperset(episode.instruction):
+                raise LangbenchError(f"instruction does not fit the Text observation ({TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
+            compiled = self._compiled[index] = compile_episode(episode, self.catalogue)
+        return compiled
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Observation, dict[str, Any]]:
+        super().reset(seed=seed)
+        options = options or {}
+        if "episode_index" in options:
+            index = int(options["episode_index"])
+            if not 0 <= index < len(self.episodes):
+                raise LangbenchError(f"episode_index {index} out of range: {len(self.episodes)} episodes")
+        else:
+            index = int(self.np_random.integers(len(self.episodes)))
+        current = self._current = self._episode(index)
+        self._state = SkillState(current.initial, current.symbols)
+        self._steps = 0
+        self._progress = 0
+        self._feedback = self.observer.describe(self._state)
+        if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
+            self._load_camera(current.episode)
+        episode = current.episode
+        info = {"episode_id": episode.episode_id, "split": episode.split, "plan": tuple(episode.plan)}
+        return self._observe(), info
+
+    def step(self, action: np.int64 | int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
+        state, current = self._state, self._current
+        if state is None or current is None:
+            raise LangbenchError("call reset() before step()")
+        act = self.actions[int(action)]
+        self._steps += 1
+        reward = -STEP_PENALTY
+        failure = None
+        success = terminated = False
+        if act.kind is SkillKind.STOP:
+            terminated = True
+            success = self.harder and holds(current.goal, state.facts)
+        else:
+            failure = state.apply(act)
+            if failure is not None:
+                reward -= INVALID_PENALTY
+                terminated = self.harder
+            else:
+                reward += SUBGOAL_REWARD * self._advance(current, state)
+                if not self.harder and holds(current.goal, state.facts):
+                    success = terminated = True
+        if success:
+            reward += SUCCESS_REWARD
+        truncated = not terminated and self._steps >= MAX_STEPS
+        feedback = self.observer.describe(state)
+        if failure is not None:
+            feedback = f"{feedback} {self.observer.failure(act, failure, state)}"
+        self._feedback = feedback
+        info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress}
+        return self._observe(), reward, terminated, truncated, info
+
+    def _advance(self, current: CompiledEpisode, state: SkillState) -> int:
+        """Count the subgoals newly reached, in plan order."""
+        reached = 0
+        subgoals, facts = current.subgoals, state.facts
+        while self._progress < len(subgoals) and subgoals[self._progress] <= facts:
+            self._progress += 1
+            reached += 1
+        return reached
+
+    def _observe(self) -> Observation:
+        assert self._state is not None and self._current is not None
+        observation = {"instruction": self._current.episode.instruction, "feedback": self._feedback, **self.observer.symbolic(self._state)}
+        if self.rgb:
+            observation["rgb"] = self._frame()
+        return observation
+
+    def _load_camera(self, episode: Episode) -> None:
+        from langbench.scenes.camera import HouseCamera
+
+        if self._camera is None:
+            self._camera = HouseCamera(self.catalogue, IMAGE_SIZE)
+        self._camera.load(episode.receptacles, episode.objects)
+
+    def _frame(self) -> np.ndarray:
+        state = self._state
+        assert state is not None
+        where: dict[str, str | None] = {obj: receptacle for receptacle, shelf in state.contents.items() for ids in shelf.values() for obj in ids}
+        if state.held is not None:
+            where[state.held] = None
+        return self._camera.render(state.location, where, state.opened)
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode == "ansi":
+            return self._feedback + "\n"
+        if self.render_mode == "rgb_array":
+            return self._frame()
+        return None
+
+    def close(self) -> None:
+        if self._camera is not None:
+            self._camera.close()
+            self._camera = None
+        super().close()

@@ -1,0 +1,113 @@
+"""What the agent perceives: a symbolic view of the state and one line of English feedback.
+
+The symbolic view holds the robot's location (0 = start, then receptacles in catalogue order), the
+category it holds (0 = none, then categories in catalogue order), how many objects of each
+category it sees where it stands, and which containers are open. Only what is visible from the
+current receptacle is shown: the agent must explore to find objects.
+"""
+
+from __future__ import annotations
+
+import string
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from langbench.env.actions import Action
+from langbench.env.state import Failure, SkillState
+from langbench.planning.skills import START
+from langbench.world import Catalogue
+
+TEXT_LENGTH = 1024
+CHARSET = frozenset(string.ascii_letters + string.digits + string.punctuation + " ")
+_REASONS = {
+    Failure.NOT_IN_SCENE: "there is no {name} in this house",
+    Failure.AT_START: "walk to a receptacle first",
+    Failure.HAND_FULL: "your hand is full",
+    Failure.NOT_HERE: "no {noun} here",
+    Failure.CLOSED: "{here} is closed",
+    Failure.HAND_EMPTY: "you hold nothing",
+    Failure.NOT_THERE: "you are not at {target}",
+    Failure.DOES_NOT_OPEN: "{target} does not open",
+    Failure.ALREADY_OPEN: "{target} is already open",
+    Failure.ALREADY_CLOSED: "{target} is already closed",
+}
+_NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+
+
+def text_space() -> spaces.Text:
+    return spaces.Text(max_length=TEXT_LENGTH, min_length=0, charset="".join(sorted(CHARSET)))
+
+
+def listing(phrases: list[str]) -> str:
+    """'an apple', 'an apple and a cup', 'an apple, a cup and a knife'."""
+    return phrases[0] if len(phrases) == 1 else f"{', '.join(phrases[:-1])} and {phrases[-1]}"
+
+
+class Observer:
+    """Turns a SkillState into observations; every noun and index is computed once per catalogue."""
+
+    def __init__(self, catalogue: Catalogue) -> None:
+        self.receptacle_index = {name: i + 1 for i, name in enumerate(catalogue.receptacles)}
+        self.receptacle_index[START] = 0
+        self.category_index = {name: i for i, name in enumerate(catalogue.categories)}
+        self.containers = tuple(name for name, r in catalogue.receptacles.items() if r.opens)
+        self.place_noun = {name: f"the {r.noun}" for name, r in catalogue.receptacles.items()}
+        self.place_noun[START] = "the start"
+        self.one = {name: c.with_article for name, c in catalogue.categories.items()}
+        self.many = {name: c.plural_noun for name, c in catalogue.categories.items()}
+        self.noun = {name: c.noun for name, c in catalogue.categories.items()}
+        self.categories = len(catalogue.categories)
+
+    def space(self) -> dict[str, spaces.Space[Any]]:
+        return {
+            "instruction": text_space(),
+            "feedback": text_space(),
+            "location": spaces.Discrete(len(self.receptacle_index)),
+            "holding": spaces.Discrete(self.categories + 1),
+            "visible": spaces.Box(0, 255, (self.categories,), np.uint8),
+            "opened": spaces.MultiBinary(len(self.containers)),
+        }
+
+    def symbolic(self, state: SkillState) -> dict[str, Any]:
+        visible = np.zeros(self.categories, np.uint8)
+        for category, ids in state.visible().items():
+            visible[self.category_index[category]] = len(ids)
+        held = state.held
+        return {
+            "location": self.receptacle_index[state.location],
+            "holding": 0 if held is None else self.category_index[state.category[held]] + 1,
+            "visible": visible,
+            "opened": np.array([name in state.opened for name in self.containers], np.int8),
+        }
+
+    def describe(self, state: SkillState) -> str:
+        """'You are at the sink. You see an apple and two cups. You hold a knife.'"""
+        here = state.location
+        place = self.place_noun[here]
+        parts = [f"You are at {place}."]
+        if here in state.containers and here not in state.opened:
+            parts.append(f"{place.capitalize()} is closed.")
+        elif here != START:
+            seen = state.visible()
+            things = [self.one[c] if len(ids) == 1 else f"{self._count(len(ids))} {self.many[c]}" for c, ids in sorted(seen.items())]
+            parts.append(f"You see {listing(things)}." if things else "You see nothing here.")
+        if state.held is not None:
+            parts.append(f"You hold {self.one[state.category[state.held]]}.")
+        return " ".join(parts)
+
+    def failure(self, action: Action, failure: Failure, state: SkillState) -> str:
+        """'pick(knife) failed: no knife here.'"""
+        argument = action.argument
+        reason = _REASONS[failure].format(
+            name=argument.replace("_", " "),
+            noun=self.noun.get(argument, argument),
+            target=self.place_noun.get(argument, argument),
+            here=self.place_noun[state.location],
+        )
+        return f"{action.name} failed: {reason}."
+
+    @staticmethod
+    def _count(number: int) -> str:
+        return _NUMBERS[number] if number < len(_NUMBERS) else str(number)

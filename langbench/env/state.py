@@ -1,0 +1,128 @@
+"""An indexed, mutable copy of the skill semantics of `planning.skills`, fast enough for RL.
+
+`apply_skill` rebuilds a frozenset per step; here each receptacle keeps its objects by category
+in id order, so pick(category) is a dict lookup. The fact set is updated in place alongside, so
+the goal is still checked by `logic.holds` on facts. tests/env/test_state.py replays random
+action sequences through both and requires the same validity and the same facts at every step:
+there is one semantics, this is only its fast path.
+"""
+
+from __future__ import annotations
+
+import bisect
+import enum
+
+from langbench.env.actions import Action, SkillKind
+from langbench.logic import Fact
+from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols, held_object, robot_location
+
+
+class Failure(enum.Enum):
+    """Why a skill was invalid; the feedback line tells a language agent."""
+
+    NOT_IN_SCENE = "not_in_scene"
+    AT_START = "at_start"
+    HAND_FULL = "hand_full"
+    NOT_HERE = "not_here"
+    CLOSED = "closed"
+    HAND_EMPTY = "hand_empty"
+    NOT_THERE = "not_there"
+    DOES_NOT_OPEN = "does_not_open"
+    ALREADY_OPEN = "already_open"
+    ALREADY_CLOSED = "already_closed"
+
+
+class SkillState:
+    """The robot's location, its hand, each receptacle's objects and each container's door, plus the facts."""
+
+    __slots__ = ("facts", "location", "held", "contents", "opened", "containers", "receptacles", "category")
+
+    def __init__(self, initial: frozenset[Fact], symbols: SceneSymbols) -> None:
+        self.facts: set[Fact] = set(initial)
+        self.location = robot_location(initial)
+        self.held = held_object(initial)
+        self.containers = symbols.containers
+        self.receptacles = frozenset(symbols.receptacles)
+        self.category = symbols.object_category
+        self.contents: dict[str, dict[str, list[str]]] = {name: {} for name in symbols.receptacles}
+        self.opened: set[str] = set()
+        for fact in initial:
+            if fact[0] == "on_top" or fact[0] == "inside":
+                self.contents[fact[2]].setdefault(self.category[fact[1]], []).append(fact[1])
+            elif fact[0] == "opened":
+                self.opened.add(fact[1])
+        for shelf in self.contents.values():
+            for ids in shelf.values():
+                ids.sort()
+
+    def visible(self) -> dict[str, list[str]]:
+        """The objects the robot can see and pick here, by category; nothing inside a closed container."""
+        here = self.location
+        if here == START or (here in self.containers and here not in self.opened):
+            return {}
+        return self.contents[here]
+
+    def apply(self, action: Action) -> Failure | None:
+        """Execute one skill in place; on failure nothing changes and the reason is returned."""
+        kind, argument, here, facts = action.kind, action.argument, self.location, self.facts
+        if kind is SkillKind.NAV:
+            if argument not in self.receptacles:
+                return Failure.NOT_IN_SCENE
+            facts.discard(("robot_at", here))
+            facts.add(("robot_at", argument))
+            self.location = argument
+            return None
+        if kind is SkillKind.PICK:
+            if here == START:
+                return Failure.AT_START
+            if self.held is not None:
+                return Failure.HAND_FULL
+            if here in self.containers and here not in self.opened:
+                return Failure.CLOSED
+            ids = self.contents[here].get(argument)
+            if not ids:
+                return Failure.NOT_HERE
+            obj = ids.pop(0)
+            if not ids:
+                del self.contents[here][argument]
+            facts.discard(("inside" if here in self.containers else "on_top", obj, here))
+            facts.discard(HAND_EMPTY)
+            facts.add(("holding", obj))
+            self.held = obj
+            return None
+        if kind is SkillKind.PLACE:
+            held = self.held
+            if held is None:
+                return Failure.HAND_EMPTY
+            if argument != here:
+                return Failure.NOT_THERE if argument in self.receptacles else Failure.NOT_IN_SCENE
+            if here in self.containers:
+                if here not in self.opened:
+                    return Failure.CLOSED
+                facts.add(("inside", held, here))
+            else:
+                facts.add(("on_top", held, here))
+            facts.discard(("holding", held))
+            facts.add(HAND_EMPTY)
+            bisect.insort(self.contents[here].setdefault(self.category[held], []), held)
+            self.held = None
+            return None
+        return self._door(kind is SkillKind.OPEN, argument)
+
+    def _door(self, opening: bool, argument: str) -> Failure | None:
+        if argument not in self.receptacles:
+            return Failure.NOT_IN_SCENE
+        if argument != self.location:
+            return Failure.NOT_THERE
+        if argument not in self.containers:
+            return Failure.DOES_NOT_OPEN
+        if (argument in self.opened) == opening:
+            return Failure.ALREADY_OPEN if opening else Failure.ALREADY_CLOSED
+        before, after = ("closed", "opened") if opening else ("opened", "closed")
+        self.facts.discard((before, argument))
+        self.facts.add((after, argument))
+        if opening:
+            self.opened.add(argument)
+        else:
+            self.opened.discard(argument)
+        return None

@@ -1,0 +1,174 @@
+"""A 128x128 RGB view of a house from pybullet's TinyRenderer: what the robot sees where it stands.
+
+Receptacles are coloured boxes (containers a hollow shell with a door while closed), objects the
+catalogue primitives in their catalogue colour. Objects keep their settled pose until the agent
+moves them; a placed object goes to the next free slot of its receptacle, a held one out of view.
+Where objects rest is read off the episode's settled poses, so any furniture model fits.
+The camera stands in front of the robot's receptacle looking at it; at the start it overlooks the room.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence, Set
+from typing import Protocol
+
+import numpy as np
+
+from langbench.scenes.physics import _c_stdout_silenced, pybullet
+from langbench.world import Catalogue
+
+_COLOURS = {
+    "black": (0.1, 0.1, 0.1), "blue": (0.15, 0.3, 0.85), "brown": (0.45, 0.3, 0.15), "green": (0.2, 0.65, 0.25),
+    "grey": (0.5, 0.5, 0.5), "orange": (1.0, 0.55, 0.1), "pink": (1.0, 0.6, 0.7), "purple": (0.5, 0.2, 0.6),
+    "red": (0.85, 0.1, 0.1), "silver": (0.75, 0.75, 0.8), "white": (0.95, 0.95, 0.95), "yellow": (0.95, 0.85, 0.15),
+    "multicoloured": (0.9, 0.4, 0.8),
+}
+_FURNITURE = {"black_table": (0.15, 0.15, 0.15), "brown_table": (0.5, 0.33, 0.18), "sofa": (0.35, 0.4, 0.6)}
+_WOOD = (0.75, 0.65, 0.5)
+_WHITE_GOODS = (0.85, 0.87, 0.9)
+_HIDDEN = (0.0, 0.0, -10.0)
+WALL = 0.03  # thickness of container panels
+
+
+class ReceptacleLike(Protocol):
+    name: str
+    kind: str
+    position: tuple[float, float, float]
+    yaw: float
+    size: tuple[float, float, float]
+    opened: bool
+
+
+class ObjectLike(Protocol):
+    id: str
+    category: str
+    position: tuple[float, float, float]
+    receptacle: str
+    orientation: tuple[float, float, float, float]
+
+
+def _quaternion(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+class HouseCamera:
+    """One pybullet DIRECT client holding visual-only bodies of the current episode's house."""
+
+    def __init__(self, catalogue: Catalogue, size: int = 128) -> None:
+        self.catalogue = catalogue
+        self.size = size
+        with _c_stdout_silenced():
+            self.client = pybullet.connect(pybullet.DIRECT)
+        self._bodies: dict[str, int] = {}
+        self._where: dict[str, str | None] = {}
+        self._category: dict[str, str] = {}
+        self._doors: dict[str, int] = {}
+        self._door_pose: dict[str, tuple[tuple[float, float, float], tuple[float, float, float, float]]] = {}
+        self._opened: set[str] = set()
+        self._receptacles: dict[str, ReceptacleLike] = {}
+        self._slots: dict[str, int] = {}
+        self._rest: dict[str, float] = {}
+        self._projection = pybullet.computeProjectionMatrixFOV(70.0, 1.0, 0.05, 20.0)
+
+    def close(self) -> None:
+        pybullet.disconnect(self.client)
+
+    def _box(self, half: tuple[float, float, float], rgb: tuple[float, float, float], position: tuple[float, float, float], yaw: float) -> int:
+        shape = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=(*rgb, 1.0), physicsClientId=self.client)
+        return pybullet.createMultiBody(0, -1, shape, basePosition=position, baseOrientation=_quaternion(yaw), physicsClientId=self.client)
+
+    def _local(self, receptacle: ReceptacleLike, x: float, y: float, z: float) -> tuple[float, float, float]:
+        cos, sin = math.cos(receptacle.yaw), math.sin(receptacle.yaw)
+        px, py, _ = receptacle.position
+        return (px + cos * x - sin * y, py + sin * x + cos * y, z)
+
+    def load(self, receptacles: Sequence[ReceptacleLike], objects: Sequence[ObjectLike]) -> None:
+        """Rebuild the scene for a new episode."""
+        client = self.client
+        pybullet.resetSimulation(physicsClientId=client)
+        self._bodies.clear(), self._where.clear(), self._category.clear(), self._doors.clear(), self._door_pose.clear(), self._slots.clear(), self._rest.clear()
+        self._receptacles = {r.name: r for r in receptacles}
+        self._opened = {r.name for r in receptacles if r.opened}
+        for obj in objects:
+            bottom = obj.position[2] - self.catalogue.categories[obj.category].size[2] / 2
+            self._rest[obj.receptacle] = min(bottom, self._rest.get(obj.receptacle, bottom))
+        for r in receptacles:
+            self._rest.setdefault(r.name, r.size[2] * (0.5 if r.kind == "container" else 1.0))
+        self._box((8.0, 8.0, 0.01), (0.6, 0.55, 0.5), (3.5, 3.0, -0.01), 0.0)
+        for r in receptacles:
+            sx, sy, sz = r.size
+            if r.kind != "container":
+                self._box((sx / 2, sy / 2, sz / 2), _FURNITURE.get(r.name, _WOOD), self._local(r, 0, 0, sz / 2), r.yaw)
+                continue
+            shelf = min(self._rest[r.name], sz - 2 * WALL)
+            for half, centre in (
+                ((sx / 2, WALL, sz / 2), (0.0, -sy / 2 + WALL, sz / 2)),
+                ((WALL, sy / 2, sz / 2), (-sx / 2 + WALL, 0.0, sz / 2)),
+                ((WALL, sy / 2, sz / 2), (sx / 2 - WALL, 0.0, sz / 2)),
+                ((sx / 2, sy / 2, WALL), (0.0, 0.0, sz - WALL)),
+                ((sx / 2, sy / 2, WALL), (0.0, 0.0, shelf - WALL)),
+            ):
+                self._box(half, _WHITE_GOODS, self._local(r, *centre), r.yaw)
+            pose = (self._local(r, 0.0, sy / 2 - WALL, sz / 2), _quaternion(r.yaw))
+            self._door_pose[r.name] = pose
+            self._doors[r.name] = self._box((sx / 2, WALL, sz / 2), (0.7, 0.72, 0.75), pose[0], r.yaw)
+            if r.name in self._opened:
+                self._move(self._doors[r.name], _HIDDEN, (0.0, 0.0, 0.0, 1.0))
+        for obj in objects:
+            self._bodies[obj.id] = self._object(obj)
+            self._where[obj.id] = obj.receptacle
+            self._category[obj.id] = obj.category
+
+    def _object(self, obj: ObjectLike) -> int:
+        spec = self.catalogue.categories[obj.category]
+        rgba = (*_COLOURS.get(spec.colour, (0.5, 0.5, 0.5)), 1.0)
+        sx, sy, sz = spec.size
+        if spec.shape == "sphere":
+            shape = pybullet.createVisualShape(pybullet.GEOM_SPHERE, radius=min(spec.size) / 2, rgbaColor=rgba, physicsClientId=self.client)
+        elif spec.shape == "cylinder":
+            shape = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=min(sx, sy) / 2, length=sz, rgbaColor=rgba, physicsClientId=self.client)
+        else:
+            shape = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=(sx / 2, sy / 2, sz / 2), rgbaColor=rgba, physicsClientId=self.client)
+        return pybullet.createMultiBody(0, -1, shape, basePosition=obj.position, baseOrientation=obj.orientation, physicsClientId=self.client)
+
+    def _move(self, body: int, position: tuple[float, float, float], orientation: tuple[float, float, float, float]) -> None:
+        pybullet.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
+
+    def _slot(self, category: str, receptacle: str) -> tuple[float, float, float]:
+        """Where an object the agent placed rests: slots in a 4 x 2 grid over the support region, then stacked."""
+        r = self._receptacles[receptacle]
+        k = self._slots.get(receptacle, 0)
+        self._slots[receptacle] = k + 1
+        column, row, layer = k % 4, (k // 4) % 2, k // 8
+        half_x, half_y = r.size[0] / 2 - 0.1, r.size[1] / 2 - 0.1
+        half_z = self.catalogue.categories[category].size[2] / 2
+        return self._local(r, (column - 1.5) * half_x / 2, (row - 0.5) * half_y, self._rest[receptacle] + half_z + 0.1 * layer)
+
+    def render(self, location: str, where: Mapping[str, str | None], opened: Set[str]) -> np.ndarray:
+        """The view from `location` after moving bodies to `where` (object -> receptacle, None when held)."""
+        for obj, receptacle in where.items():
+            if self._where.get(obj) == receptacle:
+                continue
+            self._where[obj] = receptacle
+            position = _HIDDEN if receptacle is None else self._slot(self._category[obj], receptacle)
+            self._move(self._bodies[obj], position, (0.0, 0.0, 0.0, 1.0))
+        for name, door in self._doors.items():
+            if name in opened and name not in self._opened:
+                self._move(door, _HIDDEN, (0.0, 0.0, 0.0, 1.0))
+            elif name not in opened and name in self._opened:
+                self._move(door, *self._door_pose[name])
+        self._opened = set(opened)
+        view = pybullet.computeViewMatrix(*self._viewpoint(location), (0.0, 0.0, 1.0))
+        _, _, rgba, _, _ = pybullet.getCameraImage(
+            self.size, self.size, view, self._projection, renderer=pybullet.ER_TINY_RENDERER, physicsClientId=self.client
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(self.size, self.size, 4)[:, :, :3].copy()
+
+    def _viewpoint(self, location: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        receptacle = self._receptacles.get(location)
+        if receptacle is None:
+            return (3.5, 3.0, 2.6), (3.5, 4.5, 0.5)
+        sy = receptacle.size[1]
+        look = self._rest[location]
+        return self._local(receptacle, 0.0, sy / 2 + 0.8, look + 0.7), self._local(receptacle, 0.0, 0.0, look)

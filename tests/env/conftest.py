@@ -1,0 +1,30 @@
+"""A small generated train split for the env tests, made once per session."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from langbench.episodes import Episode
+from langbench.env.dataset import load_split
+from langbench.pipeline.generate import generate_split
+from langbench.pipeline.splits import load_splits
+
+
+@pytest.fixture(scope="session")
+def env_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A dataset root holding one train split of ten episodes in two shards."""
+    root = tmp_path_factory.mktemp("env_dataset")
+    generate_split(load_splits()["train"], root / "train", episodes=10, seed=11, workers=1, shard_size=5)
+    return root
+
+
+@pytest.fixture(scope="session")
+def env_split(env_root: Path) -> Path:
+    return env_root / "train"
+
+
+@pytest.fixture(scope="session")
+def env_episodes(env_split: Path) -> list[Episode]:
+    return load_split(env_split)

@@ -1,0 +1,149 @@
+"""The Gymnasium contract: check_env for both ids, seeded determinism, the stored plans replayed, the reward."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from langbench.env import ENV_IDS, LanguageRearrangementEnv, action_space_names
+from langbench.env.env import INVALID_PENALTY, STEP_PENALTY, SUBGOAL_REWARD, SUCCESS_REWARD
+from langbench.env.state import Failure
+from langbench.episodes import Episode
+from langbench.errors import LangbenchError
+from langbench.planning.skills import parse_skill
+from langbench.planning.solve import MAX_STEPS
+from langbench.world import load_catalogue
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_check_env_passes(env_id: str, env_split: Path) -> None:
+    env = gym.make(env_id, data=env_split)
+    check_env(env.unwrapped)
+    env.close()
+
+
+def test_action_space_is_every_parameterization_then_stop() -> None:
+    catalogue = load_catalogue()
+    names = action_space_names(catalogue)
+    receptacles, containers = len(catalogue.receptacles), sum(r.opens for r in catalogue.receptacles.values())
+    assert len(names) == len(set(names)) == 2 * receptacles + len(catalogue.categories) + 2 * containers + 1
+    assert names[-1] == "STOP"
+    assert {parse_skill(name)[0] for name in names[:-1]} == {"nav", "pick", "place", "open", "close"}
+    assert "pick(mug)" in names and "open(fridge)" in names and "open(sink)" not in names
+
+
+def test_seeded_reset_is_deterministic(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    firsts = []
+    for seed in range(6):
+        observation, info = env.reset(seed=seed)
+        again, info_again = env.reset(seed=seed)
+        assert info == info_again
+        assert observation["instruction"] == again["instruction"] and observation["feedback"] == again["feedback"]
+        firsts.append(info["episode_id"])
+    assert len(set(firsts)) > 1, "different seeds should draw different episodes"
+    trajectories = []
+    for _ in range(2):
+        env.reset(seed=3)
+        env.action_space.seed(3)
+        trajectories.append([env.step(env.action_space.sample())[1:4] for _ in range(10)])
+    assert trajectories[0] == trajectories[1]
+
+
+def expected_return(episode: Episode, harder: bool) -> float:
+    steps = len(episode.plan) + (1 if harder else 0)
+    return SUCCESS_REWARD + SUBGOAL_REWARD * len(episode.subgoals) - STEP_PENALTY * steps
+
+
+@pytest.mark.parametrize("harder", [False, True])
+def test_every_stored_plan_succeeds_with_the_expected_reward(env_split: Path, env_episodes: list[Episode], harder: bool) -> None:
+    env = LanguageRearrangementEnv(env_split, harder=harder)
+    for index, episode in enumerate(env_episodes):
+        _, info = env.reset(options={"episode_index": index})
+        assert info["plan"] == tuple(episode.plan)
+        skills = [*episode.plan, "STOP"] if harder else episode.plan
+        total, done = 0.0, False
+        for number, skill in enumerate(skills, start=1):
+            assert not done, f"{episode.episode_id}: ended before {skill}"
+            _, reward, terminated, truncated, step_info = env.step(env.action_names.index(skill))
+            total += reward
+            assert not step_info["invalid"] and not truncated
+            done = terminated
+        assert done and step_info["success"], episode.episode_id
+        assert step_info["subgoals_reached"] == len(episode.subgoals)
+        assert total == pytest.approx(expected_return(episode, harder)), episode.episode_id
+
+
+def test_invalid_skill_is_a_penalised_no_op_in_the_standard_variant(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    before, _ = env.reset(seed=0)
+    after, reward, terminated, truncated, info = env.step(env.action_names.index("place(sofa)"))
+    assert reward == pytest.approx(-INVALID_PENALTY - STEP_PENALTY)
+    assert not terminated and not truncated and info["invalid"] and info["failure"] is Failure.HAND_EMPTY
+    for key in ("location", "holding"):
+        assert after[key] == before[key]
+    assert np.array_equal(after["visible"], before["visible"]) and np.array_equal(after["opened"], before["opened"])
+    assert after["feedback"] == "You are at the start. place(sofa) failed: you hold nothing."
+
+
+def test_harder_variant_ends_on_invalid_and_needs_stop(env_split: Path, env_episodes: list[Episode]) -> None:
+    env = LanguageRearrangementEnv(env_split, harder=True)
+    env.reset(options={"episode_index": 0})
+    _, _, terminated, _, info = env.step(env.action_names.index("place(sofa)"))
+    assert terminated and info["invalid"] and not info["success"]
+    env.reset(options={"episode_index": 0})
+    _, reward, terminated, _, info = env.step(env.action_names.index("STOP"))
+    assert terminated and not info["success"] and reward == pytest.approx(-STEP_PENALTY)
+
+
+def test_thirty_two_steps_truncate(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    env.reset(seed=1)
+    nav = env.action_names.index("nav(sofa)")
+    ends = [env.step(nav)[2:4] for _ in range(MAX_STEPS)]
+    assert ends[-1] == (False, True) and all(end == (False, False) for end in ends[:-1])
+
+
+def test_feedback_describes_what_the_robot_sees(env_split: Path, env_episodes: list[Episode]) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    catalogue = load_catalogue()
+    episode = env_episodes[0]
+    env.reset(options={"episode_index": 0})
+    source = next(parse_skill(skill)[1] for skill in episode.plan if skill.startswith("nav("))
+    observation = env.step(env.action_names.index(f"nav({source})"))[0]
+    assert observation["feedback"].startswith(f"You are at the {catalogue.receptacles[source].noun}. You see ")
+    here = {obj.category for obj in episode.objects if obj.receptacle == source}
+    assert all(catalogue.categories[c].noun in observation["feedback"] for c in here)
+    absent = next(c for c in catalogue.categories if c not in here)
+    observation = env.step(env.action_names.index(f"pick({absent})"))[0]
+    assert observation["feedback"].endswith(f"pick({absent}) failed: no {catalogue.categories[absent].noun} here.")
+    visible = {name for i, name in enumerate(catalogue.categories) if observation["visible"][i]}
+    assert visible == here
+
+
+def test_closed_containers_hide_their_contents(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    env.reset(options={"episode_index": 0})
+    closed = env.step(env.action_names.index("nav(fridge)"))[0]
+    assert closed["feedback"] == "You are at the fridge. The fridge is closed." and not closed["visible"].any()
+    opened = env.step(env.action_names.index("open(fridge)"))[0]
+    assert opened["opened"][0] == 1 and "closed" not in opened["feedback"]
+
+
+def test_rgb_observation(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split, rgb=True)
+    first, _ = env.reset(seed=0)
+    assert first["rgb"].shape == (128, 128, 3) and first["rgb"].dtype == np.uint8
+    frames = [env.step(env.action_names.index(f"nav({name})"))[0]["rgb"] for name in ("sink", "sofa")]
+    assert env.observation_space.contains(env.step(0)[0])
+    assert not np.array_equal(frames[0], frames[1]) and frames[0].std() > 5
+    env.close()
+
+
+def test_missing_dataset_is_a_langbench_error(tmp_path: Path) -> None:
+    with pytest.raises(LangbenchError, match="dataset"):
+        LanguageRearrangementEnv(tmp_path / "nowhere")
