@@ -24,7 +24,7 @@ categories:
   hammer:      {group: tool,        size: [0.32, 0.12, 0.03], shape: box,      colour: grey,   form: heavy,       material: metal,   uses: [drive a nail into the wall]}
   screwdriver: {group: tool,        size: [0.20, 0.03, 0.03], shape: cylinder, colour: red,    form: slender,     material: metal,   uses: [tighten a loose screw]}
   padlock:     {group: tool,        size: [0.05, 0.02, 0.08], shape: box,      colour: silver, form: small,       material: metal,   uses: [lock the garden shed]}
-  scissors:    {group: tool,        size: [0.20, 0.08, 0.02], shape: box,      colour: orange, form: sharp,       material: metal,   uses: [cut a piece of paper in half]}
+  scissors:    {group: tool,        size: [0.20, 0.08, 0.02], shape: box,      colour: orange, form: sharp,       material: metal,   uses: [cut a piece of paper in half], display: pair of scissors, plural: pairs of scissors}
   block:       {group: toy,         size: [0.05, 0.05, 0.05], shape: box,      colour: green,  form: cube-shaped, material: wooden,  uses: [build a little tower]}
   drill:       {group: tool,        size: [0.18, 0.07, 0.18], shape: box,      colour: yellow, form: bulky,       material: plastic, uses: [make a hole in a wooden board]}
   spatula:     {group: kitchenware, size: [0.33, 0.08, 0.02], shape: box,      colour: black,  form: flat,        material: plastic, uses: [flip the pancakes in the pan]}
@@ -42,7 +42,7 @@ categories:
   box:         {group: household,   size: [0.16, 0.06, 0.20], shape: box,      colour: brown,  form: rectangular, material: cardboard, uses: [pack a gift for a friend], plural: boxes}
   banana:      {group: fruit,       size: [0.19, 0.04, 0.04], shape: box,      colour: yellow, form: curved,      material: organic, uses: [feed a hungry monkey]}
   strawberry:  {group: fruit,       size: [0.03, 0.03, 0.04], shape: sphere,   colour: red,    form: small,       material: organic, uses: [top a cake with a small red berry], plural: strawberries}
-  lego:        {group: toy,         size: [0.06, 0.03, 0.02], shape: box,      colour: red,    form: studded,     material: plastic, uses: [finish building a toy castle]}
+  lego:        {group: toy,         size: [0.06, 0.03, 0.02], shape: box,      colour: red,    form: studded,     material: plastic, uses: [finish building a toy castle], display: Lego brick}
   rubiks cube: {group: toy,         size: [0.06, 0.06, 0.06], shape: box,      colour: multicoloured, form: cube-shaped, material: plastic, uses: [solve a colourful puzzle], display: Rubik's cube}
   book:        {group: household,   size: [0.23, 0.16, 0.03], shape: box,      colour: green,  form: rectangular, material: paper,   uses: [read a story before bed]}
   bowl:        {group: kitchenware, size: [0.16, 0.16, 0.06], shape: cylinder, colour: white,  form: hollow,      material: ceramic, uses: [eat a serving of cereal]}

@@ -4,22 +4,30 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from langbench.errors import Rejection
+from langbench.grounding.house_view import GroundingContext
+from langbench.grounding.referring import describe
+from langbench.grounding.spatial import position_phrase
+from langbench.grounding.surface import Forms, realise
 from langbench.logic import Expr, substitute
-from langbench.templates import Template
-from langbench.grounding.surface import realise
+from langbench.templates import Refer, Template
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE
+
+__all__ = ["GroundedTask", "GroundingContext", "ObjectRequest", "RejectReason", "candidates", "ground_template"]
 
 
 class RejectReason(str, enum.Enum):
     """Why a grounding attempt produced no episode."""
 
     NO_CANDIDATES = "no_entity_fits_placeholder"
+    NOT_IN_HOUSE = "chosen_receptacle_not_in_house"
+    NO_NEIGHBOUR = "receptacle_has_no_neighbour"
+    NO_DESCRIPTION = "no_unambiguous_description"
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,18 +37,6 @@ class ObjectRequest:
     category: str
     receptacle: str | None
     count: int = 1
-
-
-@dataclass(frozen=True, slots=True)
-class GroundingContext:
-    """What grounding may know of the house chosen for the episode.
-
-    `neighbours` maps each receptacle to its (left, right) neighbours as seen facing it
-    (None at a corner); it comes from the house geometry (scenes/), passed in as plain data.
-    """
-
-    receptacles: tuple[str, ...]
-    neighbours: Mapping[str, tuple[str | None, str | None]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,22 +69,28 @@ def candidates(template: Template, name: str, catalogue: Catalogue, categories: 
     return [entity for entity in pool if entity not in placeholder.exclude]
 
 
-def ground_template(
+def partners(template: Template, name: str) -> set[str]:
+    """The placeholders that must differ from `name`."""
+    return {other for pair in template.distinct if name in pair for other in pair if other != name}
+
+
+def bind(
     template: Template,
     catalogue: Catalogue,
     rng: np.random.Generator,
     categories: tuple[str, ...],
     context: GroundingContext,
-    phrasing_index: int | None = None,
-) -> GroundedTask:
-    """Bind placeholders in declaration order, each drawn uniformly from what the constraints leave.
-
-    `categories` is the split's allowed object categories (train never sees held-out ones).
-    Raises Rejection when a placeholder has no candidate left.
-    """
-    binding: dict[str, str] = {}
+    fixed: Mapping[str, str],
+) -> dict[str, str]:
+    """Fill the placeholders `fixed` leaves open, in declaration order, uniformly under the constraints."""
+    binding = dict(fixed)
+    for name, entity in fixed.items():
+        if entity in catalogue.receptacles and entity not in context.receptacles:
+            raise Rejection(RejectReason.NOT_IN_HOUSE, f"{template.family}.{name}={entity}")
     for name in template.placeholders:
-        taken = {binding[other] for pair in template.distinct if name in pair for other in pair if other in binding}
+        if name in binding:
+            continue
+        taken = {binding[other] for other in partners(template, name) if other in binding}
         pool = [
             entity for entity in candidates(template, name, catalogue, categories)
             if entity not in taken and (entity in context.receptacles or entity not in catalogue.receptacles)
@@ -96,18 +98,77 @@ def ground_template(
         if not pool:
             raise Rejection(RejectReason.NO_CANDIDATES, f"{template.family}.{name}")
         binding[name] = pool[int(rng.integers(len(pool)))]
+    return {name: binding[name] for name in template.placeholders}
+
+
+def _referring_forms(
+    template: Template, binding: dict[str, str], catalogue: Catalogue, rng: np.random.Generator, context: GroundingContext
+) -> tuple[dict[str, Forms], set[str]]:
+    """Forms of the placeholders not named by their noun, and the look-alike categories to keep out."""
+    named: dict[str, Forms] = {}
+    rivals: set[str] = set()
+    objects = {binding[n] for n, p in template.placeholders.items() if binding[n] in catalogue.categories}
+    for name, placeholder in template.placeholders.items():
+        entity = binding[name]
+        if placeholder.refer is Refer.APPEARANCE:
+            description = describe(entity, catalogue, rng, frozenset(objects - {entity}))
+            if description is None:
+                raise Rejection(RejectReason.NO_DESCRIPTION, f"{template.family}.{name}={entity}")
+            named[name] = description.forms()
+            rivals |= description.rivals
+        elif placeholder.refer is Refer.POSITION:
+            phrase = position_phrase(entity, catalogue, context, rng)
+            if phrase is None:
+                raise Rejection(RejectReason.NO_NEIGHBOUR, f"{template.family}.{name}={entity}")
+            named[name] = {None: phrase}
+        elif placeholder.refer is Refer.USE:
+            uses = catalogue.categories[entity].uses
+            named[name] = {None: uses[int(rng.integers(len(uses)))]}
+    return named, rivals
+
+
+def ground_template(
+    template: Template,
+    catalogue: Catalogue,
+    rng: np.random.Generator,
+    categories: tuple[str, ...],
+    context: GroundingContext,
+    phrasing_index: int | None = None,
+    choice: tuple[int, Mapping[str, str]] | None = None,
+) -> GroundedTask:
+    """Bind placeholders, each drawn uniformly from what the constraints leave, and write the sentence.
+
+    `categories` is the split's allowed object categories (train never sees held-out ones).
+    `choice` = (phrasing index, binding of some placeholders), e.g. one entry of
+    `instruction_space`, fixes the sentence; the rest (hidden sources) is sampled.
+    Raises Rejection when a placeholder has no candidate left or cannot be referred to in this house.
+    """
+    fixed: Mapping[str, str] = {}
+    if choice is not None:
+        phrasing_index, fixed = choice
+    binding = bind(template, catalogue, rng, categories, context, fixed)
     if phrasing_index is None:
         phrasing_index = int(rng.integers(len(template.phrasings)))
+    named, rivals = _referring_forms(template, binding, catalogue, rng, context)
     requests = []
     for start in template.starts:
         low, high = start.count
         requests.append(ObjectRequest(binding[start.object], binding[start.at], int(rng.integers(low, high + 1))))
+    opened = set()
+    for name, chance in template.start_open.items():
+        container = binding.get(name, name)
+        if container not in context.receptacles:
+            raise Rejection(RejectReason.NOT_IN_HOUSE, f"{template.family}.start_open={container}")
+        if rng.random() < chance:
+            opened.add(container)
+    bound_objects = {entity for entity in binding.values() if entity in catalogue.categories}
     return GroundedTask(
         family=template.family,
         phrasing_index=phrasing_index,
         binding=tuple(binding.items()),
         goal=substitute(template.goal_tree, binding),
-        instruction=realise(template.phrasings[phrasing_index], binding, catalogue),
+        instruction=realise(template.phrasings[phrasing_index], binding, catalogue, named),
         requests=tuple(requests),
-        avoid_in_clutter=frozenset(request.category for request in requests),
+        avoid_in_clutter=frozenset(bound_objects | rivals),
+        opened=frozenset(opened),
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
@@ -20,7 +20,7 @@ def _line_of(node: yaml.Node, path: tuple[int | str, ...]) -> int:
     line = node.start_mark.line + 1
     for key in path:
         if isinstance(node, yaml.MappingNode):
-            match = next((v for k, v in node.value if k.value == key), None)
+            match = next((v for k, v in node.value if getattr(k, "value", None) == key), None)
         elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
             match = node.value[key]
         else:
@@ -31,34 +31,60 @@ def _line_of(node: yaml.Node, path: tuple[int | str, ...]) -> int:
     return line
 
 
-def load_template_file(path: Path) -> list[Template]:
-    """The templates of one file: a mapping with a `templates:` list."""
+@dataclass
+class ParsedFile:
+    """One template file read leniently: the entries that validate, an error for each that does not."""
+
+    path: Path
+    templates: list[tuple[int, Template]] = field(default_factory=list)  # (index in the file, template)
+    errors: list[TemplateError] = field(default_factory=list)
+    root: yaml.Node | None = None
+
+    def where(self, *path: int | str) -> str:
+        """'file:line' of a node such as ('templates', 3, 'phrasings', 2)."""
+        line = _line_of(self.root, path) if self.root is not None else 1
+        return f"{self.path}:{line}"
+
+
+def parse_template_file(path: Path) -> ParsedFile:
+    """Validate every entry of a file, collecting one error per bad entry instead of stopping at the first."""
+    parsed = ParsedFile(path)
     try:
         text = path.read_text(encoding="utf-8")
-    except (FileNotFoundError, IsADirectoryError, UnicodeDecodeError) as exc:
-        raise TemplateError(f"cannot read template file ({type(exc).__name__})", path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        parsed.errors.append(TemplateError(f"cannot read template file ({type(exc).__name__})", f"{path}:1"))
+        return parsed
     try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        parsed.root = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         line = mark.line + 1 if mark else 1
-        problem = getattr(exc, "problem", None) or "not valid YAML"
-        raise TemplateError(f"YAML: {problem}", f"{path}:{line}") from None
+        problem = " ".join(str(getattr(exc, "problem", None) or "not valid YAML").split())
+        parsed.root = None
+        parsed.errors.append(TemplateError(f"YAML: {problem}", f"{path}:{line}"))
+        return parsed
     if not isinstance(data, dict) or not isinstance(data.get("templates"), list):
-        raise TemplateError("expected a mapping with a 'templates' list", f"{path}:1")
-    templates = []
+        parsed.errors.append(TemplateError("templates: expected a mapping with a 'templates' list", f"{path}:1"))
+        return parsed
     for index, raw in enumerate(data["templates"]):
         try:
-            templates.append(Template.model_validate(raw))
+            parsed.templates.append((index, Template.model_validate(raw)))
         except ValidationError as exc:
             error = exc.errors()[0]
             location = ("templates", index, *error["loc"])
-            line = _line_of(root, location) if root is not None else 1
-            field = ".".join(str(part) for part in location)
-            message = error["msg"].removeprefix("Value error, ")
-            raise TemplateError(f"{field}: {message}", f"{path}:{line}") from None
-    return templates
+            name = ".".join(str(part) for part in location)
+            message = " ".join(error["msg"].removeprefix("Value error, ").split())
+            parsed.errors.append(TemplateError(f"{name}: {message}", parsed.where(*location)))
+    return parsed
+
+
+def load_template_file(path: Path) -> list[Template]:
+    """The templates of one file (a mapping with a `templates:` list); raises its first error."""
+    parsed = parse_template_file(path)
+    if parsed.errors:
+        raise parsed.errors[0]
+    return [template for _, template in parsed.templates]
 
 
 @dataclass(frozen=True)
@@ -78,20 +104,30 @@ class TemplateLibrary:
         return iter(self.templates)
 
 
-def load_library(directory: Path | None = None) -> TemplateLibrary:
-    """Load every *.yaml below `directory` (the packaged library by default) in a stable order."""
+def template_files(directory: Path | None = None) -> tuple[Path, list[Path]]:
+    """The library directory (the packaged one by default) and its *.yaml files in a stable order."""
     directory = directory or templates_dir()
     files = sorted(directory.rglob("*.yaml"))
     if not files:
         raise TemplateError("no template files (*.yaml) found", directory)
+    return directory, files
+
+
+def load_library(directory: Path | None = None) -> TemplateLibrary:
+    """Load every *.yaml below `directory` (the packaged library by default) in a stable order."""
+    directory, files = template_files(directory)
     digest = hashlib.sha256()
     templates: list[Template] = []
     seen: dict[str, Path] = {}
     for path in files:
         digest.update(path.relative_to(directory).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
-        for template in load_template_file(path):
+        parsed = parse_template_file(path)
+        if parsed.errors:
+            raise parsed.errors[0]
+        for index, template in parsed.templates:
             if template.family in seen:
-                raise TemplateError(f"family {template.family!r} is also defined in {seen[template.family]}", path)
+                where = parsed.where("templates", index, "family")
+                raise TemplateError(f"templates.{index}.family: {template.family!r} is also defined in {seen[template.family]}", where)
             seen[template.family] = path
             templates.append(template)
     return TemplateLibrary(tuple(templates), digest.hexdigest())

@@ -2,10 +2,24 @@
 
 A phrasing names placeholders as {name} (bare noun), {name:a} (with its indefinite article)
 or {name:plural}; the goal is a PDDL formula over the same placeholders.
+
+Placeholders say how the sentence refers to their entity (`refer`):
+- `name` (default): the catalogue noun ("apple", "TV stand");
+- `appearance`: an object described by catalogue attributes ("round red fruit"), chosen so that
+  it picks out the bound category in the scene (grounding keeps look-alikes out of the clutter);
+- `position`: a receptacle named by a neighbour ("surface to the left of the sink"); grounding
+  rejects the candidate when the house gives the receptacle no neighbour;
+- `use`: an object implied by a situation it resolves ("tighten a loose screw").
+A `hidden` placeholder (e.g. a source the agent must search for) is bound but named in no phrasing;
+every other placeholder appears in every phrasing. A placeholder that the goal does not mention
+(a distractor of Irrelevant Instruction Text) must have a `starts` entry so its sentence is true.
+`start_open` gives, per container (placeholder or receptacle name), the chance that it starts open:
+1.0 for "close the fridge", 0.5 for the conditional instructions.
 """
 
 from __future__ import annotations
 
+import enum
 import re
 from functools import cached_property
 
@@ -18,6 +32,24 @@ FIELD = re.compile(r"\{([a-z][a-z0-9_]*)(?::([a-z]+))?\}")
 FORMS = ("a", "plural")
 
 
+class Refer(str, enum.Enum):
+    """How a phrasing names the entity bound to a placeholder."""
+
+    NAME = "name"
+    APPEARANCE = "appearance"
+    POSITION = "position"
+    USE = "use"
+
+
+# The forms ({name:form}) each way of referring can produce; None is the bare {name}.
+REFER_FORMS: dict[Refer, tuple[str | None, ...]] = {
+    Refer.NAME: (None, "a", "plural"),
+    Refer.APPEARANCE: (None, "a", "plural"),
+    Refer.POSITION: (None,),
+    Refer.USE: (None,),
+}
+
+
 class Placeholder(BaseModel):
     """An entity slot: `type` is a catalogue type (pickable_object, fruit, surface, container, ...)."""
 
@@ -25,6 +57,8 @@ class Placeholder(BaseModel):
 
     type: str
     exclude: tuple[str, ...] = ()
+    hidden: bool = False
+    refer: Refer = Refer.NAME
 
 
 class StartConstraint(BaseModel):
@@ -35,6 +69,13 @@ class StartConstraint(BaseModel):
     object: str
     at: str
     count: tuple[int, int] = (1, 1)
+
+    @model_validator(mode="after")
+    def _count_range(self) -> "StartConstraint":
+        low, high = self.count
+        if low < 0 or high < low:
+            raise ValueError(f"count must be [low, high] with 0 <= low <= high, got {list(self.count)}")
+        return self
 
 
 class Template(BaseModel):
@@ -48,6 +89,7 @@ class Template(BaseModel):
     placeholders: dict[str, Placeholder]
     distinct: tuple[tuple[str, str], ...] = ()
     starts: tuple[StartConstraint, ...] = ()
+    start_open: dict[str, float] = {}
     goal: str
     phrasings: tuple[str, ...] = Field(min_length=1)
 
@@ -67,7 +109,18 @@ class Template(BaseModel):
             for match in FIELD.finditer(phrasing):
                 if match.group(2) and match.group(2) not in FORMS:
                     raise ValueError(f"unknown form {{{match.group(1)}:{match.group(2)}}} in {phrasing!r}")
+            leftover = FIELD.sub("", phrasing)
+            if "{" in leftover or "}" in leftover:
+                raise ValueError(f"stray brace in {phrasing!r}")
         return phrasings
+
+    @field_validator("start_open")
+    @classmethod
+    def _chances(cls, chances: dict[str, float]) -> dict[str, float]:
+        for name, chance in chances.items():
+            if not 0.0 <= chance <= 1.0:
+                raise ValueError(f"start_open.{name} must be a chance in [0, 1], got {chance}")
+        return chances
 
     @model_validator(mode="after")
     def _names_are_declared(self) -> "Template":
@@ -83,14 +136,33 @@ class Template(BaseModel):
             for name in (start.object, start.at):
                 if name not in declared:
                     raise ValueError(f"starts names undeclared placeholder {name!r}")
+        started = {name for start in self.starts for name in (start.object, start.at)}
+        for name in sorted(declared - used - started):
+            raise ValueError(f"placeholder {name!r} is in neither the goal nor starts, so nothing makes its text true")
+        shown = {name for name, p in self.placeholders.items() if not p.hidden}
         for phrasing in self.phrasings:
             named = {match.group(1) for match in FIELD.finditer(phrasing)}
             if named - declared:
                 raise ValueError(f"phrasing uses undeclared placeholder {sorted(named - declared)[0]!r}: {phrasing!r}")
-            if used - named:
-                raise ValueError(f"phrasing leaves out placeholder {sorted(used - named)[0]!r}: {phrasing!r}")
+            if named - shown:
+                raise ValueError(f"phrasing names hidden placeholder {sorted(named - shown)[0]!r}: {phrasing!r}")
+            if shown - named:
+                raise ValueError(f"phrasing leaves out placeholder {sorted(shown - named)[0]!r}: {phrasing!r}")
+            for match in FIELD.finditer(phrasing):
+                refer = self.placeholders[match.group(1)].refer
+                if match.group(2) not in REFER_FORMS[refer]:
+                    raise ValueError(f"{{{match.group(1)}:{match.group(2)}}} has no such form when refer is {refer.value!r}")
         return self
 
     @cached_property
     def goal_tree(self) -> Expr:
         return parse_goal(self.goal)
+
+    @property
+    def shown(self) -> tuple[str, ...]:
+        """The placeholders every phrasing names, in declaration order (they make the sentence differ)."""
+        return tuple(name for name, p in self.placeholders.items() if not p.hidden)
+
+    def slots(self, phrasing_index: int) -> list[tuple[str, str | None]]:
+        """The (placeholder, form) slots of one phrasing, left to right."""
+        return [(m.group(1), m.group(2)) for m in FIELD.finditer(self.phrasings[phrasing_index])]

@@ -1,0 +1,60 @@
+# Conditional Instructions: what to do depends on whether a container is open (it is in half the
+# episodes); the object of the branch not taken must stay where it started.
+templates:
+  - family: conditional_open
+    dataset: conditional_instructions
+    description: If the container is open move the first object, otherwise the second; the other stays put.
+    placeholders:
+      container: {type: container}
+      first: {type: pickable_object}
+      first_target: {type: surface}
+      second: {type: pickable_object}
+      second_target: {type: surface}
+      first_source: {type: surface, hidden: true}
+      second_source: {type: surface, hidden: true}
+    distinct: [[first, second], [first_source, first_target], [second_source, second_target]]
+    starts:
+      - {object: first, at: first_source}
+      - {object: second, at: second_source}
+    start_open: {container: 0.5}
+    goal: >-
+      (or (and (opened {container}) (exists (?x - {first}) (on_top ?x {first_target})) (forall (?y - {second}) (on_top ?y {second_source})))
+          (and (closed {container}) (exists (?y - {second}) (on_top ?y {second_target})) (forall (?x - {first}) (on_top ?x {first_source}))))
+    phrasings:
+      - "If the {container} is open, put {first:a} on the {first_target}; otherwise, put {second:a} on the {second_target}."
+      - "Check the {container}: if it is open, move the {first} to the {first_target}, and if it is closed, move the {second} to the {second_target}."
+      - "When the {container} is open, bring the {first} to the {first_target}. If not, bring the {second} to the {second_target} instead."
+      - "Take the {first} to the {first_target} if the {container} is open; if the {container} is closed, take the {second} to the {second_target}."
+      - "Is the {container} open? Then place the {first} on the {first_target}. Otherwise place the {second} on the {second_target}."
+      - "In case the {container} is open, carry {first:a} to the {first_target}; in any other case, carry {second:a} to the {second_target}."
+      - "Should the {container} be open, the {first} goes on the {first_target}; if it is shut, the {second} goes on the {second_target}."
+      - "Look at the {container}. Open means the {first} to the {first_target}; closed means the {second} to the {second_target}."
+
+  - family: conditional_closed
+    dataset: conditional_instructions
+    description: If the container is closed move the first object, otherwise the second; the other stays put.
+    placeholders:
+      container: {type: container}
+      first: {type: pickable_object}
+      first_target: {type: surface}
+      second: {type: pickable_object}
+      second_target: {type: surface}
+      first_source: {type: surface, hidden: true}
+      second_source: {type: surface, hidden: true}
+    distinct: [[first, second], [first_source, first_target], [second_source, second_target]]
+    starts:
+      - {object: first, at: first_source}
+      - {object: second, at: second_source}
+    start_open: {container: 0.5}
+    goal: >-
+      (or (and (closed {container}) (exists (?x - {first}) (on_top ?x {first_target})) (forall (?y - {second}) (on_top ?y {second_source})))
+          (and (opened {container}) (exists (?y - {second}) (on_top ?y {second_target})) (forall (?x - {first}) (on_top ?x {first_source}))))
+    phrasings:
+      - "If the {container} is closed, put {first:a} on the {first_target}; otherwise, put {second:a} on the {second_target}."
+      - "Should the {container} be shut, move the {first} to the {first_target}; if it is open, move the {second} to the {second_target}."
+      - "When the {container} is closed, bring the {first} to the {first_target}. If it is open, bring the {second} to the {second_target} instead."
+      - "Take the {first} to the {first_target} if the {container} is closed, or the {second} to the {second_target} if the {container} is open."
+      - "Is the {container} closed? Then set the {first} on the {first_target}. If not, set the {second} on the {second_target}."
+      - "Provided the {container} is closed, carry {first:a} to the {first_target}; otherwise carry {second:a} to the {second_target}."
+      - "First check whether the {container} is closed: if so, the {first} belongs on the {first_target}, and if not, the {second} belongs on the {second_target}."
+      - "The {first} goes to the {first_target} if the {container} is closed; the {second} goes to the {second_target} if it is open."
