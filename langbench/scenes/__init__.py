@@ -1,9 +1,10 @@
 """Houses, object geometry, placement sampling and pybullet settling: the only users of trimesh and pybullet."""
 
-from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, SupportRegion, first_house, house_set, receptacle_neighbours
+from langbench.scenes.furniture import SupportRegion
+from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, Wall, house_library, house_set, receptacle_neighbours
 from langbench.scenes.placement import PlacedObject, PlacedScene, SceneReject, sample_scene
 
 __all__ = [
-    "House", "PlacedObject", "PlacedScene", "ReceptaclePlacement", "SceneReject", "SupportRegion",
-    "HOUSE_SETS", "first_house", "house_set", "receptacle_neighbours", "sample_scene",
+    "House", "PlacedObject", "PlacedScene", "ReceptaclePlacement", "SceneReject", "SupportRegion", "Wall",
+    "HOUSE_SETS", "house_library", "house_set", "receptacle_neighbours", "sample_scene",
 ]

@@ -1,42 +1,134 @@
-"""Object shapes as trimesh meshes at real-world size, and the footprint used to keep them apart."""
+"""Object shapes as trimesh meshes at the catalogue's real-world sizes: primitives, or real meshes from a directory.
+
+A mesh directory holds at most one `<category>.obj` or `<category>.glb` per category (spaces in
+the category name as underscores); a mesh found there replaces the primitive. Every mesh is centred
+on its bounding box and scaled per axis to the catalogue size, so the size the planner, the
+placement and the pictures use is the catalogue's whatever the file's units.
+"""
 
 from __future__ import annotations
 
+import enum
 import math
-from functools import lru_cache
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import trimesh
 
-from langbench.world import Category
+from langbench.errors import CatalogueError
+from langbench.world import Catalogue, Category
+
+MESH_SUFFIXES = (".obj", ".glb")
+SPHERE_FLAT = 0.8  # a round primitive keeps a flat patch at the bottom (fraction of its half height) to rest on
 
 
-@lru_cache(maxsize=None)
-def category_mesh(category: Category) -> trimesh.Trimesh:
-    """The primitive standing in for a category, centred at the origin, z up, sized from the catalogue."""
-    sx, sy, sz = category.size
-    if category.shape == "sphere":
-        mesh = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
-        mesh.apply_scale((sx, sy, sz))
-    elif category.shape == "cylinder":
-        mesh = trimesh.creation.cylinder(radius=0.5, height=1.0, sections=24)
-        mesh.apply_scale((sx, sy, sz))
-    else:
-        mesh = trimesh.creation.box(extents=(sx, sy, sz))
+class CollisionKind(str, enum.Enum):
+    """How physics models a category: an exact box where the shape is one, else the convex hull.
+
+    (pybullet cylinders would be exact too but cost about four times a hull to create.)
+    """
+
+    BOX = "box"
+    HULL = "hull"
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectShape:
+    """One category's geometry: the mesh (centred, z up), its half extents and its collision model."""
+
+    mesh: trimesh.Trimesh
+    half: tuple[float, float, float]
+    collision: CollisionKind
+    source: str  # "primitive" or the mesh file it was read from
+    hull_vertices: tuple[tuple[float, float, float], ...]  # the convex hull physics collides with
+
+
+def _fit(mesh: trimesh.Trimesh, size: tuple[float, float, float]) -> trimesh.Trimesh:
+    """Centre on the bounding box and scale each axis to the catalogue size."""
+    low, high = mesh.bounds
+    mesh.apply_translation(-(low + high) / 2)
+    extents = np.maximum(high - low, 1e-9)
+    mesh.apply_scale(np.asarray(size) / extents)
     return mesh
 
 
-def footprint_radius(category: Category) -> float:
-    """Radius of the smallest origin-centred circle that holds the mesh's outline from above, any yaw."""
-    vertices = np.asarray(category_mesh(category).vertices)
-    return float(np.max(np.hypot(vertices[:, 0], vertices[:, 1])))
+def primitive_mesh(category: Category) -> tuple[trimesh.Trimesh, CollisionKind]:
+    """The primitive standing in for a category, with the collision model that matches it exactly."""
+    if category.shape == "sphere":
+        mesh = trimesh.creation.icosphere(subdivisions=1, radius=1.0)
+        vertices = mesh.vertices.copy()
+        vertices[:, 2] = np.maximum(vertices[:, 2], -SPHERE_FLAT)
+        return _fit(trimesh.Trimesh(vertices, mesh.faces, process=False), category.size), CollisionKind.HULL
+    if category.shape == "cylinder":
+        mesh = trimesh.creation.cylinder(radius=1.0, height=1.0, sections=16)
+        return _fit(mesh, category.size), CollisionKind.HULL
+    return trimesh.creation.box(extents=category.size), CollisionKind.BOX
 
 
-def half_height(category: Category) -> float:
-    bounds = category_mesh(category).bounds
-    return float(bounds[1][2] - bounds[0][2]) / 2
+def load_mesh(path: Path, category: Category) -> trimesh.Trimesh:
+    """A real mesh file as one trimesh, fitted to the category's size; errors name the file."""
+    try:
+        loaded = trimesh.load(path, force="mesh")
+    except Exception as exc:  # trimesh raises many kinds for a bad file; all mean the same to the user
+        raise CatalogueError(f"cannot read mesh ({exc})".splitlines()[0], path) from None
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.vertices) < 4:
+        raise CatalogueError("mesh file holds no triangles", path)
+    return _fit(loaded.copy(), category.size)
+
+
+class ShapeLibrary:
+    """The shapes of a catalogue's categories, built on first use; `mesh_dir` replaces primitives."""
+
+    def __init__(self, catalogue: Catalogue, mesh_dir: Path | None = None) -> None:
+        self.catalogue = catalogue
+        self.mesh_dir = mesh_dir
+        self._shapes: dict[str, ObjectShape] = {}
+        if mesh_dir is not None and not mesh_dir.is_dir():
+            raise CatalogueError("mesh directory not found", mesh_dir)
+
+    def _mesh_file(self, category: str) -> Path | None:
+        if self.mesh_dir is None:
+            return None
+        for suffix in MESH_SUFFIXES:
+            path = self.mesh_dir / f"{category.replace(' ', '_')}{suffix}"
+            if path.is_file():
+                return path
+        return None
+
+    def shape(self, category: str) -> ObjectShape:
+        if category not in self._shapes:
+            spec = self.catalogue.categories[category]
+            path = self._mesh_file(category)
+            if path is None:
+                mesh, collision = primitive_mesh(spec)
+                source = "primitive"
+            else:
+                mesh, collision, source = load_mesh(path, spec), CollisionKind.HULL, str(path)
+            half = tuple(float(v) for v in (mesh.bounds[1] - mesh.bounds[0]) / 2)
+            hull = tuple(tuple(float(v) for v in vertex) for vertex in mesh.convex_hull.vertices)
+            self._shapes[category] = ObjectShape(mesh, half, collision, source, hull)  # type: ignore[arg-type]
+        return self._shapes[category]
 
 
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
-    """Rotation about z as an (x, y, z, w) quaternion, the order pybullet uses."""
-    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+    """Rotation about z as an (x, y, z, w) quaternion, the order pybullet uses; no -0.0."""
+    return (0.0, 0.0, round(math.sin(yaw / 2), 6) + 0.0, round(math.cos(yaw / 2), 6) + 0.0)
+
+
+def quaternion_matrix(quaternion: tuple[float, float, float, float]) -> np.ndarray:
+    """The 3x3 rotation of an (x, y, z, w) quaternion."""
+    x, y, z, w = quaternion
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def posed_mesh(shape: ObjectShape, position: tuple[float, float, float], orientation: tuple[float, float, float, float]) -> trimesh.Trimesh:
+    """A copy of the shape's mesh moved to a pose (for drawing and overlap checks)."""
+    transform = np.eye(4)
+    transform[:3, :3] = quaternion_matrix(orientation)
+    transform[:3, 3] = position
+    return shape.mesh.copy().apply_transform(transform)

@@ -1,36 +1,86 @@
-"""House plans: walls and the receptacles standing against them, with the regions objects rest on."""
+"""House plans drawn from a seed: a rectangular room, a kitchen run and a living area, all against walls.
+
+A wall is named by compass direction. Along a wall, offsets run left to right as seen by someone
+in the room facing that wall. Each receptacle's frame has x along the wall (its +x is the viewer's
+left) and +y pointing into the room, so `yaw` is the angle of its x axis.
+"""
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from langbench.errors import CatalogueError
+from langbench.scenes.furniture import Design, SupportRegion, design
 from langbench.world import Catalogue, Receptacle
 
+HOUSE_SEED = 20260101  # the library of houses is a pure function of this seed and the catalogue
+HOUSE_COUNT = 105
+SPLIT_SIZES = {"train": 63, "val": 21, "test": 21}
+HOUSE_SETS = tuple(SPLIT_SIZES)
+KITCHEN = ("fridge", "left_counter", "sink", "right_counter", "left_drawer", "right_drawer")
+BACK_GAP = 0.02  # metres between a receptacle's back and its wall
+CLEARANCE = 0.08  # metres kept free between receptacles
+APPROACH = 0.6  # metres of free floor in front of every receptacle, for the robot to stand in
+LAYOUT_TRIES = 200  # bounded retries: per receptacle for a free spot, per house for a whole layout
 
-@dataclass(frozen=True, slots=True)
-class SupportRegion:
-    """An axis-aligned rectangle (in the receptacle's frame, centred) at height `z` that objects rest on."""
 
-    half_x: float
-    half_y: float
-    z: float
+class Wall(str, enum.Enum):
+    NORTH = "north"
+    EAST = "east"
+    SOUTH = "south"
+    WEST = "west"
+
+    def frame(self, width: float, depth: float) -> tuple[tuple[float, float], tuple[float, float], float]:
+        """(left corner as seen facing the wall, unit vector left-to-right along it, its length)."""
+        return {
+            Wall.NORTH: ((0.0, depth), (1.0, 0.0), width),
+            Wall.EAST: ((width, depth), (0.0, -1.0), depth),
+            Wall.SOUTH: ((width, 0.0), (-1.0, 0.0), width),
+            Wall.WEST: ((0.0, 0.0), (0.0, 1.0), depth),
+        }[self]
+
+    def right(self) -> "Wall":
+        """The wall that meets this one at its right-hand end (clockwise seen from above)."""
+        order = list(Wall)
+        return order[(order.index(self) + 1) % 4]
 
 
 @dataclass(frozen=True, slots=True)
 class ReceptaclePlacement:
-    """A receptacle in a house: where it stands, which way it faces, what it measures."""
+    """A receptacle in a house: where it stands, which wall it backs onto, what it measures and offers."""
 
     name: str
     x: float
     y: float
-    yaw: float  # radians; the front (the +y axis of its own frame) turned by yaw faces the room
+    yaw: float  # radians: direction of the receptacle's x axis; its front (+y) faces the room
     size: tuple[float, float, float]
-    region: SupportRegion
+    wall: Wall
+    offset: float  # centre's distance along the wall from its left end, seen facing it
+    design: Design
+
+    @property
+    def regions(self) -> tuple[SupportRegion, ...]:
+        return self.design.regions
 
     def to_world(self, local_x: float, local_y: float) -> tuple[float, float]:
         cos, sin = math.cos(self.yaw), math.sin(self.yaw)
         return self.x + cos * local_x - sin * local_y, self.y + sin * local_x + cos * local_y
+
+    def footprint(self, front: float = 0.0) -> tuple[float, float, float, float]:
+        """World-axis bounds (x0, y0, x1, y1), optionally extended `front` metres into the room."""
+        hx, hy = self.size[0] / 2, self.size[1] / 2
+        corners = [self.to_world(sx * hx, -hy if sy < 0 else hy + front) for sx in (-1, 1) for sy in (-1, 1)]
+        xs, ys = [c[0] for c in corners], [c[1] for c in corners]
+        return min(xs), min(ys), max(xs), max(ys)
+
+    def approach(self) -> tuple[float, float, float]:
+        """Where the robot stands to reach this receptacle: (x, y, heading facing it)."""
+        x, y = self.to_world(0.0, self.size[1] / 2 + APPROACH / 2 + 0.1)
+        return x, y, self.yaw - math.pi / 2
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,59 +92,141 @@ class House:
     depth: float
     receptacles: dict[str, ReceptaclePlacement]
 
-
-def support_region(receptacle: Receptacle) -> SupportRegion:
-    """Table tops and seats hold objects on top; containers on an inner shelf with walls around it."""
-    sx, sy, sz = receptacle.size
-    if receptacle.opens:
-        shelf = 0.45 * sz if sz > 1.0 else 0.55 * sz
-        return SupportRegion(half_x=sx / 2 - 0.08, half_y=sy / 2 - 0.08, z=shelf)
-    return SupportRegion(half_x=sx / 2 - 0.03, half_y=sy / 2 - 0.03, z=sz)
+    def start_pose(self) -> tuple[float, float, float]:
+        """Where the robot stands before its first nav: the middle of the room, facing north."""
+        return self.width / 2, self.depth / 2, math.pi / 2
 
 
-# The first house: (receptacle, wall, position along that wall in metres from its start).
-_FIRST_LAYOUT = (
-    ("fridge", "north", 0.6), ("left_counter", "north", 1.9), ("sink", "north", 3.1),
-    ("right_counter", "north", 4.3), ("left_drawer", "north", 5.5), ("right_drawer", "north", 6.3),
-    ("sofa", "south", 1.8), ("tv_stand", "east", 3.0), ("black_table", "south", 4.6),
-    ("brown_table", "west", 2.0), ("chair", "west", 3.6),
-)
+def _clean(value: float) -> float:
+    return round(value, 4) + 0.0
 
 
-def place_against_wall(receptacle: Receptacle, wall: str, offset: float, width: float, depth: float) -> ReceptaclePlacement:
-    """Stand a receptacle with its back to `wall`, facing into the room; its long side along the wall."""
-    sx, sy, _ = receptacle.size
-    half_depth = sy / 2 + 0.02
-    x, y, yaw = {
-        "south": (offset, half_depth, math.pi / 2),
-        "north": (offset, depth - half_depth, -math.pi / 2),
-        "west": (half_depth, offset, 0.0),
-        "east": (width - half_depth, offset, math.pi),
-    }[wall]
-    # The receptacle's own x axis runs along the wall; its front (+y of the frame) faces the room.
-    return ReceptaclePlacement(receptacle.name, x, y, yaw - math.pi / 2, receptacle.size, support_region(receptacle))
+def place_against_wall(receptacle: Receptacle, wall: Wall, offset: float, width: float, depth: float) -> ReceptaclePlacement:
+    """Stand a receptacle with its back to `wall`, centred `offset` metres along it, facing the room."""
+    (ox, oy), (dx, dy), _ = wall.frame(width, depth)
+    inward = (dy, -dx)  # the room lies to the right of the left-to-right direction, seen from above
+    back = receptacle.size[1] / 2 + BACK_GAP
+    x = ox + dx * offset + inward[0] * back
+    y = oy + dy * offset + inward[1] * back
+    yaw = math.atan2(0.0 - dy, 0.0 - dx)  # no -0.0, so north is +pi; local +x is the viewer's left: against the left-to-right direction
+    return ReceptaclePlacement(receptacle.name, _clean(x), _clean(y), _clean(yaw), receptacle.size, wall,
+                               _clean(offset), design(receptacle))
 
 
-def first_house(catalogue: Catalogue) -> House:
-    """The foundation's single house: a kitchen along the north wall and a living area."""
-    width, depth = 7.0, 6.0
-    placements = {
-        name: place_against_wall(catalogue.receptacles[name], wall, offset, width, depth)
-        for name, wall, offset in _FIRST_LAYOUT
-    }
-    return House("house_000", width, depth, placements)
+def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float, float], gap: float) -> bool:
+    return a[0] < b[2] + gap and b[0] < a[2] + gap and a[1] < b[3] + gap and b[1] < a[3] + gap
 
 
-HOUSE_SETS = ("train",)
+def _fits(candidate: ReceptaclePlacement, placed: list[ReceptaclePlacement], width: float, depth: float) -> bool:
+    """Inside the room, clear of the others, and neither blocks the floor in front of the other."""
+    x0, y0, x1, y1 = candidate.footprint(APPROACH)
+    if x0 < 0 or y0 < 0 or x1 > width or y1 > depth:
+        return False
+    own, reach = candidate.footprint(), candidate.footprint(APPROACH)
+    return not any(
+        _overlaps(own, other.footprint(), CLEARANCE) or _overlaps(reach, other.footprint(), 0.0)
+        or _overlaps(own, other.footprint(APPROACH), 0.0)
+        for other in placed
+    )
+
+
+def _kitchen_order(rng: np.random.Generator) -> list[str]:
+    """The kitchen run left to right: any order in which each 'left' unit stands left of its 'right' twin."""
+    order = [KITCHEN[int(i)] for i in rng.permutation(len(KITCHEN))]
+    for left, right in (("left_counter", "right_counter"), ("left_drawer", "right_drawer")):
+        i, j = order.index(left), order.index(right)
+        if i > j:
+            order[i], order[j] = right, left
+    return order
+
+
+def _layout(catalogue: Catalogue, rng: np.random.Generator, width: float, depth: float) -> list[ReceptaclePlacement] | None:
+    """One attempt at a layout: the kitchen run (straight or round a corner), then the living area."""
+    receptacles = catalogue.receptacles
+    kitchen = [name for name in _kitchen_order(rng) if name in receptacles]
+    wall = list(Wall)[int(rng.integers(4))]
+    split = len(kitchen) if rng.random() < 0.5 else int(rng.integers(2, len(kitchen) - 1))
+    corner = max(receptacles[n].size[1] for n in kitchen) + BACK_GAP + APPROACH + CLEARANCE + 0.05
+    placed: list[ReceptaclePlacement] = []
+    for names, run_wall, start in ((kitchen[:split], wall, None), (kitchen[split:], wall.right(), corner)):
+        if not names:
+            continue
+        length = run_wall.frame(width, depth)[2]
+        gaps = rng.uniform(0.0, 0.15, size=len(names))
+        run = sum(receptacles[n].size[0] for n in names) + float(gaps.sum())
+        if start is None:
+            # a straight run may stand anywhere; the first half of an L ends at the corner
+            start = rng.uniform(0.1, max(0.1, length - run - 0.1)) if split == len(kitchen) else length - run - 0.02
+        offset = float(start)
+        for name, gap in zip(names, gaps):
+            size = receptacles[name].size[0]
+            candidate = place_against_wall(receptacles[name], run_wall, offset + size / 2, width, depth)
+            if not _fits(candidate, placed, width, depth):
+                return None
+            placed.append(candidate)
+            offset += size + float(gap)
+    living = [name for name in receptacles if name not in KITCHEN]
+    for index in rng.permutation(len(living)):
+        receptacle = receptacles[living[int(index)]]
+        for _ in range(LAYOUT_TRIES):
+            spot_wall = list(Wall)[int(rng.integers(4))]
+            length = spot_wall.frame(width, depth)[2]
+            half = receptacle.size[0] / 2
+            candidate = place_against_wall(receptacle, spot_wall, float(rng.uniform(half, length - half)), width, depth)
+            if _fits(candidate, placed, width, depth):
+                placed.append(candidate)
+                break
+        else:
+            return None
+    return placed
+
+
+def generate_house(catalogue: Catalogue, index: int, seed: int = HOUSE_SEED) -> House:
+    """House number `index` of the seeded library; the same seed and catalogue always give the same house."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,)))
+    for _ in range(LAYOUT_TRIES):
+        width = round(float(rng.uniform(6.5, 9.0)), 1)
+        depth = round(float(rng.uniform(5.5, 8.0)), 1)
+        placed = _layout(catalogue, rng, width, depth)
+        if placed is not None:
+            return House(f"house_{index:03d}", width, depth, {p.name: p for p in sorted(placed, key=lambda p: p.name)})
+    raise CatalogueError(f"no layout of the catalogue's receptacles fits house {index} after {LAYOUT_TRIES} tries")
+
+
+_LIBRARIES: dict[tuple[tuple[str, str, tuple[float, float, float]], ...], tuple[House, ...]] = {}
+
+
+def house_library(catalogue: Catalogue) -> tuple[House, ...]:
+    """All houses of the seeded library, built once per process and catalogue receptacle set."""
+    key = tuple((r.name, r.kind.value, r.size) for r in catalogue.receptacles.values())
+    if key not in _LIBRARIES:
+        _LIBRARIES[key] = tuple(generate_house(catalogue, index) for index in range(HOUSE_COUNT))
+    return _LIBRARIES[key]
 
 
 def house_set(name: str, catalogue: Catalogue) -> list[House]:
-    """The houses a split may use; the foundation ships one training house."""
-    if name not in HOUSE_SETS:
+    """The houses of a set: train, val and test are disjoint slices of the library (63 / 21 / 21)."""
+    if name not in SPLIT_SIZES:
         raise KeyError(name)
-    return [first_house(catalogue)]
+    start = 0
+    for set_name, size in SPLIT_SIZES.items():
+        if set_name == name:
+            return list(house_library(catalogue)[start:start + size])
+        start += size
+    raise KeyError(name)
 
 
 def receptacle_neighbours(house: House) -> dict[str, tuple[str | None, str | None]]:
-    """Each receptacle's (left, right) neighbour as seen facing it; the foundation knows none yet."""
-    return {name: (None, None) for name in house.receptacles}
+    """Each receptacle's (left, right) neighbour on the same wall, as seen standing in the room facing it.
+
+    None at the end of a wall run: neighbours never wrap round a corner, so every "left of X"
+    names exactly one receptacle or none.
+    """
+    result: dict[str, tuple[str | None, str | None]] = {}
+    for wall in Wall:
+        run = sorted((p for p in house.receptacles.values() if p.wall is wall), key=lambda p: p.offset)
+        for i, placement in enumerate(run):
+            left = run[i - 1].name if i > 0 else None
+            right = run[i + 1].name if i + 1 < len(run) else None
+            result[placement.name] = (left, right)
+    return {name: result[name] for name in house.receptacles}

@@ -1,15 +1,21 @@
-"""Settle placed objects in pybullet (DIRECT) and report which ones moved or fell."""
+"""Settle placed objects in pybullet (DIRECT) and measure how far each moved, tipped or fell.
+
+Each settle starts from an empty world (resetSimulation), so the outcome depends only on the
+episode, never on the episodes simulated before it in the same process: a shard's bytes do not
+depend on which worker built it. Only receptacles that hold an object are built, as one static
+compound of boxes each; objects get their exact primitive or their convex hull.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
-
 import ctypes
-from collections.abc import Iterator
-from contextlib import contextmanager
+import math
 import os
 import sys
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -32,78 +38,123 @@ def _c_stdout_silenced() -> Iterator[None]:
 with _c_stdout_silenced():
     import pybullet
 
-
-from langbench.scenes.house import House
-from langbench.scenes.geometry import category_mesh
+from langbench.scenes.furniture import Part
+from langbench.scenes.geometry import CollisionKind, ShapeLibrary
+from langbench.scenes.house import House, ReceptaclePlacement
 from langbench.world import Catalogue
 
-SETTLE_SECONDS = 0.5
-TIME_STEP = 1.0 / 240.0
-MOVE_TOLERANCE = 0.03  # metres an object may shift while settling
-SLAB = 0.04  # thickness of the static slab under each support region
+TIME_STEP = 1.0 / 60.0
+SETTLE_STEPS = 12  # 0.2 s: long enough for anything unsupported to drop, tip or gather speed
+SOLVER_ITERATIONS = 10
+DENSITY = 400.0  # kg / m^3 of an object's bounding box; only ratios matter for resting contact
+COMPOUND_LIMIT = 16  # pybullet keeps at most 16 children of a collision shape array
+DROP = 0.0005  # metres above its support an object starts, so it never starts in contact
 
 
 @dataclass(frozen=True, slots=True)
 class BodySpec:
+    """An object to simulate: its category and start pose (world frame, quaternion x, y, z, w)."""
+
     category: str
+    receptacle: str
     position: tuple[float, float, float]
     orientation: tuple[float, float, float, float]
 
 
-class PhysicsWorld:
-    """One pybullet DIRECT client reused across episodes; reset for each settle."""
+@dataclass(frozen=True, slots=True)
+class Settled:
+    """Where a body came to rest and how much it changed: metres moved, degrees tilted, final speed."""
 
-    def __init__(self) -> None:
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
+    drift: float
+    drop: float
+    tilt: float
+    speed: float
+
+
+def _quaternion(yaw: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def _tilt_degrees(start: Sequence[float], end: Sequence[float]) -> float:
+    """Angle between the body's up axis before and after, from the two quaternions."""
+    def up(q: Sequence[float]) -> np.ndarray:
+        x, y, z, w = q
+        return np.array([2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)])
+
+    cosine = float(np.clip(np.dot(up(start), up(end)), -1.0, 1.0))
+    return math.degrees(math.acos(cosine))
+
+
+class PhysicsWorld:
+    """One pybullet DIRECT client reused across episodes; the world is rebuilt for each settle."""
+
+    def __init__(self, mesh_dir: Path | None = None) -> None:
         with _c_stdout_silenced():
             self.client = pybullet.connect(pybullet.DIRECT)
-        self._shape_cache: dict[str, int] = {}
+        self.mesh_dir = mesh_dir
+        self._libraries: dict[int, ShapeLibrary] = {}
 
     def close(self) -> None:
         pybullet.disconnect(self.client)
 
-    def _shape(self, catalogue: Catalogue, category: str) -> int:
-        if category not in self._shape_cache:
-            spec = catalogue.categories[category]
-            sx, sy, sz = spec.size
-            if spec.shape == "sphere":
-                shape = pybullet.createCollisionShape(pybullet.GEOM_SPHERE, radius=min(sx, sy, sz) / 2, physicsClientId=self.client)
-            elif spec.shape == "cylinder":
-                shape = pybullet.createCollisionShape(pybullet.GEOM_CYLINDER, radius=min(sx, sy) / 2, height=sz, physicsClientId=self.client)
-            else:
-                vertices = np.asarray(category_mesh(spec).vertices)
-                shape = pybullet.createCollisionShape(pybullet.GEOM_MESH, vertices=vertices.tolist(), physicsClientId=self.client)
-            self._shape_cache[category] = shape
-        return self._shape_cache[category]
+    def shapes(self, catalogue: Catalogue) -> ShapeLibrary:
+        """The object shapes physics uses for this catalogue (real meshes when the world has a mesh directory)."""
+        key = id(catalogue)
+        if key not in self._libraries:
+            self._libraries[key] = ShapeLibrary(catalogue, self.mesh_dir)
+        return self._libraries[key]
 
-    def settle(self, house: House, catalogue: Catalogue, bodies: Sequence[BodySpec]) -> list[tuple[tuple[float, float, float], tuple[float, float, float, float], float]]:
-        """Simulate the bodies at rest on the house's support regions; per body: (position, orientation, drift)."""
+    def _receptacles(self, placements: Sequence[ReceptaclePlacement]) -> None:
+        """The receptacles as a few static compounds of boxes (one body is much cheaper to create than many)."""
+        parts: list[tuple[Part, ReceptaclePlacement]] = [(part, p) for p in placements for part in p.design.parts]
+        for start in range(0, len(parts), COMPOUND_LIMIT):
+            chunk = parts[start:start + COMPOUND_LIMIT]
+            shape = pybullet.createCollisionShapeArray(
+                [pybullet.GEOM_BOX] * len(chunk), halfExtents=[part.half for part, _ in chunk],
+                collisionFramePositions=[(*p.to_world(part.centre[0], part.centre[1]), part.centre[2]) for part, p in chunk],
+                collisionFrameOrientations=[_quaternion(p.yaw) for _, p in chunk], physicsClientId=self.client,
+            )
+            pybullet.createMultiBody(0, shape, physicsClientId=self.client)
+
+    def _object_shape(self, library: ShapeLibrary, category: str) -> int:
+        shape = library.shape(category)
+        if shape.collision is CollisionKind.BOX:
+            return pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=shape.half, physicsClientId=self.client)
+        return pybullet.createCollisionShape(pybullet.GEOM_MESH, vertices=shape.hull_vertices, physicsClientId=self.client)
+
+    def settle(self, house: House, catalogue: Catalogue, bodies: Sequence[BodySpec], steps: int = SETTLE_STEPS) -> list[Settled]:
+        """Simulate the bodies resting on their receptacles for `steps` steps; one Settled per body, in order."""
         client = self.client
         pybullet.resetSimulation(physicsClientId=client)
-        self._shape_cache.clear()
         pybullet.setGravity(0, 0, -9.81, physicsClientId=client)
-        pybullet.setTimeStep(TIME_STEP, physicsClientId=client)
-        for placement in house.receptacles.values():
-            region = placement.region
-            slab = pybullet.createCollisionShape(
-                pybullet.GEOM_BOX, halfExtents=(region.half_x + 0.02, region.half_y + 0.02, SLAB / 2), physicsClientId=client
-            )
-            pybullet.createMultiBody(
-                0, slab, basePosition=(placement.x, placement.y, region.z - SLAB / 2),
-                baseOrientation=pybullet.getQuaternionFromEuler((0, 0, placement.yaw)), physicsClientId=client,
-            )
-        ids = []
-        for body in bodies:
-            spec = catalogue.categories[body.category]
-            mass = max(0.05, float(np.prod(spec.size)) * 400.0)
-            ids.append(pybullet.createMultiBody(
-                mass, self._shape(catalogue, body.category), basePosition=body.position,
-                baseOrientation=body.orientation, physicsClientId=client,
-            ))
-        for _ in range(int(SETTLE_SECONDS / TIME_STEP)):
+        pybullet.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=SOLVER_ITERATIONS, physicsClientId=client)
+        self._receptacles([house.receptacles[name] for name in sorted({body.receptacle for body in bodies})])
+        library = self.shapes(catalogue)
+        ids: list[int] = [0] * len(bodies)
+        for category in sorted({body.category for body in bodies}):
+            members = [i for i, body in enumerate(bodies) if body.category == category]
+            half = library.shape(category).half
+            mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY)
+            # one batched call per category, then each body turned to its own pose
+            created = pybullet.createMultiBody(mass, self._object_shape(library, category),
+                                               batchPositions=[bodies[i].position for i in members], physicsClientId=client)
+            for i, body_id in zip(members, [created] if isinstance(created, int) else created):
+                pybullet.resetBasePositionAndOrientation(body_id, bodies[i].position, bodies[i].orientation, physicsClientId=client)
+                ids[i] = body_id
+        for _ in range(steps):
             pybullet.stepSimulation(physicsClientId=client)
         results = []
         for body, body_id in zip(bodies, ids):
             position, orientation = pybullet.getBasePositionAndOrientation(body_id, physicsClientId=client)
-            drift = float(np.linalg.norm(np.subtract(position, body.position)))
-            results.append((tuple(round(v, 4) + 0.0 for v in position), tuple(round(v, 5) + 0.0 for v in orientation), drift))
+            velocity, _ = pybullet.getBaseVelocity(body_id, physicsClientId=client)
+            results.append(Settled(
+                position=tuple(round(v, 4) + 0.0 for v in position),  # type: ignore[arg-type]
+                orientation=tuple(round(v, 6) + 0.0 for v in orientation),  # type: ignore[arg-type]
+                drift=float(np.linalg.norm(np.subtract(position, body.position))),
+                drop=float(body.position[2] - position[2]),
+                tilt=_tilt_degrees(body.orientation, orientation),
+                speed=float(np.linalg.norm(velocity)),
+            ))
         return results

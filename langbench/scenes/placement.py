@@ -1,4 +1,10 @@
-"""Put the objects an instruction needs, plus clutter, on support regions without overlap, then settle them."""
+"""Put the objects an instruction needs, plus clutter, on support regions without overlap, then settle them.
+
+Sampling works in each receptacle's own frame: an object is a rectangle (its footprint at a random
+yaw) that must lie inside a region, fit under the region's ceiling, and keep a gap from every
+rectangle already there; a receptacle takes at most its catalogue capacity. The proposals are then
+settled in pybullet and any object that falls, tips or moves beyond a tolerance rejects the scene.
+"""
 
 from __future__ import annotations
 
@@ -12,29 +18,40 @@ import numpy as np
 
 from langbench.errors import Rejection
 from langbench.grounding import ObjectRequest
-from langbench.scenes.geometry import footprint_radius, yaw_quaternion
-from langbench.scenes.house import House
-from langbench.scenes.physics import MOVE_TOLERANCE, BodySpec, PhysicsWorld
-from langbench.world import Catalogue, Category
+from langbench.scenes.furniture import SupportRegion
+from langbench.scenes.geometry import ShapeLibrary, yaw_quaternion
+from langbench.scenes.house import House, ReceptaclePlacement
+from langbench.scenes.physics import DROP, BodySpec, PhysicsWorld
+from langbench.world import Catalogue
 
-POSITION_TRIES = 30  # tries per object to find a free spot on its receptacle
+POSITION_TRIES = 20  # tries per region to find a free spot for one object
+CLUTTER_RECEPTACLES = 3  # receptacles a clutter object tries before it is left out
 GAP = 0.01  # metres kept free between footprints
+MOVE_TOLERANCE = 0.02  # metres an object may shift while settling
+TILT_TOLERANCE = 15.0  # degrees an object may tilt while settling
+FALL_DEPTH = 0.05  # metres below its start that count as having fallen
+REST_SPEED = 0.05  # m/s: anything faster at the end of settling is still on its way somewhere
 
 
 class SceneReject(str, enum.Enum):
     """Why a scene candidate was dropped."""
 
     NO_ROOM = "no_room_on_receptacle"
-    UNSTABLE = "unstable_after_settling"
+    FELL = "fell_while_settling"
+    TIPPED = "tipped_while_settling"
+    MOVED = "moved_while_settling"
 
 
 @dataclass(frozen=True, slots=True)
 class PlacedObject:
+    """An object of an episode at its settled pose, on or in `receptacle` (on its support `region`)."""
+
     object_id: str
     category: str
     receptacle: str
     position: tuple[float, float, float]
     orientation: tuple[float, float, float, float]
+    region: str = ""
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,35 +60,129 @@ class PlacedScene:
     objects: tuple[PlacedObject, ...]
 
 
-def resting_half_height(category: Category) -> float:
-    """Half the height of the collision shape physics uses, so objects start just touching their support."""
-    sx, sy, sz = category.size
-    return min(sx, sy, sz) / 2 if category.shape == "sphere" else sz / 2
+@dataclass(frozen=True, slots=True)
+class Proposal:
+    """An object where sampling put it, before settling."""
+
+    object_id: str
+    category: str
+    receptacle: str
+    region: str
+    position: tuple[float, float, float]
+    yaw: float
 
 
-class _Surface:
-    """Free space on one receptacle's support region: the discs already taken."""
+def _corners(x: float, y: float, hx: float, hy: float, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    return local @ np.array([[c, s], [-s, c]]) + (x, y)
 
-    def __init__(self, house: House, receptacle: str, capacity: int) -> None:
-        self.placement = house.receptacles[receptacle]
+
+def rectangles_overlap(a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float], gap: float = 0.0) -> bool:
+    """Whether two rotated rectangles (x, y, half_x, half_y, yaw), each grown by gap / 2, overlap (separating axes)."""
+    if math.hypot(a[0] - b[0], a[1] - b[1]) > math.hypot(a[2], a[3]) + math.hypot(b[2], b[3]) + gap:
+        return False
+    pa = _corners(a[0], a[1], a[2] + gap / 2, a[3] + gap / 2, a[4])
+    pb = _corners(b[0], b[1], b[2] + gap / 2, b[3] + gap / 2, b[4])
+    for yaw in (a[4], b[4]):
+        for axis in ((math.cos(yaw), math.sin(yaw)), (-math.sin(yaw), math.cos(yaw))):
+            ka, kb = pa @ axis, pb @ axis
+            if ka.max() < kb.min() or kb.max() < ka.min():
+                return False
+    return True
+
+
+class _Receptacle:
+    """Free space on one receptacle: the footprints already on each of its regions, in its own frame."""
+
+    def __init__(self, placement: ReceptaclePlacement, capacity: int) -> None:
+        self.placement = placement
         self.capacity = capacity
-        self.discs: list[tuple[float, float, float]] = []
+        self.count = 0
+        self.taken: dict[str, list[tuple[float, float, float, float, float]]] = {r.name: [] for r in placement.regions}
 
-    def try_place(self, radius: float, rng: np.random.Generator) -> tuple[float, float] | None:
-        region = self.placement.region
-        span_x, span_y = region.half_x - radius, region.half_y - radius
-        if len(self.discs) >= self.capacity or span_x <= 0 or span_y <= 0:
+    def try_place(self, half: tuple[float, float, float], rng: np.random.Generator) -> tuple[SupportRegion, float, float, float] | None:
+        """A free (region, x, y, yaw) in the receptacle frame for an object of these half extents, or None."""
+        if self.count >= self.capacity:
             return None
-        for _ in range(POSITION_TRIES):
-            x, y = rng.uniform(-span_x, span_x), rng.uniform(-span_y, span_y)
-            if all(math.hypot(x - ox, y - oy) >= radius + other + GAP for ox, oy, other in self.discs):
-                self.discs.append((x, y, radius))
-                return x, y
+        regions = [r for r in self.placement.regions if r.clearance is None or 2 * half[2] + DROP < r.clearance - 0.01]
+        if not regions:
+            return None
+        areas = np.array([r.area for r in regions])
+        for index in rng.choice(len(regions), size=len(regions), replace=False, p=areas / areas.sum()):
+            region = regions[int(index)]
+            for _ in range(POSITION_TRIES):
+                yaw = float(rng.uniform(-math.pi, math.pi))
+                ex = abs(math.cos(yaw)) * half[0] + abs(math.sin(yaw)) * half[1]
+                ey = abs(math.sin(yaw)) * half[0] + abs(math.cos(yaw)) * half[1]
+                span_x, span_y = region.half_x - ex, region.half_y - ey
+                if span_x <= 0 or span_y <= 0:
+                    continue
+                rect = (region.cx + float(rng.uniform(-span_x, span_x)), region.cy + float(rng.uniform(-span_y, span_y)), half[0], half[1], yaw)
+                if not any(rectangles_overlap(rect, other, GAP) for other in self.taken[region.name]):
+                    self.taken[region.name].append(rect)
+                    self.count += 1
+                    return region, rect[0], rect[1], yaw
         return None
 
 
-def _draw_clutter(categories: Sequence[str], count: int, rng: np.random.Generator) -> list[str]:
-    return [categories[int(i)] for i in rng.integers(len(categories), size=count)] if categories else []
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def propose(
+    house: House, catalogue: Catalogue, requests: Sequence[ObjectRequest], clutter_categories: Sequence[str],
+    clutter_count: int, rng: np.random.Generator, shapes: ShapeLibrary,
+) -> list[Proposal]:
+    """Requested objects first, where the instruction needs them; then clutter wherever there is room.
+
+    Raises Rejection(SceneReject.NO_ROOM) when a requested object finds no spot; clutter that finds
+    none is left out, so the clutter count is an upper bound by design.
+    """
+    free = {name: _Receptacle(p, catalogue.receptacles[name].capacity) for name, p in house.receptacles.items()}
+    names = sorted(free)
+    wanted = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
+    if clutter_categories:
+        wanted += [(clutter_categories[int(i)], None) for i in rng.integers(len(clutter_categories), size=clutter_count)]
+    numbering: Counter[str] = Counter()
+    proposals = []
+    for category, receptacle in wanted:
+        half = shapes.shape(category).half
+        options = [receptacle] if receptacle else [names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]]
+        for option in options:
+            spot = free[option].try_place(half, rng)
+            if spot is not None:
+                break
+        else:
+            if receptacle:
+                raise Rejection(SceneReject.NO_ROOM, f"{category} on {receptacle}")
+            continue
+        region, local_x, local_y, local_yaw = spot
+        where = free[option].placement
+        x, y = where.to_world(local_x, local_y)
+        numbering[category] += 1
+        proposals.append(Proposal(
+            f"{category}_{numbering[category]}", category, option, region.name,
+            (round(x, 4) + 0.0, round(y, 4) + 0.0, round(region.z + half[2] + DROP, 4) + 0.0),
+            round(_wrap(where.yaw + local_yaw), 4) + 0.0,
+        ))
+    return proposals
+
+
+def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld) -> PlacedScene:
+    """Settle the proposals in pybullet; the first object that fell, tipped or moved rejects the scene."""
+    bodies = [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]
+    objects = []
+    for proposal, result in zip(proposals, physics.settle(house, catalogue, bodies)):
+        if result.drop > FALL_DEPTH:
+            raise Rejection(SceneReject.FELL, f"{proposal.object_id} fell {result.drop:.3f} m")
+        if result.tilt > TILT_TOLERANCE:
+            raise Rejection(SceneReject.TIPPED, f"{proposal.object_id} tilted {result.tilt:.0f} degrees")
+        if result.drift > MOVE_TOLERANCE or result.speed > REST_SPEED:
+            raise Rejection(SceneReject.MOVED, f"{proposal.object_id} moved {result.drift:.3f} m, still at {result.speed:.2f} m/s")
+        objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, result.position,
+                                    result.orientation, proposal.region))
+    return PlacedScene(house.house_id, tuple(objects))
 
 
 def sample_scene(
@@ -83,41 +194,6 @@ def sample_scene(
     rng: np.random.Generator,
     physics: PhysicsWorld,
 ) -> PlacedScene:
-    """Requested objects go where the instruction needs them; clutter anywhere with room.
-
-    Raises Rejection(SceneReject.NO_ROOM) when a requested object finds no free spot and
-    Rejection(SceneReject.UNSTABLE) when an object drifts or falls while settling. Clutter that
-    finds no room is simply left out, so the count of clutter is approximate by design.
-    """
-    surfaces = {name: _Surface(house, name, catalogue.receptacles[name].capacity) for name in house.receptacles}
-    names = sorted(surfaces)
-    wanted = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
-    wanted += [(category, None) for category in _draw_clutter(clutter_categories, clutter_count, rng)]
-    numbering: Counter[str] = Counter()
-    placed: list[tuple[str, str, str, BodySpec]] = []
-    for category, receptacle in wanted:
-        spec = catalogue.categories[category]
-        radius = footprint_radius(spec)
-        options = [receptacle] if receptacle else [names[int(i)] for i in rng.permutation(len(names))[:3]]
-        for option in options:
-            spot = surfaces[option].try_place(radius, rng)
-            if spot is not None:
-                break
-        else:
-            if receptacle:
-                raise Rejection(SceneReject.NO_ROOM, f"{category} on {receptacle}")
-            continue
-        where = surfaces[option].placement
-        x, y = where.to_world(*spot)
-        z = where.region.z + resting_half_height(spec) + 0.001
-        yaw = float(rng.uniform(-math.pi, math.pi))
-        numbering[category] += 1
-        body = BodySpec(category, (round(x, 4), round(y, 4), round(z, 4)), yaw_quaternion(round(yaw, 4)))
-        placed.append((f"{category}_{numbering[category]}", category, option, body))
-    settled = physics.settle(house, catalogue, [body for *_, body in placed])
-    objects = []
-    for (object_id, category, receptacle, _), (position, orientation, drift) in zip(placed, settled):
-        if drift > MOVE_TOLERANCE:
-            raise Rejection(SceneReject.UNSTABLE, f"{object_id} moved {drift:.3f} m")
-        objects.append(PlacedObject(object_id, category, receptacle, position, orientation))
-    return PlacedScene(house.house_id, tuple(objects))
+    """Sample a populated scene and settle it: Rejection(SceneReject.X) when no room or unstable."""
+    proposals = propose(house, catalogue, requests, clutter_categories, clutter_count, rng, physics.shapes(catalogue))
+    return settle(house, catalogue, proposals, physics)
