@@ -88,20 +88,22 @@ def generate(
 @cli.command()
 @dataset_dir
 @json_option
+@click.option("--physics", is_flag=True, help="Also re-settle every stored pose in pybullet and check the drift (slow).")
+@click.option("--replan", is_flag=True, help="Also search each episode again and check the stored plan is optimal (slow).")
 @user_errors
-def validate(directory: Path, as_json: bool) -> None:
-    """Check a split directory: checksums, schema, and each plan replayed (goal false at start, true at end).
+def validate(directory: Path, as_json: bool, physics: bool, replan: bool) -> None:
+    """Check a split directory, or every split under a dataset root: checksums, schema, plans, entities, split hygiene.
 
     Exits 1 when any check fails.
     """
-    from langbench.validate import validate_dataset
+    from langbench.validate import ValidateOptions, validate_dataset
 
-    report = validate_dataset(directory)
+    report = validate_dataset(directory, options=ValidateOptions(physics=physics, replan=replan))
     if as_json:
         emit_json(report.to_json())
     else:
         for name, tally in sorted(report.checks.items()):
-            click.echo(f"{name:<16} passed {tally.passed:>7}  failed {tally.failed:>5}")
+            click.echo(f"{name:<28} passed {tally.passed:>7}  failed {tally.failed:>5}")
             for example in tally.examples:
                 click.echo(f"  {example}")
         click.echo(f"{'OK' if report.ok else 'FAILED'}: {report.episodes} episodes checked")
@@ -112,17 +114,28 @@ def validate(directory: Path, as_json: bool) -> None:
 @cli.command()
 @dataset_dir
 @json_option
+@click.option("--tokenizer", "tokenizer_file", type=click.Path(path_type=Path, dir_okay=False, exists=True),
+              help="A tokenizers-library JSON file to count tokens with [default: whitespace+punctuation].")
+@click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False),
+              help="Write PNG figures (tokens per instruction per split; word, noun, verb frequencies) here.")
 @user_errors
-def stats(directory: Path, as_json: bool) -> None:
-    """Count episodes, unique instructions and words per instruction of a split directory."""
+def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None) -> None:
+    """Per split: episodes, unique instructions, words and tokens per instruction, vocabulary, parts of speech, plans, objects."""
     from langbench.stats import dataset_stats
+    from langbench.stats.summary import summary_lines
 
-    result = dataset_stats(directory)
+    result = dataset_stats(directory, tokenizer_file)
+    if plot_dir is not None:
+        from langbench.stats.plots import write_figures
+
+        figures = write_figures(result, plot_dir)
+        if not as_json:
+            click.echo(f"{len(figures)} figures -> {plot_dir}")
     if as_json:
-        emit_json(result)
+        emit_json(result.to_json())
         return
-    for key, value in result.items():
-        click.echo(f"{key:<20} {value}")
+    for line in summary_lines(result.to_json()):
+        click.echo(line)
 
 
 @cli.command()

@@ -1,5 +1,5 @@
-"""Counts over a dataset directory: episodes, distinct instructions, instruction lengths."""
+"""Statistics of a dataset per split: instruction lengths in words and tokens, vocabulary, parts of speech, plans, objects."""
 
-from langbench.stats.counts import dataset_stats
+from langbench.stats.counts import DatasetStats, SplitCounter, dataset_stats
 
-__all__ = ["dataset_stats"]
+__all__ = ["DatasetStats", "SplitCounter", "dataset_stats"]

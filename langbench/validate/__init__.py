@@ -1,5 +1,7 @@
-"""Check a dataset directory: checksums, schema, and every stored plan replayed through the goal evaluator."""
+"""Check a dataset: checksums, schema, plans replayed, entities present, physics, split hygiene."""
 
-from langbench.validate.checks import CheckTally, ValidationReport, validate_dataset
+from langbench.validate.dataset import ValidateOptions, validate_dataset
+from langbench.validate.layout import split_directories
+from langbench.validate.report import CheckTally, ValidationReport
 
-__all__ = ["CheckTally", "ValidationReport", "validate_dataset"]
+__all__ = ["CheckTally", "ValidateOptions", "ValidationReport", "split_directories", "validate_dataset"]

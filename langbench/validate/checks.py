@@ -1,56 +1,16 @@
-"""The validation checks; each episode passes or fails each check, failures keep a few examples."""
+"""Checks of one episode on its own: the stored plan replayed, and every named entity present."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
 
-from langbench.episodes import Episode, read_manifest, read_shard
-from langbench.episodes.shards import sha256_file
+from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
-from langbench.errors import LangbenchError
-from langbench.logic import evaluate
+from langbench.errors import GoalError
+from langbench.logic import And, Exists, Expr, ForAll, Not, Or, evaluate
+from langbench.logic.expr import atoms
 from langbench.planning.solve import MAX_STEPS, replay
-from langbench.world import Catalogue, load_catalogue
-
-MAX_EXAMPLES = 5
-
-
-@dataclass
-class CheckTally:
-    passed: int = 0
-    failed: int = 0
-    examples: list[str] = field(default_factory=list)
-
-    def record(self, ok: bool, example: str) -> None:
-        if ok:
-            self.passed += 1
-            return
-        self.failed += 1
-        if len(self.examples) < MAX_EXAMPLES:
-            self.examples.append(example)
-
-
-@dataclass
-class ValidationReport:
-    episodes: int = 0
-    checks: dict[str, CheckTally] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return all(tally.failed == 0 for tally in self.checks.values())
-
-    def tally(self, name: str) -> CheckTally:
-        return self.checks.setdefault(name, CheckTally())
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "ok": self.ok,
-            "episodes": self.episodes,
-            "checks": {name: vars(tally) for name, tally in sorted(self.checks.items())},
-        }
+from langbench.world import Catalogue
 
 
 def check_plan(episode: Episode, catalogue: Catalogue) -> str | None:
@@ -70,36 +30,54 @@ def check_plan(episode: Episode, catalogue: Catalogue) -> str | None:
     return None
 
 
+def quantifier_types(expr: Expr) -> list[str]:
+    """The types the goal's exists / forall range over, outermost first."""
+    if isinstance(expr, (Exists, ForAll)):
+        return [expr.type, *quantifier_types(expr.body)]
+    if isinstance(expr, (And, Or)):
+        return [name for child in expr.children for name in quantifier_types(child)]
+    if isinstance(expr, Not):
+        return quantifier_types(expr.child)
+    return []
+
+
+def check_entities(episode: Episode, catalogue: Catalogue) -> str | None:
+    """Every category or receptacle the instruction names (its binding) and every goal constant exists in the scene.
+
+    Binding values that are not catalogue names (free text a family may bind) are not entities
+    and are left alone; quantifier types must be known types of the catalogue.
+    """
+    objects = {obj.id for obj in episode.objects}
+    receptacles = {receptacle.name for receptacle in episode.receptacles}
+    categories = {obj.category for obj in episode.objects}
+    for placeholder, value in sorted(episode.binding.items()):
+        if value in catalogue.receptacles and value not in receptacles:
+            return f"{placeholder}={value}: receptacle not in the house"
+        if (value in catalogue.categories or value in catalogue.groups) and not any(
+            catalogue.is_a(category, value) for category in categories
+        ):
+            return f"{placeholder}={value}: no object of that type in the scene"
+    try:
+        goal = episode_goal(episode)
+    except GoalError as exc:
+        return f"goal: {exc}"
+    for type_name in quantifier_types(goal):
+        if type_name not in catalogue.supertypes:
+            return f"goal quantifies over unknown type {type_name!r}"
+    for atom in atoms(goal):
+        for term in atom.args:
+            if not term.startswith("?") and term not in objects and term not in receptacles:
+                return f"goal names {term!r}, which is neither an object nor a receptacle of the scene"
+    return None
+
+
+def check_optimal(episode: Episode, catalogue: Catalogue) -> str | None:
+    """None when a fresh search finds no shorter plan than the stored one (planning.replan owns the search)."""
+    from langbench.planning.replan import replan_check
+
+    return replan_check(episode, catalogue)
+
+
 EpisodeCheck = Callable[[Episode, Catalogue], "str | None"]
-EPISODE_CHECKS: dict[str, EpisodeCheck] = {"plan_replay": check_plan}
-
-
-def validate_dataset(directory: Path, catalogue: Catalogue | None = None) -> ValidationReport:
-    """Run every check over every shard the manifest lists; a missing manifest is a LangbenchError."""
-    catalogue = catalogue or load_catalogue()
-    manifest = read_manifest(directory)
-    report = ValidationReport()
-    for shard in manifest.shards:
-        path = directory / shard.file
-        checksum = report.tally("checksum")
-        if not path.exists():
-            checksum.record(False, f"{shard.file}: missing")
-            continue
-        if sha256_file(path) != shard.sha256:
-            checksum.record(False, f"{shard.file}: sha256 differs from the manifest")
-            continue
-        checksum.record(True, shard.file)
-        schema = report.tally("schema")
-        count = 0
-        try:
-            for episode in read_shard(path):
-                count += 1
-                schema.record(True, episode.episode_id)
-                for name, check in EPISODE_CHECKS.items():
-                    problem = check(episode, catalogue)
-                    report.tally(name).record(problem is None, f"{episode.episode_id}: {problem}")
-        except LangbenchError as exc:
-            schema.record(False, str(exc))
-        report.episodes += count
-        report.tally("episode_count").record(count == shard.episodes, f"{shard.file}: {count} episodes, manifest says {shard.episodes}")
-    return report
+EPISODE_CHECKS: dict[str, EpisodeCheck] = {"plan_replay": check_plan, "entities": check_entities}
+REPLAN_CHECK = "optimal_plan"

@@ -43,7 +43,7 @@ def test_generate_validate_stats(tmp_path: Path) -> None:
     report = json.loads(validated.output)
     assert report["ok"] and report["episodes"] == 6
     assert report["checks"]["plan_replay"] == {"passed": 6, "failed": 0, "examples": []}
-    stats = json.loads(runner.invoke(cli, ["stats", str(out / "train"), "--json"], catch_exceptions=False).output)
+    stats = json.loads(runner.invoke(cli, ["stats", str(out / "train"), "--json"], catch_exceptions=False).output)["splits"]["train"]
     assert stats["episodes"] == 6 and 1 <= stats["unique_instructions"] <= 6
     assert stats["words_max"] >= stats["words_median"] >= 3
 

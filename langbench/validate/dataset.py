@@ -1,0 +1,108 @@
+"""Validate a dataset directory: every shard of every split, each episode through every check."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from langbench.episodes import Episode, read_manifest, read_shard
+from langbench.episodes.shards import sha256_file
+from langbench.errors import LangbenchError
+from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
+from langbench.validate.hygiene import SplitHygiene
+from langbench.validate.layout import TRAIN, split_directories
+from langbench.validate.report import ValidationReport
+from langbench.world import Catalogue, load_catalogue
+
+if TYPE_CHECKING:
+    from langbench.scenes.recheck import PoseRecheck
+
+PHYSICS_CHECK = "physics"
+
+
+@dataclass(frozen=True)
+class ValidateOptions:
+    """The optional, slower checks: pybullet re-settling and a fresh optimal search."""
+
+    physics: bool = False
+    replan: bool = False
+
+
+def check_physics(episode: Episode, recheck: "PoseRecheck") -> str | None:
+    """None when every stored pose stays within placement's tolerances when simulated again."""
+    poses = [(obj.id, obj.category, obj.receptacle, obj.position, obj.orientation) for obj in episode.objects]
+    return recheck.problem(episode.house_id, poses)
+
+
+def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationReport, options: ValidateOptions,
+                   recheck: "PoseRecheck | None") -> None:
+    for name, check in EPISODE_CHECKS.items():
+        try:
+            problem = check(episode, catalogue)
+        except (LangbenchError, KeyError, ValueError) as exc:
+            problem = f"cannot check: {type(exc).__name__}: {exc}"
+        report.tally(name).record(problem is None, f"{episode.episode_id}: {problem}")
+    if options.replan:
+        problem = check_optimal(episode, catalogue)
+        report.tally(REPLAN_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
+    if recheck is not None:
+        problem = check_physics(episode, recheck)
+        report.tally(PHYSICS_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
+
+
+def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,
+                    hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None") -> None:
+    manifest = read_manifest(directory)
+    for shard in manifest.shards:
+        path = directory / shard.file
+        checksum = report.tally("checksum")
+        if not path.exists():
+            checksum.record(False, f"{split}/{shard.file}: missing")
+            continue
+        if sha256_file(path) != shard.sha256:
+            checksum.record(False, f"{split}/{shard.file}: sha256 differs from the manifest")
+            continue
+        checksum.record(True, shard.file)
+        schema = report.tally("schema")
+        count = 0
+        try:
+            for episode in read_shard(path):
+                count += 1
+                schema.record(True, episode.episode_id)
+                _check_episode(episode, catalogue, report, options, recheck)
+                if split == TRAIN:
+                    hygiene.observe_train(episode)
+                else:
+                    hygiene.observe_eval(episode)
+        except LangbenchError as exc:
+            schema.record(False, str(exc))
+        report.episodes += count
+        report.tally("episode_count").record(
+            count == shard.episodes, f"{split}/{shard.file}: {count} episodes, manifest says {shard.episodes}"
+        )
+
+
+def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
+                     options: ValidateOptions = ValidateOptions()) -> ValidationReport:
+    """Run every check over every shard of a split directory or of every split under a dataset root.
+
+    Split hygiene compares the train split with the others found under the same root; a
+    directory without any manifest is a LangbenchError.
+    """
+    catalogue = catalogue or load_catalogue()
+    splits = split_directories(directory)
+    report = ValidationReport()
+    hygiene = SplitHygiene(catalogue, report)
+    recheck = None
+    if options.physics:
+        from langbench.scenes.recheck import PoseRecheck
+
+        recheck = PoseRecheck(catalogue)
+    try:
+        for split, path in splits.items():
+            _validate_split(split, path, catalogue, report, hygiene, options, recheck)
+    finally:
+        if recheck is not None:
+            recheck.close()
+    return report

@@ -1,0 +1,105 @@
+"""validate over whole datasets: every check passes on generated data and fails on a targeted corruption."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from langbench.cli import cli
+from langbench.episodes import Episode
+from langbench.logic import Atom, Exists, to_json, to_pddl
+from tests.validate.helpers import load_episodes, write_split
+
+
+def run(*args: str) -> tuple[int, dict]:
+    result = CliRunner().invoke(cli, ["validate", *args, "--json"], catch_exceptions=False)
+    return result.exit_code, json.loads(result.output)
+
+
+@pytest.fixture()
+def episodes(small_train: Path) -> list[Episode]:
+    return load_episodes(small_train)
+
+
+def test_generated_split_passes_every_check(small_train: Path) -> None:
+    code, report = run(str(small_train))
+    assert code == 0 and report["ok"] and report["episodes"] == 12
+    for name in ("checksum", "schema", "plan_replay", "entities", "heldout_not_train_target", "train_instructions_distinct"):
+        assert report["checks"][name]["failed"] == 0, name
+    assert report["checks"]["entities"]["passed"] == 12
+
+
+def test_dataset_root_runs_hygiene_between_train_and_evaluation(episodes: list[Episode], tmp_path: Path) -> None:
+    write_split(tmp_path / "train", "train", episodes[:8])
+    leaked = [e.model_copy(deep=True) for e in episodes[8:]]
+    leaked[0].instruction = episodes[0].instruction  # a train instruction in evaluation
+    for episode in leaked[1:]:
+        episode.house_id = "house_unseen"  # only the first two keep a train house
+    leaked[1].house_id = episodes[0].house_id
+    write_split(tmp_path / "rephrasing", "rephrasing", leaked)
+    code, report = run(str(tmp_path))
+    assert code == 1 and not report["ok"] and report["episodes"] == 12
+    assert report["checks"]["eval_instructions_unseen"]["failed"] == 1
+    assert report["checks"]["eval_houses_unseen"] == {
+        "passed": 2, "failed": 2,
+        "examples": [f"{leaked[0].episode_id}: house {leaked[0].house_id} is a train house",
+                     f"{leaked[1].episode_id}: house {leaked[1].house_id} is a train house"],
+    }
+
+
+def test_evaluation_split_alone_has_no_hygiene_checks(episodes: list[Episode], tmp_path: Path) -> None:
+    code, report = run(str(write_split(tmp_path / "context", "context", episodes[:3])))
+    assert code == 0
+    assert not {"eval_houses_unseen", "eval_instructions_unseen", "heldout_not_train_target"} & set(report["checks"])
+
+
+def test_repeated_train_instruction_fails(episodes: list[Episode], tmp_path: Path) -> None:
+    episodes[3].instruction = episodes[2].instruction
+    code, report = run(str(write_split(tmp_path / "train", "train", episodes)))
+    assert code == 1
+    tally = report["checks"]["train_instructions_distinct"]
+    assert tally["failed"] == 1 and tally["examples"][0].startswith(episodes[3].episode_id)
+
+
+def test_heldout_target_in_train_fails(episodes: list[Episode], tmp_path: Path) -> None:
+    episode = episodes[0]
+    mug = episode.objects[0].model_copy(update={"id": "mug_1", "category": "mug"})
+    episode.objects.append(mug)
+    goal = Exists("?x", "mug", Atom("on_top", ("?x", "sofa")))
+    episode.goal, episode.goal_pddl = to_json(goal), to_pddl(goal)
+    code, report = run(str(write_split(tmp_path / "train", "train", episodes)))
+    assert code == 1
+    assert report["checks"]["heldout_not_train_target"]["examples"] == [f"{episode.episode_id}: held-out target mug"]
+
+
+def test_missing_entities_fail(episodes: list[Episode], tmp_path: Path) -> None:
+    first, second = episodes[0], episodes[1]
+    target = next(value for value in first.binding.values() if value in {r.name for r in first.receptacles})
+    first.receptacles = [r for r in first.receptacles if r.name != target]
+    second.goal = to_json(Atom("on_top", ("ghost_1", "sofa")))
+    code, report = run(str(write_split(tmp_path / "train", "train", episodes)))
+    assert code == 1
+    examples = report["checks"]["entities"]["examples"]
+    assert len(examples) == 2
+    assert examples[0].startswith(first.episode_id) and "receptacle not in the house" in examples[0]
+    assert examples[1] == f"{second.episode_id}: goal names 'ghost_1', which is neither an object nor a receptacle of the scene"
+
+
+def test_physics_recheck_passes_stored_poses_and_catches_a_floating_object(episodes: list[Episode], tmp_path: Path) -> None:
+    chosen = episodes[:2]
+    code, report = run(str(write_split(tmp_path / "ok" / "train", "train", [e.model_copy(deep=True) for e in chosen])), "--physics")
+    assert code == 0 and report["checks"]["physics"] == {"passed": 2, "failed": 0, "examples": []}
+    x, y, z = chosen[1].objects[0].position
+    chosen[1].objects[0].position = (x, y, z + 0.5)
+    code, report = run(str(write_split(tmp_path / "bad" / "train", "train", chosen)), "--physics")
+    assert code == 1
+    assert report["checks"]["physics"]["examples"][0].startswith(f"{chosen[1].episode_id}: {chosen[1].objects[0].id} fell")
+
+
+def test_not_a_dataset_is_a_one_line_user_error(tmp_path: Path) -> None:
+    result = CliRunner().invoke(cli, ["validate", str(tmp_path)], catch_exceptions=False)
+    assert result.exit_code == 2
+    assert "not a langbench dataset" in result.output and "Traceback" not in result.output
