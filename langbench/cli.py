@@ -165,5 +165,20 @@ def evaluate(agent: str, data: Path, harder: bool, seed: int, as_json: bool) -> 
         click.echo(result.table())
 
 
+@cli.command("export-pddl")
+@dataset_dir
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory for domain.pddl and the problem files.")
+@click.option("--limit", type=click.IntRange(min=1), default=None, help="Export at most this many episodes.")
+@user_errors
+def export_pddl(directory: Path, out: Path, limit: int | None) -> None:
+    """Write domain.pddl and one STRIPS problem per episode (goals compiled as needed) for other planners."""
+    from langbench.pddl import export_dataset
+    from langbench.world import load_catalogue
+
+    exported = export_dataset(directory, out, load_catalogue(), limit)
+    compiled = sum(item.compiled for item in exported)
+    click.echo(f"{len(exported)} problems -> {out} ({compiled} with a compiled goal in their own domain file)")
+
+
 def main() -> None:
     cli(prog_name="langbench")

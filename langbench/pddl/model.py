@@ -1,0 +1,200 @@
+"""The household domain as a unified-planning model: types from the catalogue, the skills as actions.
+
+Concepts across layers: a catalogue category is a PDDL type under its group under
+pickable_object; a receptacle is a surface or a container under receptacle, itself under
+location (the robot's start pose is the one location that is no receptacle). The actions are
+the lifted form of `langbench.planning.task.ground_actions`: nav, pick / place on surfaces,
+pick_inside / place_inside on open containers, open, close. nav(r, r) is allowed in the lifted
+form; it changes nothing, so no optimal plan contains it.
+
+A goal that is not a conjunction of facts is compiled the way planning/task.py does it: each
+disjunct of its normal form is a zero-argument reach_goal action adding `goal_reached`, and a
+negated fact is read through a complement fluent (`not_on_top`, ...) that every action keeps in
+step. Those additions make a per-problem domain; a plain goal uses the shared one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+from unified_planning.environment import Environment
+from unified_planning.model import Fluent, FNode, InstantaneousAction, Object, Parameter, Problem
+from unified_planning.model.types import Type
+
+from langbench.logic import Fact
+from langbench.planning.skills import START
+from langbench.planning.task import Literal
+from langbench.world import Catalogue
+from langbench.world.catalogue import PICKABLE, RECEPTACLE, ReceptacleKind
+
+LOCATION = "location"
+GOAL_REACHED = "goal_reached"
+COMPLEMENT = "not_"
+
+# predicate -> (parameter name, parameter type), in argument order
+SIGNATURES: dict[str, tuple[tuple[str, str], ...]] = {
+    "on_top": (("o", PICKABLE), ("r", RECEPTACLE)),
+    "inside": (("o", PICKABLE), ("r", RECEPTACLE)),
+    "holding": (("o", PICKABLE),),
+    "hand_empty": (),
+    "robot_at": (("l", LOCATION),),
+    "opened": (("c", ReceptacleKind.CONTAINER.value),),
+    "closed": (("c", ReceptacleKind.CONTAINER.value),),
+}
+
+
+@dataclass
+class DomainModel:
+    """The lifted domain in its own unified-planning environment, built once from the catalogue."""
+
+    catalogue: Catalogue
+    env: Environment = field(default_factory=Environment)
+    types: dict[str, Type] = field(init=False)
+    fluents: dict[str, Fluent] = field(init=False)
+
+    def __post_init__(self) -> None:
+        manager = self.env.type_manager
+        location = manager.UserType(LOCATION)
+        receptacle = manager.UserType(RECEPTACLE, location)
+        pickable = manager.UserType(PICKABLE)
+        types = {LOCATION: location, RECEPTACLE: receptacle, PICKABLE: pickable}
+        for kind in ReceptacleKind:
+            types[kind.value] = manager.UserType(kind.value, receptacle)
+        for group in self.catalogue.groups:
+            types[group] = manager.UserType(group, pickable)
+        for category in self.catalogue.categories.values():
+            types[category.name] = manager.UserType(category.name, types[category.group])
+        self.types = types
+        self.fluents = {
+            name: Fluent(name, None, self._params(signature, types), self.env)
+            for name, signature in SIGNATURES.items()
+        }
+
+    def _params(self, signature: tuple[tuple[str, str], ...], types: Mapping[str, Type]) -> list[Parameter]:
+        return [Parameter(name, types[t], self.env) for name, t in signature]
+
+    def complement(self, predicate: str) -> Fluent:
+        signature = SIGNATURES[predicate]
+        return Fluent(COMPLEMENT + predicate, None, self._params(signature, self.types), self.env)
+
+    def actions(self, complemented: frozenset[str] = frozenset()) -> list[InstantaneousAction]:
+        """The lifted skills; facts of a `complemented` predicate also flip their complement fluent."""
+        f, t = self.fluents, self.types
+        complements = {name: self.complement(name) for name in complemented}
+
+        def effect(action: InstantaneousAction, predicate: str, args: tuple, value: bool) -> None:
+            action.add_effect(f[predicate](*args), value)
+            if predicate in complements:
+                action.add_effect(complements[predicate](*args), not value)
+
+        surface, container = t[ReceptacleKind.SURFACE.value], t[ReceptacleKind.CONTAINER.value]
+        nav = InstantaneousAction("nav", _env=self.env, source=t[LOCATION], target=t[RECEPTACLE])
+        source, target = nav.parameters
+        nav.add_precondition(f["robot_at"](source))
+        effect(nav, "robot_at", (source,), False)
+        effect(nav, "robot_at", (target,), True)
+        result = [nav]
+        for suffix, where, kind in (("", "on_top", surface), ("_inside", "inside", container)):
+            pick = InstantaneousAction("pick" + suffix, _env=self.env, o=t[PICKABLE], r=kind)
+            obj, at = pick.parameters
+            for condition in (f["robot_at"](at), f[where](obj, at), f["hand_empty"]()):
+                pick.add_precondition(condition)
+            place = InstantaneousAction("place" + suffix, _env=self.env, o=t[PICKABLE], r=kind)
+            held, to = place.parameters
+            place.add_precondition(f["robot_at"](to))
+            place.add_precondition(f["holding"](held))
+            if kind is container:
+                pick.add_precondition(f["opened"](at))
+                place.add_precondition(f["opened"](to))
+            effect(pick, where, (obj, at), False)
+            effect(pick, "hand_empty", (), False)
+            effect(pick, "holding", (obj,), True)
+            effect(place, "holding", (held,), False)
+            effect(place, where, (held, to), True)
+            effect(place, "hand_empty", (), True)
+            result += [pick, place]
+        for name, before, after in (("open", "closed", "opened"), ("close", "opened", "closed")):
+            action = InstantaneousAction(name, _env=self.env, c=container)
+            (at,) = action.parameters
+            action.add_precondition(f["robot_at"](at))
+            action.add_precondition(f[before](at))
+            effect(action, before, (at,), False)
+            effect(action, after, (at,), True)
+            result.append(action)
+        return result
+
+    def problem(
+        self,
+        name: str,
+        object_category: Mapping[str, str],
+        receptacle_kind: Mapping[str, str],
+        initial: frozenset[Fact],
+        clauses: list[frozenset[Literal]],
+    ) -> Problem:
+        """One episode's problem: its objects, start facts, and the goal clauses (compiled unless plain)."""
+        problem = Problem(name, self.env)
+        for type_ in self.types.values():
+            problem._add_user_type(type_)  # the shared domain declares the whole hierarchy, used or not
+        objects = {START: Object(START, self.types[LOCATION], self.env)}
+        for receptacle, kind in receptacle_kind.items():
+            objects[receptacle] = Object(receptacle, self.types[kind], self.env)
+        for obj, category in object_category.items():
+            objects[obj] = Object(obj, self.types[category], self.env)
+        problem.add_objects(objects.values())
+        clauses = [kept for clause in clauses if (kept := _decided(clause, initial, objects, self.types)) is not None]
+        plain = len(clauses) == 1 and all(literal.positive for literal in clauses[0])
+        negated = {lit.fact for clause in clauses for lit in clause if not lit.positive}
+        complemented = frozenset(fact[0] for fact in negated)
+        for fluent in self.fluents.values():
+            problem.add_fluent(fluent, default_initial_value=False)
+        complements = {predicate: self.complement(predicate) for predicate in sorted(complemented)}
+        for fluent in complements.values():
+            problem.add_fluent(fluent, default_initial_value=False)
+        problem.add_actions(self.actions(complemented))
+        for fact in sorted(initial):
+            problem.set_initial_value(self._fact(fact, objects), True)
+        for fact in sorted(negated - initial):
+            problem.set_initial_value(complements[fact[0]](*(objects[a] for a in fact[1:])), True)
+        if plain:
+            for literal in sorted(clauses[0], key=lambda lit: lit.fact):
+                problem.add_goal(self._fact(literal.fact, objects))
+            return problem
+        reached = Fluent(GOAL_REACHED, None, [], self.env)
+        problem.add_fluent(reached, default_initial_value=False)
+        for index, clause in enumerate(clauses):
+            action = InstantaneousAction(f"reach_goal_{index}", _env=self.env)
+            for literal in sorted(clause, key=lambda lit: (lit.fact, lit.positive)):
+                args = [objects[a] for a in literal.fact[1:]]
+                fluent = self.fluents[literal.fact[0]] if literal.positive else complements[literal.fact[0]]
+                action.add_precondition(fluent(*args))
+            action.add_effect(reached(), True)
+            problem.add_action(action)
+        problem.add_goal(reached())
+        return problem
+
+    def _fact(self, fact: Fact, objects: Mapping[str, Object]) -> FNode:
+        return self.fluents[fact[0]](*(objects[arg] for arg in fact[1:]))
+
+
+
+
+def _decided(
+    clause: Iterable[Literal], initial: frozenset[Fact], objects: Mapping[str, Object], types: Mapping[str, Type],
+) -> frozenset[Literal] | None:
+    """The clause without literals no action can change (decided by the start state), None if one is false."""
+    kept = set()
+    for literal in clause:
+        if _expressible(literal.fact, objects, types):
+            kept.add(literal)
+        elif (literal.fact in initial) != literal.positive:
+            return None
+    return frozenset(kept)
+
+
+def _expressible(fact: Fact, objects: Mapping[str, Object], types: Mapping[str, Type]) -> bool:
+    signature = SIGNATURES.get(fact[0])
+    if signature is None or len(signature) != len(fact) - 1:
+        return False
+    kinds = (types[type_name] for _, type_name in signature)
+    return all(arg in objects and kind.is_compatible(objects[arg].type) for arg, kind in zip(fact[1:], kinds))

@@ -1,0 +1,113 @@
+"""The PDDL files: pyperplan's own parser reads them, and its optimal plans are as long as ours."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+from pyperplan.grounding import ground
+from pyperplan.heuristics.lm_cut import LmCutHeuristic
+from pyperplan.pddl.parser import Parser
+from pyperplan.search import astar_search
+
+from langbench.cli import cli
+from langbench.episodes import Episode
+from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
+from langbench.logic import Expr, parse_goal, to_json
+from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset
+from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
+from langbench.pipeline.generate import generate_split
+from langbench.pipeline.splits import load_splits
+from langbench.planning.solve import Verdict, solve
+from langbench.world import load_catalogue
+
+CATALOGUE = load_catalogue()
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    directory = tmp_path_factory.mktemp("pddl") / "train"
+    generate_split(load_splits()["train"], directory, episodes=3, seed=11, workers=1, shard_size=3)
+    return directory
+
+
+def goal_forms(episode: Episode) -> list[Expr]:
+    """One goal of each form the template library uses, over the episode's own objects."""
+    first = episode.objects[0]
+    category, source = first.category, first.receptacle
+    surfaces = [r.name for r in episode.receptacles if r.kind == "surface" and r.name != source]
+    target, other = surfaces[0], surfaces[1]
+    fridge = next(r.name for r in episode.receptacles if r.kind == "container")
+    texts = [
+        f"(exists (?x - {category}) (on_top ?x {target}))",
+        f"(forall (?x - {category}) (on_top ?x {target}))",
+        f"(and (forall (?x - {category}) (not (on_top ?x {source}))) (hand_empty))",
+        f"(or (exists (?x - {category}) (inside ?x {fridge})) (exists (?x - {category}) (on_top ?x {other})))",
+        f"(or (and (opened {fridge}) (exists (?x - {category}) (on_top ?x {target})))"
+        f" (and (not (opened {fridge})) (exists (?x - {category}) (on_top ?x {other}))))",
+    ]
+    return [parse_goal(text) for text in texts]
+
+
+def pyperplan_length(domain: Path, problem: Path) -> int | None:
+    parser = Parser(str(domain), str(problem))
+    task = ground(parser.parse_problem(parser.parse_domain()))
+    plan = astar_search(task, LmCutHeuristic(task))
+    return None if plan is None else len(plan)
+
+
+def our_length(episode: Episode) -> int:
+    result = solve(episode_goal(episode), initial_facts(episode), episode_symbols(episode), type_members(episode, CATALOGUE))
+    assert result.verdict is Verdict.SOLVED
+    return len(result.skills)
+
+
+def test_export_writes_files_pyperplan_parses_and_solves(dataset: Path, tmp_path: Path) -> None:
+    exported = export_dataset(dataset, tmp_path, CATALOGUE)
+    assert len(exported) == 3 and (tmp_path / DOMAIN_FILE).exists()
+    for item, episode in zip(exported, dataset_episodes(dataset)):
+        assert pyperplan_length(item.domain, item.problem) == our_length(episode) + item.compiled
+
+
+def test_every_goal_form_compiles_to_what_pyperplan_solves(dataset: Path, tmp_path: Path) -> None:
+    model = DomainModel(CATALOGUE)
+    episode = next(iter(dataset_episodes(dataset)))
+    for index, goal in enumerate(goal_forms(episode)):
+        variant = episode.model_copy(update={"goal": to_json(goal), "episode_id": f"form-{index}"})
+        problem = episode_problem(model, variant, CATALOGUE)
+        own, text = problem_texts(problem)
+        domain = tmp_path / f"{index}.domain.pddl"
+        domain.write_text(own or domain_text(model))
+        (tmp_path / f"{index}.pddl").write_text(text)
+        expected = our_length(variant)
+        assert pyperplan_length(domain, tmp_path / f"{index}.pddl") == expected + is_compiled(problem), goal
+
+
+def test_fast_downward_agrees_on_optimal_length(dataset: Path, tmp_path: Path) -> None:
+    pytest.importorskip("up_fast_downward")
+    from unified_planning.io import PDDLReader
+    from unified_planning.shortcuts import OneshotPlanner, get_environment
+
+    get_environment().credits_stream = None
+    episode = next(iter(dataset_episodes(dataset)))
+    model = DomainModel(CATALOGUE)
+    for index, goal in enumerate(goal_forms(episode)[1:4]):
+        variant = episode.model_copy(update={"goal": to_json(goal), "episode_id": f"fd-{index}"})
+        problem = episode_problem(model, variant, CATALOGUE)
+        own, text = problem_texts(problem)
+        (tmp_path / "d.pddl").write_text(own or domain_text(model))
+        (tmp_path / "p.pddl").write_text(text)
+        parsed = PDDLReader().parse_problem(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"))
+        with OneshotPlanner(name="fast-downward-opt") as planner:
+            plan = planner.solve(parsed).plan
+        assert len(plan.actions) == our_length(variant) + is_compiled(problem)
+
+
+def test_export_pddl_command(dataset: Path, tmp_path: Path) -> None:
+    result = CliRunner().invoke(cli, ["export-pddl", str(dataset), "--out", str(tmp_path / "out")], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert result.output.startswith("3 problems -> ")
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.pddl"))[0] == DOMAIN_FILE
+    missing = CliRunner().invoke(cli, ["export-pddl", str(tmp_path / "nowhere"), "--out", str(tmp_path / "x")])
+    assert missing.exit_code == 2 and "manifest" in missing.output
