@@ -180,5 +180,50 @@ def export_pddl(directory: Path, out: Path, limit: int | None) -> None:
     click.echo(f"{len(exported)} problems -> {out} ({compiled} with a compiled goal in their own domain file)")
 
 
+@cli.group()
+def templates() -> None:
+    """Check and count the instruction template library."""
+
+
+template_dir = click.option("--dir", "directory", type=click.Path(path_type=Path, file_okay=False, exists=True), default=None, help="Template directory [default: the packaged library].")
+
+
+@templates.command("lint")
+@template_dir
+@user_errors
+def templates_lint(directory: Path | None) -> None:
+    """Report every template problem as file:line: message; exits 1 when there is any."""
+    from langbench.pipeline.splits import load_splits
+    from langbench.templates.lint import lint_library
+
+    splits = {name: (spec.datasets, spec.categories.value) for name, spec in load_splits().items()}
+    findings = lint_library(directory, split_categories=splits)
+    for finding in findings:
+        click.echo(str(finding))
+    click.echo(f"{len(findings)} problems" if findings else "OK: no problems")
+    if findings:
+        raise SystemExit(1)
+
+
+@templates.command("count")
+@template_dir
+@json_option
+@user_errors
+def templates_count(directory: Path | None, as_json: bool) -> None:
+    """Count families and phrasings per dataset and the distinct instructions the train families can produce."""
+    from langbench.templates import load_library
+    from langbench.templates.space import library_counts
+    from langbench.world import load_catalogue
+
+    counts = library_counts(load_library(directory).templates, load_catalogue())
+    if as_json:
+        emit_json(counts)
+        return
+    for dataset, entry in counts["by_split"].items():  # type: ignore[union-attr]
+        click.echo(f"{dataset:<26} families {entry['families']:>3}  phrasings {entry['phrasings']:>4}")
+    click.echo(f"{'total':<26} families {counts['families']:>3}  phrasings {counts['phrasings']:>4}")
+    click.echo(f"distinct train instructions {counts['distinct_train_instructions']:,}")
+
+
 def main() -> None:
     cli(prog_name="langbench")

@@ -1,10 +1,10 @@
-# Novel Objects: single-object moves whose objects come from the held-out categories (the split passes them).
+# Novel Objects: single-object moves of the held-out categories (`heldout: true` admits no other).
 templates:
   - family: novel_move_hidden_source
     dataset: novel_objects
     description: Move one object to a surface; the source is hidden.
     placeholders:
-      object: {type: pickable_object}
+      object: {type: pickable_object, heldout: true}
       target: {type: surface}
       source: {type: surface, hidden: true}
     distinct: [[source, target]]
@@ -25,7 +25,7 @@ templates:
     dataset: novel_objects
     description: Move one object from a named surface to another.
     placeholders:
-      object: {type: pickable_object}
+      object: {type: pickable_object, heldout: true}
       source: {type: surface}
       target: {type: surface}
     distinct: [[source, target]]

@@ -33,7 +33,7 @@ templates:
       - {object: object, at: source}
     goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
-      - "Move the {object} from the {source} to the {target}."
+      - "Move the {object} over from the {source} to the {target}."
       - "There is {object:a} on the {source}; put it on the {target}."
       - "Take the {object} off the {source} and place it on the {target}."
       - "Bring the {object} that is on the {source} to the {target}."

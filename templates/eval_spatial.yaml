@@ -12,7 +12,7 @@ templates:
       - {object: object, at: source}
     goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
-      - "Put {object:a} on the {target}."
+      - "Put {object:a} down on the {target}."
       - "Bring the {object} to the {target}."
       - "Find the {object} and place it on the {target}."
       - "Move {object:a} over to the {target}."
@@ -33,9 +33,9 @@ templates:
       - {object: object, at: source}
     goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
-      - "Move the {object} from the {source} to the {target}."
+      - "Shift the {object} from the {source} across to the {target}."
       - "There is {object:a} on the {source}; bring it to the {target}."
-      - "Take {object:a} off the {source} and put it on the {target}."
+      - "Lift {object:a} off the {source} and put it down on the {target}."
       - "The {object} lying on the {source} belongs on the {target}."
       - "Pick up the {object} from the {source} and set it on the {target}."
       - "Get {object:a} from the {source} and carry it to the {target}."

@@ -79,7 +79,7 @@ templates:
       - "Could you put the {first} on the {first_target} and the {second} on the {second_target}?"
       - "Carry {first:a} to the {first_target} and {second:a} to the {second_target}."
       - "First move the {first} to the {first_target}, then move the {second} to the {second_target}."
-      - "Leave the {first} on the {first_target} and the {second} on the {second_target}."
+      - "Get the {first} onto the {first_target} and the {second} onto the {second_target}."
 
   - family: two_to_two_named_source
     dataset: train

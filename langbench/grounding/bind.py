@@ -63,7 +63,10 @@ def candidates(template: Template, name: str, catalogue: Catalogue, categories: 
     if catalogue.is_a(placeholder.type, RECEPTACLE):
         pool = [r for r in catalogue.receptacles if catalogue.is_a(catalogue.receptacle_type(r), placeholder.type)]
     elif catalogue.is_a(placeholder.type, PICKABLE):
-        pool = [c for c in categories if catalogue.is_a(c, placeholder.type)]
+        pool = [
+            c for c in categories
+            if catalogue.is_a(c, placeholder.type) and (not placeholder.heldout or catalogue.categories[c].heldout)
+        ]
     else:
         pool = []
     return [entity for entity in pool if entity not in placeholder.exclude]

@@ -59,6 +59,7 @@ class Placeholder(BaseModel):
     exclude: tuple[str, ...] = ()
     hidden: bool = False
     refer: Refer = Refer.NAME
+    heldout: bool = False  # only held-out categories may fill it (Novel Objects)
 
 
 class StartConstraint(BaseModel):

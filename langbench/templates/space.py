@@ -154,3 +154,19 @@ def _rows_in(rows: np.ndarray, table: np.ndarray) -> np.ndarray:
 def instruction_space(template: Template, catalogue: Catalogue, categories: tuple[str, ...]) -> FamilySpace:
     """One family's distinct (phrasing index, binding of the shown placeholders), in a fixed order."""
     return library_space([template], catalogue, categories).families[0]
+
+
+def library_counts(templates: Sequence[Template], catalogue: Catalogue) -> dict[str, object]:
+    """Families and phrasings in all and per dataset, and the exact number of distinct train sentences."""
+    by_split: dict[str, dict[str, int]] = {}
+    for template in templates:
+        entry = by_split.setdefault(template.dataset, {"families": 0, "phrasings": 0})
+        entry["families"] += 1
+        entry["phrasings"] += len(template.phrasings)
+    train = [template for template in templates if template.dataset == "train"]
+    return {
+        "families": len(templates),
+        "phrasings": sum(len(template.phrasings) for template in templates),
+        "by_split": dict(sorted(by_split.items())),
+        "distinct_train_instructions": len(library_space(train, catalogue, catalogue.training_categories)),
+    }
