@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import zlib
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -13,12 +14,14 @@ from langbench.episodes.symbolic import episode_symbols, fact_text, initial_fact
 from langbench.errors import LangbenchError, Rejection
 from langbench.grounding import GroundingContext, ground_template
 from langbench.logic import to_json, to_pddl
-from langbench.pipeline.splits import CategorySet, SplitSpec
+from langbench.pipeline.schedule import InstructionSchedule
+from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
 from langbench.scenes import House, house_set, receptacle_neighbours, sample_scene
 from langbench.scenes.physics import PhysicsWorld
 from langbench.templates import Template, TemplateLibrary, load_library
+from langbench.templates.space import LibrarySpace, library_space
 from langbench.world import Catalogue, load_catalogue
 
 
@@ -42,15 +45,17 @@ class World:
 
 @dataclass(frozen=True)
 class SplitPlan:
-    """A split resolved against the world: its templates, houses and categories."""
+    """A split resolved against the world and a seed: its templates, houses, categories, instruction order."""
 
     spec: SplitSpec
+    seed: int
     templates: tuple[Template, ...]
     houses: tuple[House, ...]
     categories: tuple[str, ...]
+    catalogue: Catalogue
 
     @classmethod
-    def resolve(cls, spec: SplitSpec, world: World) -> "SplitPlan":
+    def resolve(cls, spec: SplitSpec, world: World, seed: int = 0) -> "SplitPlan":
         templates = tuple(t for dataset in spec.datasets for t in world.library.for_dataset(dataset))
         if not templates:
             raise LangbenchError(f"split {spec.name!r}: no template family has dataset in {list(spec.datasets)}")
@@ -64,16 +69,46 @@ class SplitPlan:
             CategorySet.HELDOUT: catalogue.heldout_categories,
             CategorySet.ALL: tuple(catalogue.categories),
         }[spec.categories]
-        return cls(spec, templates, houses, categories)
+        return cls(spec, seed, templates, houses, categories, catalogue)
+
+    @cached_property
+    def space(self) -> LibrarySpace:
+        """Every distinct instruction string the split's families can produce, per family, in a fixed order."""
+        return library_space(self.templates, self.catalogue, self.categories)
+
+    def schedule(self, total: int) -> InstructionSchedule | None:
+        """The instruction of each episode for distinct-instruction splits; None when the split draws freely."""
+        policy = self.spec.instructions
+        if policy is InstructionPolicy.ANY:
+            return None
+        pool = zlib.crc32(("|".join(sorted(self.spec.datasets)) + "|" + self.spec.categories.value).encode())
+        return InstructionSchedule(
+            self.space.families, self.seed, pool, total, held_back=policy is InstructionPolicy.DISJOINT_FROM_TRAIN
+        )
 
 
-def make_episode(plan: SplitPlan, world: World, rng: np.random.Generator, episode_id: str, seed: list[int]) -> Episode:
-    """One planner-validated, physics-settled episode, or Rejection with the stage's reason."""
+def make_episode(
+    plan: SplitPlan,
+    world: World,
+    rng: np.random.Generator,
+    episode_id: str,
+    seed: list[int],
+    choice: tuple[Template, int, dict[str, str]] | None = None,
+) -> Episode:
+    """One planner-validated, physics-settled episode, or Rejection with the stage's reason.
+
+    `choice` fixes the template, phrasing and shown entities (distinct-instruction splits);
+    without it the template and everything else is drawn from `rng`.
+    """
     catalogue = world.catalogue
     house = plan.houses[int(rng.integers(len(plan.houses)))]
-    template = plan.templates[int(rng.integers(len(plan.templates)))]
     context = GroundingContext(receptacles=tuple(house.receptacles), neighbours=receptacle_neighbours(house))
-    task = ground_template(template, catalogue, rng, plan.categories, context)
+    if choice is None:
+        template = plan.templates[int(rng.integers(len(plan.templates)))]
+        task = ground_template(template, catalogue, rng, plan.categories, context)
+    else:
+        template, phrasing_index, binding = choice
+        task = ground_template(template, catalogue, rng, plan.categories, context, choice=(phrasing_index, binding))
     clutter_pool = [c for c in catalogue.training_categories if c not in task.avoid_in_clutter]
     low, high = plan.spec.clutter
     scene = sample_scene(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng, world.physics)

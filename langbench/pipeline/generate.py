@@ -27,6 +27,7 @@ from langbench.episodes.shards import atomic_write, encode_shard, sha256_file
 from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.executors import ExecutorKind, run_jobs
 from langbench.pipeline.factory import SplitPlan, World, make_episode
+from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
 
@@ -43,6 +44,8 @@ class ShardJob:
     seed: int
     index: int
     episodes: int
+    first_episode: int  # the split-wide number of the shard's first episode
+    split_episodes: int  # episodes in the whole split run (fixes the instruction schedule)
 
     @property
     def file_name(self) -> str:
@@ -76,11 +79,30 @@ def _world() -> World:
     return _WORLD
 
 
+_PLANS: dict[tuple[SplitSpec, int], SplitPlan] = {}
+_SCHEDULES: dict[tuple[SplitSpec, int, int], InstructionSchedule | None] = {}
+
+
+def _plan(spec: SplitSpec, seed: int) -> SplitPlan:
+    """The per-process resolved split (its instruction space is costly to build, so it is kept)."""
+    if (spec, seed) not in _PLANS:
+        _PLANS[(spec, seed)] = SplitPlan.resolve(spec, _world(), seed)
+    return _PLANS[(spec, seed)]
+
+
+def _schedule(spec: SplitSpec, seed: int, total: int) -> InstructionSchedule | None:
+    key = (spec, seed, total)
+    if key not in _SCHEDULES:
+        _SCHEDULES[key] = _plan(spec, seed).schedule(total)
+    return _SCHEDULES[key]
+
+
 def make_shard(job: ShardJob) -> ShardOutput:
     """Draw episodes until the shard is full; attempt k of shard i of a split always uses the same seed."""
     started = time.perf_counter()
     world = _world()
-    plan = SplitPlan.resolve(job.spec, world)
+    plan = _plan(job.spec, job.seed)
+    schedule = _schedule(job.spec, job.seed, job.split_episodes)
     rejections: Counter[str] = Counter()
     episodes = []
     attempt = 0
@@ -91,8 +113,12 @@ def make_shard(job: ShardJob) -> ShardOutput:
         sequence = attempt_seed(job.seed, job.spec.name, job.index, attempt)
         attempt += 1
         episode_id = f"{job.spec.name}-{job.index:05d}-{len(episodes):05d}"
+        choice = None
+        if schedule is not None:
+            family, phrasing_index, binding = schedule.choice(job.first_episode + len(episodes))
+            choice = (plan.templates[family], phrasing_index, binding)
         try:
-            episodes.append(make_episode(plan, world, np.random.default_rng(sequence), episode_id, seed_record(sequence)))
+            episodes.append(make_episode(plan, world, np.random.default_rng(sequence), episode_id, seed_record(sequence), choice))
         except Rejection as rejection:
             rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
     return ShardOutput(encode_shard(episodes), len(episodes), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3))
@@ -164,7 +190,10 @@ def directory_lock(directory: Path) -> Iterator[None]:
 
 def shard_jobs(spec: SplitSpec, episodes: int, seed: int, shard_size: int) -> list[ShardJob]:
     count = math.ceil(episodes / shard_size)
-    return [ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size)) for index in range(count)]
+    return [
+        ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size), index * shard_size, episodes)
+        for index in range(count)
+    ]
 
 
 def generate_split(
@@ -182,7 +211,12 @@ def generate_split(
     directory.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     world = _world()
-    SplitPlan.resolve(spec, world)  # fail fast on a bad split before any worker starts
+    schedule = _schedule(spec, seed, episodes)  # fails fast on a bad split before any worker starts
+    if schedule is not None:
+        try:
+            schedule.quotas
+        except LangbenchError as exc:
+            raise LangbenchError(f"split {spec.name!r}: {exc}") from None
     with directory_lock(directory):
         for stale in directory.glob(".*.tmp-*"):
             stale.unlink()

@@ -60,3 +60,4 @@ def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
             error = exc.errors()[0]
             raise LangbenchError(f"splits.{name}.{'.'.join(map(str, error['loc']))}: {error['msg']}", path) from None
     return splits
+
