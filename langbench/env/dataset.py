@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from langbench.env.state import SkillState
 from langbench.episodes import Episode, read_manifest, read_shard
 from langbench.episodes.shards import MANIFEST
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
@@ -24,15 +25,18 @@ class CompiledEpisode:
     initial: frozenset[Fact]
     symbols: SceneSymbols
     subgoals: tuple[frozenset[Fact], ...]
+    start: SkillState  # pristine: clone it, never step it
 
 
 def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
+    initial, symbols = initial_facts(episode), episode_symbols(episode)
     return CompiledEpisode(
         episode=episode,
         goal=ground_quantifiers(episode_goal(episode), type_members(episode, catalogue)),
-        initial=initial_facts(episode),
-        symbols=episode_symbols(episode),
+        initial=initial,
+        symbols=symbols,
         subgoals=tuple(frozenset(text_fact(text) for text in step) for step in episode.subgoals),
+        start=SkillState(initial, symbols),
     )
 
 

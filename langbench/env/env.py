@@ -97,7 +97,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         else:
             index = int(self.np_random.integers(len(self.episodes)))
         current = self._current = self._episode(index)
-        self._state = SkillState(current.initial, current.symbols)
+        self._state = current.start.clone()
         self._steps = 0
         self._progress = 0
         self._feedback = self.observer.describe(self._state)

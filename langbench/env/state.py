@@ -9,7 +9,6 @@ there is one semantics, this is only its fast path.
 
 from __future__ import annotations
 
-import bisect
 import enum
 
 from langbench.env.actions import Action, SkillKind
@@ -44,18 +43,29 @@ class SkillState:
         self.containers = symbols.containers
         self.receptacles = frozenset(symbols.receptacles)
         self.category = symbols.object_category
-        self.contents: dict[str, dict[str, list[str]]] = {name: {} for name in symbols.receptacles}
+        shelves: dict[str, dict[str, list[str]]] = {name: {} for name in symbols.receptacles}
         self.opened: set[str] = set()
         for fact in initial:
             if fact[0] == "on_top" or fact[0] == "inside":
-                self.contents[fact[2]].setdefault(self.category[fact[1]], []).append(fact[1])
+                shelves[fact[2]].setdefault(self.category[fact[1]], []).append(fact[1])
             elif fact[0] == "opened":
                 self.opened.add(fact[1])
-        for shelf in self.contents.values():
-            for ids in shelf.values():
-                ids.sort()
+        # Id tuples are immutable, so a clone copies only the two dict levels.
+        self.contents: dict[str, dict[str, tuple[str, ...]]] = {
+            name: {c: tuple(sorted(ids)) for c, ids in shelf.items()} for name, shelf in shelves.items()
+        }
 
-    def visible(self) -> dict[str, list[str]]:
+    def clone(self) -> "SkillState":
+        """An independent copy: episodes keep a pristine start state and every reset clones it."""
+        twin = SkillState.__new__(SkillState)
+        twin.facts = set(self.facts)
+        twin.location, twin.held = self.location, self.held
+        twin.containers, twin.receptacles, twin.category = self.containers, self.receptacles, self.category
+        twin.contents = {name: shelf.copy() for name, shelf in self.contents.items()}
+        twin.opened = set(self.opened)
+        return twin
+
+    def visible(self) -> dict[str, tuple[str, ...]]:
         """The objects the robot can see and pick here, by category; nothing inside a closed container."""
         here = self.location
         if here == START or (here in self.containers and here not in self.opened):
@@ -79,12 +89,15 @@ class SkillState:
                 return Failure.HAND_FULL
             if here in self.containers and here not in self.opened:
                 return Failure.CLOSED
-            ids = self.contents[here].get(argument)
+            shelf = self.contents[here]
+            ids = shelf.get(argument)
             if not ids:
                 return Failure.NOT_HERE
-            obj = ids.pop(0)
-            if not ids:
-                del self.contents[here][argument]
+            obj = ids[0]
+            if len(ids) > 1:
+                shelf[argument] = ids[1:]
+            else:
+                del shelf[argument]
             facts.discard(("inside" if here in self.containers else "on_top", obj, here))
             facts.discard(HAND_EMPTY)
             facts.add(("holding", obj))
@@ -104,7 +117,8 @@ class SkillState:
                 facts.add(("on_top", held, here))
             facts.discard(("holding", held))
             facts.add(HAND_EMPTY)
-            bisect.insort(self.contents[here].setdefault(self.category[held], []), held)
+            shelf, category = self.contents[here], self.category[held]
+            shelf[category] = tuple(sorted((*shelf.get(category, ()), held)))
             self.held = None
             return None
         return self._door(kind is SkillKind.OPEN, argument)

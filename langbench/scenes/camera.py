@@ -161,7 +161,8 @@ class HouseCamera:
         self._opened = set(opened)
         view = pybullet.computeViewMatrix(*self._viewpoint(location), (0.0, 0.0, 1.0))
         _, _, rgba, _, _ = pybullet.getCameraImage(
-            self.size, self.size, view, self._projection, renderer=pybullet.ER_TINY_RENDERER, physicsClientId=self.client
+            self.size, self.size, view, self._projection, renderer=pybullet.ER_TINY_RENDERER,
+            shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK, physicsClientId=self.client
         )
         return np.asarray(rgba, dtype=np.uint8).reshape(self.size, self.size, 4)[:, :, :3].copy()
 

@@ -1,0 +1,68 @@
+"""Baseline agents: the oracle always succeeds, the explorer acts validly from what it sees, agents load by name."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from langbench.env import LanguageRearrangementEnv
+from langbench.env.agents import ExplorerAgent, OracleAgent, RandomAgent, agent_factory
+from langbench.episodes import Episode
+from langbench.errors import LangbenchError
+
+
+def play(env: LanguageRearrangementEnv, agent: object, index: int) -> tuple[bool, list[dict]]:
+    observation, info = env.reset(options={"episode_index": index})
+    agent.reset(observation, info)  # type: ignore[attr-defined]
+    infos = []
+    while True:
+        observation, _, terminated, truncated, step_info = env.step(agent.act(observation))  # type: ignore[attr-defined]
+        infos.append(step_info)
+        if terminated or truncated:
+            return step_info["success"], infos
+
+
+@pytest.mark.parametrize("harder", [False, True])
+def test_oracle_succeeds_everywhere(env_split: Path, env_episodes: list[Episode], harder: bool) -> None:
+    env = LanguageRearrangementEnv(env_split, harder=harder)
+    agent = OracleAgent(env.action_names, np.random.default_rng(0))
+    for index, episode in enumerate(env_episodes):
+        success, infos = play(env, agent, index)
+        assert success and len(infos) == len(episode.plan) + harder
+
+
+@pytest.mark.parametrize("harder", [False, True])
+def test_explorer_acts_validly_and_solves_named_moves(env_split: Path, env_episodes: list[Episode], harder: bool) -> None:
+    env = LanguageRearrangementEnv(env_split, harder=harder)
+    agent = ExplorerAgent(env.action_names, np.random.default_rng(0))
+    for index, episode in enumerate(env_episodes):
+        success, infos = play(env, agent, index)
+        assert not any(info["invalid"] for info in infos), episode.episode_id
+        if episode.family == "move_named_source":
+            assert success, f"{episode.episode_id}: {episode.instruction}"
+
+
+def test_explorer_ignores_the_privileged_plan(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    agent = ExplorerAgent(env.action_names, np.random.default_rng(0))
+    observation, info = env.reset(options={"episode_index": 0})
+    agent.reset(observation, {})
+    with_plan = ExplorerAgent(env.action_names, np.random.default_rng(0))
+    with_plan.reset(observation, info)
+    assert agent.act(observation) == with_plan.act(observation)
+
+
+def test_random_agent_is_reproducible(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    runs = [play(env, RandomAgent(env.action_names, np.random.default_rng(5)), 0)[1] for _ in range(2)]
+    assert runs[0] == runs[1]
+
+
+def test_agents_load_by_name_or_module_path() -> None:
+    assert agent_factory("oracle") is OracleAgent
+    assert agent_factory("langbench.env.agents:RandomAgent") is RandomAgent
+    for bad in ("nope", "langbench.env.agents:Nope", "no_such_module:Agent"):
+        with pytest.raises(LangbenchError):
+            agent_factory(bad)
