@@ -43,8 +43,8 @@ from langbench.scenes.geometry import CollisionKind, ShapeLibrary
 from langbench.scenes.house import House, ReceptaclePlacement
 from langbench.world import Catalogue
 
-TIME_STEP = 1.0 / 60.0
-SETTLE_STEPS = 12  # 0.2 s: long enough for anything unsupported to drop, tip or gather speed
+TIME_STEP = 1.0 / 240.0
+SETTLE_STEPS = 24  # 0.1 s: anything unsupported has dropped, tipped or gathered speed by then
 SOLVER_ITERATIONS = 10
 DENSITY = 400.0  # kg / m^3 of an object's bounding box; only ratios matter for resting contact
 COMPOUND_LIMIT = 16  # pybullet keeps at most 16 children of a collision shape array
@@ -129,7 +129,8 @@ class PhysicsWorld:
         client = self.client
         pybullet.resetSimulation(physicsClientId=client)
         pybullet.setGravity(0, 0, -9.81, physicsClientId=client)
-        pybullet.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=SOLVER_ITERATIONS, physicsClientId=client)
+        pybullet.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=SOLVER_ITERATIONS,
+                                           deterministicOverlappingPairs=1, physicsClientId=client)
         self._receptacles([house.receptacles[name] for name in sorted({body.receptacle for body in bodies})])
         library = self.shapes(catalogue)
         ids: list[int] = [0] * len(bodies)

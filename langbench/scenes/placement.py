@@ -29,7 +29,7 @@ CLUTTER_RECEPTACLES = 3  # receptacles a clutter object tries before it is left 
 GAP = 0.01  # metres kept free between footprints
 MOVE_TOLERANCE = 0.02  # metres an object may shift while settling
 TILT_TOLERANCE = 15.0  # degrees an object may tilt while settling
-FALL_DEPTH = 0.05  # metres below its start that count as having fallen
+FALL_DEPTH = 0.02  # metres below its start that count as having fallen
 REST_SPEED = 0.05  # m/s: anything faster at the end of settling is still on its way somewhere
 
 

@@ -1,0 +1,113 @@
+"""Placement: deterministic, inside capacity, no interpenetration, unstable or impossible requests rejected with a reason."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from langbench.errors import Rejection
+from langbench.grounding import ObjectRequest
+from langbench.scenes import House, PlacedScene, SceneReject, sample_scene
+from langbench.scenes.geometry import quaternion_matrix
+from langbench.scenes.physics import PhysicsWorld
+from langbench.scenes.placement import Proposal, settle
+from langbench.world import Catalogue
+
+
+def _scene(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld, seed: int, requests: tuple[ObjectRequest, ...] = ()) -> PlacedScene:
+    rng = np.random.default_rng(seed)
+    return sample_scene(houses[seed % len(houses)], catalogue, requests, catalogue.training_categories, 30, rng, physics)
+
+
+def _obb_overlap(a: tuple[np.ndarray, np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray, np.ndarray], slack: float) -> bool:
+    """Whether two oriented boxes (centre, rotation, half extents) overlap deeper than `slack` (separating axes)."""
+    (ca, ra, ha), (cb, rb, hb) = a, b
+    axes = [ra[:, i] for i in range(3)] + [rb[:, i] for i in range(3)]
+    axes += [np.cross(ra[:, i], rb[:, j]) for i in range(3) for j in range(3)]
+    for axis in axes:
+        norm = np.linalg.norm(axis)
+        if norm < 1e-9:
+            continue
+        axis = axis / norm
+        reach = np.abs(ra.T @ axis) @ ha + np.abs(rb.T @ axis) @ hb
+        if abs(float((cb - ca) @ axis)) > reach - slack:
+            return False
+    return True
+
+
+def test_same_rng_gives_the_same_scene_and_no_negative_zero(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
+    first = _scene(houses, catalogue, physics, 3)
+    _scene(houses, catalogue, physics, 4)  # another episode in between must not change the outcome
+    assert _scene(houses, catalogue, physics, 3) == first
+    numbers = [v for o in first.objects for v in (*o.position, *o.orientation)]
+    assert all(math.copysign(1.0, v) > 0 for v in numbers if v == 0.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_objects_stay_in_capacity_apart_and_where_they_were_put(seed: int, houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
+    requests = (ObjectRequest("apple", "fridge", 2), ObjectRequest("bowl", "left_drawer", 1), ObjectRequest("book", "sofa", 1))
+    scene = _scene(houses, catalogue, physics, seed, requests)
+    house = houses[seed % len(houses)]
+    assert len(scene.objects) >= 25
+    per_receptacle = Counter(o.receptacle for o in scene.objects)
+    assert all(count <= catalogue.receptacles[name].capacity for name, count in per_receptacle.items())
+    numbers = Counter()
+    for o in scene.objects:
+        numbers[o.category] += 1
+        assert o.object_id == f"{o.category}_{numbers[o.category]}"
+    assert [o.receptacle for o in scene.objects[:4]] == ["fridge", "fridge", "left_drawer", "sofa"]
+    shapes = physics.shapes(catalogue)
+    boxes = []
+    for o in scene.objects:
+        p = house.receptacles[o.receptacle]
+        region = next(r for r in p.regions if r.name == o.region)
+        half = np.asarray(shapes.shape(o.category).half)
+        rotation = quaternion_matrix(o.orientation)
+        lowest = o.position[2] - float(np.abs(rotation[2]) @ half)
+        assert abs(lowest - region.z) < 0.01, (o.object_id, lowest, region.z)  # resting on its region
+        assert region.enclosed == catalogue.receptacles[o.receptacle].opens
+        if region.clearance is not None:
+            assert o.position[2] + float(np.abs(rotation[2]) @ half) < region.z + region.clearance
+        boxes.append((np.asarray(o.position), rotation, half))
+    for (i, a), (j, b) in itertools.combinations(enumerate(boxes), 2):
+        assert not _obb_overlap(a, b, slack=0.001), (scene.objects[i].object_id, scene.objects[j].object_id)
+
+
+def test_more_than_a_receptacle_holds_is_rejected_as_no_room(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
+    capacity = catalogue.receptacles["chair"].capacity
+    with pytest.raises(Rejection) as caught:
+        sample_scene(houses[0], catalogue, [ObjectRequest("block", "chair", capacity + 1)], [], 0, np.random.default_rng(0), physics)
+    assert caught.value.reason is SceneReject.NO_ROOM
+    assert caught.value.detail == "block on chair"
+
+
+def _over_edge(house: House, catalogue: Catalogue, physics: PhysicsWorld, category: str, beyond: float, number: int = 1) -> Proposal:
+    """An object on the black table pushed out over its front edge until its centre is `beyond` metres past it."""
+    table = house.receptacles["black_table"]
+    half = physics.shapes(catalogue).shape(category).half
+    x, y = table.to_world(0.0, table.size[1] / 2 + beyond)
+    return Proposal(f"{category}_{number}", category, "black_table", "top", (x, y, table.regions[0].z + half[2] + 0.0005), table.yaw)
+
+
+UNSTABLE = {SceneReject.FELL, SceneReject.TIPPED, SceneReject.MOVED}
+
+
+@pytest.mark.parametrize("category, beyond, reasons", [
+    ("book", 0.03, UNSTABLE),  # centre 3 cm past the edge: tips, slides or falls
+    ("can", 0.01, UNSTABLE),
+    ("apple", 0.2, {SceneReject.FELL}),  # nothing under it at all
+    ("plate", 0.3, {SceneReject.FELL}),
+])
+def test_an_object_forced_over_an_edge_is_rejected_with_its_reason(category: str, beyond: float, reasons: set[SceneReject], houses: tuple[House, ...],
+                                                                    catalogue: Catalogue, physics: PhysicsWorld) -> None:
+    house = houses[0]
+    steady = _over_edge(house, catalogue, physics, category, -0.15)
+    assert settle(house, catalogue, [steady], physics).objects[0].object_id == f"{category}_1"
+    with pytest.raises(Rejection) as caught:
+        settle(house, catalogue, [steady, _over_edge(house, catalogue, physics, category, beyond, 2)], physics)
+    assert caught.value.reason in reasons
+    assert caught.value.detail.startswith(f"{category}_2 ")
