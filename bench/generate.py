@@ -43,10 +43,10 @@ def rate(workers: int, episodes: int, shard_size: int, root: Path) -> float:
 
 def profile(episodes: int) -> None:
     spec = load_splits()["train"]
-    make_shard(ShardJob(spec, 2, 0, 5))  # warm the per-process world
+    make_shard(ShardJob(spec, 2, 0, 5, 0, 5 + episodes))  # warm the per-process world
     profiler = cProfile.Profile()
     profiler.enable()
-    make_shard(ShardJob(spec, 2, 1, episodes))
+    make_shard(ShardJob(spec, 2, 1, episodes, 5, 5 + episodes))
     profiler.disable()
     stats = pstats.Stats(profiler)
     whole = max(entry[3] for key, entry in stats.stats.items() if key[2] == "make_shard")  # type: ignore[attr-defined]
@@ -58,7 +58,7 @@ def profile(episodes: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=400)
+    parser.add_argument("--episodes", type=int, default=800)
     parser.add_argument("--full", action="store_true")
     args = parser.parse_args()
     shard_size = max(1, args.episodes // 8)
