@@ -18,9 +18,11 @@ RECEPTACLES = ("sink", "fridge", "sofa")
 GROUPS = {"apple": "fruit", "cup": "kitchenware", "ball": "toy"}
 
 
-def tiny_scene(places: dict[str, str], fridge_open: bool = False) -> tuple[frozenset[Fact], SceneSymbols, dict[str, tuple[str, ...]]]:
+def tiny_scene(
+    places: dict[str, str], fridge_open: bool = False, receptacles: tuple[str, ...] = RECEPTACLES,
+) -> tuple[frozenset[Fact], SceneSymbols, dict[str, tuple[str, ...]]]:
     """Start facts, symbols and type members for the objects of `places` (object id -> receptacle)."""
-    symbols = SceneSymbols({o: OBJECTS[o] for o in places}, frozenset(CONTAINERS), RECEPTACLES)
+    symbols = SceneSymbols({o: OBJECTS[o] for o in places}, frozenset(CONTAINERS), receptacles)
     facts: set[Fact] = {("robot_at", START), HAND_EMPTY, ("opened" if fridge_open else "closed", "fridge")}
     for obj, where in places.items():
         facts.add(("inside" if where in CONTAINERS else "on_top", obj, where))
@@ -28,7 +30,7 @@ def tiny_scene(places: dict[str, str], fridge_open: bool = False) -> tuple[froze
     for obj in sorted(places):
         for type_name in (OBJECTS[obj], GROUPS[OBJECTS[obj]], "pickable_object"):
             members.setdefault(type_name, []).append(obj)
-    for name in RECEPTACLES:
+    for name in receptacles:
         kind = "container" if name in CONTAINERS else "surface"
         for type_name in (kind, "receptacle"):
             members.setdefault(type_name, []).append(name)
@@ -112,6 +114,15 @@ def test_plan_is_optimal_and_replays(goal, places, fridge_open) -> None:
         states = replay(result.skills, initial, symbols)
         assert states is not None and evaluate(goal, states[-1], members)
         assert [set(s) for s in result.subgoals] == [set(b - a) for a, b in zip(states, states[1:])]
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(trees, placements, st.booleans())
+def test_empty_alike_receptacles_share_one_nav_without_losing_optimality(goal, places, fridge_open) -> None:
+    places = {obj: where for obj, where in places.items() if obj != "ball_1"}
+    initial, symbols, members = tiny_scene(places, fridge_open, ("chair", *RECEPTACLES, "tv_stand"))
+    result = solve(goal, initial, symbols, members, max_steps=10)
+    assert _length(result) == brute_force_length(goal, initial, symbols, members, limit=10)
 
 
 @settings(max_examples=80, deadline=None)
