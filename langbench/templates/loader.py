@@ -72,7 +72,7 @@ def parse_template_file(path: Path) -> ParsedFile:
             parsed.templates.append((index, Template.model_validate(raw)))
         except ValidationError as exc:
             error = exc.errors()[0]
-            location = ("templates", index, *error["loc"])
+            location = ("templates", index, *error["loc"], *error.get("ctx", {}).get("field", ()))
             name = ".".join(str(part) for part in location)
             message = " ".join(error["msg"].removeprefix("Value error, ").split())
             parsed.errors.append(TemplateError(f"{name}: {message}", parsed.where(*location)))

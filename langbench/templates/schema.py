@@ -23,13 +23,21 @@ import enum
 import re
 from functools import cached_property
 
+from typing import NoReturn
+
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from langbench.logic import Expr, parse_goal, placeholders
 from langbench.errors import GoalError
 
 FIELD = re.compile(r"\{([a-z][a-z0-9_]*)(?::([a-z]+))?\}")
 FORMS = ("a", "plural")
+
+
+def fail(field: tuple[str | int, ...], message: str) -> NoReturn:
+    """Reject a template naming the field at fault, so the loader can point at its line."""
+    raise PydanticCustomError("template_field", "{message}", {"message": message, "field": list(field)})
 
 
 class Refer(str, enum.Enum):
@@ -128,31 +136,32 @@ class Template(BaseModel):
         declared = set(self.placeholders)
         used = placeholders(self.goal_tree)
         for name in sorted(used - declared):
-            raise ValueError(f"goal uses undeclared placeholder {{{name}}}")
-        for pair in self.distinct:
+            fail(("goal",), f"goal uses undeclared placeholder {{{name}}}")
+        for position, pair in enumerate(self.distinct):
             for name in pair:
                 if name not in declared:
-                    raise ValueError(f"distinct names undeclared placeholder {name!r}")
-        for start in self.starts:
-            for name in (start.object, start.at):
+                    fail(("distinct", position), f"distinct names undeclared placeholder {name!r}")
+        for position, start in enumerate(self.starts):
+            for key, name in (("object", start.object), ("at", start.at)):
                 if name not in declared:
-                    raise ValueError(f"starts names undeclared placeholder {name!r}")
+                    fail(("starts", position, key), f"starts names undeclared placeholder {name!r}")
         started = {name for start in self.starts for name in (start.object, start.at)}
         for name in sorted(declared - used - started):
-            raise ValueError(f"placeholder {name!r} is in neither the goal nor starts, so nothing makes its text true")
+            fail(("placeholders", name), f"placeholder {name!r} is in neither the goal nor starts, so nothing makes its text true")
         shown = {name for name, p in self.placeholders.items() if not p.hidden}
-        for phrasing in self.phrasings:
+        for position, phrasing in enumerate(self.phrasings):
+            where = ("phrasings", position)
             named = {match.group(1) for match in FIELD.finditer(phrasing)}
             if named - declared:
-                raise ValueError(f"phrasing uses undeclared placeholder {sorted(named - declared)[0]!r}: {phrasing!r}")
+                fail(where, f"phrasing uses undeclared placeholder {sorted(named - declared)[0]!r}: {phrasing!r}")
             if named - shown:
-                raise ValueError(f"phrasing names hidden placeholder {sorted(named - shown)[0]!r}: {phrasing!r}")
+                fail(where, f"phrasing names hidden placeholder {sorted(named - shown)[0]!r}: {phrasing!r}")
             if shown - named:
-                raise ValueError(f"phrasing leaves out placeholder {sorted(shown - named)[0]!r}: {phrasing!r}")
+                fail(where, f"phrasing leaves out placeholder {sorted(shown - named)[0]!r}: {phrasing!r}")
             for match in FIELD.finditer(phrasing):
                 refer = self.placeholders[match.group(1)].refer
                 if match.group(2) not in REFER_FORMS[refer]:
-                    raise ValueError(f"{{{match.group(1)}:{match.group(2)}}} has no such form when refer is {refer.value!r}")
+                    fail(where, f"{{{match.group(1)}:{match.group(2)}}} has no such form when refer is {refer.value!r}")
         return self
 
     @cached_property

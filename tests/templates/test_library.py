@@ -1,0 +1,118 @@
+"""The packaged library: coverage of every dataset, phrasing counts, lint-clean, goals shaped like their sentences."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from langbench.cli import cli
+from langbench.logic import And, Atom, Exists, ForAll, Not, Or
+from langbench.templates import load_library
+from langbench.templates.space import pattern_key
+from langbench.world import load_catalogue
+
+DATASETS = {
+    "train", "rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text",
+    "multiple_rearrangements", "novel_objects", "multiple_objects", "conditional_instructions",
+}
+LIBRARY = load_library()
+
+
+def test_every_dataset_has_families_and_the_library_is_big_enough() -> None:
+    assert {t.dataset for t in LIBRARY} == DATASETS
+    assert len(LIBRARY.templates) >= 25
+    assert sum(len(t.phrasings) for t in LIBRARY) >= 282
+    assert all(len(t.phrasings) >= 11 for t in LIBRARY.for_dataset("train"))
+
+
+def test_train_covers_the_issue_list() -> None:
+    families = set(LIBRARY.by_family())
+    assert {
+        "move_named_source", "move_hidden_source", "clear_from_surface", "two_to_one_hidden", "two_to_one_named",
+        "two_to_two_hidden", "two_to_two_named_source", "swap_objects", "open_container", "close_container",
+        "store_and_leave_open", "take_out_and_close", "go_to_receptacle", "find_and_hold", "move_out_of_container",
+    } <= families
+
+
+def test_no_rephrasing_phrasing_appears_in_train() -> None:
+    train = {pattern_key(p) for t in LIBRARY.for_dataset("train") for p in t.phrasings}
+    evaluation = {pattern_key(p) for t in LIBRARY if t.dataset != "train" for p in t.phrasings}
+    assert not train & evaluation
+
+
+def test_rephrasing_families_keep_a_train_goal() -> None:
+    train_goals = {t.goal_tree for t in LIBRARY.for_dataset("train")}
+    for template in LIBRARY.for_dataset("rephrasing"):
+        assert template.goal_tree in train_goals, template.family
+
+
+def test_lint_is_clean_and_count_prints_the_promised_keys() -> None:
+    runner = CliRunner()
+    lint = runner.invoke(cli, ["templates", "lint"], catch_exceptions=False)
+    assert lint.exit_code == 0, lint.output
+    count = runner.invoke(cli, ["templates", "count", "--json"], catch_exceptions=False)
+    assert count.exit_code == 0
+    data = json.loads(count.output)
+    assert set(data) == {"families", "phrasings", "by_split", "distinct_train_instructions"}
+    assert data["families"] == len(LIBRARY.templates)
+    assert data["phrasings"] == sum(len(t.phrasings) for t in LIBRARY)
+    assert set(data["by_split"]) == DATASETS
+    assert data["by_split"]["train"]["families"] == len(LIBRARY.for_dataset("train"))
+    assert data["distinct_train_instructions"] >= 150_000
+
+
+def _walk(expr):  # type: ignore[no-untyped-def]
+    yield expr
+    for child in getattr(expr, "children", ()):
+        yield from _walk(child)
+    if isinstance(expr, Not):
+        yield from _walk(expr.child)
+    if isinstance(expr, (Exists, ForAll)):
+        yield from _walk(expr.body)
+
+
+@pytest.mark.parametrize("template", LIBRARY.for_dataset("multiple_objects"), ids=lambda t: t.family)
+def test_all_the_x_is_a_forall(template) -> None:  # type: ignore[no-untyped-def]
+    assert isinstance(template.goal_tree, ForAll)
+    assert all("all" in p.lower() or "every" in p.lower() or "each" in p.lower() for p in template.phrasings)
+
+
+def test_removal_is_a_negated_exists() -> None:
+    goal = LIBRARY.by_family()["clear_from_surface"].goal_tree
+    assert isinstance(goal, Not) and isinstance(goal.child, Exists)
+
+
+@pytest.mark.parametrize("template", LIBRARY.for_dataset("conditional_instructions"), ids=lambda t: t.family)
+def test_conditional_is_two_guarded_branches_with_the_other_object_kept(template) -> None:  # type: ignore[no-untyped-def]
+    goal = template.goal_tree
+    assert isinstance(goal, Or) and len(goal.children) == 2
+    guards = []
+    for branch in goal.children:
+        assert isinstance(branch, And)
+        guard, move, keep = branch.children
+        assert isinstance(guard, Atom) and guard.predicate in ("opened", "closed") and guard.args == ("{container}",)
+        guards.append(guard.predicate)
+        assert isinstance(move, Exists) and isinstance(keep, ForAll)
+        assert move.type != keep.type  # the object not moved is the one that must stay
+        assert isinstance(keep.body, Atom) and keep.body.args[1].endswith("_source}")
+    assert sorted(guards) == ["closed", "opened"]
+    assert template.start_open == {"container": 0.5}
+
+
+def test_three_objects_only_outside_train() -> None:
+    for template in LIBRARY:
+        quantifiers = [node for node in _walk(template.goal_tree) if isinstance(node, Exists)]
+        if template.dataset == "train":
+            assert len(quantifiers) <= 2, template.family
+    assert all(
+        len([n for n in _walk(t.goal_tree) if isinstance(n, Exists)]) == 3 for t in LIBRARY.for_dataset("multiple_rearrangements")
+    )
+
+
+def test_novel_objects_bind_only_held_out_categories() -> None:
+    catalogue = load_catalogue()
+    for template in LIBRARY.for_dataset("novel_objects"):
+        objects = [p for p in template.placeholders.values() if catalogue.is_a(p.type, "pickable_object")]
+        assert objects and all(p.heldout for p in objects)
