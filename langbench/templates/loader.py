@@ -59,8 +59,13 @@ def parse_template_file(path: Path) -> ParsedFile:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        line = mark.line + 1 if mark else 1
-        problem = " ".join(str(getattr(exc, "problem", None) or "not valid YAML").split())
+        if mark is not None:
+            line = mark.line + 1
+        elif isinstance(getattr(exc, "position", None), int):  # a reader error: a character YAML forbids
+            line = text.count("\n", 0, exc.position) + 1
+        else:
+            line = 1
+        problem = " ".join(str(getattr(exc, "problem", None) or getattr(exc, "reason", None) or "not valid YAML").split())
         parsed.root = None
         parsed.errors.append(TemplateError(f"YAML: {problem}", f"{path}:{line}"))
         return parsed
