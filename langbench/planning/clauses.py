@@ -8,7 +8,7 @@ bounding its cost are a few integer comparisons.
 
 The bound counts disjoint kinds of actions that any plan reaching the clause must contain:
 one pick per object that has to be held at some time, one place per object that has to be put
-down, one open / close per container that has to change, and one nav per location the robot
+down (every picked object but the one left in the hand), one open / close per container that has to change, and one nav per location the robot
 must stand at that is not where it stands now. It is admissible; it is zero exactly when the
 clause holds, so it doubles as the goal test.
 """
@@ -38,9 +38,8 @@ class Layout:
 
     @classmethod
     def of(cls, receptacles: tuple[str, ...], containers: frozenset[str]) -> "Layout":
-        bits = []
-        for receptacle in receptacles:
-            bits.append(1 << len([b for b in bits if b]) if receptacle in containers else 0)
+        order = [r for r in receptacles if r in containers]
+        bits = tuple(1 << order.index(r) if r in containers else 0 for r in receptacles)
         return cls(receptacles, (*bits, 0))
 
     @property
@@ -88,8 +87,8 @@ class Clause:
                 picks.add(obj)
         if self.hold != NOWHERE and held != self.hold:
             picks.add(self.hold)
-        if held != NOWHERE and (held in self.unhold or self.hand is True):
-            places.add(held)
+        if held != NOWHERE and (held in self.unhold or self.hand is True or picks):
+            places.add(held)  # also when something else must be picked: that needs the hand empty
         for obj in picks:
             where = positions[obj]
             visits.add(where)
@@ -98,10 +97,14 @@ class Clause:
         pick_count = len(picks)
         if self.hand is False and held == NOWHERE and not pick_count:
             pick_count = 1
+        # a picked object that need not rest anywhere is still put down, unless it is the one held at the end
+        loose = len(picks - places)
+        place_count = len(places) + (loose if self.hand is True else max(loose - 1, 0))
         to_close = self.closed & (opened | to_open)
-        for index, bit in enumerate(bits):
-            if bit & (to_open | to_close):
-                visits.add(index)
+        if to_open | to_close:
+            for index, bit in enumerate(bits):
+                if bit & (to_open | to_close):
+                    visits.add(index)
         if self.at != NOWHERE and self.at != robot:
             if self.at == layout.start:
                 return IMPOSSIBLE
@@ -110,11 +113,7 @@ class Clause:
         navs = len(visits)
         if not navs and robot in self.not_at:
             navs = 1
-        return pick_count + len(places) + (to_open.bit_count()) + (to_close.bit_count()) + navs
-
-
-def _static_truth(fact: Fact, initial: frozenset[Fact]) -> bool:
-    return fact in initial
+        return pick_count + place_count + to_open.bit_count() + to_close.bit_count() + navs
 
 
 def compile_clause(
@@ -172,7 +171,7 @@ def compile_clause(
                 opened |= bit
             else:
                 closed |= bit
-        elif _static_truth(fact, initial) != positive:
+        elif (fact in initial) != positive:
             return None
     if opened & closed or at in not_at or hold in unhold or (hold != NOWHERE and hand is True):
         return None

@@ -47,13 +47,16 @@ class SkillTask:
         objects: Sequence[str],
     ) -> "SkillTask":
         layout = scene_layout(symbols.receptacles, symbols.containers)
-        tracked = tuple(sorted(objects))
+        held = held_object(initial)
+        if held is not None:  # a full hand blocks every pick: its object, and so its category, matters
+            category = symbols.object_category[held]
+            objects = [*objects, *(o for o, c in symbols.object_category.items() if c == category)]
+        tracked = tuple(sorted(set(objects)))
         index = {obj: i for i, obj in enumerate(tracked)}
         where: dict[str, int] = {}
         for fact in initial:
             if fact[0] in ("on_top", "inside") and fact[1] in index:
                 where[fact[1]] = layout.index(fact[2])
-        held = held_object(initial)
         opened = 0
         for fact in initial:
             if fact[0] == "opened" and fact[1] in symbols.containers:

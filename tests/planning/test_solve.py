@@ -104,9 +104,13 @@ def _length(result) -> int | None:
 
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(trees, placements, st.booleans())
-def test_plan_is_optimal_and_replays(goal, places, fridge_open) -> None:
+@given(trees, placements, st.booleans(), st.lists(st.integers(0, 40), max_size=6))
+def test_plan_is_optimal_and_replays(goal, places, fridge_open, prefix) -> None:
+    """From the start or from wherever a few random skills lead (hand possibly full)."""
     initial, symbols, members = tiny_scene(places, fridge_open)
+    skills = all_skills(symbols)
+    for index in prefix:
+        initial = apply_skill(initial, skills[index % len(skills)], symbols) or initial
     result = solve(goal, initial, symbols, members, max_steps=12)
     shortest = brute_force_length(goal, initial, symbols, members, limit=12)
     assert _length(result) == shortest
