@@ -21,7 +21,7 @@ from langbench.grounding import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.geometry import ShapeLibrary, yaw_quaternion
 from langbench.scenes.house import House, ReceptaclePlacement
-from langbench.scenes.physics import DROP, BodySpec, PhysicsWorld
+from langbench.scenes.physics import DROP, SETTLE_STEPS, BodySpec, PhysicsWorld, Settled
 from langbench.world import Catalogue
 
 POSITION_TRIES = 20  # tries per region to find a free spot for one object
@@ -169,17 +169,25 @@ def propose(
     return proposals
 
 
-def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld) -> PlacedScene:
+def instability(result: Settled) -> tuple[SceneReject, str] | None:
+    """Why a settled body is not at rest where it was put (reason and how much), or None when it is."""
+    if result.drop > FALL_DEPTH:
+        return SceneReject.FELL, f"fell {result.drop:.3f} m"
+    if result.tilt > TILT_TOLERANCE:
+        return SceneReject.TIPPED, f"tilted {result.tilt:.0f} degrees"
+    if result.drift > MOVE_TOLERANCE or result.speed > REST_SPEED:
+        return SceneReject.MOVED, f"moved {result.drift:.3f} m, still at {result.speed:.2f} m/s"
+    return None
+
+
+def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld, steps: int = SETTLE_STEPS) -> PlacedScene:
     """Settle the proposals in pybullet; the first object that fell, tipped or moved rejects the scene."""
     bodies = [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]
     objects = []
-    for proposal, result in zip(proposals, physics.settle(house, catalogue, bodies)):
-        if result.drop > FALL_DEPTH:
-            raise Rejection(SceneReject.FELL, f"{proposal.object_id} fell {result.drop:.3f} m")
-        if result.tilt > TILT_TOLERANCE:
-            raise Rejection(SceneReject.TIPPED, f"{proposal.object_id} tilted {result.tilt:.0f} degrees")
-        if result.drift > MOVE_TOLERANCE or result.speed > REST_SPEED:
-            raise Rejection(SceneReject.MOVED, f"{proposal.object_id} moved {result.drift:.3f} m, still at {result.speed:.2f} m/s")
+    for proposal, result in zip(proposals, physics.settle(house, catalogue, bodies, steps)):
+        problem = instability(result)
+        if problem is not None:
+            raise Rejection(problem[0], f"{proposal.object_id} {problem[1]}")
         objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, result.position,
                                     result.orientation, proposal.region))
     return PlacedScene(house.house_id, tuple(objects))
