@@ -79,7 +79,9 @@ class SplitCounter:
             self.plan_lengths[facts.plan_length] += 1
             self.object_counts[len(facts.object_receptacles)] += 1
             self.objects_on.update(facts.object_receptacles)
-            self.named_receptacles.update(value for value in facts.binding_values if value in receptacles)
+            for value in facts.binding_values:
+                if value in receptacles:
+                    self.named_receptacles[value] += 1
 
     def nouns(self, catalogue: Catalogue) -> Counter[str]:
         lexicon = noun_lexicon(catalogue)

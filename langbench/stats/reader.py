@@ -1,12 +1,16 @@
-"""Read shard lines as plain dicts, skipping schema validation: the fast path stats streams through.
+"""Read the few fields stats needs from shard lines, skipping schema validation: the fast path.
 
-`langbench validate` does the full pydantic check; stats only needs a few fields per episode, and
-parsing them into models costs more than everything stats computes (see bench/stats.py).
+`langbench validate` does the full pydantic check. Stats needs four fields of a line whose bulk
+is object poses, so it slices them out of the raw bytes: shards are written with sorted keys
+(`encode_shard`), so the fields come in a known order. Any line that does not look like that is
+parsed whole with orjson instead, so the scan is never the only way to read a line. Both paths
+give the same facts as the pydantic model (tests/stats), and bench/stats.py measures all three.
+Shards are inflated with ISA-L (`isal`), about four times faster than zlib on the same bytes.
 """
 
 from __future__ import annotations
 
-import gzip
+import re
 import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -14,9 +18,13 @@ from pathlib import Path
 from typing import Any
 
 import orjson
+from isal import isal_zlib
 
 from langbench.episodes import read_shard
 from langbench.errors import ShardError
+
+_GZIP = 31  # wbits: a gzip header and trailer around the deflate stream
+_RECEPTACLE = re.compile(rb'"receptacle":"([^"\\]*)"')
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,26 +33,52 @@ class EpisodeFacts:
 
     instruction: str
     plan_length: int
-    object_receptacles: list[str]
+    object_receptacles: list[str]  # per object, the receptacle it rests on or in
     binding_values: list[str]
 
 
 def _facts(record: dict[str, Any]) -> EpisodeFacts:
-    return EpisodeFacts(
-        record["instruction"], len(record["plan"]),
-        [obj["receptacle"] for obj in record["objects"]], list(record["binding"].values()),
-    )
+    return EpisodeFacts(record["instruction"], len(record["plan"]), [obj["receptacle"] for obj in record["objects"]],
+                        list(record["binding"].values()))
+
+
+def scan_facts(line: bytes) -> EpisodeFacts | None:
+    """The facts sliced out of a sorted-key line, or None when the line is not laid out that way."""
+    if not line.startswith(b'{"binding":{'):
+        return None
+    binding_end = line.find(b"}", 12) + 1
+    at_instruction = line.find(b',"instruction":', binding_end)
+    at_objects = line.find(b',"objects":[', at_instruction)
+    at_plan = line.rfind(b',"plan":[')  # searched from the end: the objects in between are most of the line
+    at_phrasing = line.rfind(b'],"phrasing_index":', at_objects, at_plan)
+    plan_end = line.find(b"]", at_plan)
+    if min(binding_end, at_instruction, at_objects, at_phrasing, at_plan, plan_end) <= 0:
+        return None
+    try:
+        binding = orjson.loads(line[11:binding_end])
+        instruction = orjson.loads(line[at_instruction + 15:at_objects])
+    except orjson.JSONDecodeError:
+        return None
+    if not isinstance(binding, dict) or not isinstance(instruction, str):
+        return None
+    plan = line[at_plan + 9:plan_end]
+    receptacles = list(map(bytes.decode, _RECEPTACLE.findall(line, at_objects, at_phrasing)))
+    return EpisodeFacts(instruction, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()))
 
 
 def fast_facts(path: Path) -> Iterator[EpisodeFacts]:
-    """One decompression of the whole shard (memory bounded by the shard size), then orjson per line."""
+    """One inflation of the whole shard (memory bounded by the shard size), then a scan or orjson per line."""
     try:
-        data = gzip.decompress(path.read_bytes())
+        data = isal_zlib.decompress(path.read_bytes(), wbits=_GZIP)
     except FileNotFoundError:
         raise ShardError("shard file not found", path) from None
-    except (OSError, EOFError, zlib.error) as exc:
+    except (OSError, isal_zlib.error, zlib.error) as exc:
         raise ShardError(f"corrupt gzip data ({exc})", path) from None
     for number, line in enumerate(data.splitlines(), start=1):
+        facts = scan_facts(line)
+        if facts is not None:
+            yield facts
+            continue
         try:
             yield _facts(orjson.loads(line))
         except orjson.JSONDecodeError as exc:
@@ -56,7 +90,5 @@ def fast_facts(path: Path) -> Iterator[EpisodeFacts]:
 def validated_facts(path: Path) -> Iterator[EpisodeFacts]:
     """The same facts through the pydantic Episode model: the baseline bench/stats.py measures against."""
     for episode in read_shard(path):
-        yield EpisodeFacts(
-            episode.instruction, len(episode.plan),
-            [obj.receptacle for obj in episode.objects], list(episode.binding.values()),
-        )
+        yield EpisodeFacts(episode.instruction, len(episode.plan), [obj.receptacle for obj in episode.objects],
+                           list(episode.binding.values()))

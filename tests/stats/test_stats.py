@@ -112,3 +112,17 @@ def test_corrupt_line_names_shard_and_line(small_train: Path, tmp_path: Path) ->
     shard.write_bytes(gzip.compress(b"\n".join(lines) + b"\n"))
     result = CliRunner().invoke(cli, ["stats", str(copy)], catch_exceptions=False)
     assert result.exit_code == 2 and f"{shard.name}:2" in result.output
+
+
+def test_lines_in_another_key_order_take_the_full_parse_and_agree(small_train: Path, tmp_path: Path) -> None:
+    import orjson
+
+    from langbench.stats.reader import fast_facts, scan_facts, validated_facts
+
+    shard = sorted(small_train.glob("*.jsonl.gz"))[0]
+    lines = gzip.decompress(shard.read_bytes()).splitlines()
+    reordered = [orjson.dumps(dict(reversed(list(orjson.loads(line).items())))) for line in lines]
+    assert all(scan_facts(line) is None for line in reordered)
+    copy = tmp_path / shard.name
+    copy.write_bytes(gzip.compress(b"\n".join(reordered) + b"\n"))
+    assert list(fast_facts(copy)) == list(validated_facts(shard)) == list(fast_facts(shard))
