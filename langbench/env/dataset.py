@@ -1,13 +1,24 @@
-"""Episodes as the env consumes them: read from a dataset directory, compiled once for fast stepping."""
+"""Episodes as the env consumes them: held compressed, parsed on demand, compiled once for fast stepping.
+
+A pydantic Episode takes about 65 KB in memory, so 150,000 train episodes would not fit; the
+store keeps each one as its zlib-compressed JSON line (about 2 KB) and parses it when an episode
+is reset, which costs a few milliseconds the env's bounded compiled cache then saves.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import gzip
+import zlib
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import overload
+
+import orjson
+from pydantic import ValidationError
 
 from langbench.env.state import SkillState
-from langbench.episodes import Episode, read_manifest, read_shard
+from langbench.episodes import Episode, read_manifest
 from langbench.episodes.shards import MANIFEST
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
 from langbench.errors import ShardError
@@ -52,19 +63,53 @@ def split_directories(directory: Path) -> list[Path]:
     return splits
 
 
-def load_split(directory: Path) -> list[Episode]:
-    """Every episode of one split directory, in manifest order."""
-    manifest = read_manifest(directory)
-    return [episode for shard in manifest.shards for episode in read_shard(directory / shard.file)]
+class EpisodeStore(Sequence[Episode]):
+    """The episodes of one or more split directories as compressed JSON lines, parsed on access."""
+
+    def __init__(self, directories: Sequence[Path]) -> None:
+        self._lines: list[bytes] = []
+        self._where: list[tuple[Path, int]] = []
+        for directory in directories:
+            for shard in read_manifest(directory).shards:
+                path = directory / shard.file
+                try:
+                    with gzip.open(path, "rb") as stream:
+                        for number, line in enumerate(stream, start=1):
+                            self._lines.append(zlib.compress(line, 1))
+                            self._where.append((path, number))
+                except FileNotFoundError:
+                    raise ShardError("shard file not found", path) from None
+                except (OSError, EOFError, zlib.error) as exc:
+                    raise ShardError(f"corrupt gzip data ({exc})", path) from None
+
+    def __len__(self) -> int:
+        return len(self._lines)
+
+    @overload
+    def __getitem__(self, index: int) -> Episode: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[Episode]: ...
+
+    def __getitem__(self, index: int | slice) -> Episode | list[Episode]:
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        path, number = self._where[index]
+        try:
+            return Episode.model_validate(orjson.loads(zlib.decompress(self._lines[index])))
+        except orjson.JSONDecodeError as exc:
+            raise ShardError(f"not valid JSON ({exc})", f"{path}:{number}") from None
+        except ValidationError as exc:
+            error = exc.errors()[0]
+            raise ShardError(f"{'.'.join(map(str, error['loc']))}: {error['msg']}", f"{path}:{number}") from None
+
+    def __iter__(self) -> Iterator[Episode]:
+        return (self[i] for i in range(len(self)))
 
 
-def load_episodes(data: Path | str | Sequence[Episode]) -> list[Episode]:
+def load_episodes(data: Path | str | Sequence[Episode]) -> Sequence[Episode]:
     """Episodes from a split directory, a dataset root (all its splits), or an in-memory sequence."""
-    if isinstance(data, (str, Path)):
-        episodes = [episode for split in split_directories(Path(data)) for episode in load_split(split)]
-        if not episodes:
-            raise ShardError("the dataset holds no episodes", data)
-        return episodes
-    if not data:
-        raise ShardError("no episodes given")
-    return list(data)
+    episodes = EpisodeStore(split_directories(Path(data))) if isinstance(data, (str, Path)) else data
+    if not episodes:
+        raise ShardError("the dataset holds no episodes", data if isinstance(data, (str, Path)) else None)
+    return episodes

@@ -9,6 +9,7 @@ first invalid skill and succeeds only on STOP with the goal true. Both truncate 
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -32,6 +33,7 @@ SUBGOAL_REWARD = 5.0
 INVALID_PENALTY = 0.1
 STEP_PENALTY = 0.01
 IMAGE_SIZE = 128
+COMPILED_CACHE = 1024  # compiled episodes kept (about 80 KB each); an evaluation split fits whole
 
 Observation = dict[str, Any]
 
@@ -70,7 +72,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if rgb:
             observation["rgb"] = spaces.Box(0, 255, (IMAGE_SIZE, IMAGE_SIZE, 3), np.uint8)
         self.observation_space = spaces.Dict(observation)
-        self._compiled: dict[int, CompiledEpisode] = {}
+        self._compiled: OrderedDict[int, CompiledEpisode] = OrderedDict()
         self._camera: Any = None
         self._current: CompiledEpisode | None = None
         self._state: SkillState | None = None
@@ -80,11 +82,15 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
 
     def _episode(self, index: int) -> CompiledEpisode:
         compiled = self._compiled.get(index)
-        if compiled is None:
-            episode = self.episodes[index]
-            if len(episode.instruction) > TEXT_LENGTH or not CHARSET.issuperset(episode.instruction):
-                raise LangbenchError(f"instruction does not fit the Text observation ({TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
-            compiled = self._compiled[index] = compile_episode(episode, self.catalogue)
+        if compiled is not None:
+            self._compiled.move_to_end(index)
+            return compiled
+        episode = self.episodes[index]
+        if len(episode.instruction) > TEXT_LENGTH or not CHARSET.issuperset(episode.instruction):
+            raise LangbenchError(f"instruction does not fit the Text observation ({TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
+        compiled = self._compiled[index] = compile_episode(episode, self.catalogue)
+        if len(self._compiled) > COMPILED_CACHE:
+            self._compiled.popitem(last=False)
         return compiled
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Observation, dict[str, Any]]:

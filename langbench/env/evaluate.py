@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env.agents import AgentFactory
-from langbench.env.dataset import load_split, split_directories
+from langbench.env.dataset import split_directories
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.episodes import read_manifest
 from langbench.errors import LangbenchError
@@ -123,7 +123,7 @@ def evaluate_dataset(data: Path, factory: AgentFactory, harder: bool = False, se
         name = read_manifest(directory).split
         if name in evaluation.splits:
             raise LangbenchError(f"split {name!r} appears twice", directory)
-        env = LanguageRearrangementEnv(load_split(directory), harder=harder, catalogue=catalogue)
+        env = LanguageRearrangementEnv(directory, harder=harder, catalogue=catalogue)
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
         evaluation.splits[name] = run_split(env, factory, rng)
         env.close()

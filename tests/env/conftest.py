@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from langbench.episodes import Episode
-from langbench.env.dataset import load_split
+from langbench.env.dataset import EpisodeStore
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
 
@@ -27,4 +27,4 @@ def env_split(env_root: Path) -> Path:
 
 @pytest.fixture(scope="session")
 def env_episodes(env_split: Path) -> list[Episode]:
-    return load_split(env_split)
+    return list(EpisodeStore([env_split]))

@@ -1,0 +1,54 @@
+"""The episode store: every episode of a split or a root, parsed on access, errors that name shard:line."""
+
+from __future__ import annotations
+
+import gzip
+import shutil
+from pathlib import Path
+
+import pytest
+
+from langbench.env import LanguageRearrangementEnv
+from langbench.env import env as env_module
+from langbench.env.dataset import EpisodeStore, load_episodes
+from langbench.episodes import Episode, read_manifest
+from langbench.errors import ShardError
+
+
+def test_store_holds_every_episode_in_manifest_order(env_split: Path, env_episodes: list[Episode]) -> None:
+    store = load_episodes(env_split)
+    assert isinstance(store, EpisodeStore) and len(store) == read_manifest(env_split).episodes
+    assert [e.episode_id for e in store] == [e.episode_id for e in env_episodes]
+    assert store[-1] == env_episodes[-1] and store[1:3] == env_episodes[1:3]
+
+
+def test_root_loads_all_splits(env_root: Path, env_split: Path, tmp_path: Path) -> None:
+    root = tmp_path / "root"
+    shutil.copytree(env_split, root / "a")
+    shutil.copytree(env_split, root / "b")
+    assert len(load_episodes(root)) == 2 * len(load_episodes(env_root))
+
+
+def test_bad_line_names_shard_and_line(env_split: Path, tmp_path: Path) -> None:
+    copy = tmp_path / "train"
+    shutil.copytree(env_split, copy)
+    shard = copy / read_manifest(copy).shards[0].file
+    lines = gzip.decompress(shard.read_bytes()).splitlines(keepends=True)
+    lines[1] = b'{"episode_id": 3}\n'
+    shard.write_bytes(gzip.compress(b"".join(lines)))
+    store = load_episodes(copy)
+    assert store[0].episode_id
+    with pytest.raises(ShardError, match=rf"{shard.name}:2"):
+        store[1]
+
+
+def test_small_compiled_cache_still_replays_plans(env_split: Path, env_episodes: list[Episode], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(env_module, "COMPILED_CACHE", 2)
+    env = LanguageRearrangementEnv(env_split)
+    for _ in range(2):
+        for index, episode in enumerate(env_episodes):
+            env.reset(options={"episode_index": index})
+            for skill in episode.plan:
+                info = env.step(env.action_names.index(skill))[4]
+            assert info["success"]
+    assert len(env._compiled) == 2
