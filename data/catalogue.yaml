@@ -35,7 +35,7 @@ categories:
   cleanser:    {group: cleaning,    size: [0.07, 0.05, 0.20], shape: cylinder, colour: blue,   form: tall,        material: plastic, uses: [scrub a greasy stove]}
   plum:        {group: fruit,       size: [0.05, 0.05, 0.05], shape: sphere,   colour: purple, form: round,       material: organic, uses: [bake a purple fruit tart]}
   pear:        {group: fruit,       size: [0.07, 0.07, 0.10], shape: sphere,   colour: green,  form: bell-shaped, material: organic, uses: [eat a juicy green fruit]}
-  peach:       {group: fruit,       size: [0.07, 0.07, 0.07], shape: sphere,   colour: pink,   form: fuzzy,       material: organic, uses: [make a peach cobbler]}
+  peach:       {group: fruit,       size: [0.07, 0.07, 0.07], shape: sphere,   colour: pink,   form: fuzzy,       material: organic, uses: [mix a bellini cocktail]}
   apple:       {group: fruit,       size: [0.08, 0.08, 0.08], shape: sphere,   colour: red,    form: round,       material: organic, uses: [keep the doctor away]}
   lemon:       {group: fruit,       size: [0.06, 0.06, 0.08], shape: sphere,   colour: yellow, form: oval,        material: organic, uses: [make a glass of lemonade]}
   can:         {group: household,   size: [0.07, 0.07, 0.12], shape: cylinder, colour: red,    form: cylindrical, material: metal,   uses: [have a cold soda]}
