@@ -64,6 +64,8 @@ def main() -> None:
         symbolic = LanguageRearrangementEnv(directory)
         harder = LanguageRearrangementEnv(directory, harder=True)
         made = gym.make("langbench/LanguageRearrangement-v0", data=directory)
+        cold = LanguageRearrangementEnv(directory)
+        cold.cache_size = 0  # every reset parses and compiles: a train-sized dataset sampled at random
         rgb = LanguageRearrangementEnv(directory, rgb=True)
         nothing = NothingEnv(symbolic.action_space.n)
         for env in (symbolic, nothing):
@@ -74,6 +76,7 @@ def main() -> None:
             ("symbolic, standard variant", steps_per_second(symbolic, args.steps)),
             ("symbolic, harder variant", steps_per_second(harder, args.steps)),
             ("symbolic via gymnasium.make wrappers", steps_per_second(made, args.steps // 4)),
+            ("symbolic, no compiled cache (cold)", steps_per_second(cold, args.steps // 20)),
             ("with 128x128 RGB (TinyRenderer)", steps_per_second(rgb, args.rgb_steps)),
         ]
         rgb.close()

@@ -73,6 +73,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
             observation["rgb"] = spaces.Box(0, 255, (IMAGE_SIZE, IMAGE_SIZE, 3), np.uint8)
         self.observation_space = spaces.Dict(observation)
         self._compiled: OrderedDict[int, CompiledEpisode] = OrderedDict()
+        self.cache_size = COMPILED_CACHE
         self._camera: Any = None
         self._current: CompiledEpisode | None = None
         self._state: SkillState | None = None
@@ -89,7 +90,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if len(episode.instruction) > TEXT_LENGTH or not CHARSET.issuperset(episode.instruction):
             raise LangbenchError(f"instruction does not fit the Text observation ({TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
         compiled = self._compiled[index] = compile_episode(episode, self.catalogue)
-        if len(self._compiled) > COMPILED_CACHE:
+        if len(self._compiled) > self.cache_size:
             self._compiled.popitem(last=False)
         return compiled
 

@@ -9,7 +9,6 @@ from pathlib import Path
 import pytest
 
 from langbench.env import LanguageRearrangementEnv
-from langbench.env import env as env_module
 from langbench.env.dataset import EpisodeStore, load_episodes
 from langbench.episodes import Episode, read_manifest
 from langbench.errors import ShardError
@@ -42,9 +41,9 @@ def test_bad_line_names_shard_and_line(env_split: Path, tmp_path: Path) -> None:
         store[1]
 
 
-def test_small_compiled_cache_still_replays_plans(env_split: Path, env_episodes: list[Episode], monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(env_module, "COMPILED_CACHE", 2)
+def test_small_compiled_cache_still_replays_plans(env_split: Path, env_episodes: list[Episode]) -> None:
     env = LanguageRearrangementEnv(env_split)
+    env.cache_size = 2
     for _ in range(2):
         for index, episode in enumerate(env_episodes):
             env.reset(options={"episode_index": index})
