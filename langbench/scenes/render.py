@@ -1,0 +1,199 @@
+"""Pictures of an episode: a top-down plan (matplotlib) and the robot's RGB view (pybullet TinyRenderer).
+
+Both draw the house from its seeded plan (walls, furniture parts) and the objects at their stored,
+settled poses, so a picture shows exactly what the episode file says.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import textwrap
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from langbench.errors import LangbenchError
+from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
+from langbench.scenes.house import HOUSE_SETS, House, house_set
+from langbench.scenes.physics import _c_stdout_silenced, pybullet
+from langbench.world import Catalogue
+
+if TYPE_CHECKING:
+    from langbench.episodes import Episode
+
+EGO_SIZE = (320, 240)
+EYE_HEIGHT = 1.25  # metres: the robot's head camera
+WALL_HEIGHT = 1.0  # walls drawn low enough that the ego view is never boxed in by them
+COLOURS = {
+    "black": (0.1, 0.1, 0.1), "blue": (0.15, 0.3, 0.85), "brown": (0.5, 0.32, 0.15), "green": (0.2, 0.65, 0.25),
+    "grey": (0.5, 0.5, 0.5), "orange": (1.0, 0.55, 0.1), "pink": (1.0, 0.6, 0.7), "purple": (0.5, 0.2, 0.6),
+    "red": (0.85, 0.1, 0.1), "silver": (0.75, 0.75, 0.8), "white": (0.96, 0.96, 0.96), "yellow": (0.95, 0.85, 0.15),
+    "multicoloured": (0.9, 0.4, 0.8),
+}
+FURNITURE = {"black_table": (0.2, 0.2, 0.22), "brown_table": (0.55, 0.36, 0.2), "sofa": (0.35, 0.42, 0.62),
+             "fridge": (0.86, 0.88, 0.9), "chair": (0.6, 0.45, 0.3), "tv_stand": (0.4, 0.4, 0.45)}
+CABINET = (0.78, 0.7, 0.56)
+
+
+class View(str, enum.Enum):
+    TOP = "top"
+    EGO = "ego"
+
+
+def episode_house(episode: "Episode", catalogue: Catalogue) -> House:
+    """The seeded house an episode was made in; an unknown id is an error naming it."""
+    for name in HOUSE_SETS:
+        for house in house_set(name, catalogue):
+            if house.house_id == episode.house_id:
+                return house
+    raise LangbenchError(f"episode {episode.episode_id}: house {episode.house_id!r} is not in the house library")
+
+
+def route(episode: "Episode", house: House) -> list[tuple[float, float, str]]:
+    """The robot's stops along the stored plan: the start, then where it stands at each nav target."""
+    x, y, _ = house.start_pose()
+    stops = [(x, y, "start")]
+    for step in episode.plan:
+        if step.startswith("nav(") and step[4:-1] in house.receptacles:
+            ax, ay, _ = house.receptacles[step[4:-1]].approach()
+            stops.append((ax, ay, step[4:-1]))
+    return stops
+
+
+def robot_pose(episode: "Episode", house: House, at: str | None) -> tuple[float, float, float]:
+    """(x, y, heading): at a receptacle's approach spot facing it, or at the start facing the first destination."""
+    if at is not None:
+        if at not in house.receptacles:
+            raise LangbenchError(f"--at: {at!r} is not a receptacle of {house.house_id}; known: {', '.join(sorted(house.receptacles))}")
+        return house.receptacles[at].approach()
+    x, y, heading = house.start_pose()
+    stops = route(episode, house)
+    if len(stops) > 1:
+        heading = math.atan2(stops[1][1] - y, stops[1][0] - x)
+    return x, y, heading
+
+
+def _object_yaw(orientation: tuple[float, float, float, float]) -> float:
+    matrix = quaternion_matrix(orientation)
+    return math.atan2(matrix[1, 0], matrix[0, 0])
+
+
+def _rectangle(x: float, y: float, hx: float, hy: float, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([(x + c * a - s * b, y + s * a + c * b) for a, b in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))])
+
+
+def render_top(episode: "Episode", catalogue: Catalogue, out: Path) -> None:
+    """A top-down plan: walls, furniture parts, objects in their colours, the plan's route, the instruction."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+    from matplotlib.patches import Polygon
+
+    house = episode_house(episode, catalogue)
+    shapes = ShapeLibrary(catalogue)
+    figure, axes = pyplot.subplots(figsize=(8, 8 * house.depth / house.width + 1.2))
+    axes.add_patch(Polygon([(0, 0), (house.width, 0), (house.width, house.depth), (0, house.depth)], closed=True,
+                           facecolor=(0.95, 0.93, 0.88), edgecolor="black", linewidth=4))
+    opened = {r.name for r in episode.receptacles if r.opened}
+    for name, placement in house.receptacles.items():
+        colour = FURNITURE.get(name, CABINET)
+        for part in sorted(placement.design.parts, key=lambda p: p.centre[2] + p.half[2]):
+            centre = placement.to_world(part.centre[0], part.centre[1])
+            axes.add_patch(Polygon(_rectangle(*centre, part.half[0], part.half[1], placement.yaw), closed=True,
+                                   facecolor=colour, edgecolor=(0.3, 0.3, 0.3), linewidth=0.5, alpha=0.9))
+        label = placement.to_world(0.0, placement.size[1] / 2 + 0.12)
+        state = " (open)" if name in opened else ""
+        axes.text(*label, catalogue.receptacles[name].display + state, ha="center", va="center", fontsize=7,
+                  rotation=(math.degrees(placement.yaw) + 90) % 180 - 90)
+    for obj in episode.objects:
+        half = shapes.shape(obj.category).half
+        colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
+        axes.add_patch(Polygon(_rectangle(obj.position[0], obj.position[1], half[0], half[1], _object_yaw(obj.orientation)),
+                               closed=True, facecolor=colour, edgecolor="black", linewidth=0.4, zorder=3))
+    stops = route(episode, house)
+    axes.plot([s[0] for s in stops], [s[1] for s in stops], "-o", color=(0.85, 0.1, 0.45), linewidth=1.5, markersize=4, zorder=4)
+    for number, (x, y, _) in enumerate(stops):
+        axes.annotate(str(number), (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, color=(0.85, 0.1, 0.45), zorder=5)
+    axes.set_xlim(-0.2, house.width + 0.2)
+    axes.set_ylim(-0.2, house.depth + 0.2)
+    axes.set_aspect("equal")
+    axes.set_axis_off()
+    caption = "\n".join(textwrap.wrap(f"\u201c{episode.instruction}\u201d", 90))
+    plan = "\n".join(textwrap.wrap("plan: " + ", ".join(episode.plan), 110))
+    axes.set_title(f"{episode.episode_id} - {house.house_id} - north up", fontsize=9)
+    figure.text(0.5, 0.02, f"{caption}\n{plan}", ha="center", va="bottom", fontsize=9, wrap=True)
+    figure.subplots_adjust(left=0.02, right=0.98, top=0.95, bottom=0.12)
+    figure.savefig(out, dpi=110)
+    pyplot.close(figure)
+
+
+def _visual_boxes(client: int, boxes: list[tuple[tuple[float, float, float], tuple[float, float, float], float]],
+                  colour: tuple[float, float, float]) -> None:
+    """Static visual-only boxes (centre, half extents, yaw) in one colour, 16 to a body (pybullet's array limit)."""
+    for start in range(0, len(boxes), 16):
+        chunk = boxes[start:start + 16]
+        shape = pybullet.createVisualShapeArray(
+            [pybullet.GEOM_BOX] * len(chunk), halfExtents=[b[1] for b in chunk], visualFramePositions=[b[0] for b in chunk],
+            visualFrameOrientations=[(0.0, 0.0, math.sin(b[2] / 2), math.cos(b[2] / 2)) for b in chunk],
+            rgbaColors=[(*colour, 1.0)] * len(chunk), physicsClientId=client,
+        )
+        pybullet.createMultiBody(0, -1, shape, physicsClientId=client)
+
+
+def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, at: str | None = None) -> None:
+    """The robot's RGB view from its head camera, drawn by pybullet's TinyRenderer."""
+    from matplotlib import image
+
+    house = episode_house(episode, catalogue)
+    shapes = ShapeLibrary(catalogue)
+    with _c_stdout_silenced():
+        client = pybullet.connect(pybullet.DIRECT)
+    try:
+        w, d = house.width, house.depth
+        _visual_boxes(client, [((w / 2, d / 2, -0.01), (w / 2, d / 2, 0.01), 0.0)], (0.62, 0.56, 0.48))
+        _visual_boxes(client, [((w / 2, -0.05, WALL_HEIGHT / 2), (w / 2 + 0.1, 0.05, WALL_HEIGHT / 2), 0.0),
+                               ((w / 2, d + 0.05, WALL_HEIGHT / 2), (w / 2 + 0.1, 0.05, WALL_HEIGHT / 2), 0.0),
+                               ((-0.05, d / 2, WALL_HEIGHT / 2), (0.05, d / 2, WALL_HEIGHT / 2), 0.0),
+                               ((w + 0.05, d / 2, WALL_HEIGHT / 2), (0.05, d / 2, WALL_HEIGHT / 2), 0.0)], (0.9, 0.9, 0.86))
+        closed = {r.name for r in episode.receptacles if r.kind == "container" and not r.opened}
+        for name, placement in house.receptacles.items():
+            parts = list(placement.design.parts)
+            if name in closed and placement.design.door is not None:
+                parts.append(placement.design.door)
+            _visual_boxes(client, [((*placement.to_world(p.centre[0], p.centre[1]), p.centre[2]), p.half, placement.yaw) for p in parts],
+                          FURNITURE.get(name, CABINET))
+        for obj in episode.objects:
+            mesh = shapes.shape(obj.category).mesh
+            colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
+            shape = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.faces.reshape(-1).tolist(),
+                                               rgbaColor=(*colour, 1.0), physicsClientId=client)
+            pybullet.createMultiBody(0, -1, shape, basePosition=obj.position, baseOrientation=obj.orientation, physicsClientId=client)
+        x, y, heading = robot_pose(episode, house, at)
+        target = (x + math.cos(heading), y + math.sin(heading), EYE_HEIGHT - 0.45)
+        if at is not None:  # standing at a receptacle the robot looks at the middle of its support regions
+            placement = house.receptacles[at]
+            regions = placement.regions
+            target = (placement.x, placement.y, sum(r.z for r in regions) / len(regions))
+        view = pybullet.computeViewMatrix((x, y, EYE_HEIGHT), target, (0.0, 0.0, 1.0), physicsClientId=client)
+        width, height = EGO_SIZE
+        projection = pybullet.computeProjectionMatrixFOV(75.0, width / height, 0.05, 20.0, physicsClientId=client)
+        _, _, rgba, _, _ = pybullet.getCameraImage(width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER,
+                                                   physicsClientId=client)
+        pixels = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+    finally:
+        pybullet.disconnect(client)
+    image.imsave(out, pixels)
+
+
+def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None) -> None:
+    """Write one picture of an episode to `out` (PNG)."""
+    if view is View.TOP:
+        if at is not None:
+            raise LangbenchError("--at only applies to --view ego")
+        render_top(episode, catalogue, out)
+    else:
+        render_ego(episode, catalogue, out, at)

@@ -1,0 +1,47 @@
+"""langbench render through the CLI: a top-down plan and an ego view as PNGs; bad input is a one-line user error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from click.testing import CliRunner
+from matplotlib import image
+
+from langbench.cli import cli
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _shard(small_train: Path) -> str:
+    return str(sorted(small_train.glob("*.jsonl.gz"))[0])
+
+
+def test_render_top_and_ego_write_pictures(small_train: Path, tmp_path: Path) -> None:
+    shard = _shard(small_train)
+    runner = CliRunner()
+    for view, extra in (("top", []), ("ego", []), ("ego", ["--at", "fridge"])):
+        out = tmp_path / f"{view}{len(extra)}.png"
+        result = runner.invoke(cli, ["render", shard, "--index", "1", "--out", str(out), "--view", view, *extra], catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+        assert result.output.strip().endswith(str(out))
+        assert out.read_bytes().startswith(PNG)
+        pixels = image.imread(out)
+        assert pixels.std() > 0.02  # a picture, not a blank canvas
+    assert image.imread(tmp_path / "ego0.png").shape[:2] == (240, 320)
+
+
+def test_render_user_errors_are_one_line_exit_2(small_train: Path, tmp_path: Path) -> None:
+    shard = _shard(small_train)
+    out = str(tmp_path / "x.png")
+    runner = CliRunner()
+    for args, message in (
+        (["--index", "999"], "past the last episode"),
+        (["--view", "ego", "--at", "bathtub"], "'bathtub' is not a receptacle"),
+        (["--at", "sink"], "--at only applies to --view ego"),
+    ):
+        result = runner.invoke(cli, ["render", shard, "--out", out, *args], catch_exceptions=False)
+        assert result.exit_code == 2, result.output
+        assert message in result.output and len(result.output.strip().splitlines()) == 1
+    result = runner.invoke(cli, ["render", str(tmp_path / "missing.jsonl.gz"), "--out", out], catch_exceptions=False)
+    assert result.exit_code == 2 and "shard file not found" in result.output
+    assert not Path(out).exists()
