@@ -225,5 +225,28 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
     click.echo(f"distinct train instructions {counts['distinct_train_instructions']:,}")
 
 
+@cli.command()
+@click.argument("shard", type=click.Path(path_type=Path, dir_okay=False))
+@click.option("--index", type=click.IntRange(min=0), default=0, show_default=True, help="Episode number within the shard, from 0.")
+@click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True, help="PNG file to write.")
+@click.option("--view", type=click.Choice(["top", "ego"]), default="top", show_default=True,
+              help="top: plan with route and caption; ego: the robot's RGB view (pybullet TinyRenderer).")
+@click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
+@user_errors
+def render(shard: Path, index: int, out: Path, view: str, at: str | None) -> None:
+    """Draw one episode of a shard as a PNG: a top-down plan or the robot's egocentric view."""
+    from itertools import islice
+
+    from langbench.episodes import read_shard
+    from langbench.scenes.render import View, render_episode
+    from langbench.world import load_catalogue
+
+    episode = next(islice(read_shard(shard), index, None), None)
+    if episode is None:
+        raise UserError(f"{shard}: --index {index} is past the last episode")
+    render_episode(episode, load_catalogue(), out, View(view), at)
+    click.echo(f"{episode.episode_id} -> {out}")
+
+
 def main() -> None:
     cli(prog_name="langbench")
