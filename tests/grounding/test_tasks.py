@@ -1,0 +1,81 @@
+"""What grounded tasks promise the scene: true distractors, exact counts, the conditional's coin, no held-out targets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from langbench.grounding import ground_template
+from langbench.logic import placeholders
+from langbench.pipeline.splits import CategorySet, load_splits
+from langbench.templates import load_library
+
+LIBRARY = load_library()
+
+
+@pytest.mark.parametrize("template", LIBRARY.templates, ids=lambda t: t.family)
+def test_every_object_a_sentence_names_is_placed_where_it_says(template) -> None:  # type: ignore[no-untyped-def]
+    """Text about a placeholder outside the goal (a distractor) is only true if the scene puts it there."""
+    outside_goal = set(template.shown) - placeholders(template.goal_tree)
+    for name in outside_goal:
+        entries = [s for s in template.starts if name in (s.object, s.at)]
+        assert entries and all(s.count[0] >= 1 for s in entries), (template.family, name)
+
+
+@pytest.mark.parametrize("template", LIBRARY.for_dataset("irrelevant_text"), ids=lambda t: t.family)
+def test_distractor_sentence_is_true_in_the_scene(template, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(2)
+    for _ in range(40):
+        task = ground_template(template, catalogue, rng, catalogue.training_categories, context)
+        binding = dict(task.binding)
+        distractor, place = binding["distractor"], binding["distractor_place"]
+        assert distractor != binding["object"]
+        assert any(r.category == distractor and r.receptacle == place and r.count >= 1 for r in task.requests)
+        assert distractor in task.avoid_in_clutter  # "the ball on the sofa" stays the only ball
+        noun = catalogue.categories[distractor].noun
+        assert noun in task.instruction and f"the {catalogue.noun(place)}" in task.instruction
+        assert distractor not in str(task.goal)
+
+
+@pytest.mark.parametrize("template", LIBRARY.for_dataset("multiple_objects"), ids=lambda t: t.family)
+def test_all_the_x_has_one_or_two_instances_and_no_others(template, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(4)
+    totals = set()
+    for _ in range(60):
+        task = ground_template(template, catalogue, rng, catalogue.training_categories, context)
+        category = dict(task.binding)["object"]
+        totals.add(sum(r.count for r in task.requests if r.category == category))
+        assert category in task.avoid_in_clutter
+    assert totals == {1, 2}
+
+
+@pytest.mark.parametrize("template", LIBRARY.for_dataset("conditional_instructions"), ids=lambda t: t.family)
+def test_conditional_container_is_open_in_about_half_the_episodes(template, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(6)
+    opened = 0
+    for _ in range(400):
+        task = ground_template(template, catalogue, rng, catalogue.training_categories, context)
+        binding = dict(task.binding)
+        assert task.opened <= {binding["container"]}
+        opened += bool(task.opened)
+        assert {binding["first"], binding["second"]} <= task.avoid_in_clutter
+    assert 150 < opened < 250
+
+
+def test_close_and_take_out_start_with_the_container_open(catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(0)
+    for family in ("close_container", "take_out_and_close"):
+        task = ground_template(LIBRARY.by_family()[family], catalogue, rng, catalogue.training_categories, context)
+        assert task.opened == {dict(task.binding)["container"]}
+
+
+def test_held_out_objects_are_never_training_targets(catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    for spec in load_splits().values():
+        if "train" in spec.datasets:
+            assert spec.categories is CategorySet.TRAINING, spec.name
+    rng = np.random.default_rng(9)
+    heldout = set(catalogue.heldout_categories)
+    for template in LIBRARY.for_dataset("novel_objects"):
+        for _ in range(30):  # even offered every category, a Novel Objects placeholder takes only held-out ones
+            task = ground_template(template, catalogue, rng, tuple(catalogue.categories), context)
+            assert dict(task.binding)["object"] in heldout
