@@ -147,3 +147,14 @@ def test_rgb_observation(env_split: Path) -> None:
 def test_missing_dataset_is_a_langbench_error(tmp_path: Path) -> None:
     with pytest.raises(LangbenchError, match="dataset"):
         LanguageRearrangementEnv(tmp_path / "nowhere")
+
+
+def test_vectorised_envs_batch_language_observations(env_split: Path) -> None:
+    envs = gym.make_vec(ENV_IDS[0], num_envs=2, vectorization_mode="sync", data=env_split)
+    observation, _ = envs.reset(seed=0)
+    assert len(observation["instruction"]) == 2 and observation["visible"].shape == (2, 33)
+    envs.action_space.seed(0)
+    for _ in range(40):  # past the 32-step limit: autoreset must take over
+        observation, rewards, _, _, _ = envs.step(envs.action_space.sample())
+    assert rewards.shape == (2,) and all(text.startswith("You are at") for text in observation["feedback"])
+    envs.close()
