@@ -110,7 +110,8 @@ class ExplorerAgent:
             self._choose_branch(text, condition, observation)
             targets = [(at, name) for at, name in targets if name != condition]
             self.keep_shut.add(condition)
-        fallback = targets[-1][1] if targets else next(r for r in self.receptacles if r not in named and r not in self.containers)
+        spare = next((r for r in self.receptacles if r not in named and r not in self.containers), self.receptacles[0])
+        fallback = targets[-1][1] if targets else spare
         for category in self.pending:
             last = max(at for at, _, name in objects if name == category)
             self.destination[category] = next((name for at, name in targets if at > last), fallback)
@@ -121,9 +122,8 @@ class ExplorerAgent:
         if _CLOSED.search(text) and not _CONDITIONAL.search(text):
             self.finally_close = [name for name in named if name in self.containers]
         goals = set(self.destination.values())
-        first = sources
-        middle = [name for name in self.receptacles if name not in first and name not in goals]
-        self.order = first + middle + [name for name in self.receptacles if name in goals and name not in first]
+        middle = [name for name in self.receptacles if name not in sources and name not in goals]
+        self.order = sources + middle + [name for name in self.receptacles if name in goals and name not in sources]
 
     def _chores_for(self, text: str, named: list[str]) -> None:
         """No object named: open or close the containers named, or walk to the last receptacle named."""
