@@ -28,7 +28,7 @@ templates:
       - "Is the {container} open? Then place the {first} on the {first_target}. Otherwise place the {second} on the {second_target}."
       - "In case the {container} is open, carry {first:a} to the {first_target}; in any other case, carry {second:a} to the {second_target}."
       - "Should the {container} be open, the {first} goes on the {first_target}; if it is shut, the {second} goes on the {second_target}."
-      - "Look at the {container}. Open means the {first} to the {first_target}; closed means the {second} to the {second_target}."
+      - "Look at the {container}: if it is open, the {first} should go to the {first_target}; if it is closed, the {second} should go to the {second_target}."
 
   - family: conditional_closed
     dataset: conditional_instructions

@@ -40,7 +40,7 @@ templates:
       - "Drop {object:a} off on the {target}."
       - "Rest the {object} on the {target}."
       - "Hunt for the {object}, then position it on the {target}."
-      - "Onto the {target} it goes: the {object}."
+      - "Onto the {target}, transport the {object} from wherever it lies."
 
   - family: rephrase_two_to_one_hidden
     dataset: rephrasing

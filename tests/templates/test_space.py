@@ -14,7 +14,7 @@ from langbench.world import load_catalogue
 
 CATALOGUE = load_catalogue()
 TRAIN = load_library().for_dataset("train")
-FEW = ("apple", "knife", "scissors")
+FEW = ("knife", "scissors")
 
 
 def symmetric() -> Template:
