@@ -19,11 +19,11 @@ from pydantic import ValidationError
 
 from langbench.env.state import SkillState
 from langbench.episodes import Episode, read_manifest
-from langbench.episodes.shards import MANIFEST
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
 from langbench.errors import ShardError
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.planning.skills import SceneSymbols
+from langbench.validate.layout import split_directories
 from langbench.world import Catalogue
 
 
@@ -49,18 +49,6 @@ def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
         subgoals=tuple(frozenset(text_fact(text) for text in step) for step in episode.subgoals),
         start=SkillState(initial, symbols),
     )
-
-
-def split_directories(directory: Path) -> list[Path]:
-    """One split directory (it has a manifest), or every split directory under a dataset root, sorted."""
-    if (directory / MANIFEST).is_file():
-        return [directory]
-    if not directory.is_dir():
-        raise ShardError("dataset directory not found", directory)
-    splits = sorted(child for child in directory.iterdir() if (child / MANIFEST).is_file())
-    if not splits:
-        raise ShardError("no manifest.json here nor in any subdirectory: not a langbench dataset", directory)
-    return splits
 
 
 class EpisodeStore(Sequence[Episode]):
@@ -109,7 +97,7 @@ class EpisodeStore(Sequence[Episode]):
 
 def load_episodes(data: Path | str | Sequence[Episode]) -> Sequence[Episode]:
     """Episodes from a split directory, a dataset root (all its splits), or an in-memory sequence."""
-    episodes = EpisodeStore(split_directories(Path(data))) if isinstance(data, (str, Path)) else data
+    episodes = EpisodeStore(list(split_directories(Path(data)).values())) if isinstance(data, (str, Path)) else data
     if not episodes:
         raise ShardError("the dataset holds no episodes", data if isinstance(data, (str, Path)) else None)
     return episodes

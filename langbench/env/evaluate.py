@@ -15,11 +15,9 @@ from typing import Any
 import numpy as np
 
 from langbench.env.agents import AgentFactory
-from langbench.env.dataset import split_directories
 from langbench.env.env import LanguageRearrangementEnv
-from langbench.episodes import read_manifest
-from langbench.errors import LangbenchError
 from langbench.planning.solve import MAX_STEPS
+from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
 
 AGGREGATES: dict[str, tuple[str, ...]] = {
@@ -119,10 +117,7 @@ def evaluate_dataset(data: Path, factory: AgentFactory, harder: bool = False, se
     """Evaluate on a dataset root (each split subdirectory) or on one split directory."""
     catalogue = catalogue or load_catalogue()
     evaluation = Evaluation()
-    for directory in split_directories(data):
-        name = read_manifest(directory).split
-        if name in evaluation.splits:
-            raise LangbenchError(f"split {name!r} appears twice", directory)
+    for name, directory in split_directories(data).items():
         env = LanguageRearrangementEnv(directory, harder=harder, catalogue=catalogue)
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
         evaluation.splits[name] = run_split(env, factory, rng)

@@ -12,6 +12,7 @@ from langbench.env import LanguageRearrangementEnv
 from langbench.env.dataset import EpisodeStore, load_episodes
 from langbench.episodes import Episode, read_manifest
 from langbench.errors import ShardError
+from tests.env.helpers import renamed_copy
 
 
 def test_store_holds_every_episode_in_manifest_order(env_split: Path, env_episodes: list[Episode]) -> None:
@@ -22,10 +23,9 @@ def test_store_holds_every_episode_in_manifest_order(env_split: Path, env_episod
 
 
 def test_root_loads_all_splits(env_root: Path, env_split: Path, tmp_path: Path) -> None:
-    root = tmp_path / "root"
-    shutil.copytree(env_split, root / "a")
-    shutil.copytree(env_split, root / "b")
-    assert len(load_episodes(root)) == 2 * len(load_episodes(env_root))
+    renamed_copy(env_split, tmp_path / "root" / "a", "rephrasing")
+    renamed_copy(env_split, tmp_path / "root" / "b", "context")
+    assert len(load_episodes(tmp_path / "root")) == 2 * len(load_episodes(env_root))
 
 
 def test_bad_line_names_shard_and_line(env_split: Path, tmp_path: Path) -> None:

@@ -13,6 +13,7 @@ from langbench.cli import cli
 from langbench.env.evaluate import AGGREGATES, Evaluation, SplitResult
 from langbench.episodes import Episode
 from langbench.planning.solve import MAX_STEPS
+from tests.env.helpers import renamed_copy
 
 
 def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episode]) -> None:
@@ -45,6 +46,16 @@ def test_user_errors_are_one_line(tmp_path: Path, env_split: Path) -> None:
     shutil.copytree(env_split, twice / "b")
     duplicate = CliRunner().invoke(cli, ["evaluate", "--data", str(twice)])
     assert duplicate.exit_code == 2 and "appears twice" in duplicate.output
+
+
+def test_splits_of_a_root_are_reported_by_manifest_name(env_split: Path, tmp_path: Path) -> None:
+    renamed_copy(env_split, tmp_path / "root" / "one", "rephrasing")
+    renamed_copy(env_split, tmp_path / "root" / "two", "novel_objects")
+    result = CliRunner().invoke(cli, ["evaluate", "--agent", "oracle", "--data", str(tmp_path / "root"), "--json"], catch_exceptions=False)
+    report = json.loads(result.output)
+    assert set(report["splits"]) == {"rephrasing", "novel_objects"}
+    assert report["aggregate"]["paraphrastic_robustness"]["splits"] == ["rephrasing"]
+    assert report["aggregate"]["behavior_generalization"]["success_rate"] == 1.0
 
 
 def test_aggregates_average_the_member_splits_present() -> None:
