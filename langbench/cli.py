@@ -210,17 +210,19 @@ def templates_lint(directory: Path | None) -> None:
 @json_option
 @user_errors
 def templates_count(directory: Path | None, as_json: bool) -> None:
-    """Count families and phrasings per dataset and the distinct instructions the train families can produce."""
+    """Count families and phrasings per split and the distinct instructions the train families can produce."""
+    from langbench.pipeline.splits import load_splits
     from langbench.templates import load_library
     from langbench.templates.space import library_counts
     from langbench.world import load_catalogue
 
-    counts = library_counts(load_library(directory).templates, load_catalogue())
+    splits = {name: spec.datasets for name, spec in load_splits().items()}
+    counts = library_counts(load_library(directory).templates, load_catalogue(), splits)
     if as_json:
         emit_json(counts)
         return
-    for dataset, entry in counts["by_split"].items():  # type: ignore[union-attr]
-        click.echo(f"{dataset:<26} families {entry['families']:>3}  phrasings {entry['phrasings']:>4}")
+    for split, entry in counts["by_split"].items():  # type: ignore[union-attr]
+        click.echo(f"{split:<26} families {entry['families']:>3}  phrasings {entry['phrasings']:>4}")
     click.echo(f"{'total':<26} families {counts['families']:>3}  phrasings {counts['phrasings']:>4}")
     click.echo(f"distinct train instructions {counts['distinct_train_instructions']:,}")
 
@@ -246,6 +248,20 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None) -> Non
         raise UserError(f"{shard}: --index {index} is past the last episode")
     render_episode(episode, load_catalogue(), out, View(view), at)
     click.echo(f"{episode.episode_id} -> {out}")
+
+
+@cli.command("import-llarp")
+@click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False, exists=True))
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root to write one split directory per file into.")
+@click.option("--split", default=None, help="Name the dataset of a single file instead of reading it off the contents and file name.")
+@user_errors
+def import_llarp(files: tuple[Path, ...], out: Path, split: str | None) -> None:
+    """Convert official LLaRP release episode pickles into langbench split directories (loaded with a restricted unpickler)."""
+    from langbench.importers import import_llarp as convert
+
+    for imported in convert(list(files), out, split):
+        click.echo(f"{imported.split}: {imported.episodes} episodes -> {imported.directory} "
+                   f"(named by {imported.mapped_by}; {imported.inserted_steps} skills inserted so plans replay)")
 
 
 def main() -> None:

@@ -12,7 +12,8 @@ dropped, first one kept, so every index of a `LibrarySpace` is a different sente
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections import Counter
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,26 +117,29 @@ def library_space(
     receptacles = receptacles if receptacles is not None else tuple(catalogue.receptacles)
     names = (*catalogue.categories, *catalogue.receptacles)
     entities = {name: i for i, name in enumerate(names)}
-    seen: dict[str, list[np.ndarray]] = {}
+    keys = [[pattern_key(phrasing) for phrasing in template.phrasings] for template in templates]
+    shared = {key for key, n in Counter(key for row in keys for key in row).items() if n > 1}
+    seen: dict[str, list[np.ndarray]] = {}  # only patterns that occur more than once need comparing
     families = []
-    for template in templates:
+    for template, template_keys in zip(templates, keys):
         for name in template.shown:
             if template.placeholders[name].refer is not Refer.NAME:
                 raise TemplateError(f"family {template.family}: placeholder {name!r} is not named by its noun", "instruction space")
         rows = valid_bindings(template, catalogue, categories, receptacles, entities)
         column = {name: i for i, name in enumerate(template.shown)}
         kept = []
-        for index in range(len(template.phrasings)):
+        everything = np.arange(len(rows), dtype=np.int32)
+        for index, key in enumerate(template_keys):
+            if key not in shared:
+                kept.append(everything)
+                continue
             slots = template.slots(index)
             surface = np.stack(
                 [rows[:, column[name]].astype(np.int64) * len(_FORM_INDEX) + _FORM_INDEX[form] for name, form in slots], axis=1
             ) if slots else np.zeros((len(rows), 0), dtype=np.int64)
-            earlier = seen.setdefault(pattern_key(template.phrasings[index]), [])
-            fresh = np.ones(len(rows), dtype=bool)
-            if earlier:
-                before = np.concatenate(earlier)
-                fresh = ~_rows_in(surface, before)
-            kept.append(np.flatnonzero(fresh))
+            earlier = seen.setdefault(key, [])
+            fresh = ~_rows_in(surface, np.concatenate(earlier)) if earlier else np.ones(len(rows), dtype=bool)
+            kept.append(np.flatnonzero(fresh).astype(np.int32))
             earlier.append(surface[fresh])
         offsets = np.cumsum([0, *(len(k) for k in kept)])
         families.append(FamilySpace(template, names, rows, tuple(kept), offsets))
@@ -156,17 +160,23 @@ def instruction_space(template: Template, catalogue: Catalogue, categories: tupl
     return library_space([template], catalogue, categories).families[0]
 
 
-def library_counts(templates: Sequence[Template], catalogue: Catalogue) -> dict[str, object]:
-    """Families and phrasings in all and per dataset, and the exact number of distinct train sentences."""
-    by_split: dict[str, dict[str, int]] = {}
-    for template in templates:
-        entry = by_split.setdefault(template.dataset, {"families": 0, "phrasings": 0})
-        entry["families"] += 1
-        entry["phrasings"] += len(template.phrasings)
+def library_counts(
+    templates: Sequence[Template], catalogue: Catalogue, splits: Mapping[str, Sequence[str]] | None = None
+) -> dict[str, object]:
+    """Families and phrasings in all and per split, and the exact number of distinct train sentences.
+
+    `splits` maps split name -> the template datasets it draws on (New Scenes reuses train's);
+    without it every dataset counts as its own split.
+    """
+    splits = splits if splits is not None else {t.dataset: (t.dataset,) for t in templates}
+    by_split = {}
+    for split, datasets in sorted(splits.items()):
+        members = [template for template in templates if template.dataset in datasets]
+        by_split[split] = {"families": len(members), "phrasings": sum(len(t.phrasings) for t in members)}
     train = [template for template in templates if template.dataset == "train"]
     return {
         "families": len(templates),
         "phrasings": sum(len(template.phrasings) for template in templates),
-        "by_split": dict(sorted(by_split.items())),
+        "by_split": by_split,
         "distinct_train_instructions": len(library_space(train, catalogue, catalogue.training_categories)),
     }

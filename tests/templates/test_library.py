@@ -58,8 +58,9 @@ def test_lint_is_clean_and_count_prints_the_promised_keys() -> None:
     assert set(data) == {"families", "phrasings", "by_split", "distinct_train_instructions"}
     assert data["families"] == len(LIBRARY.templates)
     assert data["phrasings"] == sum(len(t.phrasings) for t in LIBRARY)
-    assert set(data["by_split"]) == DATASETS
+    assert set(data["by_split"]) == DATASETS | {"new_scenes"}
     assert data["by_split"]["train"]["families"] == len(LIBRARY.for_dataset("train"))
+    assert data["by_split"]["new_scenes"] == data["by_split"]["train"]
     assert data["distinct_train_instructions"] >= 150_000
 
 
