@@ -116,7 +116,7 @@ class PhysicsWorld:
                 collisionFramePositions=[(*p.to_world(part.centre[0], part.centre[1]), part.centre[2]) for part, p in chunk],
                 collisionFrameOrientations=[_quaternion(p.yaw) for _, p in chunk], physicsClientId=self.client,
             )
-            pybullet.createMultiBody(0, shape, physicsClientId=self.client)
+            pybullet.createMultiBody(0, shape, useMaximalCoordinates=True, physicsClientId=self.client)
 
     def _object_shape(self, library: ShapeLibrary, category: str) -> int:
         shape = library.shape(category)
@@ -140,7 +140,8 @@ class PhysicsWorld:
             mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY)
             # one batched call per category, then each body turned to its own pose
             created = pybullet.createMultiBody(mass, self._object_shape(library, category),
-                                               batchPositions=[bodies[i].position for i in members], physicsClientId=client)
+                                               batchPositions=[bodies[i].position for i in members], useMaximalCoordinates=True,
+                                               physicsClientId=client)
             for i, body_id in zip(members, [created] if isinstance(created, int) else created):
                 pybullet.resetBasePositionAndOrientation(body_id, bodies[i].position, bodies[i].orientation, physicsClientId=client)
                 ids[i] = body_id

@@ -72,10 +72,9 @@ class Proposal:
     yaw: float
 
 
-def _corners(x: float, y: float, hx: float, hy: float, yaw: float) -> np.ndarray:
+def _corners(x: float, y: float, hx: float, hy: float, yaw: float) -> list[tuple[float, float]]:
     c, s = math.cos(yaw), math.sin(yaw)
-    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-    return local @ np.array([[c, s], [-s, c]]) + (x, y)
+    return [(x + c * a - s * b, y + s * a + c * b) for a, b in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))]
 
 
 def rectangles_overlap(a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float], gap: float = 0.0) -> bool:
@@ -85,11 +84,21 @@ def rectangles_overlap(a: tuple[float, float, float, float, float], b: tuple[flo
     pa = _corners(a[0], a[1], a[2] + gap / 2, a[3] + gap / 2, a[4])
     pb = _corners(b[0], b[1], b[2] + gap / 2, b[3] + gap / 2, b[4])
     for yaw in (a[4], b[4]):
-        for axis in ((math.cos(yaw), math.sin(yaw)), (-math.sin(yaw), math.cos(yaw))):
-            ka, kb = pa @ axis, pb @ axis
-            if ka.max() < kb.min() or kb.max() < ka.min():
+        c, s = math.cos(yaw), math.sin(yaw)
+        for ax, ay in ((c, s), (-s, c)):
+            ka = [px * ax + py * ay for px, py in pa]
+            kb = [px * ax + py * ay for px, py in pb]
+            if max(ka) < min(kb) or max(kb) < min(ka):
                 return False
     return True
+
+
+def _weighted_order(weights: Sequence[float], rng: np.random.Generator) -> list[int]:
+    """Indices in a random order, each next one drawn with probability proportional to its weight."""
+    if len(weights) == 1:
+        return [0]
+    keys = rng.random(len(weights)) ** (1.0 / np.asarray(weights))  # Efraimidis-Spirakis keys
+    return [int(i) for i in np.argsort(-keys, kind="stable")]
 
 
 class _Receptacle:
@@ -108,9 +117,8 @@ class _Receptacle:
         regions = [r for r in self.placement.regions if r.clearance is None or 2 * half[2] + DROP < r.clearance - 0.01]
         if not regions:
             return None
-        areas = np.array([r.area for r in regions])
-        for index in rng.choice(len(regions), size=len(regions), replace=False, p=areas / areas.sum()):
-            region = regions[int(index)]
+        for index in _weighted_order([r.area for r in regions], rng):
+            region = regions[index]
             for _ in range(POSITION_TRIES):
                 yaw = float(rng.uniform(-math.pi, math.pi))
                 ex = abs(math.cos(yaw)) * half[0] + abs(math.sin(yaw)) * half[1]
