@@ -250,5 +250,19 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None) -> Non
     click.echo(f"{episode.episode_id} -> {out}")
 
 
+@cli.command("import-llarp")
+@click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False, exists=True))
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root to write one split directory per file into.")
+@click.option("--split", default=None, help="Name the dataset of a single file instead of reading it off the contents and file name.")
+@user_errors
+def import_llarp(files: tuple[Path, ...], out: Path, split: str | None) -> None:
+    """Convert official LLaRP release episode pickles into langbench split directories (loaded with a restricted unpickler)."""
+    from langbench.importers import import_llarp as convert
+
+    for imported in convert(list(files), out, split):
+        click.echo(f"{imported.split}: {imported.episodes} episodes -> {imported.directory} "
+                   f"(named by {imported.mapped_by}; {imported.inserted_steps} skills inserted so plans replay)")
+
+
 def main() -> None:
     cli(prog_name="langbench")

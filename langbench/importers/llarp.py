@@ -1,0 +1,249 @@
+"""Convert the official LLaRP release's episode pickles into langbench split directories.
+
+A release file is {"all_eps": [episode, ...], "idx_to_name": {int: str}, "all_transforms":
+array (n, 4, 4)}; an episode refers to names and transforms by index. What each episode
+becomes, and the conventions where the release has nothing to say (each written to the split's
+llarp_import.json as well):
+- objects: one per rigid object, id `{category}_{n}` in the release's order, on the receptacle
+  its name_to_receptacle entry names; pose from its transform, turned from Habitat's y-up frame
+  to langbench's z-up one: (x, y, z) -> (x, -z, y).
+- receptacles: the catalogue's eleven, which every release scene has; their poses are in the
+  ReplicaCAD scene files, not in the pickle, so position (0, 0, 0) and yaw 0 stand for "unknown"
+  and size is the catalogue's. The fridge starts open when start_preds says opened_fridge.
+- house_id: `replicacad/<scene name>`; no langbench house has that id, so --physics cannot
+  re-settle these episodes and says so.
+- goal: the release's goal tree in logic/ terms (llarp_goal); plan and subgoals: its per-step
+  states as skills that replay under langbench's skills (llarp_plan), inserted steps counted.
+- phrasing_index -1 and an empty seed: the release keeps neither template indices nor seeds.
+- split: the release's multiple_objects file holds 3-object moves and its multiple_rearrangements
+  file "all the X"; both are named by content (>= 3 placements: multiple_rearrangements; forall:
+  multiple_objects), every other file by the dataset its name contains.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import orjson
+
+from langbench import __version__
+from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
+from langbench.episodes.symbolic import episode_goal, episode_symbols, fact_text, initial_facts
+from langbench.importers.llarp_goal import GoalConverter, parse_call
+from langbench.importers.llarp_names import ReleaseFormatError, config_category, instance_config, receptacle, type_name
+from langbench.importers.llarp_plan import rebuild_plan
+from langbench.importers.unpickle import safe_load
+from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
+from langbench.logic.expr import atoms
+from langbench.resources import data_file
+from langbench.world import Catalogue, load_catalogue
+
+SHARD_SIZE = 500
+REPORT = "llarp_import.json"
+# Keywords of release file names -> langbench split (data/splits.yaml), tried in order.
+NAME_KEYWORDS = (
+    ("new_scenes", "new_scenes"), ("rephras", "rephrasing"), ("referring", "referring_expressions"),
+    ("spatial", "spatial_relationships"), ("context", "context"), ("irrelevant", "irrelevant_text"),
+    ("novel", "novel_objects"), ("conditional", "conditional_instructions"), ("train", "train"),
+)
+_HABITAT_TO_LANGBENCH = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+
+
+@dataclass(frozen=True)
+class ImportedSplit:
+    split: str
+    directory: Path
+    episodes: int
+    mapped_by: str  # "content" or "file name" or "--split"
+    inserted_steps: int
+
+
+def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
+    """A rotation matrix as an (x, y, z, w) quaternion with w >= 0."""
+    w = math.sqrt(max(0.0, 1.0 + rotation[0, 0] + rotation[1, 1] + rotation[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1.0 + rotation[0, 0] - rotation[1, 1] - rotation[2, 2])) / 2, rotation[2, 1] - rotation[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1.0 - rotation[0, 0] + rotation[1, 1] - rotation[2, 2])) / 2, rotation[0, 2] - rotation[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1.0 - rotation[0, 0] - rotation[1, 1] + rotation[2, 2])) / 2, rotation[1, 0] - rotation[0, 1])
+    return (round(x, 5) + 0.0, round(y, 5) + 0.0, round(z, 5) + 0.0, round(w, 5) + 0.0)
+
+
+def _pose(transform: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    matrix = np.asarray(transform, dtype=float)
+    position = _HABITAT_TO_LANGBENCH @ matrix[:3, 3]
+    rotation = _HABITAT_TO_LANGBENCH @ matrix[:3, :3] @ _HABITAT_TO_LANGBENCH.T
+    return tuple(round(float(v), 4) + 0.0 for v in position), _quaternion(rotation)  # type: ignore[return-value]
+
+
+def read_release(path: Path) -> dict[str, Any]:
+    data = safe_load(path)
+    if not isinstance(data, dict) or not {"all_eps", "idx_to_name", "all_transforms"} <= set(data):
+        raise ReleaseFormatError("expected a dict with all_eps, idx_to_name and all_transforms", path)
+    return data
+
+
+def _objects(raw: dict[str, Any], names: dict[int, str], transforms: np.ndarray) -> tuple[list[ObjectState], dict[str, str]]:
+    """The episode's objects, and each release instance name mapped to its langbench object id."""
+    resting = {names[int(obj)]: names[int(place)] for obj, place in raw["name_to_receptacle"]}
+    seen_config: Counter[str] = Counter()
+    numbering: Counter[str] = Counter()
+    objects, ids = [], {}
+    for config_index, transform_index in raw["rigid_objs"]:
+        config = names[int(config_index)]
+        category = config_category(config)
+        if category is None:
+            raise ReleaseFormatError(f"object config {config!r} has no catalogue category")
+        instance = f"{config.removesuffix('.object_config.json')}_:{seen_config[config]:04d}"
+        seen_config[config] += 1
+        place = receptacle(resting.get(instance, ""))
+        if place is None:
+            raise ReleaseFormatError(f"object {instance} rests on {resting.get(instance)!r}, not a langbench receptacle")
+        numbering[category] += 1
+        object_id = f"{category}_{numbering[category]}"
+        position, orientation = _pose(transforms[int(transform_index)])
+        objects.append(ObjectState(id=object_id, category=category, receptacle=place, position=position, orientation=orientation))
+        ids[instance] = object_id
+    return objects, ids
+
+
+def _receptacles(catalogue: Catalogue, start: list[str]) -> list[ReceptacleState]:
+    opened = {name for name in catalogue.receptacles if catalogue.receptacles[name].default_open}
+    for fact in start:
+        predicate, arguments = parse_call(fact)
+        target = receptacle(arguments[0]) if arguments else None
+        if predicate not in ("opened_fridge", "closed_fridge") or target is None:
+            raise ReleaseFormatError(f"start_preds fact {fact!r} has no langbench counterpart")
+        (opened.add if predicate == "opened_fridge" else opened.discard)(target)
+    return [
+        ReceptacleState(name=name, kind=spec.kind.value, position=(0.0, 0.0, 0.0), yaw=0.0, size=spec.size, opened=name in opened)
+        for name, spec in catalogue.receptacles.items()
+    ]
+
+
+def _binding(entities: dict[str, str], catalogue: Catalogue) -> dict[str, str]:
+    binding = {}
+    for key, value in entities.items():
+        mapped = receptacle(value) or type_name(value)
+        if mapped not in catalogue.receptacles and mapped not in catalogue.supertypes:
+            raise ReleaseFormatError(f"sampled_entities.{key} = {value!r} is not a catalogue entity")
+        binding[key] = mapped
+    return binding
+
+
+def placements(goal: Expr) -> int:
+    return sum(1 for atom in atoms(goal) if atom.predicate in ("on_top", "inside"))
+
+
+def family(goal: Expr) -> str:
+    """A family name for an imported goal, read off its shape (the release keeps no template names)."""
+    def has(kind: type, node: Expr) -> bool:
+        if isinstance(node, kind):
+            return True
+        if isinstance(node, (And, Or)):
+            return any(has(kind, child) for child in node.children)
+        if isinstance(node, Not):
+            return has(kind, node.child)
+        return isinstance(node, (Exists, ForAll)) and has(kind, node.body)
+
+    if has(ForAll, goal):
+        return "release_all_of_type"
+    if has(Or, goal):
+        return "release_conditional"
+    if has(Not, goal):
+        return "release_removal"
+    count = placements(goal)
+    if count:
+        return f"release_move_{count}"
+    return "release_container" if any(a.predicate in ("opened", "closed") for a in atoms(goal)) else "release_other"
+
+
+def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.ndarray, catalogue: Catalogue,
+                    index: int) -> tuple[Episode, dict[str, Any]]:
+    """One release episode as a langbench Episode (split and id still to assign), and what the report keeps about it."""
+    objects, ids = _objects(raw, names, transforms)
+    start = [str(fact) for fact in raw.get("start_preds") or []]
+    receptacles = _receptacles(catalogue, start)
+    containers = frozenset(r.name for r in receptacles if r.kind == "container")
+    goal = GoalConverter(ids, containers, frozenset(catalogue.supertypes)).convert(raw["goal_preds"])
+    scene = Path(str(raw["scene_id"])).name.removesuffix(".scene_instance.json")
+    episode = Episode(
+        episode_id=f"{index:05d}", split="", family=family(goal), phrasing_index=-1,
+        instruction=str(raw["instruction"]), binding=_binding(dict(raw.get("sampled_entities") or {}), catalogue),
+        goal=to_json(goal), goal_pddl=to_pddl(goal), house_id=f"replicacad/{scene}",
+        receptacles=receptacles, objects=objects, plan=[], subgoals=[], seed=[],
+    )
+    plan = rebuild_plan(raw.get("subgoals") or [], start, ids, initial_facts(episode), episode_symbols(episode))
+    episode.plan = list(plan.skills)
+    episode.subgoals = [[fact_text(fact) for fact in step] for step in plan.subgoals]
+    detail = {"release_episode_id": str(raw.get("episode_id")),
+              "instruct_id": str(raw.get("instruct_id")), "scene_id": str(raw["scene_id"]),
+              "release_plan_length": plan.release_steps, "plan_length": len(plan.skills), "inserted_steps": plan.inserted}
+    return episode, detail
+
+
+def classify(path: Path, goals: list[Expr]) -> tuple[str, str]:
+    """(split, how): 3-object moves and 'all the X' by content, everything else by the file's name."""
+    if goals and 2 * sum(placements(goal) >= 3 for goal in goals) > len(goals):
+        return "multiple_rearrangements", "content"
+    if goals and 2 * sum(family(goal) == "release_all_of_type" for goal in goals) > len(goals):
+        return "multiple_objects", "content"
+    stem = path.stem.lower()
+    if "multiple" in stem:
+        raise ReleaseFormatError("named multiple_* but holds neither 3-object moves nor 'all the X' goals; pass --split", path)
+    for keyword, split in NAME_KEYWORDS:
+        if keyword in stem:
+            return split, "file name"
+    raise ReleaseFormatError("cannot tell which dataset this file holds from its name; pass --split", path)
+
+
+def _write_split(directory: Path, split: str, episodes: list[Episode], source: Path, mapped_by: str,
+                 details: list[dict[str, Any]], catalogue_path: Path) -> None:
+    directory.mkdir(parents=True)
+    shards = [write_shard(directory / f"{split}-{start // SHARD_SIZE:05d}.jsonl.gz", episodes[start:start + SHARD_SIZE])
+              for start in range(0, len(episodes), SHARD_SIZE)]
+    digest = hashlib.sha256(source.read_bytes()).hexdigest()
+    write_manifest(directory, Manifest(
+        langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=SHARD_SIZE, shards=shards,
+        template_digest=f"llarp-release:{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
+    ))
+    report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
+              "conventions": [line.strip("- ") for line in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
+    (directory / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
+
+
+def import_llarp(files: list[Path], out: Path, split: str | None = None) -> list[ImportedSplit]:
+    """Convert each release file into `out/<split>/` (shards, manifest.json, llarp_import.json)."""
+    if split is not None and len(files) != 1:
+        raise ReleaseFormatError("--split names the dataset of one file; give one file with it")
+    catalogue_path = data_file("catalogue.yaml")
+    catalogue = load_catalogue(catalogue_path)
+    imported: list[ImportedSplit] = []
+    for path in files:
+        data = read_release(path)
+        names = {int(key): str(value) for key, value in data["idx_to_name"].items()}
+        transforms = np.asarray(data["all_transforms"])
+        converted = []
+        for index, raw in enumerate(data["all_eps"]):
+            try:
+                converted.append(convert_episode(raw, names, transforms, catalogue, index))
+            except ReleaseFormatError as exc:
+                raise ReleaseFormatError(exc.message, f"{path} episode {index}") from None
+            except (KeyError, TypeError, ValueError, IndexError) as exc:
+                raise ReleaseFormatError(f"malformed episode ({type(exc).__name__}: {exc})", f"{path} episode {index}") from None
+        name, how = (split, "--split") if split else classify(path, [episode_goal(e) for e, _ in converted])
+        directory = out / name
+        if directory.exists():
+            raise ReleaseFormatError("already exists; remove it or choose another --out", directory)
+        episodes, details = [], []
+        for episode, detail in converted:
+            episode.split, episode.episode_id = name, f"llarp-{name}-{episode.episode_id}"
+            episodes.append(episode)
+            details.append({"episode_id": episode.episode_id, **detail})
+        _write_split(directory, name, episodes, path, how, details, catalogue_path)
+        imported.append(ImportedSplit(name, directory, len(episodes), how, sum(d["inserted_steps"] for d in details)))
+    return imported
