@@ -80,6 +80,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._steps = 0
         self._progress = 0
         self._feedback = ""
+        self._image: np.ndarray | None = None  # the last frame; None when the state changed since
 
     def _episode(self, index: int) -> CompiledEpisode:
         compiled = self._compiled.get(index)
@@ -108,6 +109,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._steps = 0
         self._progress = 0
         self._feedback = self.observer.describe(self._state)
+        self._image = None
         if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
             self._load_camera(current.episode)
         episode = current.episode
@@ -142,6 +144,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if failure is not None:
             feedback = f"{feedback} {self.observer.failure(act, failure, state)}"
         self._feedback = feedback
+        if failure is None and act.kind is not SkillKind.STOP:
+            self._image = None
         info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress}
         return self._observe(), reward, terminated, truncated, info
 
@@ -169,12 +173,16 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._camera.load(episode.receptacles, episode.objects)
 
     def _frame(self) -> np.ndarray:
+        """The current view; invalid skills and STOP change nothing, so their frame is the last one, copied."""
+        if self._image is not None:
+            return self._image.copy()
         state = self._state
         assert state is not None
         where: dict[str, str | None] = {obj: receptacle for receptacle, shelf in state.contents.items() for ids in shelf.values() for obj in ids}
         if state.held is not None:
             where[state.held] = None
-        return self._camera.render(state.location, where, state.opened)
+        self._image = self._camera.render(state.location, where, state.opened)
+        return self._image.copy()
 
     def render(self) -> str | np.ndarray | None:
         if self.render_mode == "ansi":

@@ -141,6 +141,11 @@ def test_rgb_observation(env_split: Path) -> None:
     frames = [env.step(env.action_names.index(f"nav({name})"))[0]["rgb"] for name in ("sink", "sofa")]
     assert env.observation_space.contains(env.step(0)[0])
     assert not np.array_equal(frames[0], frames[1]) and frames[0].std() > 5
+    env.reset(options={"episode_index": 0})
+    for skill in ("nav(fridge)", "close(fridge)", "open(fridge)", "pick(apple)", "nav(sofa)", "STOP"):
+        observation = env.step(env.action_names.index(skill))[0]
+        env._image = None  # drop the cached frame: a fresh render must match what the step returned
+        assert np.array_equal(observation["rgb"], env._frame()), skill
     env.close()
 
 
