@@ -16,7 +16,7 @@ import numpy as np
 
 from langbench.errors import LangbenchError
 from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
-from langbench.scenes.house import HOUSE_SETS, House, house_set
+from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, house_set
 from langbench.scenes.physics import _c_stdout_silenced, pybullet
 from langbench.world import Catalogue
 
@@ -85,6 +85,14 @@ def _rectangle(x: float, y: float, hx: float, hy: float, yaw: float) -> np.ndarr
     return np.array([(x + c * a - s * b, y + s * a + c * b) for a, b in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))])
 
 
+def _label_spot(house: House, placement: ReceptaclePlacement, characters: int) -> tuple[float, float]:
+    """Just in front of the receptacle, slid along its wall so that the label stays inside the room."""
+    half_text = 0.045 * characters + 0.1  # metres, at the 7 pt font of an 8 inch wide plan
+    length = placement.wall.frame(house.width, house.depth)[2]
+    along = min(max(placement.offset, half_text), length - half_text) - placement.offset
+    return placement.to_world(-along, placement.size[1] / 2 + 0.12)  # local +x points against the offsets
+
+
 def render_top(episode: "Episode", catalogue: Catalogue, out: Path) -> None:
     """A top-down plan: walls, furniture parts, objects in their colours, the plan's route, the instruction."""
     import matplotlib
@@ -105,9 +113,8 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path) -> None:
             centre = placement.to_world(part.centre[0], part.centre[1])
             axes.add_patch(Polygon(_rectangle(*centre, part.half[0], part.half[1], placement.yaw), closed=True,
                                    facecolor=colour, edgecolor=(0.3, 0.3, 0.3), linewidth=0.5, alpha=0.9))
-        label = placement.to_world(0.0, placement.size[1] / 2 + 0.12)
-        state = " (open)" if name in opened else ""
-        axes.text(*label, catalogue.receptacles[name].display + state, ha="center", va="center", fontsize=7,
+        text = catalogue.receptacles[name].display + (" (open)" if name in opened else "")
+        axes.text(*_label_spot(house, placement, len(text)), text, ha="center", va="center", fontsize=7,
                   rotation=(math.degrees(placement.yaw) + 90) % 180 - 90)
     for obj in episode.objects:
         half = shapes.shape(obj.category).half
