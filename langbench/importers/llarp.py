@@ -212,7 +212,7 @@ def _write_split(directory: Path, split: str, episodes: list[Episode], source: P
         template_digest=f"llarp-release:{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
     ))
     report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
-              "conventions": [line.strip("- ") for line in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
+              "conventions": [" ".join(item.split()) for item in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
     (directory / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
 
 

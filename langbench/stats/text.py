@@ -6,7 +6,8 @@ The default tokenizer splits on whitespace and makes each punctuation mark a tok
 Parts of speech come from lexicons, not a tagger: nouns are the words of the catalogue's
 category, group and receptacle nouns (plurals included) plus a short list of household
 nouns; verbs are the words of the verb lexicon below, with their regular inflections.
-A word can be both (a "place", a "drop"): it is counted in both tables.
+A word can be both (a "place", a "drop"): it is counted in both tables; a lexicon cannot tell
+the object "can" from "can you", so both count as the noun.
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ def noun_lexicon(catalogue: Catalogue) -> frozenset[str]:
     colours = {category.colour for category in catalogue.categories.values()}
     for receptacle in catalogue.receptacles.values():
         found.update(word for word in words(receptacle.noun) if word not in colours and word not in ("left", "right"))
-    return frozenset(found)
+    return frozenset(found - FUNCTION_WORDS)  # "pair of scissors" makes no noun of "of"
 
 
 class Tokenizer(Protocol):

@@ -103,3 +103,17 @@ def test_not_a_dataset_is_a_one_line_user_error(tmp_path: Path) -> None:
     result = CliRunner().invoke(cli, ["validate", str(tmp_path)], catch_exceptions=False)
     assert result.exit_code == 2
     assert "not a langbench dataset" in result.output and "Traceback" not in result.output
+
+
+def test_replan_finds_a_padded_plan_not_optimal(episodes: list[Episode], tmp_path: Path) -> None:
+    chosen = [e.model_copy(deep=True) for e in episodes[:3]]
+    code, report = run(str(write_split(tmp_path / "ok" / "train", "train", chosen)), "--replan")
+    assert code == 0 and report["checks"]["optimal_plan"] == {"passed": 3, "failed": 0, "examples": []}
+    padded = chosen[2]
+    first = padded.plan[0]
+    padded.plan = [first, *padded.plan]  # a repeated nav: still replays, one step too many
+    code, report = run(str(write_split(tmp_path / "bad" / "train", "train", chosen)), "--replan")
+    assert code == 1 and report["checks"]["plan_replay"]["failed"] == 0
+    assert report["checks"]["optimal_plan"]["examples"] == [
+        f"{padded.episode_id}: stored plan has {len(padded.plan)} steps, the optimal plan {len(padded.plan) - 1}"
+    ]
