@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -35,20 +36,23 @@ def check_physics(episode: Episode, recheck: "PoseRecheck") -> str | None:
     return recheck.problem(episode.house_id, poses)
 
 
+def _record(report: ValidationReport, name: str, episode: Episode, check: Callable[[], "str | None"]) -> None:
+    """Run one check; an episode the check cannot even read (unknown category, bad goal) fails it."""
+    try:
+        problem = check()
+    except (LangbenchError, KeyError, ValueError) as exc:
+        problem = f"cannot check: {type(exc).__name__}: {exc}"
+    report.tally(name).record(problem is None, f"{episode.episode_id}: {problem}")
+
+
 def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationReport, options: ValidateOptions,
                    recheck: "PoseRecheck | None") -> None:
     for name, check in EPISODE_CHECKS.items():
-        try:
-            problem = check(episode, catalogue)
-        except (LangbenchError, KeyError, ValueError) as exc:
-            problem = f"cannot check: {type(exc).__name__}: {exc}"
-        report.tally(name).record(problem is None, f"{episode.episode_id}: {problem}")
+        _record(report, name, episode, lambda check=check: check(episode, catalogue))
     if options.replan:
-        problem = check_optimal(episode, catalogue)
-        report.tally(REPLAN_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
+        _record(report, REPLAN_CHECK, episode, lambda: check_optimal(episode, catalogue))
     if recheck is not None:
-        problem = check_physics(episode, recheck)
-        report.tally(PHYSICS_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
+        _record(report, PHYSICS_CHECK, episode, lambda: check_physics(episode, recheck))
 
 
 def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, type_members
+from langbench.errors import LangbenchError
 from langbench.logic.expr import atoms
 from langbench.validate.checks import quantifier_types
 from langbench.validate.report import ValidationReport
@@ -46,8 +47,12 @@ class SplitHygiene:
 
     def observe_train(self, episode: Episode) -> None:
         self.saw_train = True
-        targets = heldout_targets(episode, self.catalogue)
-        self.report.tally(HELDOUT).record(not targets, f"{episode.episode_id}: held-out target {', '.join(sorted(targets))}")
+        try:
+            targets = heldout_targets(episode, self.catalogue)
+            problem = f"held-out target {', '.join(sorted(targets))}" if targets else None
+        except (LangbenchError, KeyError) as exc:
+            problem = f"cannot check: {type(exc).__name__}: {exc}"
+        self.report.tally(HELDOUT).record(problem is None, f"{episode.episode_id}: {problem}")
         repeated = episode.instruction in self.train_instructions
         self.report.tally(TRAIN_DISTINCT).record(not repeated, f"{episode.episode_id}: repeats {episode.instruction!r}")
         self.train_instructions.add(episode.instruction)
