@@ -13,6 +13,7 @@ Placeholders say how the sentence refers to their entity (`refer`):
 A `hidden` placeholder (e.g. a source the agent must search for) is bound but named in no phrasing;
 every other placeholder appears in every phrasing. A placeholder that the goal does not mention
 (a distractor of Irrelevant Instruction Text) must have a `starts` entry so its sentence is true.
+A `heldout` placeholder takes only held-out categories (Novel Objects), whatever the split offers.
 `start_open` gives, per container (placeholder or receptacle name), the chance that it starts open:
 1.0 for "close the fridge", 0.5 for the conditional instructions.
 """
