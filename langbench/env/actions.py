@@ -11,11 +11,9 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-from langbench.planning.skills import parse_skill
-from langbench.world import Catalogue
+from langbench.planning.skills import STOP, action_space_names, parse_skill
 
-STOP = "STOP"
-
+__all__ = ["STOP", "Action", "SkillKind", "action_space_names", "parse_action"]
 
 class SkillKind(enum.Enum):
     NAV = "nav"
@@ -34,20 +32,6 @@ class Action:
     name: str
     kind: SkillKind
     argument: str
-
-
-def action_space_names(catalogue: Catalogue) -> list[str]:
-    """The skill string of every action index; written into each manifest so agents can map indices."""
-    receptacles = list(catalogue.receptacles)
-    containers = [name for name, r in catalogue.receptacles.items() if r.opens]
-    return [
-        *(f"nav({r})" for r in receptacles),
-        *(f"pick({c})" for c in catalogue.categories),
-        *(f"place({r})" for r in receptacles),
-        *(f"open({r})" for r in containers),
-        *(f"close({r})" for r in containers),
-        STOP,
-    ]
 
 
 def parse_action(index: int, name: str) -> Action:

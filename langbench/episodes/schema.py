@@ -79,5 +79,6 @@ class Manifest(BaseModel):
     shards: list[ShardInfo]
     template_digest: str
     catalogue_digest: str
+    action_space: list[str] = Field(default_factory=list, description="skill of each Discrete action index, the same in every episode")
     rejections: dict[str, int] = Field(default_factory=dict)
     timings: dict[str, float] = Field(default_factory=dict)

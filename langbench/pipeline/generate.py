@@ -30,6 +30,7 @@ from langbench.pipeline.factory import SplitPlan, World, make_episode
 from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
+from langbench.planning.skills import action_space_names
 
 DEFAULT_SHARD_SIZE = 500
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
@@ -243,6 +244,7 @@ def generate_split(
             shards=[records[job.index].info for job in jobs],
             template_digest=world.library.digest,
             catalogue_digest=world.catalogue_digest,
+            action_space=action_space_names(world.catalogue),
             rejections=dict(sorted(rejections.items())),
             timings={
                 "wall_seconds": round(time.perf_counter() - started, 3),

@@ -13,8 +13,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from langbench.logic import Fact
+from langbench.world import Catalogue
 
 START = "start"  # where the robot stands before its first nav; not a receptacle
+STOP = "STOP"  # the agent's explicit end of an episode (required by the harder variant)
 HAND_EMPTY: Fact = ("hand_empty",)
 
 _SKILL = re.compile(r"^(nav|pick|place|open|close)\(([a-z0-9_]+)\)$")
@@ -92,3 +94,22 @@ def apply_skill(facts: frozenset[Fact], skill: str, symbols: SceneSymbols) -> fr
     if (before, argument) not in facts:
         return None
     return (facts - {(before, argument)}) | {(after, argument)}
+
+
+def action_space_names(catalogue: Catalogue) -> list[str]:
+    """Every skill parameterization over the catalogue, then STOP: the fixed action space of every episode.
+
+    Order: nav(r) for every receptacle, pick(c) for every category (held-out ones too, so Novel
+    Objects needs no new actions), place(r), open(r) and close(r) for every container, then STOP.
+    Written into each manifest so that agents can map action indices to skills.
+    """
+    receptacles = list(catalogue.receptacles)
+    containers = [name for name, r in catalogue.receptacles.items() if r.opens]
+    return [
+        *(f"nav({r})" for r in receptacles),
+        *(f"pick({c})" for c in catalogue.categories),
+        *(f"place({r})" for r in receptacles),
+        *(f"open({r})" for r in containers),
+        *(f"close({r})" for r in containers),
+        STOP,
+    ]

@@ -67,3 +67,13 @@ def test_shard_sizes_cover_the_request() -> None:
     jobs = shard_jobs(TRAIN, 10, 0, 4)
     assert [job.episodes for job in jobs] == [4, 4, 2]
     assert [job.file_name for job in jobs] == ["train-00000.jsonl.gz", "train-00001.jsonl.gz", "train-00002.jsonl.gz"]
+
+
+def test_manifest_lists_the_fixed_action_space(small_train: Path) -> None:
+    from langbench.env.actions import action_space_names
+    from langbench.world import load_catalogue
+
+    manifest = read_manifest(small_train)
+    assert manifest.action_space == action_space_names(load_catalogue())
+    assert len(manifest.action_space) == 11 + 33 + 11 + 3 + 3 + 1
+    assert manifest.action_space[-1] == "STOP"
