@@ -21,7 +21,7 @@ templates:
       - "Someone left {distractor:a} on the {distractor_place}. Anyway, please bring the {object} to the {target}."
       - "The {distractor} is on the {distractor_place}, which is fine. Move {object:a} to the {target}."
       - "Never mind the {distractor} on the {distractor_place}; take the {object} to the {target}."
-      - "You will notice {distractor:a} on the {distractor_place}. Leave it and place the {object} on the {target}."
+      - "You will notice {distractor:a} on the {distractor_place}; it has nothing to do with this. Place the {object} on the {target}."
       - "Bring {object:a} to the {target}. By the way, there is {distractor:a} on the {distractor_place}."
 
   - family: distractor_move_named_source
@@ -40,10 +40,10 @@ templates:
     goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
       - "Move the {object} from the {source} to the {target}. There is also {distractor:a} on the {distractor_place}."
-      - "Don't touch the {distractor} on the {distractor_place}; just carry the {object} from the {source} to the {target}."
+      - "No need to bother with the {distractor} on the {distractor_place}; just carry the {object} from the {source} to the {target}."
       - "{distractor:a} is lying on the {distractor_place}. Take the {object} off the {source} and put it on the {target}."
       - "Bring {object:a} from the {source} to the {target}; the {distractor} on the {distractor_place} is not needed."
       - "I put {distractor:a} on the {distractor_place} earlier. Now please move the {object} from the {source} to the {target}."
       - "Ignore the {distractor} on the {distractor_place} and get the {object} from the {source} onto the {target}."
-      - "Pick up the {object} on the {source} and set it on the {target}. The {distractor} on the {distractor_place} stays."
+      - "Pick up the {object} on the {source} and set it on the {target}. The {distractor} on the {distractor_place} is not part of this."
       - "While the {distractor} sits on the {distractor_place}, move {object:a} from the {source} to the {target}."
