@@ -29,6 +29,8 @@ LAYOUT_TRIES = 200  # bounded retries: per receptacle for a free spot, per house
 
 
 class Wall(str, enum.Enum):
+    """The four walls of the rectangular room, named by the direction they face from its middle."""
+
     NORTH = "north"
     EAST = "east"
     SOUTH = "south"
@@ -98,6 +100,7 @@ class House:
 
 
 def _clean(value: float) -> float:
+    """Rounded to 0.1 mm, never -0.0: the same layout always serialises to the same bytes."""
     return round(value, 4) + 0.0
 
 
@@ -108,7 +111,8 @@ def place_against_wall(receptacle: Receptacle, wall: Wall, offset: float, width:
     back = receptacle.size[1] / 2 + BACK_GAP
     x = ox + dx * offset + inward[0] * back
     y = oy + dy * offset + inward[1] * back
-    yaw = math.atan2(0.0 - dy, 0.0 - dx)  # no -0.0, so north is +pi; local +x is the viewer's left: against the left-to-right direction
+    # local +x is the viewer's left, against the left-to-right direction; 0.0 - v avoids -0.0 (north gets +pi)
+    yaw = math.atan2(0.0 - dy, 0.0 - dx)
     return ReceptaclePlacement(receptacle.name, _clean(x), _clean(y), _clean(yaw), receptacle.size, wall,
                                _clean(offset), design(receptacle))
 

@@ -38,6 +38,8 @@ CABINET = (0.78, 0.7, 0.56)
 
 
 class View(str, enum.Enum):
+    """Which picture: the plan from above, or what the robot's head camera sees."""
+
     TOP = "top"
     EGO = "ego"
 
@@ -93,7 +95,7 @@ def _label_spot(house: House, placement: ReceptaclePlacement, characters: int) -
     return placement.to_world(-along, placement.size[1] / 2 + 0.12)  # local +x points against the offsets
 
 
-def render_top(episode: "Episode", catalogue: Catalogue, out: Path) -> None:
+def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary) -> None:
     """A top-down plan: walls, furniture parts, objects in their colours, the plan's route, the instruction."""
     import matplotlib
 
@@ -102,7 +104,6 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path) -> None:
     from matplotlib.patches import Polygon
 
     house = episode_house(episode, catalogue)
-    shapes = ShapeLibrary(catalogue)
     figure, axes = pyplot.subplots(figsize=(8, 8 * house.depth / house.width + 1.2))
     axes.add_patch(Polygon([(0, 0), (house.width, 0), (house.width, house.depth), (0, house.depth)], closed=True,
                            facecolor=(0.95, 0.93, 0.88), edgecolor="black", linewidth=4))
@@ -151,12 +152,11 @@ def _visual_boxes(client: int, boxes: list[tuple[tuple[float, float, float], tup
         pybullet.createMultiBody(0, -1, shape, physicsClientId=client)
 
 
-def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, at: str | None = None) -> None:
+def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary, at: str | None = None) -> None:
     """The robot's RGB view from its head camera, drawn by pybullet's TinyRenderer."""
     from matplotlib import image
 
     house = episode_house(episode, catalogue)
-    shapes = ShapeLibrary(catalogue)
     with _c_stdout_silenced():
         client = pybullet.connect(pybullet.DIRECT)
     try:
@@ -196,11 +196,13 @@ def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, at: str | No
     image.imsave(out, pixels)
 
 
-def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None) -> None:
-    """Write one picture of an episode to `out` (PNG)."""
+def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None,
+                   mesh_dir: Path | None = None) -> None:
+    """Write one picture of an episode to `out` (PNG); `mesh_dir` draws the real meshes the episode was made with."""
+    shapes = ShapeLibrary(catalogue, mesh_dir)
     if view is View.TOP:
         if at is not None:
             raise LangbenchError("--at only applies to --view ego")
-        render_top(episode, catalogue, out)
+        render_top(episode, catalogue, out, shapes)
     else:
-        render_ego(episode, catalogue, out, at)
+        render_ego(episode, catalogue, out, shapes, at)

@@ -5,9 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 from click.testing import CliRunner
+import trimesh
 from matplotlib import image
 
 from langbench.cli import cli
+from langbench.episodes import read_shard
+from langbench.world import Catalogue
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -30,6 +33,24 @@ def test_render_top_and_ego_write_pictures(small_train: Path, tmp_path: Path) ->
     assert image.imread(tmp_path / "ego0.png").shape[:2] == (240, 320)
 
 
+def test_render_draws_real_meshes_when_given(small_train: Path, tmp_path: Path, catalogue: Catalogue) -> None:
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    for category in catalogue.categories:  # every object a tall pyramid: the ego picture must change
+        trimesh.creation.cone(radius=1.0, height=4.0, sections=3).export(meshes / f"{category.replace(' ', '_')}.obj")
+    shard = _shard(small_train)
+    episode = next(read_shard(Path(shard)))
+    surfaces = {r.name for r in episode.receptacles if r.kind == "surface"}
+    at = next(o.receptacle for o in episode.objects if o.receptacle in surfaces)  # objects there are in view
+    pictures = []
+    for extra in ([], ["--meshes", str(meshes)]):
+        out = tmp_path / f"ego{len(extra)}.png"
+        result = CliRunner().invoke(cli, ["render", shard, "--view", "ego", "--at", at, "--out", str(out), *extra], catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+        pictures.append(image.imread(out))
+    assert not (pictures[0] == pictures[1]).all()
+
+
 def test_render_user_errors_are_one_line_exit_2(small_train: Path, tmp_path: Path) -> None:
     shard = _shard(small_train)
     out = str(tmp_path / "x.png")
@@ -42,6 +63,8 @@ def test_render_user_errors_are_one_line_exit_2(small_train: Path, tmp_path: Pat
         result = runner.invoke(cli, ["render", shard, "--out", out, *args], catch_exceptions=False)
         assert result.exit_code == 2, result.output
         assert message in result.output and len(result.output.strip().splitlines()) == 1
+    result = runner.invoke(cli, ["render", shard, "--out", out, "--meshes", str(tmp_path / "nowhere")], catch_exceptions=False)
+    assert result.exit_code == 2 and "mesh directory not found" in result.output
     result = runner.invoke(cli, ["render", str(tmp_path / "missing.jsonl.gz"), "--out", out], catch_exceptions=False)
     assert result.exit_code == 2 and "shard file not found" in result.output
     assert not Path(out).exists()
