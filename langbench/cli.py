@@ -234,8 +234,10 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--view", type=click.Choice(["top", "ego"]), default="top", show_default=True,
               help="top: plan with route and caption; ego: the robot's RGB view (pybullet TinyRenderer).")
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
+@click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
+              help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")
 @user_errors
-def render(shard: Path, index: int, out: Path, view: str, at: str | None) -> None:
+def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes: Path | None) -> None:
     """Draw one episode of a shard as a PNG: a top-down plan or the robot's egocentric view."""
     from itertools import islice
 
@@ -246,7 +248,7 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None) -> Non
     episode = next(islice(read_shard(shard), index, None), None)
     if episode is None:
         raise UserError(f"{shard}: --index {index} is past the last episode")
-    render_episode(episode, load_catalogue(), out, View(view), at)
+    render_episode(episode, load_catalogue(), out, View(view), at, meshes)
     click.echo(f"{episode.episode_id} -> {out}")
 
 
