@@ -23,7 +23,7 @@ templates:
       - "Move {first:a}, {second:a} and {third:a} over to the {target}."
       - "Find the {first}, the {second} and the {third}, and place all three on the {target}."
       - "The {target} should end up with the {first}, the {second} and the {third} on it."
-      - "Carry the {first} to the {target}, then the {second}, then the {third}."
+      - "Carry the {first}, the {second} and the {third} to the {target}, in any order."
       - "Could you set the {first}, the {second} and the {third} down on the {target}?"
       - "Gather {first:a}, {second:a} and {third:a} together on the {target}."
 
@@ -59,7 +59,7 @@ templates:
       - "Put {first:a} on the {first_target}, {second:a} on the {second_target} and {third:a} on the {third_target}."
       - "Move the {first} to the {first_target}, the {second} to the {second_target} and the {third} to the {third_target}."
       - "The {first} goes on the {first_target}, the {second} on the {second_target}, and the {third} on the {third_target}."
-      - "Bring the {first} to the {first_target}; then bring the {second} to the {second_target} and the {third} to the {third_target}."
+      - "Bring the {first} to the {first_target}; also bring the {second} to the {second_target} and the {third} to the {third_target}."
       - "Could you place the {first} on the {first_target}, the {second} on the {second_target} and the {third} on the {third_target}?"
       - "Take {first:a} to the {first_target}, {second:a} to the {second_target} and {third:a} to the {third_target}."
       - "I want the {first} on the {first_target}, the {second} on the {second_target} and the {third} on the {third_target}."

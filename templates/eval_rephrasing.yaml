@@ -62,7 +62,7 @@ templates:
       - "The {target} should hold the {second} as well as the {first}."
       - "Gather the {second} and the {first} on the {target}."
       - "Collect {first:a} and {second:a}, and deposit them on the {target}."
-      - "Lay the {second} and then the {first} on the {target}."
+      - "Lay both the {second} and the {first} on the {target}."
       - "Assemble the {first} and the {second} on the {target}."
       - "To the {target}, haul the {second} and the {first}."
 

@@ -24,7 +24,7 @@ templates:
       - "Both the {first} and the {second} should end up on the {target}."
       - "Get {first:a} and {second:a} and leave them on the {target}."
       - "Could you put the {first} and the {second} on the {target}?"
-      - "Carry the {first} to the {target}, then do the same with the {second}."
+      - "Carry the {first} to the {target}, and do the same with the {second}."
       - "I want the {first} and the {second} together on the {target}."
 
   - family: two_to_one_named
@@ -49,7 +49,7 @@ templates:
       - "Pick up the {first} and the {second} from the {source} and set them on the {target}."
       - "Transfer the {first} and the {second} from the {source} onto the {target}."
       - "Clear the {first} and the {second} off the {source}; they belong on the {target}."
-      - "Get the {first} from the {source}, then the {second}, and put both on the {target}."
+      - "Collect the {first} and the {second} from the {source} and put both on the {target}."
       - "There are {first:a} and {second:a} on the {source}; move them to the {target}."
       - "Relocate the {first} and the {second} from the {source} to the {target}."
 
@@ -71,14 +71,14 @@ templates:
     phrasings:
       - "Put {first:a} on the {first_target} and {second:a} on the {second_target}."
       - "Move the {first} to the {first_target} and the {second} to the {second_target}."
-      - "Bring the {first} to the {first_target}, then bring the {second} to the {second_target}."
+      - "Bring the {first} to the {first_target}, and bring the {second} to the {second_target}."
       - "Place {first:a} on the {first_target}, and place {second:a} on the {second_target}."
       - "The {first} goes on the {first_target} and the {second} goes on the {second_target}."
       - "Find the {first} and take it to the {first_target}; also take the {second} to the {second_target}."
       - "Set the {first} down on the {first_target} and the {second} on the {second_target}."
       - "Could you put the {first} on the {first_target} and the {second} on the {second_target}?"
       - "Carry {first:a} to the {first_target} and {second:a} to the {second_target}."
-      - "First move the {first} to the {first_target}, then move the {second} to the {second_target}."
+      - "In any order, move the {first} to the {first_target} and the {second} to the {second_target}."
       - "Get the {first} onto the {first_target} and the {second} onto the {second_target}."
 
   - family: two_to_two_named_source
@@ -101,7 +101,7 @@ templates:
       - "Take {first:a} and {second:a} off the {source}; put the {first} on the {first_target} and the {second} on the {second_target}."
       - "The {first} and the {second} are on the {source}. Put the {first} on the {first_target} and the {second} on the {second_target}."
       - "Clear the {first} and the {second} off the {source}: the {first} to the {first_target}, the {second} to the {second_target}."
-      - "Pick up the {first} from the {source} and put it on the {first_target}, then carry the {second} from the {source} to the {second_target}."
+      - "Pick up the {first} from the {source} and put it on the {first_target}, and carry the {second} from the {source} to the {second_target}."
       - "Bring the {first} on the {source} to the {first_target}, and the {second} on the {source} to the {second_target}."
       - "Carry {first:a} from the {source} to the {first_target} and {second:a} from the {source} to the {second_target}."
       - "Both the {first} and the {second} lie on the {source}; the {first} belongs on the {first_target} and the {second} on the {second_target}."
