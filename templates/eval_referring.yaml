@@ -41,3 +41,22 @@ templates:
       - "The {object} on the {source} belongs on the {target}."
       - "Carry {object:a} from the {source} to the {target}."
       - "Get the {object} from the {source} and set it on the {target}."
+
+  - family: refer_find_and_hold
+    dataset: referring_expressions
+    description: Find and hold an object described by appearance.
+    placeholders:
+      object: {type: pickable_object, refer: appearance}
+      source: {type: receptacle, hidden: true}
+    starts:
+      - {object: object, at: source}
+    goal: "(exists (?x - {object}) (holding ?x))"
+    phrasings:
+      - "Pick the {object} up."
+      - "Find {object:a} and hold it."
+      - "Grab the {object} and keep it in your hand."
+      - "Somewhere there is {object:a}; get hold of it."
+      - "Could you lift the {object}?"
+      - "Look for the {object} and take it."
+      - "I'd like you to be holding the {object}."
+      - "Locate the {object} and pick it up."

@@ -41,3 +41,19 @@ templates:
       - "Get {object:a} from the {source} and carry it to the {target}."
       - "Could you move the {object} on the {source} over to the {target}?"
       - "Fetch the {object} from the {source} and leave it on the {target}."
+
+  - family: spatial_go_to
+    dataset: spatial_relationships
+    description: Go to a receptacle named by its neighbour.
+    placeholders:
+      receptacle: {type: receptacle, refer: position}
+    goal: "(robot_at {receptacle})"
+    phrasings:
+      - "Go over to the {receptacle}."
+      - "Walk to the {receptacle}."
+      - "Head for the {receptacle}."
+      - "Could you move to the {receptacle}?"
+      - "Stop next to the {receptacle}."
+      - "Your goal is to reach the {receptacle}."
+      - "Please stand in front of the {receptacle}."
+      - "Find your way to the {receptacle}."
