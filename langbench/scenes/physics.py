@@ -2,8 +2,10 @@
 
 Each settle starts from an empty world (resetSimulation), so the outcome depends only on the
 episode, never on the episodes simulated before it in the same process: a shard's bytes do not
-depend on which worker built it. Only receptacles that hold an object are built, as one static
-compound of boxes each; objects get their exact primitive or their convex hull.
+depend on which worker built it. Only receptacles that hold an object are built, packed into a few
+static compounds of boxes; objects are rigid bodies (maximal coordinates, created in one batched
+call per category) with their exact box or their convex hull. Creation and stepping are the cost;
+bench/scenes.py measures both.
 """
 
 from __future__ import annotations
@@ -53,7 +55,7 @@ DROP = 0.0005  # metres above its support an object starts, so it never starts i
 
 @dataclass(frozen=True, slots=True)
 class BodySpec:
-    """An object to simulate: its category and start pose (world frame, quaternion x, y, z, w)."""
+    """An object to simulate: its category, the receptacle it rests on or in, its start pose (world, quaternion x, y, z, w)."""
 
     category: str
     receptacle: str
