@@ -45,6 +45,11 @@ def test_same_rng_gives_the_same_scene_and_no_negative_zero(houses: tuple[House,
     assert _scene(houses, catalogue, physics, 3) == first
     numbers = [v for o in first.objects for v in (*o.position, *o.orientation)]
     assert all(math.copysign(1.0, v) > 0 for v in numbers if v == 0.0)
+    fresh = PhysicsWorld()  # a worker that never simulated anything else gives the same bytes
+    try:
+        assert _scene(houses, catalogue, fresh, 3) == first
+    finally:
+        fresh.close()
 
 
 @pytest.mark.parametrize("seed", range(6))
