@@ -25,6 +25,7 @@ KITCHEN = ("fridge", "left_counter", "sink", "right_counter", "left_drawer", "ri
 BACK_GAP = 0.02  # metres between a receptacle's back and its wall
 CLEARANCE = 0.08  # metres kept free between receptacles
 APPROACH = 0.6  # metres of free floor in front of every receptacle, for the robot to stand in
+LIVING_AWAY_FROM_KITCHEN = 0.85  # chance that a living-area piece tries a wall without kitchen units
 LAYOUT_TRIES = 200  # bounded retries: per receptacle for a free spot, per house for a whole layout
 
 
@@ -170,10 +171,13 @@ def _layout(catalogue: Catalogue, rng: np.random.Generator, width: float, depth:
             placed.append(candidate)
             offset += size + float(gap)
     living = [name for name in receptacles if name not in KITCHEN]
+    # the living area keeps to the walls the kitchen leaves free, mostly
+    living_walls = [w for w in Wall if all(p.wall is not w for p in placed)] or list(Wall)
     for index in rng.permutation(len(living)):
         receptacle = receptacles[living[int(index)]]
         for _ in range(LAYOUT_TRIES):
-            spot_wall = list(Wall)[int(rng.integers(4))]
+            walls = living_walls if rng.random() < LIVING_AWAY_FROM_KITCHEN else list(Wall)
+            spot_wall = walls[int(rng.integers(len(walls)))]
             length = spot_wall.frame(width, depth)[2]
             half = receptacle.size[0] / 2
             candidate = place_against_wall(receptacle, spot_wall, float(rng.uniform(half, length - half)), width, depth)
