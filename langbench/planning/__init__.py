@@ -1,1 +1,6 @@
-"""Compile a grounded goal and a scene into a STRIPS task, search it with pyperplan, keep plan and subgoals."""
+"""Compile a grounded goal into clauses over the scene, search the agent's skills optimally, keep plan and subgoals.
+
+skills.py is the transition model the env executes; task.py grounds the goal to normal form and
+builds the instance-level STRIPS task (the pyperplan reference and what pddl/ mirrors);
+clauses.py and search.py are the fast path solve.py takes; replan.py re-checks stored plans.
+"""
