@@ -43,7 +43,12 @@ def complement_name(fact: Fact) -> str:
 
 
 def to_dnf(expr: Expr) -> list[frozenset[Literal]]:
-    """Disjunctive normal form of a quantifier-free expression, contradictory disjuncts dropped."""
+    """Disjunctive normal form of a quantifier-free expression, kept minimal as it is built.
+
+    Contradictory disjuncts are dropped and so is any disjunct that contains another (A or (A
+    and B) is A, and reaching A is never dearer), so repeated or nested quantifiers over the
+    same entities do not multiply the alternatives.
+    """
 
     def dnf(node: Expr, positive: bool) -> list[frozenset[Literal]]:
         if isinstance(node, Atom):
@@ -53,17 +58,28 @@ def to_dnf(expr: Expr) -> list[frozenset[Literal]]:
         conjunctive = isinstance(node, And) == positive
         parts = [dnf(child, positive) for child in node.children]  # type: ignore[union-attr]
         if not conjunctive:
-            return [clause for part in parts for clause in part]
+            return _minimal([clause for part in parts for clause in part])
         result = [frozenset()]
         for part in parts:
-            result = [a | b for a in result for b in part]
+            result = _minimal([a | b for a in result for b in part])
             if len(result) > MAX_DISJUNCTS:
                 raise GoalTooLarge(f"more than {MAX_DISJUNCTS} alternatives")
         return result
 
-    clauses = dnf(expr, True)
-    consistent = [c for c in clauses if not any(Literal(l.fact, not l.positive) in c for l in c)]
-    return list(dict.fromkeys(consistent))
+    return dnf(expr, True)
+
+
+def _minimal(clauses: list[frozenset[Literal]]) -> list[frozenset[Literal]]:
+    """The consistent clauses that contain no other clause, in first-seen order."""
+    unique = [c for c in dict.fromkeys(clauses) if not any(Literal(l.fact, not l.positive) in c for l in c)]
+    if len(unique) < 2:
+        return unique
+    kept: list[frozenset[Literal]] = []
+    for clause in sorted(unique, key=len):
+        if not any(other <= clause for other in kept):
+            kept.append(clause)
+    minimal = set(kept)
+    return [clause for clause in unique if clause in minimal]
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,7 +7,7 @@ from collections import deque
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from langbench.logic import And, Atom, Expr, Fact, Not, Or, evaluate, parse_goal
+from langbench.logic import And, Atom, Exists, Expr, Fact, ForAll, Not, Or, evaluate, parse_goal
 from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols, apply_skill
 from langbench.planning.solve import MAX_STEPS, Verdict, replay, solve, solve_with_pyperplan
 
@@ -65,7 +65,7 @@ def brute_force_length(goal: Expr, initial: frozenset[Fact], symbols: SceneSymbo
 
 
 PLACES = ("sink", "sofa", "fridge")
-objects = st.sampled_from(sorted(OBJECTS))
+objects = st.sampled_from([*sorted(OBJECTS), "?x"])  # ?x: bound by a quantifier, or a fact never true
 surfaces = st.sampled_from(["sink", "sofa"])
 atoms = st.one_of(
     st.builds(lambda o, r: Atom("on_top", (o, r)), objects, surfaces),
@@ -80,6 +80,8 @@ trees = st.recursive(
         st.builds(lambda c: And(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
         st.builds(lambda c: Or(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
         st.builds(Not, inner),
+        st.builds(Exists, st.just("?x"), st.sampled_from(["apple", "fruit", "pickable_object"]), inner),
+        st.builds(ForAll, st.just("?x"), st.sampled_from(["apple", "cup", "pickable_object"]), inner),
     ),
     max_leaves=5,
 )
