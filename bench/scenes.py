@@ -1,10 +1,11 @@
 """Scene sampling and settling: per-episode time (median, p90) and rejection rates by reason, for langbench's
 placement against naive random placement measured in the same run, and the short settle against a long one.
 
-    python bench/scenes.py [--episodes 300] [--clutter 30]
+    python bench/scenes.py [--episodes 300] [--clutter 30] [--naive-small 4]
 
 Naive placement puts each object on a random receptacle, at a uniform point of its footprint and a random
-yaw, with no capacity, edge or overlap check, then settles it with the same physics and thresholds.
+yaw, with no capacity, edge or overlap check, then settles it with the same physics and thresholds;
+it is measured at the same object count and at a small one, where it sometimes succeeds.
 The long settle simulates the same proposals for 0.5 s instead of 0.1 s: agreement of the two verdicts
 says whether the short horizon decides stability as the long one would.
 """
@@ -54,7 +55,7 @@ def run(name: str, sampler: Callable[[House, np.random.Generator], list[Proposal
     """Sample and settle `episodes` scenes; print times and rejections; return milliseconds per accepted scene."""
     sample_ms, settle_ms, long_ms = [], [], []
     reasons: Counter[str] = Counter()
-    agree = objects = unstable_objects = proposed = 0
+    agree = missed = objects = unstable_objects = proposed = 0
     started = time.perf_counter()
     for episode in range(episodes):
         rng = np.random.default_rng(episode)
@@ -87,6 +88,7 @@ def run(name: str, sampler: Callable[[House, np.random.Generator], list[Proposal
         long_ms.append((time.perf_counter() - long_started) * 1e3)
         started += time.perf_counter() - settled  # the per-object count and long settle are checks, not cost
         agree += (verdict == "accepted") == (long_verdict == "accepted")
+        missed += verdict == "accepted" and long_verdict != "accepted"
     elapsed = time.perf_counter() - started
     accepted = reasons["accepted"]
     print(f"\n{name}: {episodes} episodes, {accepted / episodes:.1%} accepted, {objects / max(accepted, 1):.1f} objects per accepted scene")
@@ -96,7 +98,8 @@ def run(name: str, sampler: Callable[[House, np.random.Generator], list[Proposal
         if reason != "accepted":
             print(f"  rejected {reason:<26} {count / episodes:6.1%}")
     print(f"  objects unstable after settling: {unstable_objects / max(proposed, 1):.1%} of {proposed}")
-    print(f"  verdict agrees with the long settle in {agree / max(len(long_ms), 1):.1%} of episodes")
+    print(f"  verdict agrees with the long settle in {agree / max(len(long_ms), 1):.1%} of episodes; "
+          f"accepted but unstable at 0.5 s: {missed / max(len(long_ms), 1):.1%}")
     per_accepted = elapsed * 1e3 / accepted if accepted else math.inf
     print(f"  {per_accepted:.2f} ms per accepted scene")
     return per_accepted
@@ -106,6 +109,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=300)
     parser.add_argument("--clutter", type=int, default=30)
+    parser.add_argument("--naive-small", type=int, default=4, help="a second, smaller naive scene that sometimes succeeds")
     args = parser.parse_args()
     catalogue = load_catalogue()
     started = time.perf_counter()
@@ -118,12 +122,14 @@ def main() -> None:
     def ours(house: House, rng: np.random.Generator) -> list[Proposal]:
         return propose(house, catalogue, [], categories, args.clutter, rng, shapes)
 
-    def baseline(house: House, rng: np.random.Generator) -> list[Proposal]:
-        return naive(house, catalogue, categories, args.clutter, rng, physics)
-
     ms_ours = run("langbench placement", ours, houses, catalogue, physics, args.episodes)
-    ms_naive = run("naive random placement (baseline)", baseline, houses, catalogue, physics, args.episodes)
-    print(f"\ntime per accepted scene: langbench / naive = {ms_ours / ms_naive:.4f}")
+    for count in (args.clutter, args.naive_small):
+        def baseline(house: House, rng: np.random.Generator, count: int = count) -> list[Proposal]:
+            return naive(house, catalogue, categories, count, rng, physics)
+
+        ms_naive = run(f"naive random placement of {count} objects (baseline)", baseline, houses, catalogue, physics, args.episodes)
+        ratio = f"{ms_ours / ms_naive:.3f}" if math.isfinite(ms_naive) else "0 (naive never succeeds)"
+        print(f"  time per accepted scene, langbench at {args.clutter} objects / naive at {count}: {ratio}")
     print(f"settle: {int(0.1 / TIME_STEP)} steps of {TIME_STEP * 1e3:.2f} ms (long: {LONG_STEPS})")
 
 
