@@ -106,9 +106,7 @@ class Clause:
                 if bit & (to_open | to_close):
                     visits.add(index)
         if self.at != NOWHERE and self.at != robot:
-            if self.at == layout.start:
-                return IMPOSSIBLE
-            visits.add(self.at)
+            visits.add(self.at)  # never START: compile_clause drops such clauses
         visits.discard(robot)
         navs = len(visits)
         if not navs and robot in self.not_at:
