@@ -4,7 +4,7 @@ Generates a few hundred real train episodes, replicates them (each copy with its
 so unique-instruction counting does real work) into a split of --episodes episodes in shards of
 500, then times:
   baseline  dataset_stats(validated=True): every line parsed into the pydantic Episode
-  fast      dataset_stats(): orjson dicts, the path `langbench stats` uses
+  fast      dataset_stats(): fields sliced from the bytes (ISA-L inflate), the path `langbench stats` uses
 and the peak resident memory of the fast path over a tenth of the split and over all of it,
 each in a fresh process, to show memory does not grow with the split.
 
@@ -75,10 +75,14 @@ def rate(directory: Path, validated: bool) -> tuple[float, int]:
 
 
 def peak_memory_mb(directory: Path) -> float:
-    """Peak RSS of a fresh process that runs the fast path over `directory`."""
+    """Peak RSS (VmHWM, Linux) of a fresh process that runs the fast path over `directory`.
+
+    Not ru_maxrss: Linux carries the parent's high-water mark across fork and exec into it.
+    """
     code = (
-        "import resource, sys; from pathlib import Path; from langbench.stats import dataset_stats; "
-        "dataset_stats(Path(sys.argv[1])); print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)"
+        "import sys; from pathlib import Path; from langbench.stats import dataset_stats; "
+        "dataset_stats(Path(sys.argv[1])); "
+        "print(next(int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')) / 1024)"
     )
     return float(subprocess.run([sys.executable, "-c", code, str(directory)], check=True, capture_output=True, text=True).stdout.split()[-1])
 
@@ -98,8 +102,8 @@ def main() -> None:
         fast_small, _ = rate(small, validated=False)
         fast_full, n_full = rate(root / "full", validated=False)
         print(f"baseline (pydantic Episode per line), {n_small} episodes: {baseline:10,.0f} episodes/s")
-        print(f"fast path (orjson dicts),            {n_small} episodes: {fast_small:10,.0f} episodes/s  ({fast_small / baseline:.1f}x baseline)")
-        print(f"fast path (orjson dicts),            {n_full} episodes: {fast_full:10,.0f} episodes/s  ({fast_full / baseline:.1f}x baseline)")
+        print(f"fast path (byte scan),               {n_small} episodes: {fast_small:10,.0f} episodes/s  ({fast_small / baseline:.1f}x baseline)")
+        print(f"fast path (byte scan),               {n_full} episodes: {fast_full:10,.0f} episodes/s  ({fast_full / baseline:.1f}x baseline)")
         low, high = peak_memory_mb(tenth), peak_memory_mb(root / "full")
         print(f"peak RSS: {low:.0f} MB over {args.episodes // 10} episodes, {high:.0f} MB over {args.episodes} ({high / low:.2f}x for 10x the episodes)")
 
