@@ -9,7 +9,9 @@ bounding its cost are a few integer comparisons.
 The bound counts disjoint kinds of actions that any plan reaching the clause must contain:
 one pick per object that has to be held at some time, one place per object that has to be put
 down (every picked object but the one left in the hand), one open / close per container that has to change, and one nav per location the robot
-must stand at that is not where it stands now. It is admissible; it is zero exactly when the
+must stand at that is not where it stands now, or, when larger, one nav per object carried to its
+target plus one per object picked where no carried object is due (the robot comes there with a
+free hand, or puts something down that must be picked again). It is admissible; it is zero exactly when the
 clause holds, so it doubles as the goal test.
 """
 
@@ -71,6 +73,8 @@ class Clause:
         picks: set[int] = set()
         places: set[int] = set()
         visits: set[int] = set()
+        targets: set[int] = set()
+        carries = 0
         to_open = self.opened & ~opened
         for obj, target in self.moves:
             where = positions[obj]
@@ -78,6 +82,9 @@ class Clause:
                 continue
             places.add(obj)
             visits.add(target)
+            targets.add(target)
+            if where != HELD or robot != target:
+                carries += 1
             if bits[target] and not opened & bits[target]:
                 to_open |= bits[target]
             if where != HELD:
@@ -108,7 +115,9 @@ class Clause:
         if self.at != NOWHERE and self.at != robot:
             visits.add(self.at)  # never START: compile_clause drops such clauses
         visits.discard(robot)
-        navs = len(visits)
+        sources = [positions[obj] for obj in picks if positions[obj] not in targets]
+        arrivals = len(sources) - (robot in sources)
+        navs = max(len(visits), carries + arrivals)
         if not navs and robot in self.not_at:
             navs = 1
         return pick_count + place_count + to_open.bit_count() + to_close.bit_count() + navs
