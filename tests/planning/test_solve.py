@@ -131,6 +131,23 @@ def test_empty_alike_receptacles_share_one_nav_without_losing_optimality(goal, p
     assert _length(result) == brute_force_length(goal, initial, symbols, members, limit=10)
 
 
+conjunctions = st.lists(st.one_of(atoms, st.builds(Not, atoms)), min_size=2, max_size=4).map(lambda c: And(tuple(c)))
+wide = ("chair", *RECEPTACLES, "tv_stand")
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(conjunctions, st.fixed_dictionaries({o: st.sampled_from(wide) for o in ("apple_1", "apple_2", "cup_1")}),
+       st.booleans(), st.lists(st.integers(0, 40), max_size=8))
+def test_several_moves_at_once_are_optimal(goal, places, fridge_open, prefix) -> None:
+    """Several objects to carry, clear or hold: where the nav bound counts carries and arrivals."""
+    initial, symbols, members = tiny_scene(places, fridge_open, wide)
+    skills = all_skills(symbols)
+    for index in prefix:
+        initial = apply_skill(initial, skills[index % len(skills)], symbols) or initial
+    result = solve(goal, initial, symbols, members, max_steps=14)
+    assert _length(result) == brute_force_length(goal, initial, symbols, members, limit=14)
+
+
 @settings(max_examples=80, deadline=None)
 @given(trees, placements, st.booleans())
 def test_pruned_and_unpruned_plans_have_equal_length(goal, places, fridge_open) -> None:
