@@ -15,7 +15,7 @@ step. Those additions make a per-problem domain; a plain goal uses the shared on
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from unified_planning.environment import Environment
@@ -177,6 +177,21 @@ class DomainModel:
         return self.fluents[fact[0]](*(objects[arg] for arg in fact[1:]))
 
 
+
+
+def skill_of(action: str, args: Sequence[str], object_category: Mapping[str, str]) -> str | None:
+    """The agent's skill for one step of a plan over this domain; None for a compiled goal's reach_goal step."""
+    if action == "nav":
+        return f"nav({args[1]})"
+    if action in ("pick", "pick_inside"):
+        return f"pick({object_category[args[0]]})"
+    if action in ("place", "place_inside"):
+        return f"place({args[1]})"
+    if action in ("open", "close"):
+        return f"{action}({args[0]})"
+    if action.startswith("reach_goal_"):
+        return None
+    raise ValueError(f"not an action of the langbench domain: {action!r}")
 
 
 def _decided(

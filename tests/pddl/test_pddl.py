@@ -14,12 +14,12 @@ from pyperplan.search import astar_search
 from langbench.cli import cli
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
-from langbench.logic import Expr, parse_goal, to_json
-from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset
+from langbench.logic import Expr, evaluate, parse_goal, to_json
+from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset, skill_of
 from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
-from langbench.planning.solve import Verdict, solve
+from langbench.planning.solve import Verdict, replay, solve
 from langbench.world import load_catalogue
 
 CATALOGUE = load_catalogue()
@@ -50,11 +50,21 @@ def goal_forms(episode: Episode) -> list[Expr]:
     return [parse_goal(text) for text in texts]
 
 
-def pyperplan_length(domain: Path, problem: Path) -> int | None:
+def pyperplan_plan(domain: Path, problem: Path) -> list[tuple[str, list[str]]]:
+    """pyperplan's optimal plan as (action, arguments) steps."""
     parser = Parser(str(domain), str(problem))
     task = ground(parser.parse_problem(parser.parse_domain()))
     plan = astar_search(task, LmCutHeuristic(task))
-    return None if plan is None else len(plan)
+    assert plan is not None
+    return [(step[0], step[1:]) for step in (op.name.strip("()").split() for op in plan)]
+
+
+def assert_replays(steps: list[tuple[str, list[str]]], episode: Episode) -> None:
+    """The plan, turned into the agent's skills, reaches the goal under the env's own semantics."""
+    symbols = episode_symbols(episode)
+    skills = tuple(s for s in (skill_of(name, args, symbols.object_category) for name, args in steps) if s is not None)
+    states = replay(skills, initial_facts(episode), symbols)
+    assert states is not None and evaluate(episode_goal(episode), states[-1], type_members(episode, CATALOGUE))
 
 
 def our_length(episode: Episode) -> int:
@@ -67,7 +77,9 @@ def test_export_writes_files_pyperplan_parses_and_solves(dataset: Path, tmp_path
     exported = export_dataset(dataset, tmp_path, CATALOGUE)
     assert len(exported) == 3 and (tmp_path / DOMAIN_FILE).exists()
     for item, episode in zip(exported, dataset_episodes(dataset)):
-        assert pyperplan_length(item.domain, item.problem) == our_length(episode) + item.compiled
+        steps = pyperplan_plan(item.domain, item.problem)
+        assert len(steps) == our_length(episode) + item.compiled
+        assert_replays(steps, episode)
 
 
 def test_every_goal_form_compiles_to_what_pyperplan_solves(dataset: Path, tmp_path: Path) -> None:
@@ -81,7 +93,9 @@ def test_every_goal_form_compiles_to_what_pyperplan_solves(dataset: Path, tmp_pa
         domain.write_text(own or domain_text(model))
         (tmp_path / f"{index}.pddl").write_text(text)
         expected = our_length(variant)
-        assert pyperplan_length(domain, tmp_path / f"{index}.pddl") == expected + is_compiled(problem), goal
+        steps = pyperplan_plan(domain, tmp_path / f"{index}.pddl")
+        assert len(steps) == expected + is_compiled(problem), goal
+        assert_replays(steps, variant)
 
 
 def test_fast_downward_agrees_on_optimal_length(dataset: Path, tmp_path: Path) -> None:
@@ -102,6 +116,7 @@ def test_fast_downward_agrees_on_optimal_length(dataset: Path, tmp_path: Path) -
         with OneshotPlanner(name="fast-downward-opt") as planner:
             plan = planner.solve(parsed).plan
         assert len(plan.actions) == our_length(variant) + is_compiled(problem)
+        assert_replays([(a.action.name, [str(p) for p in a.actual_parameters]) for a in plan.actions], variant)
 
 
 def test_export_pddl_command(dataset: Path, tmp_path: Path) -> None:
