@@ -183,6 +183,8 @@ def test_verdicts() -> None:
     assert len(solve(far, initial, symbols, members).skills) == 10
     assert solve(far, initial, symbols, members, max_steps=9).verdict is Verdict.TOO_LONG
     assert MAX_STEPS == 32
+    wide = And(tuple(Or((Atom("on_top", (f"x{i}", "sink")), Atom("on_top", (f"x{i}", "sofa")))) for i in range(13)))
+    assert solve(wide, initial, symbols, members).verdict is Verdict.GOAL_TOO_LARGE
 
 
 def test_clutter_never_enters_the_search() -> None:
