@@ -10,7 +10,7 @@ form; it changes nothing, so no optimal plan contains it.
 A goal that is not a conjunction of facts is compiled the way planning/task.py does it: each
 disjunct of its normal form is a zero-argument reach_goal action adding `goal_reached`, and a
 negated fact is read through a complement fluent (`not_on_top`, ...) that every action keeps in
-step. Those additions make a per-problem domain; a plain goal uses the shared one.
+step (for robot_at, the other locations are spelled out instead, see _located). Those additions make a per-problem domain; a plain goal uses the shared one.
 """
 
 from __future__ import annotations
@@ -143,6 +143,7 @@ class DomainModel:
             objects[obj] = Object(obj, self.types[category], self.env)
         problem.add_objects(objects.values())
         clauses = [kept for clause in clauses if (kept := _decided(clause, initial, objects, self.types)) is not None]
+        clauses = _located(clauses, (START, *receptacle_kind))
         plain = len(clauses) == 1 and all(literal.positive for literal in clauses[0])
         negated = {lit.fact for clause in clauses for lit in clause if not lit.positive}
         complemented = frozenset(fact[0] for fact in negated)
@@ -192,6 +193,27 @@ def skill_of(action: str, args: Sequence[str], object_category: Mapping[str, str
     if action.startswith("reach_goal_"):
         return None
     raise ValueError(f"not an action of the langbench domain: {action!r}")
+
+
+def _located(clauses: list[frozenset[Literal]], locations: Sequence[str]) -> list[frozenset[Literal]]:
+    """The clauses with each `not robot_at X` replaced by `robot_at Y` for every other location Y.
+
+    The robot is always at exactly one location, so this is an equivalence. It spares robot_at a
+    complement fluent, which the lifted nav could not keep right: nav(?x, ?x) would add and delete
+    the same complement fact.
+    """
+    result: list[frozenset[Literal]] = []
+    for clause in clauses:
+        away = {lit.fact[1] for lit in clause if lit.fact[0] == "robot_at" and not lit.positive}
+        if not away:
+            result.append(clause)
+            continue
+        rest = frozenset(lit for lit in clause if lit.fact[0] != "robot_at" or lit.positive)
+        if any(lit.fact[0] == "robot_at" for lit in rest):  # a positive robot_at already says where
+            result.append(rest)
+            continue
+        result += [rest | {Literal(("robot_at", where), True)} for where in locations if where not in away]
+    return list(dict.fromkeys(result))
 
 
 def _decided(

@@ -46,6 +46,7 @@ def goal_forms(episode: Episode) -> list[Expr]:
         f"(or (exists (?x - {category}) (inside ?x {fridge})) (exists (?x - {category}) (on_top ?x {other})))",
         f"(or (and (opened {fridge}) (exists (?x - {category}) (on_top ?x {target})))"
         f" (and (not (opened {fridge})) (exists (?x - {category}) (on_top ?x {other}))))",
+        f"(and (exists (?x - {category}) (on_top ?x {target})) (not (robot_at {target})) (not (holding {first.id})))",
     ]
     return [parse_goal(text) for text in texts]
 
