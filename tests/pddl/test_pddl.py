@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings, strategies as st
 from pyperplan.grounding import ground
 from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.pddl.parser import Parser
@@ -14,15 +15,18 @@ from pyperplan.search import astar_search
 from langbench.cli import cli
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
-from langbench.logic import Expr, evaluate, parse_goal, to_json
+from langbench.logic import And, Atom, Expr, Not, Or, evaluate, parse_goal, to_json
 from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset, skill_of
 from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
+from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
 from langbench.planning.solve import Verdict, replay, solve
+from langbench.planning.task import to_dnf
 from langbench.world import load_catalogue
 
 CATALOGUE = load_catalogue()
+MODEL = DomainModel(CATALOGUE)
 
 
 @pytest.fixture(scope="module")
@@ -127,3 +131,47 @@ def test_export_pddl_command(dataset: Path, tmp_path: Path) -> None:
     assert sorted(p.name for p in (tmp_path / "out").glob("*.pddl"))[0] == DOMAIN_FILE
     missing = CliRunner().invoke(cli, ["export-pddl", str(tmp_path / "nowhere"), "--out", str(tmp_path / "x")])
     assert missing.exit_code == 2 and "manifest" in missing.output
+
+
+TINY_OBJECTS = {"apple_1": "apple", "ball_1": "ball", "cup_1": "cup"}  # one per category: pick(category) is exact
+TINY_KINDS = {"sink": "surface", "fridge": "container", "sofa": "surface"}
+tiny_objects = st.sampled_from(sorted(TINY_OBJECTS))
+tiny_atoms = st.one_of(
+    st.builds(lambda o, r: Atom("on_top", (o, r)), tiny_objects, st.sampled_from(["sink", "sofa"])),
+    st.builds(lambda o: Atom("inside", (o, "fridge")), tiny_objects),
+    st.builds(lambda o: Atom("holding", (o,)), tiny_objects),
+    st.builds(lambda r: Atom("robot_at", (r,)), st.sampled_from(sorted(TINY_KINDS))),
+    st.sampled_from([Atom("opened", ("fridge",)), Atom("closed", ("fridge",)), Atom("hand_empty", ())]),
+)
+tiny_goals = st.recursive(
+    tiny_atoms,
+    lambda inner: st.one_of(
+        st.builds(lambda c: And(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
+        st.builds(lambda c: Or(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
+        st.builds(Not, inner),
+    ),
+    max_leaves=5,
+)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(tiny_goals, st.fixed_dictionaries({o: st.sampled_from(sorted(TINY_KINDS)) for o in TINY_OBJECTS}))
+def test_compiled_goals_keep_their_optimal_length(tmp_path: Path, goal: Expr, places: dict[str, str]) -> None:
+    """Random and/or/not goals on a tiny scene: pyperplan on the written PDDL agrees with our search."""
+    symbols = SceneSymbols(TINY_OBJECTS, frozenset({"fridge"}), tuple(TINY_KINDS))
+    initial = frozenset({("robot_at", START), HAND_EMPTY, ("closed", "fridge")} | {
+        ("inside" if where == "fridge" else "on_top", obj, where) for obj, where in places.items()
+    })
+    members = {category: (obj,) for obj, category in TINY_OBJECTS.items()}
+    ours = solve(goal, initial, symbols, members)
+    if ours.verdict is not Verdict.SOLVED:
+        return
+    problem = MODEL.problem("tiny", TINY_OBJECTS, TINY_KINDS, initial, to_dnf(goal))
+    own, text = problem_texts(problem)
+    (tmp_path / "d.pddl").write_text(own or domain_text(MODEL))
+    (tmp_path / "p.pddl").write_text(text)
+    steps = pyperplan_plan(tmp_path / "d.pddl", tmp_path / "p.pddl")
+    assert len(steps) == len(ours.skills) + is_compiled(problem)
+    skills = tuple(s for s in (skill_of(name, args, TINY_OBJECTS) for name, args in steps) if s is not None)
+    states = replay(skills, initial, symbols)
+    assert states is not None and evaluate(goal, states[-1], members)
