@@ -1,4 +1,4 @@
-"""Optimal search over the agent's own skills: A* on compact states with the admissible clause bound.
+"""Optimal search over the agent's own skills: pyperplan's A* on compact states with the admissible clause bound.
 
 The search expands exactly the skills of BENCHMARK.md with the semantics of planning/skills.py
 (pick(category) takes the accessible instance with the smallest id), so every plan it returns
@@ -10,10 +10,13 @@ state) lead to states that differ only by renaming them, so one nav stands for b
 
 from __future__ import annotations
 
-import heapq
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+
+from pyperplan.search import astar_search
+from pyperplan.search.searchspace import SearchNode
 
 from langbench.logic import Fact
 from langbench.planning.clauses import HELD, IMPOSSIBLE, NOWHERE, Clause, Layout, State, compile_clause
@@ -117,46 +120,37 @@ class SkillTask:
             result.append((f"{skill}({here})", (robot, held, opened ^ bit, positions)))
         return result
 
+    # pyperplan's searches take any task offering these three members.
+    @property
+    def initial_state(self) -> State:
+        return self.start
+
+    def goal_reached(self, state: State) -> bool:
+        return self.heuristic(state) == 0
+
+    def get_successor_states(self, state: State) -> list[tuple[str, State]]:
+        return self.successors(state)
+
     def search(self, max_steps: int) -> tuple[str, ...] | None:
-        """A shortest skill sequence reaching some clause within max_steps, or None.
+        """A shortest skill sequence reaching some clause within max_steps, or None: pyperplan's A*.
 
-        Ties on f go to the deeper node; a node reached again on a shorter path is expanded
-        again, so the plan stays optimal even where the bound is not consistent.
+        The bound is admissible and pyperplan's A* re-expands a state reached again on a shorter
+        path, so the plan is optimal even where the bound is not consistent.
         """
-        start = self.start
-        h0 = self.heuristic(start)
-        if h0 > max_steps:
-            return None
-        best = {start: 0}
-        parent: dict[State, tuple[State, str]] = {}
-        estimate = {start: h0}
-        frontier = [(h0, 0, 0, start)]
-        counter = 0
-        while frontier:
-            _, negative_g, _, state = heapq.heappop(frontier)
-            g = -negative_g
-            if g > best[state]:
-                continue
-            if estimate[state] == 0:
-                return self._path(parent, state)
-            for skill, child in self.successors(state):
-                if g + 1 >= best.get(child, IMPOSSIBLE):
-                    continue
-                h = estimate.get(child)
-                if h is None:
-                    h = estimate[child] = self.heuristic(child)
-                if g + 1 + h > max_steps:
-                    continue
-                best[child] = g + 1
-                parent[child] = (state, skill)
-                counter += 1
-                heapq.heappush(frontier, (g + 1 + h, -(g + 1), counter, child))
-        return None
+        plan = astar_search(self, _WithinSteps(self, max_steps))
+        return None if plan is None else tuple(plan)
 
-    @staticmethod
-    def _path(parent: Mapping[State, tuple[State, str]], state: State) -> tuple[str, ...]:
-        skills = []
-        while state in parent:
-            state, skill = parent[state]
-            skills.append(skill)
-        return tuple(reversed(skills))
+
+class _WithinSteps:
+    """The clause bound as a pyperplan heuristic; a node that cannot finish within the step limit is a dead end."""
+
+    def __init__(self, task: SkillTask, max_steps: int) -> None:
+        self.task = task
+        self.max_steps = max_steps
+        self.cache: dict[State, int] = {}
+
+    def __call__(self, node: SearchNode) -> float:
+        h = self.cache.get(node.state)
+        if h is None:
+            h = self.cache[node.state] = self.task.heuristic(node.state)
+        return math.inf if node.g + h > self.max_steps else h
