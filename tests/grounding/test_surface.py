@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import zlib
 
 import numpy as np
 import pytest
@@ -52,7 +53,7 @@ def test_all_the_knives(catalogue) -> None:  # type: ignore[no-untyped-def]
 
 def grounded(template: Template, catalogue, context: GroundingContext):  # type: ignore[no-untyped-def]
     categories = catalogue.heldout_categories if template.dataset == "novel_objects" else catalogue.training_categories
-    rng = np.random.default_rng(abs(hash(template.family)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(template.family.encode()))  # never hash(): it changes per process
     for index in range(len(template.phrasings)):
         for _ in range(SAMPLES):
             yield ground_template(template, catalogue, rng, categories, context, phrasing_index=index)

@@ -40,3 +40,15 @@ def test_kill_9_then_rerun_finishes_with_identical_shards(small_train: Path, tmp
     rerun = subprocess.run(command, capture_output=True, text=True, check=False)
     assert rerun.returncode == 0, rerun.stderr
     assert shard_bytes(out / "train") == shard_bytes(small_train)
+
+
+def test_shards_do_not_depend_on_python_hash_randomisation(tmp_path: Path) -> None:
+    """The release seeded episodes with hash(); ours must give the same bytes under any PYTHONHASHSEED."""
+    outputs = []
+    for hash_seed in ("1", "2"):
+        out = tmp_path / hash_seed
+        command = [sys.executable, "-m", "langbench", "generate", "--split", "referring_expressions", "--num-episodes", "3",
+                   "--seed", "5", "--workers", "1", "--out", str(out)]
+        subprocess.run(command, check=True, capture_output=True, env={**os.environ, "PYTHONHASHSEED": hash_seed})
+        outputs.append(shard_bytes(out / "referring_expressions"))
+    assert outputs[0] == outputs[1] and outputs[0]
