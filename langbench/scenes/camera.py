@@ -4,7 +4,8 @@ Receptacles are coloured boxes (containers a hollow shell with a door while clos
 catalogue primitives in their catalogue colour. Objects keep their settled pose until the agent
 moves them; a placed object goes to the next free slot of its receptacle, a held one out of view.
 Where objects rest is read off the episode's settled poses, so any furniture model fits.
-The camera stands in front of the robot's receptacle looking at it; at the start it overlooks the room.
+The camera stands in front of the robot's receptacle looking at it; at the start it overlooks the room
+from above its middle.
 """
 
 from __future__ import annotations
@@ -168,8 +169,11 @@ class HouseCamera:
 
     def _viewpoint(self, location: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         receptacle = self._receptacles.get(location)
-        if receptacle is None:
-            return (3.5, 3.0, 2.6), (3.5, 4.5, 0.5)
+        if receptacle is None:  # at the start: overlook the room from above its middle
+            xs = [r.position[0] for r in self._receptacles.values()]
+            ys = [r.position[1] for r in self._receptacles.values()]
+            cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+            return (cx, cy - 1.5, 2.6), (cx, cy, 0.5)
         sy = receptacle.size[1]
         look = self._rest[location]
         return self._local(receptacle, 0.0, sy / 2 + 0.8, look + 0.7), self._local(receptacle, 0.0, 0.0, look)
