@@ -14,9 +14,10 @@ $(BIN)/langbench: pyproject.toml
 install: $(BIN)/langbench
 
 demo: install
-	$(BIN)/langbench generate --split train --num-episodes 200 --shard-size 100 --out $(DEMO) --seed 0
-	$(BIN)/langbench validate $(DEMO)/train
-	$(BIN)/langbench stats $(DEMO)/train
+	$(BIN)/langbench generate --split all --num-episodes 20 --out $(DEMO) --seed 0
+	$(BIN)/langbench validate $(DEMO)
+	$(BIN)/langbench stats $(DEMO)
+	$(BIN)/langbench evaluate --agent explorer --data $(DEMO)
 
 test: install
 	$(BIN)/python -m pytest
