@@ -57,10 +57,11 @@ def cli() -> None:
 @click.option("--splits-file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="YAML split definitions [default: the packaged data/splits.yaml].")
 @click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help="Run shards in local processes or as Ray tasks (pip install 'langbench[ray]').")
 @click.option("--ray-address", default=None, help="Address of a running Ray cluster [default: start a local Ray instance].")
+@click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None, help="Directory of real meshes (<category>.obj or .glb) that replace the primitive object shapes.")
 @user_errors
 def generate(
     split: str, num_episodes: int | None, out: Path, seed: int, workers: int | None, shard_size: int,
-    splits_file: Path | None, executor: str, ray_address: str | None,
+    splits_file: Path | None, executor: str, ray_address: str | None, meshes: Path | None,
 ) -> None:
     """Generate planner-validated, physics-settled episodes as gzip JSONL shards plus manifest.json.
 
@@ -79,7 +80,7 @@ def generate(
         with tqdm(total=total, unit="ep", desc=spec.name, disable=None, dynamic_ncols=True) as bar:
             manifest = generate_split(
                 spec, out / spec.name, total, seed, workers or os.cpu_count() or 1, shard_size, bar.update,
-                ExecutorKind(executor), ray_address,
+                ExecutorKind(executor), ray_address, meshes,
             )
         rejected = sum(manifest.rejections.values())
         click.echo(f"{spec.name}: {manifest.episodes} episodes in {len(manifest.shards)} shards -> {out / spec.name} ({rejected} candidates rejected)")

@@ -79,6 +79,7 @@ class Manifest(BaseModel):
     shards: list[ShardInfo]
     template_digest: str
     catalogue_digest: str
+    meshes_digest: str | None = Field(default=None, description="sha256 of the real-mesh directory, if one replaced the primitives")
     action_space: list[str] = Field(default_factory=list, description="skill of each Discrete action index, the same in every episode")
     rejections: dict[str, int] = Field(default_factory=dict)
     timings: dict[str, float] = Field(default_factory=dict)

@@ -6,6 +6,7 @@ import hashlib
 import zlib
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
@@ -39,8 +40,14 @@ class World:
         return cls(load_catalogue(path), load_library(), hashlib.sha256(path.read_bytes()).hexdigest())
 
     @cached_property
-    def physics(self) -> PhysicsWorld:
-        return PhysicsWorld()
+    def _physics(self) -> dict[str | None, PhysicsWorld]:
+        return {}
+
+    def physics(self, mesh_dir: str | None = None) -> PhysicsWorld:
+        """The process's physics world for primitive shapes, or for the real meshes in `mesh_dir`."""
+        if mesh_dir not in self._physics:
+            self._physics[mesh_dir] = PhysicsWorld(Path(mesh_dir) if mesh_dir else None)
+        return self._physics[mesh_dir]
 
 
 @dataclass(frozen=True)
@@ -94,11 +101,13 @@ def make_episode(
     episode_id: str,
     seed: list[int],
     choice: tuple[Template, int, dict[str, str]] | None = None,
+    mesh_dir: str | None = None,
 ) -> Episode:
     """One planner-validated, physics-settled episode, or Rejection with the stage's reason.
 
     `choice` fixes the template, phrasing and shown entities (distinct-instruction splits);
-    without it the template and everything else is drawn from `rng`.
+    without it the template and everything else is drawn from `rng`. `mesh_dir` holds real
+    meshes that replace the primitive object shapes.
     """
     catalogue = world.catalogue
     house = plan.houses[int(rng.integers(len(plan.houses)))]
@@ -111,7 +120,7 @@ def make_episode(
         task = ground_template(template, catalogue, rng, plan.categories, context, choice=(phrasing_index, binding))
     clutter_pool = [c for c in catalogue.training_categories if c not in task.avoid_in_clutter]
     low, high = plan.spec.clutter
-    scene = sample_scene(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng, world.physics)
+    scene = sample_scene(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng, world.physics(mesh_dir))
     draft = Episode(
         episode_id=episode_id,
         split=plan.spec.name,

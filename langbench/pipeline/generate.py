@@ -35,6 +35,7 @@ from langbench.planning.skills import action_space_names
 DEFAULT_SHARD_SIZE = 500
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
 LOCK = ".langbench.lock"
+SETTINGS = ".langbench-run.json"
 
 
 @dataclass(frozen=True)
@@ -47,6 +48,7 @@ class ShardJob:
     episodes: int
     first_episode: int  # the split-wide number of the shard's first episode
     split_episodes: int  # episodes in the whole split run (fixes the instruction schedule)
+    mesh_dir: str | None = None  # real meshes replacing the primitive object shapes
 
     @property
     def file_name(self) -> str:
@@ -119,7 +121,8 @@ def make_shard(job: ShardJob) -> ShardOutput:
             family, phrasing_index, binding = schedule.choice(job.first_episode + len(episodes))
             choice = (plan.templates[family], phrasing_index, binding)
         try:
-            episodes.append(make_episode(plan, world, np.random.default_rng(sequence), episode_id, seed_record(sequence), choice))
+            rng = np.random.default_rng(sequence)
+            episodes.append(make_episode(plan, world, rng, episode_id, seed_record(sequence), choice, job.mesh_dir))
         except Rejection as rejection:
             rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
     return ShardOutput(encode_shard(episodes), len(episodes), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3))
@@ -189,12 +192,56 @@ def directory_lock(directory: Path) -> Iterator[None]:
         path.unlink(missing_ok=True)
 
 
-def shard_jobs(spec: SplitSpec, episodes: int, seed: int, shard_size: int) -> list[ShardJob]:
+def shard_jobs(spec: SplitSpec, episodes: int, seed: int, shard_size: int, mesh_dir: Path | None = None) -> list[ShardJob]:
     count = math.ceil(episodes / shard_size)
+    meshes = str(mesh_dir.resolve()) if mesh_dir else None
     return [
-        ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size), index * shard_size, episodes)
+        ShardJob(spec, seed, index, min(shard_size, episodes - index * shard_size), index * shard_size, episodes, meshes)
         for index in range(count)
     ]
+
+
+class RunSettings(BaseModel):
+    """Everything a directory's shards depend on; a resumed run must match it exactly."""
+
+    split: dict[str, object]
+    seed: int
+    episodes: int
+    shard_size: int
+    langbench_version: str
+    template_digest: str
+    catalogue_digest: str
+    meshes_digest: str | None
+
+
+def meshes_digest(mesh_dir: Path | None) -> str | None:
+    """sha256 over the names and bytes of the mesh files, None without a mesh directory."""
+    if mesh_dir is None:
+        return None
+    if not mesh_dir.is_dir():
+        raise LangbenchError("mesh directory not found", mesh_dir)
+    digest = hashlib.sha256()
+    for path in sorted(mesh_dir.iterdir()):
+        if path.is_file():
+            digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def claim_directory(directory: Path, settings: RunSettings) -> None:
+    """Record the run's settings, or refuse a directory whose shards were made with others."""
+    path = directory / SETTINGS
+    if path.exists():
+        try:
+            existing = RunSettings.model_validate_json(path.read_bytes())
+        except ValueError:
+            raise LangbenchError(f"{SETTINGS} is corrupt; remove it to start this directory afresh", directory) from None
+        if existing != settings:
+            changed = [name for name in RunSettings.model_fields if getattr(existing, name) != getattr(settings, name)]
+            raise LangbenchError(
+                f"holds shards made with other settings ({', '.join(changed)} differ); use another --out or remove it", directory
+            )
+        return
+    atomic_write(path, settings.model_dump_json(indent=2).encode())
 
 
 def generate_split(
@@ -207,8 +254,13 @@ def generate_split(
     progress: Callable[[int], None] = lambda done: None,
     executor: ExecutorKind = ExecutorKind.LOCAL,
     ray_address: str | None = None,
+    mesh_dir: Path | None = None,
 ) -> Manifest:
-    """Build (or finish building) every shard of a split and write its manifest last."""
+    """Build (or finish building) every shard of a split and write its manifest last.
+
+    A directory keeps the settings of the run that started it; resuming with other settings
+    (seed, size, version, templates, catalogue, meshes) is refused rather than mixing shards.
+    """
     directory.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     world = _world()
@@ -218,10 +270,16 @@ def generate_split(
             schedule.quotas
         except LangbenchError as exc:
             raise LangbenchError(f"split {spec.name!r}: {exc}") from None
+    settings = RunSettings(
+        split=spec.model_dump(mode="json"), seed=seed, episodes=episodes, shard_size=shard_size,
+        langbench_version=__version__, template_digest=world.library.digest, catalogue_digest=world.catalogue_digest,
+        meshes_digest=meshes_digest(mesh_dir),
+    )
     with directory_lock(directory):
+        claim_directory(directory, settings)
         for stale in directory.glob(".*.tmp-*"):
             stale.unlink()
-        jobs = shard_jobs(spec, episodes, seed, shard_size)
+        jobs = shard_jobs(spec, episodes, seed, shard_size, mesh_dir)
         records: dict[int, ShardRecord] = {}
         for job in jobs:
             record = completed_record(directory, job)
@@ -244,6 +302,7 @@ def generate_split(
             shards=[records[job.index].info for job in jobs],
             template_digest=world.library.digest,
             catalogue_digest=world.catalogue_digest,
+            meshes_digest=settings.meshes_digest,
             action_space=action_space_names(world.catalogue),
             rejections=dict(sorted(rejections.items())),
             timings={

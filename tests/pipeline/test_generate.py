@@ -77,3 +77,35 @@ def test_manifest_lists_the_fixed_action_space(small_train: Path) -> None:
     assert manifest.action_space == action_space_names(load_catalogue())
     assert len(manifest.action_space) == 11 + 33 + 11 + 3 + 3 + 1
     assert manifest.action_space[-1] == "STOP"
+
+
+def test_resuming_with_other_settings_is_refused(tmp_path: Path) -> None:
+    directory = tmp_path / "settings"
+    generate_split(TRAIN, directory, episodes=4, seed=7, workers=1, shard_size=4)
+    before = shard_bytes(directory)
+    with pytest.raises(LangbenchError, match="seed differ"):
+        generate_split(TRAIN, directory, episodes=4, seed=8, workers=1, shard_size=4)
+    with pytest.raises(LangbenchError, match="episodes differ"):
+        generate_split(TRAIN, directory, episodes=8, seed=7, workers=1, shard_size=4)
+    assert shard_bytes(directory) == before  # nothing of the first run was touched
+
+
+CUBE_OBJ = "".join(f"v {x} {y} {z}\n" for x in (0, 1) for y in (0, 1) for z in (0, 1)) + "".join(
+    f"f {a} {b} {c}\n" for a, b, c in [
+        (1, 3, 2), (2, 3, 4), (5, 6, 7), (6, 8, 7), (1, 2, 5), (2, 6, 5),
+        (3, 7, 4), (4, 7, 8), (1, 5, 3), (3, 5, 7), (2, 4, 6), (4, 8, 6),
+    ]
+)
+
+
+def test_real_meshes_replace_primitives_in_generation(tmp_path: Path) -> None:
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    for category in ("apple", "ball", "plum", "peach", "orange", "pear", "lemon", "strawberry"):
+        (meshes / f"{category}.obj").write_text(CUBE_OBJ)  # round fruit become boxes: they cannot roll
+    plain, meshed = tmp_path / "plain", tmp_path / "meshed"
+    generate_split(TRAIN, plain, episodes=3, seed=7, workers=1, shard_size=3)
+    manifest = generate_split(TRAIN, meshed, episodes=3, seed=7, workers=1, shard_size=3, mesh_dir=meshes)
+    assert manifest.meshes_digest and read_manifest(plain).meshes_digest is None
+    poses = lambda d: [(o.id, o.position) for p in sorted(d.glob("*.jsonl.gz")) for e in read_shard(p) for o in e.objects]  # noqa: E731
+    assert poses(plain) != poses(meshed)
