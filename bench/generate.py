@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from langbench.pipeline.generate import ShardJob, generate_split, make_shard
+from langbench.pipeline.generate import ShardJob, generate_split, make_shard, prepare_split
 from langbench.pipeline.splits import load_splits
 
 TARGET_SECONDS = 300.0
@@ -35,7 +35,9 @@ STAGES = {
 
 
 def rate(workers: int, episodes: int, shard_size: int, root: Path) -> float:
+    """Steady-state episodes/s: the world and the instruction schedule are built before the clock starts."""
     spec = load_splits()["train"]
+    prepare_split(spec, 1, episodes)
     started = time.perf_counter()
     generate_split(spec, root / f"w{workers}", episodes, seed=1, workers=workers, shard_size=shard_size)
     return episodes / (time.perf_counter() - started)

@@ -244,6 +244,21 @@ def claim_directory(directory: Path, settings: RunSettings) -> None:
     atomic_write(path, settings.model_dump_json(indent=2).encode())
 
 
+def prepare_split(spec: SplitSpec, seed: int, episodes: int) -> World:
+    """Load the world and resolve the split and its instruction schedule in this process.
+
+    Fails fast on a bad split before any worker starts; forked workers inherit what it built.
+    """
+    world = _world()
+    schedule = _schedule(spec, seed, episodes)
+    if schedule is not None:
+        try:
+            schedule.quotas
+        except LangbenchError as exc:
+            raise LangbenchError(f"split {spec.name!r}: {exc}") from None
+    return world
+
+
 def generate_split(
     spec: SplitSpec,
     directory: Path,
@@ -263,13 +278,7 @@ def generate_split(
     """
     directory.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    world = _world()
-    schedule = _schedule(spec, seed, episodes)  # fails fast on a bad split before any worker starts
-    if schedule is not None:
-        try:
-            schedule.quotas
-        except LangbenchError as exc:
-            raise LangbenchError(f"split {spec.name!r}: {exc}") from None
+    world = prepare_split(spec, seed, episodes)
     settings = RunSettings(
         split=spec.model_dump(mode="json"), seed=seed, episodes=episodes, shard_size=shard_size,
         langbench_version=__version__, template_digest=world.library.digest, catalogue_digest=world.catalogue_digest,
