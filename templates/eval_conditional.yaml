@@ -17,6 +17,7 @@ templates:
       - {object: first, at: first_source}
       - {object: second, at: second_source}
     start_open: {container: 0.5}
+    keep_as_found: [container]
     goal: >-
       (or (and (opened {container}) (exists (?x - {first}) (on_top ?x {first_target})) (forall (?y - {second}) (on_top ?y {second_source})))
           (and (closed {container}) (exists (?y - {second}) (on_top ?y {second_target})) (forall (?x - {first}) (on_top ?x {first_source}))))
@@ -46,6 +47,7 @@ templates:
       - {object: first, at: first_source}
       - {object: second, at: second_source}
     start_open: {container: 0.5}
+    keep_as_found: [container]
     goal: >-
       (or (and (closed {container}) (exists (?x - {first}) (on_top ?x {first_target})) (forall (?y - {second}) (on_top ?y {second_source})))
           (and (opened {container}) (exists (?y - {second}) (on_top ?y {second_target})) (forall (?x - {first}) (on_top ?x {first_source}))))

@@ -13,7 +13,7 @@ from langbench.grounding.house_view import GroundingContext
 from langbench.grounding.referring import describe
 from langbench.grounding.spatial import position_phrase
 from langbench.grounding.surface import Forms, realise
-from langbench.logic import Expr, substitute
+from langbench.logic import And, Atom, Expr, substitute
 from langbench.templates import Refer, Template
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE
@@ -165,11 +165,15 @@ def ground_template(
         if rng.random() < chance:
             opened.add(container)
     bound_objects = {entity for entity in binding.values() if entity in catalogue.categories}
+    goal = substitute(template.goal_tree, binding)
+    kept = [binding.get(name, name) for name in template.keep_as_found]
+    if kept:  # the container must end as it started: no switching branches by opening or closing it
+        goal = And((goal, *(Atom("opened" if c in opened else "closed", (c,)) for c in kept)))
     return GroundedTask(
         family=template.family,
         phrasing_index=phrasing_index,
         binding=tuple(binding.items()),
-        goal=substitute(template.goal_tree, binding),
+        goal=goal,
         instruction=realise(template.phrasings[phrasing_index], binding, catalogue, named),
         requests=tuple(requests),
         avoid_in_clutter=frozenset(bound_objects | rivals),

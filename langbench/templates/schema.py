@@ -16,6 +16,9 @@ every other placeholder appears in every phrasing. A placeholder that the goal d
 A `heldout` placeholder takes only held-out categories (Novel Objects), whatever the split offers.
 `start_open` gives, per container (placeholder or receptacle name), the chance that it starts open:
 1.0 for "close the fridge", 0.5 for the conditional instructions.
+`keep_as_found` lists containers of `start_open` whose start state the goal also requires at the
+end: a conditional on the container's state ("if the fridge is open ...") must be obeyed, not
+satisfied by opening or closing the container to switch branches.
 """
 
 from __future__ import annotations
@@ -100,6 +103,7 @@ class Template(BaseModel):
     distinct: tuple[tuple[str, str], ...] = ()
     starts: tuple[StartConstraint, ...] = ()
     start_open: dict[str, float] = {}
+    keep_as_found: tuple[str, ...] = ()
     goal: str
     phrasings: tuple[str, ...] = Field(min_length=1)
 
@@ -131,6 +135,13 @@ class Template(BaseModel):
             if not 0.0 <= chance <= 1.0:
                 raise ValueError(f"start_open.{name} must be a chance in [0, 1], got {chance}")
         return chances
+
+    @model_validator(mode="after")
+    def _kept_containers_have_a_start_state(self) -> "Template":
+        for index, name in enumerate(self.keep_as_found):
+            if name not in self.start_open:
+                fail(("keep_as_found", index), f"keep_as_found names {name!r}, which start_open does not give a start state")
+        return self
 
     @model_validator(mode="after")
     def _names_are_declared(self) -> "Template":

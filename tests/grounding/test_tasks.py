@@ -79,3 +79,28 @@ def test_held_out_objects_are_never_training_targets(catalogue, context) -> None
         for _ in range(30):  # even offered every category, a Novel Objects placeholder takes only held-out ones
             task = ground_template(template, catalogue, rng, tuple(catalogue.categories), context)
             assert dict(task.binding)["object"] in heldout
+
+
+@pytest.mark.parametrize("family", ["conditional_open", "conditional_closed"])
+def test_conditional_cannot_be_won_by_flipping_the_container(family, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    """Closing an open container and then doing the other branch's move is a failure, not a success."""
+    from langbench.logic import evaluate
+
+    template = load_library().by_family()[family]
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        task = ground_template(template, catalogue, rng, catalogue.training_categories, context)
+        binding = dict(task.binding)
+        container = binding["container"]
+        first, second = f"{binding['first']}_1", f"{binding['second']}_1"
+        members = {binding["first"]: (first,), binding["second"]: (second,)}
+        started_open = container in task.opened
+        start = {("on_top", first, binding["first_source"]), ("on_top", second, binding["second_source"])}
+        state = lambda is_open: {("opened" if is_open else "closed", container)}  # noqa: E731
+        move_first = (start - {("on_top", first, binding["first_source"])}) | {("on_top", first, binding["first_target"])}
+        move_second = (start - {("on_top", second, binding["second_source"])}) | {("on_top", second, binding["second_target"])}
+        first_when = (family == "conditional_open") == started_open  # the branch the start state asks for
+        right, wrong = (move_first, move_second) if first_when else (move_second, move_first)
+        assert evaluate(task.goal, right | state(started_open), members)
+        assert not evaluate(task.goal, wrong | state(not started_open), members)  # flipped, then the other branch
+        assert not evaluate(task.goal, wrong | state(started_open), members)
