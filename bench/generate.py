@@ -23,14 +23,14 @@ from langbench.pipeline.splits import load_splits
 
 TARGET_SECONDS = 300.0
 TARGET_RSS_MIB = 500.0
-STAGES = {
-    "grounding": "ground_template",
-    "scene sampling (all)": "sample_scene",
-    "  pybullet settling": "settle",
-    "planning (all)": "solve",
-    "  A* search": "astar_search",
-    "  task building": "build_task",
-    "shard encoding": "encode_shard",
+STAGES = {  # label -> (file the function is in, function name)
+    "grounding": ("grounding/bind.py", "ground_template"),
+    "scene sampling (all)": ("scenes/placement.py", "sample_scene"),
+    "  physics settling": ("scenes/physics.py", "settle"),
+    "planning (all)": ("planning/solve.py", "solve"),
+    "  pyperplan A* search": ("a_star.py", "astar_search"),
+    "  skill task building": ("planning/search.py", "build"),
+    "shard encoding": ("episodes/shards.py", "encode_shard"),
 }
 
 
@@ -53,8 +53,11 @@ def profile(episodes: int) -> None:
     stats = pstats.Stats(profiler)
     whole = max(entry[3] for key, entry in stats.stats.items() if key[2] == "make_shard")  # type: ignore[attr-defined]
     print(f"\nwhere the time goes ({episodes} train episodes, {1000 * whole / episodes:.1f} ms/episode):")
-    for label, function in STAGES.items():
-        cumulative = sum(entry[3] for key, entry in stats.stats.items() if key[2] == function)  # type: ignore[attr-defined]
+    for label, (where, function) in STAGES.items():
+        cumulative = sum(
+            entry[3] for key, entry in stats.stats.items()  # type: ignore[attr-defined]
+            if key[0].endswith(where) and key[2] == function
+        )
         print(f"  {label:<24} {1000 * cumulative / episodes:7.2f} ms/episode  {100 * cumulative / whole:5.1f} %")
 
 
