@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.search import astar_search
 
-from langbench.logic import Expr, Fact, evaluate, ground_quantifiers
+from langbench.logic import Expr, Fact, ground_quantifiers
+from langbench.logic.evaluate import holds
 from langbench.planning.search import SkillTask
 from langbench.planning.skills import SceneSymbols, apply_skill
 from langbench.planning.task import GoalTooLarge, build_task, relevant_objects, to_dnf
@@ -67,20 +68,21 @@ def solve(
     Subgoals are the facts each step of the plan makes true, replayed through the same skill
     semantics the environment executes.
     """
-    if evaluate(goal, initial, members):
+    grounded = ground_quantifiers(goal, members)  # once: the start check, normal form, pruning and replay share it
+    if holds(grounded, initial):
         return PlanResult(Verdict.ALREADY_TRUE)
     try:
-        clauses = to_dnf(ground_quantifiers(goal, members))
+        clauses = to_dnf(grounded)
     except GoalTooLarge:
         return PlanResult(Verdict.GOAL_TOO_LARGE)
-    objects = relevant_objects(goal, symbols, members) if prune else sorted(symbols.object_category)
+    objects = relevant_objects(grounded, symbols) if prune else sorted(symbols.object_category)
     task = SkillTask.build(clauses, initial, symbols, objects)
     if not task.clauses:
         return PlanResult(Verdict.UNSOLVABLE)
     skills = task.search(max_steps)
     if skills is None:
         return PlanResult(Verdict.TOO_LONG)
-    return _checked(skills, goal, initial, symbols, members)
+    return _checked(skills, grounded, initial, symbols)
 
 
 def solve_with_pyperplan(
@@ -92,7 +94,8 @@ def solve_with_pyperplan(
     prune: bool = True,
 ) -> PlanResult:
     """The reference path: the instance-level STRIPS task searched by pyperplan's A* with LM-cut."""
-    if evaluate(goal, initial, members):
+    grounded = ground_quantifiers(goal, members)
+    if holds(grounded, initial):
         return PlanResult(Verdict.ALREADY_TRUE)
     try:
         task, actions = build_task(goal, initial, symbols, members, prune=prune)
@@ -104,19 +107,13 @@ def solve_with_pyperplan(
     skills = tuple(actions[op.name].skill for op in operators if op.name in actions)
     if len(skills) > max_steps:
         return PlanResult(Verdict.TOO_LONG)
-    return _checked(skills, goal, initial, symbols, members)
+    return _checked(skills, grounded, initial, symbols)
 
 
-def _checked(
-    skills: tuple[str, ...],
-    goal: Expr,
-    initial: frozenset[Fact],
-    symbols: SceneSymbols,
-    members: Mapping[str, tuple[str, ...]],
-) -> PlanResult:
-    """The plan with its subgoals if it replays to a goal state, else AMBIGUOUS_PLAN."""
+def _checked(skills: tuple[str, ...], grounded: Expr, initial: frozenset[Fact], symbols: SceneSymbols) -> PlanResult:
+    """The plan with its subgoals if it replays to a state where the grounded goal holds, else AMBIGUOUS_PLAN."""
     states = replay(skills, initial, symbols)
-    if states is None or not evaluate(goal, states[-1], members):
+    if states is None or not holds(grounded, states[-1]):
         return PlanResult(Verdict.AMBIGUOUS_PLAN)
     subgoals = tuple(tuple(sorted(after - before)) for before, after in zip(states, states[1:]))
     return PlanResult(Verdict.SOLVED, skills, subgoals)

@@ -133,8 +133,8 @@ def ground_actions(symbols: SceneSymbols, objects: Iterable[str]) -> list[Ground
     return actions
 
 
-def relevant_objects(goal: Expr, symbols: SceneSymbols, members: Mapping[str, tuple[str, ...]]) -> list[str]:
-    """Objects that can matter to the goal: the rest is clutter that no optimal plan touches.
+def relevant_objects(grounded: Expr, symbols: SceneSymbols) -> list[str]:
+    """Objects that can matter to a goal grounded over the scene: the rest is clutter no optimal plan touches.
 
     An object matters if the grounded goal names it, or if it shares a category with one that
     is named (pick(category) may take it instead). Any other object is never worth picking: no
@@ -142,7 +142,6 @@ def relevant_objects(goal: Expr, symbols: SceneSymbols, members: Mapping[str, tu
     symbolic. A goal on the hand itself (hand_empty) can be met by holding anything, so then
     every object matters.
     """
-    grounded = ground_quantifiers(goal, members)
     found = list(_atoms(grounded))
     if any(atom.predicate == "hand_empty" for atom in found):
         return sorted(symbols.object_category)
@@ -169,9 +168,10 @@ def build_task(
     prune: bool = True,
 ) -> tuple[Task, dict[str, GroundAction]]:
     """The pyperplan Task for reaching `goal` from `initial`, and its operators by name."""
-    objects = relevant_objects(goal, symbols, members) if prune else sorted(symbols.object_category)
+    grounded = ground_quantifiers(goal, members)
+    objects = relevant_objects(grounded, symbols) if prune else sorted(symbols.object_category)
     actions = ground_actions(symbols, objects)
-    clauses = to_dnf(ground_quantifiers(goal, members))
+    clauses = to_dnf(grounded)
     negated = {lit.fact for clause in clauses for lit in clause if not lit.positive}
 
     def names(facts: Iterable[Fact], complements: Iterable[Fact] = ()) -> frozenset[str]:

@@ -190,14 +190,15 @@ def test_verdicts() -> None:
 def test_clutter_never_enters_the_search() -> None:
     places = {"apple_1": "sink", "apple_2": "sofa", "cup_1": "sink", "ball_1": "sofa"}
     initial, symbols, members = tiny_scene(places)
+    from langbench.logic import ground_quantifiers
     from langbench.planning.task import relevant_objects
 
     goal = parse_goal("(exists (?x - cup) (on_top ?x sofa))")
-    assert relevant_objects(goal, symbols, members) == ["cup_1"]
+    assert relevant_objects(ground_quantifiers(goal, members), symbols) == ["cup_1"]
     fruit = parse_goal("(forall (?x - fruit) (on_top ?x sofa))")
-    assert relevant_objects(fruit, symbols, members) == ["apple_1", "apple_2"]
+    assert relevant_objects(ground_quantifiers(fruit, members), symbols) == ["apple_1", "apple_2"]
     hand = parse_goal("(not (hand_empty))")
-    assert len(relevant_objects(hand, symbols, members)) == 4
+    assert len(relevant_objects(ground_quantifiers(hand, members), symbols)) == 4
 
 
 def test_replan_check_flags_a_stored_plan_that_is_not_optimal(tmp_path) -> None:
