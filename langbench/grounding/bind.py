@@ -52,10 +52,6 @@ class GroundedTask:
     avoid_in_clutter: frozenset[str] = frozenset()  # categories clutter must not add (named, described)
     opened: frozenset[str] = frozenset()  # containers that start open
 
-    @property
-    def named_categories(self) -> set[str]:
-        return {request.category for request in self.requests}
-
 
 def candidates(template: Template, name: str, catalogue: Catalogue, categories: tuple[str, ...]) -> list[str]:
     """Entities that may fill a placeholder: categories (from the allowed list) or receptacles of its type."""

@@ -36,7 +36,7 @@ from langbench import __version__
 from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
 from langbench.episodes.symbolic import episode_goal, episode_symbols, fact_text, initial_facts
 from langbench.importers.llarp_goal import GoalConverter, parse_call
-from langbench.importers.llarp_names import ReleaseFormatError, config_category, instance_config, receptacle, type_name
+from langbench.importers.llarp_names import ReleaseFormatError, config_category, receptacle, type_name
 from langbench.importers.llarp_plan import rebuild_plan
 from langbench.importers.unpickle import safe_load
 from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or, to_json, to_pddl

@@ -44,21 +44,12 @@ RECEPTACLE: dict[str, str] = {
 TYPE_ALIASES: dict[str, str] = {"rubriks_cube": "rubiks_cube"}
 
 _CONFIG = re.compile(r"^(?:\d{3}(?:-[a-z])?_)?(?P<asset>.+?)(?:_\d{2})?\.object_config\.json$")
-_INSTANCE = re.compile(r"^(?P<config>.+)_:(?P<number>\d{4})$")
 
 
 def config_category(config: str) -> str | None:
     """'016_pear.object_config.json' -> 'pear'; None for an asset the catalogue has no category for."""
     match = _CONFIG.match(config)
     return ASSET_CATEGORY.get(match.group("asset")) if match else None
-
-
-def instance_config(instance: str) -> tuple[str, int] | None:
-    """'016_pear_:0000' -> ('016_pear.object_config.json', 0): the config an object instance was made from."""
-    match = _INSTANCE.match(instance)
-    if not match:
-        return None
-    return f"{match.group('config')}.object_config.json", int(match.group("number"))
 
 
 def type_name(release_type: str) -> str:

@@ -124,11 +124,3 @@ def quaternion_matrix(quaternion: tuple[float, float, float, float]) -> np.ndarr
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
-
-
-def posed_mesh(shape: ObjectShape, position: tuple[float, float, float], orientation: tuple[float, float, float, float]) -> trimesh.Trimesh:
-    """A copy of the shape's mesh moved to a pose (for drawing and overlap checks)."""
-    transform = np.eye(4)
-    transform[:3, :3] = quaternion_matrix(orientation)
-    transform[:3, 3] = position
-    return shape.mesh.copy().apply_transform(transform)

@@ -97,11 +97,6 @@ class Catalogue(BaseModel):
             chain[category.name] = (category.name, *chain[category.group])
         return chain
 
-    def type_parent(self, type_name: str) -> str | None:
-        """The direct parent of a type in the hierarchy, None for the roots."""
-        chain = self.supertypes[type_name]
-        return chain[1] if len(chain) > 1 else None
-
     def is_a(self, type_name: str, ancestor: str) -> bool:
         return ancestor in self.supertypes.get(type_name, ())
 
