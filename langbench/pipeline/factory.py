@@ -1,4 +1,8 @@
-"""Make one episode: template -> grounding -> scene -> planning, each stage free to reject the candidate."""
+"""Make episodes: template -> grounding -> proposed scene (draft), then settled scene -> planning (finish).
+
+Physics sits between the two stages so a shard can settle many drafts at once; any stage may
+reject the candidate.
+"""
 
 from __future__ import annotations
 
@@ -13,13 +17,14 @@ import numpy as np
 from langbench.episodes import Episode, ObjectState, ReceptacleState
 from langbench.episodes.symbolic import episode_symbols, fact_text, initial_facts, type_members
 from langbench.errors import LangbenchError, Rejection
-from langbench.grounding import GroundingContext, ground_template
+from langbench.grounding import GroundedTask, GroundingContext, ground_template
 from langbench.logic import to_json, to_pddl
 from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
-from langbench.scenes import House, house_set, receptacle_neighbours, sample_scene
+from langbench.scenes import House, PlacedScene, house_set, receptacle_neighbours
+from langbench.scenes.placement import Proposal, propose
 from langbench.scenes.physics import PhysicsWorld
 from langbench.templates import Template, TemplateLibrary, load_library
 from langbench.templates.space import LibrarySpace, library_space
@@ -94,20 +99,27 @@ class SplitPlan:
         )
 
 
-def make_episode(
+@dataclass(frozen=True)
+class Draft:
+    """An episode candidate up to its proposed scene: grounded, objects placed, not yet settled or planned."""
+
+    house: House
+    task: GroundedTask
+    proposals: tuple[Proposal, ...]
+
+
+def draft_episode(
     plan: SplitPlan,
     world: World,
     rng: np.random.Generator,
-    episode_id: str,
-    seed: list[int],
     choice: tuple[Template, int, dict[str, str]] | None = None,
     mesh_dir: str | None = None,
-) -> Episode:
-    """One planner-validated, physics-settled episode, or Rejection with the stage's reason.
+) -> Draft:
+    """Ground an instruction and propose where its objects and the clutter go, or Rejection (no room).
 
     `choice` fixes the template, phrasing and shown entities (distinct-instruction splits);
     without it the template and everything else is drawn from `rng`. `mesh_dir` holds real
-    meshes that replace the primitive object shapes.
+    meshes that replace the primitive object shapes. This is all the episode draws from `rng`.
     """
     catalogue = world.catalogue
     house = plan.houses[int(rng.integers(len(plan.houses)))]
@@ -120,8 +132,16 @@ def make_episode(
         task = ground_template(template, catalogue, rng, plan.categories, context, choice=(phrasing_index, binding))
     clutter_pool = [c for c in catalogue.training_categories if c not in task.avoid_in_clutter]
     low, high = plan.spec.clutter
-    scene = sample_scene(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng, world.physics(mesh_dir))
-    draft = Episode(
+    proposals = propose(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng,
+                        world.physics(mesh_dir).shapes(catalogue))
+    return Draft(house, task, tuple(proposals))
+
+
+def finish_episode(plan: SplitPlan, world: World, draft: Draft, scene: PlacedScene, episode_id: str, seed: list[int]) -> Episode:
+    """The episode of a draft whose scene settled: planner-validated, or Rejection with the planner's verdict."""
+    catalogue = world.catalogue
+    house, task = draft.house, draft.task
+    episode = Episode(
         episode_id=episode_id,
         split=plan.spec.name,
         family=task.family,
@@ -146,9 +166,9 @@ def make_episode(
         subgoals=[],
         seed=seed,
     )
-    result = solve(task.goal, initial_facts(draft), episode_symbols(draft), type_members(draft, catalogue))
+    result = solve(task.goal, initial_facts(episode), episode_symbols(episode), type_members(episode, catalogue))
     if result.verdict is not Verdict.SOLVED:
         raise Rejection(result.verdict)
-    draft.plan = list(result.skills)
-    draft.subgoals = [[fact_text(fact) for fact in step] for step in result.subgoals]
-    return draft
+    episode.plan = list(result.skills)
+    episode.subgoals = [[fact_text(fact) for fact in step] for step in result.subgoals]
+    return episode

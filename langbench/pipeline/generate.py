@@ -22,18 +22,20 @@ import numpy as np
 from pydantic import BaseModel
 
 from langbench import __version__
-from langbench.episodes import Manifest, ShardInfo, write_manifest
+from langbench.episodes import Episode, Manifest, ShardInfo, write_manifest
 from langbench.episodes.shards import atomic_write, encode_shard, sha256_file
 from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.executors import ExecutorKind, run_jobs
-from langbench.pipeline.factory import SplitPlan, World, make_episode
+from langbench.pipeline.factory import SplitPlan, World, draft_episode, finish_episode
 from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
 from langbench.planning.skills import action_space_names
+from langbench.scenes.placement import settle_scenes
 
 DEFAULT_SHARD_SIZE = 500
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
+ROUND = 64  # candidates drafted, then settled together, per round (the output does not depend on it)
 LOCK = ".langbench.lock"
 SETTINGS = ".langbench-run.json"
 
@@ -101,31 +103,47 @@ def _schedule(spec: SplitSpec, seed: int, total: int) -> InstructionSchedule | N
 
 
 def make_shard(job: ShardJob) -> ShardOutput:
-    """Draw episodes until the shard is full; attempt k of shard i of a split always uses the same seed."""
+    """Fill the shard's slots in rounds: draft a candidate for each empty slot, settle the round's scenes
+    together, then plan each; a rejected slot tries again next round. Try k of slot i always uses the same seed."""
     started = time.perf_counter()
     world = _world()
     plan = _plan(job.spec, job.seed)
     schedule = _schedule(job.spec, job.seed, job.split_episodes)
+    physics = world.physics(job.mesh_dir)
     rejections: Counter[str] = Counter()
-    episodes = []
-    attempt = 0
+    episodes: dict[int, Episode] = {}
+    tries = [0] * job.episodes
+
+    def rejected(rejection: Rejection) -> None:
+        rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
+
     while len(episodes) < job.episodes:
-        if attempt >= job.episodes * ATTEMPTS_PER_EPISODE:
-            top = ", ".join(f"{k}={v}" for k, v in rejections.most_common(3))
-            raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: too many rejections ({top})")
-        sequence = attempt_seed(job.seed, job.spec.name, job.index, attempt)
-        attempt += 1
-        episode_id = f"{job.spec.name}-{job.index:05d}-{len(episodes):05d}"
-        choice = None
-        if schedule is not None:
-            family, phrasing_index, binding = schedule.choice(job.first_episode + len(episodes))
-            choice = (plan.templates[family], phrasing_index, binding)
-        try:
-            rng = np.random.default_rng(sequence)
-            episodes.append(make_episode(plan, world, rng, episode_id, seed_record(sequence), choice, job.mesh_dir))
-        except Rejection as rejection:
-            rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
-    return ShardOutput(encode_shard(episodes), len(episodes), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3))
+        drafts = []
+        for slot in [slot for slot in range(job.episodes) if slot not in episodes][:ROUND]:
+            if tries[slot] >= ATTEMPTS_PER_EPISODE:
+                top = ", ".join(f"{k}={v}" for k, v in rejections.most_common(3))
+                raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: episode {slot} rejected {tries[slot]} times ({top})")
+            sequence = attempt_seed(job.seed, job.spec.name, job.index, slot, tries[slot])
+            tries[slot] += 1
+            choice = None
+            if schedule is not None:
+                family, phrasing_index, binding = schedule.choice(job.first_episode + slot)
+                choice = (plan.templates[family], phrasing_index, binding)
+            try:
+                drafts.append((slot, sequence, draft_episode(plan, world, np.random.default_rng(sequence), choice, job.mesh_dir)))
+            except Rejection as rejection:
+                rejected(rejection)
+        scenes = settle_scenes(world.catalogue, [(draft.house, draft.proposals) for _, _, draft in drafts], physics)
+        for (slot, sequence, draft), scene in zip(drafts, scenes):
+            try:
+                if isinstance(scene, Rejection):
+                    raise scene
+                episode_id = f"{job.spec.name}-{job.index:05d}-{slot:05d}"
+                episodes[slot] = finish_episode(plan, world, draft, scene, episode_id, seed_record(sequence))
+            except Rejection as rejection:
+                rejected(rejection)
+    ordered = [episodes[slot] for slot in range(job.episodes)]
+    return ShardOutput(encode_shard(ordered), len(ordered), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3))
 
 
 def _record_path(directory: Path, job: ShardJob) -> Path:

@@ -1,4 +1,4 @@
-"""Seeds that depend only on (seed, split, shard, attempt): never on Python's randomised hash()."""
+"""Seeds that depend only on (seed, split, shard, slot, try): never on Python's randomised hash()."""
 
 from __future__ import annotations
 
@@ -12,8 +12,9 @@ def split_key(split: str) -> int:
     return zlib.crc32(split.encode("utf-8"))
 
 
-def attempt_seed(seed: int, split: str, shard: int, attempt: int) -> np.random.SeedSequence:
-    return np.random.SeedSequence(entropy=seed, spawn_key=(split_key(split), shard, attempt))
+def attempt_seed(seed: int, split: str, shard: int, slot: int, attempt: int) -> np.random.SeedSequence:
+    """The seed of try `attempt` at the episode in position `slot` of a shard."""
+    return np.random.SeedSequence(entropy=seed, spawn_key=(split_key(split), shard, slot, attempt))
 
 
 def seed_record(sequence: np.random.SeedSequence) -> list[int]:

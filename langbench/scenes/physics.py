@@ -1,11 +1,13 @@
 """Settle placed objects in pybullet (DIRECT) and measure how far each moved, tipped or fell.
 
-Each settle starts from an empty world (resetSimulation), so the outcome depends only on the
-episode, never on the episodes simulated before it in the same process: a shard's bytes do not
-depend on which worker built it. Only receptacles that hold an object are built, packed into a few
-static compounds of boxes; objects are rigid bodies (maximal coordinates, created in one batched
-call per category) with their exact box or their convex hull. Creation and stepping are the cost;
-bench/scenes.py measures both.
+Each world starts empty (resetSimulation) and holds up to SCENES_PER_WORLD scenes at once, each in
+its own collision group: the scenes share pybullet calls (each costs about 0.1 ms whatever it
+creates) but never touch, and a scene settles to exactly the same floats alone or beside others
+(a test checks this). So the outcome depends only on the scene itself, never on what was simulated
+before or beside it, and a shard's bytes do not depend on which worker built it. Only receptacles
+that hold an object are built, one static body each from a shape per furniture design; objects are
+rigid bodies (maximal coordinates, created in one batched call per category) with their exact box
+or their convex hull. Creation and stepping are the cost; bench/scenes.py measures both.
 """
 
 from __future__ import annotations
@@ -19,7 +21,6 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 
 
 @contextmanager
@@ -40,17 +41,17 @@ def _c_stdout_silenced() -> Iterator[None]:
 with _c_stdout_silenced():
     import pybullet
 
-from langbench.scenes.furniture import Part
+from langbench.scenes.furniture import Design
 from langbench.scenes.geometry import CollisionKind, ShapeLibrary
 from langbench.scenes.house import House, ReceptaclePlacement
 from langbench.world import Catalogue
 
-TIME_STEP = 1.0 / 240.0
+TIME_STEP = 1.0 / 240.0  # at 1/120 s small hulls rock by up to 5 degrees while settling; at 1/240 s under half a degree
 SETTLE_STEPS = 24  # 0.1 s: anything unsupported has dropped, tipped or gathered speed by then
 SOLVER_ITERATIONS = 10
 DENSITY = 400.0  # kg / m^3 of an object's bounding box; only ratios matter for resting contact
-COMPOUND_LIMIT = 16  # pybullet keeps at most 16 children of a collision shape array
 DROP = 0.0005  # metres above its support an object starts, so it never starts in contact
+SCENES_PER_WORLD = 8  # more share calls better, but overlapping scenes slow the broadphase (bench/generate.py)
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,18 +80,24 @@ def _quaternion(yaw: float) -> tuple[float, float, float, float]:
     return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
+def _up(q: Sequence[float]) -> tuple[float, float, float]:
+    x, y, z, w = q
+    return 2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)
+
+
 def _tilt_degrees(start: Sequence[float], end: Sequence[float]) -> float:
     """Angle between the body's up axis before and after, from the two quaternions."""
-    def up(q: Sequence[float]) -> np.ndarray:
-        x, y, z, w = q
-        return np.array([2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)])
+    cosine = sum(a * b for a, b in zip(_up(start), _up(end)))
+    return math.degrees(math.acos(min(1.0, max(-1.0, cosine))))
 
-    cosine = float(np.clip(np.dot(up(start), up(end)), -1.0, 1.0))
-    return math.degrees(math.acos(cosine))
+
+def _design_key(design: Design) -> tuple[tuple[tuple[float, float, float], tuple[float, float, float]], ...]:
+    """A furniture design as sortable numbers: designs are built in this order in every world."""
+    return tuple((part.centre, part.half) for part in design.parts)
 
 
 class PhysicsWorld:
-    """One pybullet DIRECT client reused across episodes; the world is rebuilt for each settle."""
+    """One pybullet DIRECT client reused across episodes; the world is rebuilt for each group of scenes settled."""
 
     def __init__(self, mesh_dir: Path | None = None) -> None:
         with _c_stdout_silenced():
@@ -108,17 +115,15 @@ class PhysicsWorld:
             self._libraries[key] = ShapeLibrary(catalogue, self.mesh_dir)
         return self._libraries[key]
 
-    def _receptacles(self, placements: Sequence[ReceptaclePlacement]) -> None:
-        """The receptacles as a few static compounds of boxes (one body is much cheaper to create than many)."""
-        parts: list[tuple[Part, ReceptaclePlacement]] = [(part, p) for p in placements for part in p.design.parts]
-        for start in range(0, len(parts), COMPOUND_LIMIT):
-            chunk = parts[start:start + COMPOUND_LIMIT]
-            shape = pybullet.createCollisionShapeArray(
-                [pybullet.GEOM_BOX] * len(chunk), halfExtents=[part.half for part, _ in chunk],
-                collisionFramePositions=[(*p.to_world(part.centre[0], part.centre[1]), part.centre[2]) for part, p in chunk],
-                collisionFrameOrientations=[_quaternion(p.yaw) for _, p in chunk], physicsClientId=self.client,
-            )
-            pybullet.createMultiBody(0, shape, useMaximalCoordinates=True, physicsClientId=self.client)
+    def _bodies(self, mass: float, shape: int, poses: Sequence[tuple[Sequence[float], Sequence[float]]]) -> list[int]:
+        """Bodies of one shape at these (position, quaternion) poses, created in one call."""
+        client = self.client
+        created = pybullet.createMultiBody(mass, shape, batchPositions=[position for position, _ in poses],
+                                           useMaximalCoordinates=True, physicsClientId=client)
+        ids = [created] if isinstance(created, int) else list(created)
+        for body_id, (position, orientation) in zip(ids, poses):
+            pybullet.resetBasePositionAndOrientation(body_id, position, orientation, physicsClientId=client)
+        return ids
 
     def _object_shape(self, library: ShapeLibrary, category: str) -> int:
         shape = library.shape(category)
@@ -128,37 +133,62 @@ class PhysicsWorld:
 
     def settle(self, house: House, catalogue: Catalogue, bodies: Sequence[BodySpec], steps: int = SETTLE_STEPS) -> list[Settled]:
         """Simulate the bodies resting on their receptacles for `steps` steps; one Settled per body, in order."""
+        return self.settle_many(catalogue, [(house, bodies)], steps)[0]
+
+    def settle_many(self, catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[BodySpec]]],
+                    steps: int = SETTLE_STEPS) -> list[list[Settled]]:
+        """settle() for many scenes, SCENES_PER_WORLD at a time side by side; the same results as one by one."""
+        results: list[list[Settled]] = []
+        for start in range(0, len(scenes), SCENES_PER_WORLD):
+            results += self._settle_together(catalogue, scenes[start:start + SCENES_PER_WORLD], steps)
+        return results
+
+    def _settle_together(self, catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[BodySpec]]], steps: int) -> list[list[Settled]]:
         client = self.client
         pybullet.resetSimulation(physicsClientId=client)
         pybullet.setGravity(0, 0, -9.81, physicsClientId=client)
         pybullet.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=SOLVER_ITERATIONS,
                                            deterministicOverlappingPairs=1, physicsClientId=client)
-        self._receptacles([house.receptacles[name] for name in sorted({body.receptacle for body in bodies})])
+        # Creation order decides contact order, so within a scene it must not depend on the other scenes:
+        # receptacles by design then name, objects by category then position in the scene.
+        created: list[tuple[int, int]] = []  # (body id, scene slot)
+        users: dict[tuple, list[tuple[int, ReceptaclePlacement]]] = {}
+        for slot, (house, bodies) in enumerate(scenes):
+            for name in sorted({body.receptacle for body in bodies}):
+                placement = house.receptacles[name]
+                users.setdefault(_design_key(placement.design), []).append((slot, placement))
+        for key in sorted(users):
+            parts = users[key][0][1].design.parts
+            shape = pybullet.createCollisionShapeArray(
+                [pybullet.GEOM_BOX] * len(parts), halfExtents=[part.half for part in parts],
+                collisionFramePositions=[part.centre for part in parts], physicsClientId=client,
+            )
+            poses = [((p.x, p.y, 0.0), _quaternion(p.yaw)) for _, p in users[key]]
+            created += zip(self._bodies(0, shape, poses), (slot for slot, _ in users[key]))
         library = self.shapes(catalogue)
-        ids: list[int] = [0] * len(bodies)
-        for category in sorted({body.category for body in bodies}):
-            members = [i for i, body in enumerate(bodies) if body.category == category]
+        ids: list[list[int]] = [[0] * len(bodies) for _, bodies in scenes]
+        for category in sorted({body.category for _, bodies in scenes for body in bodies}):
+            members = [(slot, i) for slot, (_, bodies) in enumerate(scenes) for i, body in enumerate(bodies) if body.category == category]
             half = library.shape(category).half
             mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY)
-            # one batched call per category, then each body turned to its own pose
-            created = pybullet.createMultiBody(mass, self._object_shape(library, category),
-                                               batchPositions=[bodies[i].position for i in members], useMaximalCoordinates=True,
-                                               physicsClientId=client)
-            for i, body_id in zip(members, [created] if isinstance(created, int) else created):
-                pybullet.resetBasePositionAndOrientation(body_id, bodies[i].position, bodies[i].orientation, physicsClientId=client)
-                ids[i] = body_id
+            poses = [(scenes[slot][1][i].position, scenes[slot][1][i].orientation) for slot, i in members]
+            for (slot, i), body_id in zip(members, self._bodies(mass, self._object_shape(library, category), poses)):
+                ids[slot][i] = body_id
+                created.append((body_id, slot))
+        for body_id, slot in created:  # each scene collides only with itself
+            pybullet.setCollisionFilterGroupMask(body_id, -1, 1 << slot, 1 << slot, physicsClientId=client)
         for _ in range(steps):
             pybullet.stepSimulation(physicsClientId=client)
-        results = []
-        for body, body_id in zip(bodies, ids):
-            position, orientation = pybullet.getBasePositionAndOrientation(body_id, physicsClientId=client)
-            velocity, _ = pybullet.getBaseVelocity(body_id, physicsClientId=client)
-            results.append(Settled(
-                position=tuple(round(v, 4) + 0.0 for v in position),  # type: ignore[arg-type]
-                orientation=tuple(round(v, 6) + 0.0 for v in orientation),  # type: ignore[arg-type]
-                drift=float(np.linalg.norm(np.subtract(position, body.position))),
-                drop=float(body.position[2] - position[2]),
-                tilt=_tilt_degrees(body.orientation, orientation),
-                speed=float(np.linalg.norm(velocity)),
-            ))
-        return results
+        return [[self._settled(body, body_id) for body, body_id in zip(bodies, ids[slot])] for slot, (_, bodies) in enumerate(scenes)]
+
+    def _settled(self, body: BodySpec, body_id: int) -> Settled:
+        position, orientation = pybullet.getBasePositionAndOrientation(body_id, physicsClientId=self.client)
+        velocity, _ = pybullet.getBaseVelocity(body_id, physicsClientId=self.client)
+        return Settled(
+            position=tuple(round(v, 4) + 0.0 for v in position),  # type: ignore[arg-type]
+            orientation=tuple(round(v, 6) + 0.0 for v in orientation),  # type: ignore[arg-type]
+            drift=math.dist(position, body.position),
+            drop=float(body.position[2] - position[2]),
+            tilt=_tilt_degrees(body.orientation, orientation),
+            speed=math.hypot(*velocity),
+        )

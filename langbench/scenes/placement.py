@@ -188,17 +188,31 @@ def instability(result: Settled) -> tuple[SceneReject, str] | None:
     return None
 
 
+def settle_scenes(catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[Proposal]]], physics: PhysicsWorld,
+                  steps: int = SETTLE_STEPS) -> list[PlacedScene | Rejection]:
+    """Settle many scenes in one go (cheaper per scene, same outcome): each a PlacedScene, or the Rejection of its first unstable object."""
+    bodies = [[BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals] for _, proposals in scenes]
+    outcomes: list[PlacedScene | Rejection] = []
+    for (house, proposals), results in zip(scenes, physics.settle_many(catalogue, list(zip((h for h, _ in scenes), bodies)), steps)):
+        objects = []
+        for proposal, result in zip(proposals, results):
+            problem = instability(result)
+            if problem is not None:
+                outcomes.append(Rejection(problem[0], f"{proposal.object_id} {problem[1]}"))
+                break
+            objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, result.position,
+                                        result.orientation, proposal.region))
+        else:
+            outcomes.append(PlacedScene(house.house_id, tuple(objects)))
+    return outcomes
+
+
 def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld, steps: int = SETTLE_STEPS) -> PlacedScene:
     """Settle the proposals in pybullet; the first object that fell, tipped or moved rejects the scene."""
-    bodies = [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]
-    objects = []
-    for proposal, result in zip(proposals, physics.settle(house, catalogue, bodies, steps)):
-        problem = instability(result)
-        if problem is not None:
-            raise Rejection(problem[0], f"{proposal.object_id} {problem[1]}")
-        objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, result.position,
-                                    result.orientation, proposal.region))
-    return PlacedScene(house.house_id, tuple(objects))
+    outcome = settle_scenes(catalogue, [(house, proposals)], physics, steps)[0]
+    if isinstance(outcome, Rejection):
+        raise outcome
+    return outcome
 
 
 def sample_scene(

@@ -9,7 +9,8 @@ import pytest
 
 from langbench.episodes import read_manifest, read_shard
 from langbench.errors import LangbenchError
-from langbench.pipeline.generate import LOCK, directory_lock, generate_split, shard_jobs
+from langbench.pipeline import generate
+from langbench.pipeline.generate import LOCK, directory_lock, generate_split, make_shard, shard_jobs
 from langbench.pipeline.splits import load_splits
 
 TRAIN = load_splits()["train"]
@@ -109,3 +110,10 @@ def test_real_meshes_replace_primitives_in_generation(tmp_path: Path) -> None:
     assert manifest.meshes_digest and read_manifest(plain).meshes_digest is None
     poses = lambda d: [(o.id, o.position) for p in sorted(d.glob("*.jsonl.gz")) for e in read_shard(p) for o in e.objects]  # noqa: E731
     assert poses(plain) != poses(meshed)
+
+
+def test_round_size_does_not_change_a_shard(monkeypatch: pytest.MonkeyPatch) -> None:
+    job = shard_jobs(TRAIN, 6, seed=3, shard_size=6)[0]
+    whole = make_shard(job)
+    monkeypatch.setattr(generate, "ROUND", 2)  # other batches for physics, other order of tries
+    assert make_shard(job).data == whole.data

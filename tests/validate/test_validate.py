@@ -36,8 +36,9 @@ def test_dataset_root_runs_hygiene_between_train_and_evaluation(episodes: list[E
     write_split(tmp_path / "train", "train", episodes[:8])
     leaked = [e.model_copy(deep=True) for e in episodes[8:]]
     leaked[0].instruction = episodes[0].instruction  # a train instruction in evaluation
-    for episode in leaked[1:]:
-        episode.house_id = "house_unseen"  # only the first two keep a train house
+    for episode in leaked[2:]:
+        episode.house_id = "house_unseen"  # only the first two are in a house train uses
+    leaked[0].house_id = episodes[1].house_id
     leaked[1].house_id = episodes[0].house_id
     write_split(tmp_path / "rephrasing", "rephrasing", leaked)
     code, report = run(str(tmp_path))
