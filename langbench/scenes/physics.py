@@ -167,8 +167,11 @@ class PhysicsWorld:
             created += zip(self._bodies(0, shape, poses), (slot for slot, _ in users[key]))
         library = self.shapes(catalogue)
         ids: list[list[int]] = [[0] * len(bodies) for _, bodies in scenes]
-        for category in sorted({body.category for _, bodies in scenes for body in bodies}):
-            members = [(slot, i) for slot, (_, bodies) in enumerate(scenes) for i, body in enumerate(bodies) if body.category == category]
+        by_category: dict[str, list[tuple[int, int]]] = {}
+        for slot, (_, bodies) in enumerate(scenes):
+            for i, body in enumerate(bodies):
+                by_category.setdefault(body.category, []).append((slot, i))
+        for category, members in sorted(by_category.items()):
             half = library.shape(category).half
             mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY)
             poses = [(scenes[slot][1][i].position, scenes[slot][1][i].orientation) for slot, i in members]

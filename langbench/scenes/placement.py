@@ -72,25 +72,33 @@ class Proposal:
     yaw: float
 
 
-def _corners(x: float, y: float, hx: float, hy: float, yaw: float) -> list[tuple[float, float]]:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return [(x + c * a - s * b, y + s * a + c * b) for a, b in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy))]
+@dataclass(frozen=True, slots=True)
+class Footprint:
+    """A rotated rectangle on a support region, grown by half the gap kept around it, with what the
+    separating-axis test needs computed once: its corners and its two edge directions."""
 
+    x: float
+    y: float
+    reach: float  # distance from the centre to a corner
+    corners: tuple[tuple[float, float], ...]
+    axes: tuple[tuple[float, float], tuple[float, float]]
 
-def rectangles_overlap(a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float], gap: float = 0.0) -> bool:
-    """Whether two rotated rectangles (x, y, half_x, half_y, yaw), each grown by gap / 2, overlap (separating axes)."""
-    if math.hypot(a[0] - b[0], a[1] - b[1]) > math.hypot(a[2], a[3]) + math.hypot(b[2], b[3]) + gap:
-        return False
-    pa = _corners(a[0], a[1], a[2] + gap / 2, a[3] + gap / 2, a[4])
-    pb = _corners(b[0], b[1], b[2] + gap / 2, b[3] + gap / 2, b[4])
-    for yaw in (a[4], b[4]):
+    @classmethod
+    def of(cls, x: float, y: float, half_x: float, half_y: float, yaw: float, gap: float = 0.0) -> "Footprint":
+        hx, hy = half_x + gap / 2, half_y + gap / 2
         c, s = math.cos(yaw), math.sin(yaw)
-        for ax, ay in ((c, s), (-s, c)):
-            ka = [px * ax + py * ay for px, py in pa]
-            kb = [px * ax + py * ay for px, py in pb]
-            if max(ka) < min(kb) or max(kb) < min(ka):
+        corners = tuple((x + c * a - s * b, y + s * a + c * b) for a, b in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)))
+        return cls(x, y, math.hypot(hx, hy), corners, ((c, s), (-s, c)))
+
+    def overlaps(self, other: "Footprint") -> bool:
+        if math.hypot(self.x - other.x, self.y - other.y) > self.reach + other.reach:
+            return False
+        for ax, ay in self.axes + other.axes:
+            mine = [px * ax + py * ay for px, py in self.corners]
+            theirs = [px * ax + py * ay for px, py in other.corners]
+            if max(mine) < min(theirs) or max(theirs) < min(mine):
                 return False
-    return True
+        return True
 
 
 def _weighted_order(weights: Sequence[float], rng: np.random.Generator) -> list[int]:
@@ -108,7 +116,7 @@ class _Receptacle:
         self.placement = placement
         self.capacity = capacity
         self.count = 0
-        self.taken: dict[str, list[tuple[float, float, float, float, float]]] = {r.name: [] for r in placement.regions}
+        self.taken: dict[str, list[Footprint]] = {r.name: [] for r in placement.regions}
 
     def try_place(self, half: tuple[float, float, float], rng: np.random.Generator) -> tuple[SupportRegion, float, float, float] | None:
         """A free (region, x, y, yaw) in the receptacle frame for an object of these half extents, or None."""
@@ -119,18 +127,19 @@ class _Receptacle:
             return None
         for index in _weighted_order([r.area for r in regions], rng):
             region = regions[index]
-            for _ in range(POSITION_TRIES):
-                yaw = float(rng.uniform(-math.pi, math.pi))
-                ex = abs(math.cos(yaw)) * half[0] + abs(math.sin(yaw)) * half[1]
-                ey = abs(math.sin(yaw)) * half[0] + abs(math.cos(yaw)) * half[1]
-                span_x, span_y = region.half_x - ex, region.half_y - ey
+            for u_yaw, u_x, u_y in rng.random((POSITION_TRIES, 3)).tolist():  # one numpy call per region, not three per try
+                yaw = math.pi * (2 * u_yaw - 1)
+                cos, sin = abs(math.cos(yaw)), abs(math.sin(yaw))
+                span_x = region.half_x - (cos * half[0] + sin * half[1])
+                span_y = region.half_y - (sin * half[0] + cos * half[1])
                 if span_x <= 0 or span_y <= 0:
                     continue
-                rect = (region.cx + float(rng.uniform(-span_x, span_x)), region.cy + float(rng.uniform(-span_y, span_y)), half[0], half[1], yaw)
-                if not any(rectangles_overlap(rect, other, GAP) for other in self.taken[region.name]):
-                    self.taken[region.name].append(rect)
+                x, y = region.cx + span_x * (2 * u_x - 1), region.cy + span_y * (2 * u_y - 1)
+                footprint = Footprint.of(x, y, half[0], half[1], yaw, GAP)
+                if not any(footprint.overlaps(other) for other in self.taken[region.name]):
+                    self.taken[region.name].append(footprint)
                     self.count += 1
-                    return region, rect[0], rect[1], yaw
+                    return region, x, y, yaw
         return None
 
 

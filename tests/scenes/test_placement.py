@@ -14,7 +14,7 @@ from langbench.grounding import ObjectRequest
 from langbench.scenes import House, PlacedScene, SceneReject, sample_scene
 from langbench.scenes.geometry import quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
-from langbench.scenes.placement import Proposal, settle
+from langbench.scenes.placement import Footprint, Proposal, settle
 from langbench.world import Catalogue
 
 
@@ -116,3 +116,19 @@ def test_an_object_forced_over_an_edge_is_rejected_with_its_reason(category: str
         settle(house, catalogue, [steady, _over_edge(house, catalogue, physics, category, beyond, 2)], physics)
     assert caught.value.reason in reasons
     assert caught.value.detail.startswith(f"{category}_2 ")
+
+
+def test_footprint_overlap_agrees_with_an_oriented_box_test() -> None:
+    rng = np.random.default_rng(0)
+    agreed = overlapping = 0
+    for _ in range(2000):
+        a, b = ((*rng.uniform(-0.3, 0.3, 2), *rng.uniform(0.01, 0.2, 2), rng.uniform(-math.pi, math.pi)) for _ in range(2))
+        fast = Footprint.of(*a).overlaps(Footprint.of(*b))
+        boxes = [(np.array([x, y, 0.0]), quaternion_matrix((0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))), np.array([hx, hy, 1.0]))
+                 for x, y, hx, hy, yaw in (a, b)]
+        agreed += fast == _obb_overlap(*boxes, slack=0.0)
+        overlapping += fast
+    assert agreed == 2000 and 200 < overlapping < 1800  # both outcomes well represented
+    grown = Footprint.of(0.0, 0.0, 0.1, 0.1, 0.0, gap=0.02)  # the gap keeps neighbours apart: 2 cm between them now overlap
+    assert grown.overlaps(Footprint.of(0.215, 0.0, 0.1, 0.1, 0.0, gap=0.02))
+    assert not grown.overlaps(Footprint.of(0.225, 0.0, 0.1, 0.1, 0.0, gap=0.02))
