@@ -23,13 +23,17 @@ from langbench.pipeline.splits import load_splits
 
 TARGET_SECONDS = 300.0
 TARGET_RSS_MIB = 500.0
-STAGES = {  # label -> (file the function is in, function name)
-    "grounding": ("grounding/bind.py", "ground_template"),
-    "scene sampling (all)": ("scenes/placement.py", "sample_scene"),
-    "  physics settling": ("scenes/physics.py", "settle"),
-    "planning (all)": ("planning/solve.py", "solve"),
-    "  pyperplan A* search": ("a_star.py", "astar_search"),
-    "  skill task building": ("planning/search.py", "build"),
+STAGES = {  # label -> (file the function is in, function name); "~" marks a C function of pybullet
+    "drafting (all)": ("pipeline/factory.py", "draft_episode"),
+    "  grounding": ("grounding/bind.py", "ground_template"),
+    "  object placement": ("scenes/placement.py", "propose"),
+    "physics settling (all)": ("scenes/placement.py", "settle_scenes"),
+    "  pybullet stepSimulation": ("~", "<built-in method pybullet.stepSimulation>"),
+    "  pybullet createMultiBody": ("~", "<built-in method pybullet.createMultiBody>"),
+    "  pybullet resetSimulation": ("~", "<built-in method pybullet.resetSimulation>"),
+    "finishing (all)": ("pipeline/factory.py", "finish_episode"),
+    "  planning": ("planning/solve.py", "solve"),
+    "    pyperplan A* search": ("a_star.py", "astar_search"),
     "shard encoding": ("episodes/shards.py", "encode_shard"),
 }
 

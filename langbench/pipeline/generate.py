@@ -120,15 +120,16 @@ def make_shard(job: ShardJob) -> ShardOutput:
     while len(episodes) < job.episodes:
         drafts = []
         for slot in [slot for slot in range(job.episodes) if slot not in episodes][:ROUND]:
-            if tries[slot] >= ATTEMPTS_PER_EPISODE:
-                top = ", ".join(f"{k}={v}" for k, v in rejections.most_common(3))
-                raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: episode {slot} rejected {tries[slot]} times ({top})")
-            sequence = attempt_seed(job.seed, job.spec.name, job.index, slot, tries[slot])
-            tries[slot] += 1
             choice = None
             if schedule is not None:
                 family, phrasing_index, binding = schedule.choice(job.first_episode + slot)
                 choice = (plan.templates[family], phrasing_index, binding)
+            if tries[slot] >= ATTEMPTS_PER_EPISODE:
+                top = ", ".join(f"{k}={v}" for k, v in rejections.most_common(3))
+                what = f" ({choice[0].family} with {choice[2]})" if choice else ""
+                raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: episode {slot}{what} rejected {tries[slot]} times ({top})")
+            sequence = attempt_seed(job.seed, job.spec.name, job.index, slot, tries[slot])
+            tries[slot] += 1
             try:
                 drafts.append((slot, sequence, draft_episode(plan, world, np.random.default_rng(sequence), choice, job.mesh_dir)))
             except Rejection as rejection:

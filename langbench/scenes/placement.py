@@ -109,6 +109,9 @@ def _weighted_order(weights: Sequence[float], rng: np.random.Generator) -> list[
     return [int(i) for i in np.argsort(-keys, kind="stable")]
 
 
+Spot = tuple[SupportRegion, float, float, float]  # region, x, y, yaw in the receptacle frame
+
+
 class _Receptacle:
     """Free space on one receptacle: the footprints already on each of its regions, in its own frame."""
 
@@ -118,11 +121,11 @@ class _Receptacle:
         self.count = 0
         self.taken: dict[str, list[Footprint]] = {r.name: [] for r in placement.regions}
 
-    def try_place(self, half: tuple[float, float, float], rng: np.random.Generator) -> tuple[SupportRegion, float, float, float] | None:
-        """A free (region, x, y, yaw) in the receptacle frame for an object of these half extents, or None."""
+    def try_place(self, half: tuple[float, float, float], rng: np.random.Generator) -> Spot | None:
+        """A free random (region, x, y, yaw) in the receptacle frame for an object of these half extents, or None."""
         if self.count >= self.capacity:
             return None
-        regions = [r for r in self.placement.regions if r.clearance is None or 2 * half[2] + DROP < r.clearance - 0.01]
+        regions = self._regions_for(half)
         if not regions:
             return None
         for index in _weighted_order([r.area for r in regions], rng):
@@ -136,11 +139,51 @@ class _Receptacle:
                     continue
                 x, y = region.cx + span_x * (2 * u_x - 1), region.cy + span_y * (2 * u_y - 1)
                 footprint = Footprint.of(x, y, half[0], half[1], yaw, GAP)
-                if not any(footprint.overlaps(other) for other in self.taken[region.name]):
-                    self.taken[region.name].append(footprint)
-                    self.count += 1
-                    return region, x, y, yaw
+                if self._free(region, footprint):
+                    return self._take(region, footprint, yaw)
         return None
+
+    def pack(self, halves: Sequence[tuple[float, float, float]], rng: np.random.Generator) -> list[Spot] | int:
+        """Spots for a group that random spots could not fit, or the index of the first that does not fit.
+
+        Largest first, each into a free corner of a region, square to it: how a person fits a plate
+        and a bowl on a chair seat. Corners, yaws and regions are tried in a random order.
+        """
+        spots: dict[int, Spot] = {}
+        for index in sorted(range(len(halves)), key=lambda i: -halves[i][0] * halves[i][1]):
+            half = halves[index]
+            spot = None
+            if self.count < self.capacity:
+                regions = self._regions_for(half)
+                for region in (regions[i] for i in _weighted_order([r.area for r in regions], rng)):
+                    for yaw in rng.permutation((0.0, math.pi / 2)).tolist():
+                        ex, ey = (half[0], half[1]) if yaw == 0.0 else (half[1], half[0])
+                        for sx, sy in rng.permutation(((-1, -1), (-1, 1), (1, -1), (1, 1))).tolist():
+                            x, y = region.cx + sx * (region.half_x - ex), region.cy + sy * (region.half_y - ey)
+                            footprint = Footprint.of(x, y, half[0], half[1], yaw, GAP)
+                            if region.half_x >= ex and region.half_y >= ey and self._free(region, footprint):
+                                spot = self._take(region, footprint, yaw)
+                                break
+                        if spot:
+                            break
+                    if spot:
+                        break
+            if spot is None:
+                return index
+            spots[index] = spot
+        return [spots[i] for i in range(len(halves))]
+
+    def _regions_for(self, half: tuple[float, float, float]) -> list[SupportRegion]:
+        """The regions an object of these half extents fits under."""
+        return [r for r in self.placement.regions if r.clearance is None or 2 * half[2] + DROP < r.clearance - 0.01]
+
+    def _free(self, region: SupportRegion, footprint: Footprint) -> bool:
+        return not any(footprint.overlaps(other) for other in self.taken[region.name])
+
+    def _take(self, region: SupportRegion, footprint: Footprint, yaw: float) -> Spot:
+        self.taken[region.name].append(footprint)
+        self.count += 1
+        return region, footprint.x, footprint.y, yaw
 
 
 def _wrap(angle: float) -> float:
@@ -153,28 +196,43 @@ def propose(
 ) -> list[Proposal]:
     """Requested objects first, where the instruction needs them; then clutter wherever there is room.
 
-    Raises Rejection(SceneReject.NO_ROOM) when a requested object finds no spot; clutter that finds
-    none is left out, so the clutter count is an upper bound by design.
+    A receptacle's requested objects go to random spots, or are packed into its corners when random
+    spots leave no room for all of them. Raises Rejection(SceneReject.NO_ROOM) when even packing
+    fails; clutter that finds no spot is left out, so the clutter count is an upper bound by design.
     """
-    free = {name: _Receptacle(p, catalogue.receptacles[name].capacity) for name, p in house.receptacles.items()}
+    def receptacle(name: str) -> _Receptacle:
+        return _Receptacle(house.receptacles[name], catalogue.receptacles[name].capacity)
+
+    free = {name: receptacle(name) for name in house.receptacles}
     names = sorted(free)
-    wanted = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
+    requested = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
+    spots: list[tuple[str, Spot]] = [None] * len(requested)  # type: ignore[list-item]
+    for name in dict.fromkeys(where for _, where in requested):  # each receptacle's requested objects as a group
+        members = [i for i, (_, where) in enumerate(requested) if where == name]
+        halves = [shapes.shape(requested[i][0]).half for i in members]
+        group = [free[name].try_place(half, rng) for half in halves]
+        if None in group:  # random spots left no room for the whole group: start again, packed
+            free[name] = receptacle(name)
+            packed = free[name].pack(halves, rng)
+            if isinstance(packed, int):
+                raise Rejection(SceneReject.NO_ROOM, f"{requested[members[packed]][0]} on {name}")
+            group = packed  # type: ignore[assignment]
+        for i, spot in zip(members, group):
+            spots[i] = (name, spot)  # type: ignore[arg-type]
     if clutter_categories:
-        wanted += [(clutter_categories[int(i)], None) for i in rng.integers(len(clutter_categories), size=clutter_count)]
+        for index in rng.integers(len(clutter_categories), size=clutter_count):
+            category = clutter_categories[int(index)]
+            half = shapes.shape(category).half
+            for option in (names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]):
+                spot = free[option].try_place(half, rng)
+                if spot is not None:
+                    requested.append((category, option))
+                    spots.append((option, spot))
+                    break  # clutter that finds no spot is left out
     numbering: Counter[str] = Counter()
     proposals = []
-    for category, receptacle in wanted:
+    for (category, _), (option, (region, local_x, local_y, local_yaw)) in zip(requested, spots):
         half = shapes.shape(category).half
-        options = [receptacle] if receptacle else [names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]]
-        for option in options:
-            spot = free[option].try_place(half, rng)
-            if spot is not None:
-                break
-        else:
-            if receptacle:
-                raise Rejection(SceneReject.NO_ROOM, f"{category} on {receptacle}")
-            continue
-        region, local_x, local_y, local_yaw = spot
         where = free[option].placement
         x, y = where.to_world(local_x, local_y)
         numbering[category] += 1

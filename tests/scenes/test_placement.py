@@ -132,3 +132,15 @@ def test_footprint_overlap_agrees_with_an_oriented_box_test() -> None:
     grown = Footprint.of(0.0, 0.0, 0.1, 0.1, 0.0, gap=0.02)  # the gap keeps neighbours apart: 2 cm between them now overlap
     assert grown.overlaps(Footprint.of(0.215, 0.0, 0.1, 0.1, 0.0, gap=0.02))
     assert not grown.overlaps(Footprint.of(0.225, 0.0, 0.1, 0.1, 0.0, gap=0.02))
+
+
+def test_a_tight_request_is_packed_into_corners_rather_than_rejected(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
+    # random spots fit a plate and a bowl on a chair seat about 1 time in 300; packed, they always fit
+    requests = [ObjectRequest("plate", "chair", 1), ObjectRequest("bowl", "chair", 1)]
+    shapes = physics.shapes(catalogue)
+    for seed in range(20):
+        scene = sample_scene(houses[seed % 5], catalogue, requests, catalogue.training_categories, 30, np.random.default_rng(seed), physics)
+        plate, bowl = scene.objects[:2]
+        assert (plate.object_id, plate.receptacle, bowl.object_id, bowl.receptacle) == ("plate_1", "chair", "bowl_1", "chair")
+        boxes = [(np.asarray(o.position), quaternion_matrix(o.orientation), np.asarray(shapes.shape(o.category).half)) for o in (plate, bowl)]
+        assert not _obb_overlap(*boxes, slack=0.001)
