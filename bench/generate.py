@@ -62,7 +62,16 @@ def profile(episodes: int) -> None:
             entry[3] for key, entry in stats.stats.items()  # type: ignore[attr-defined]
             if key[0].endswith(where) and key[2] == function
         )
-        print(f"  {label:<24} {1000 * cumulative / episodes:7.2f} ms/episode  {100 * cumulative / whole:5.1f} %")
+        print(f"  {label:<28} {1000 * cumulative / episodes:7.2f} ms/episode  {100 * cumulative / whole:5.1f} %")
+    pybullet = sum(
+        entry[2] for key, entry in stats.stats.items()  # type: ignore[attr-defined]
+        if key[0] == "~" and key[2].startswith("<built-in method pybullet.")
+    ) / episodes
+    total = sum(spec.episodes for spec in load_splits().values())
+    floor = total * pybullet / 2
+    print(f"  {'every pybullet call':<28} {1000 * pybullet:7.2f} ms/episode  {100 * pybullet * episodes / whole:5.1f} %")
+    print(f"pybullet's own time alone for the whole benchmark on 2 workers: {floor:.0f} s "
+          f"({floor / TARGET_SECONDS:.2f}x the 5 min target)")
 
 
 def main() -> None:

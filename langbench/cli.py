@@ -91,15 +91,17 @@ def generate(
 @json_option
 @click.option("--physics", is_flag=True, help="Also re-settle every stored pose in pybullet and check the drift (slow).")
 @click.option("--replan", is_flag=True, help="Also search each episode again and check the stored plan is optimal (slow).")
+@click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
+              help="With --physics: the real meshes the data was generated with (checked against the manifest's digest).")
 @user_errors
-def validate(directory: Path, as_json: bool, physics: bool, replan: bool) -> None:
+def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None) -> None:
     """Check a split directory, or every split under a dataset root: checksums, schema, plans, entities, split hygiene.
 
     Exits 1 when any check fails.
     """
     from langbench.validate import ValidateOptions, validate_dataset
 
-    report = validate_dataset(directory, options=ValidateOptions(physics=physics, replan=replan))
+    report = validate_dataset(directory, options=ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes))
     if as_json:
         emit_json(report.to_json())
     else:

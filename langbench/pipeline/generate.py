@@ -31,6 +31,7 @@ from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
 from langbench.planning.skills import action_space_names
+from langbench.scenes.geometry import meshes_digest
 from langbench.scenes.placement import settle_scenes
 
 DEFAULT_SHARD_SIZE = 500
@@ -231,19 +232,6 @@ class RunSettings(BaseModel):
     template_digest: str
     catalogue_digest: str
     meshes_digest: str | None
-
-
-def meshes_digest(mesh_dir: Path | None) -> str | None:
-    """sha256 over the names and bytes of the mesh files, None without a mesh directory."""
-    if mesh_dir is None:
-        return None
-    if not mesh_dir.is_dir():
-        raise LangbenchError("mesh directory not found", mesh_dir)
-    digest = hashlib.sha256()
-    for path in sorted(mesh_dir.iterdir()):
-        if path.is_file():
-            digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-    return digest.hexdigest()
 
 
 def claim_directory(directory: Path, settings: RunSettings) -> None:

@@ -9,6 +9,7 @@ placement and the pictures use is the catalogue's whatever the file's units.
 from __future__ import annotations
 
 import enum
+import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,6 +110,19 @@ class ShapeLibrary:
             hull = tuple(tuple(float(v) for v in vertex) for vertex in mesh.convex_hull.vertices)
             self._shapes[category] = ObjectShape(mesh, half, collision, source, hull)  # type: ignore[arg-type]
         return self._shapes[category]
+
+
+def meshes_digest(mesh_dir: Path | None) -> str | None:
+    """sha256 over the names and bytes of the mesh files, None without a mesh directory."""
+    if mesh_dir is None:
+        return None
+    if not mesh_dir.is_dir():
+        raise CatalogueError("mesh directory not found", mesh_dir)
+    digest = hashlib.sha256()
+    for path in sorted(mesh_dir.iterdir()):
+        if path.is_file():
+            digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
 
 
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:

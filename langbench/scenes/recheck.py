@@ -7,7 +7,9 @@ when it would have been accepted had it been sampled at these poses.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
+from langbench.scenes.geometry import meshes_digest
 from langbench.scenes.house import HOUSE_SETS, House, house_set
 from langbench.scenes.physics import BodySpec, PhysicsWorld
 from langbench.scenes.placement import FALL_DEPTH, MOVE_TOLERANCE, REST_SPEED, TILT_TOLERANCE
@@ -18,14 +20,18 @@ StoredPose = tuple[str, str, str, tuple[float, float, float], tuple[float, float
 
 
 class PoseRecheck:
-    """One physics client and every known house by id, reused across the episodes of a validation run."""
+    """One physics client and every known house by id, reused across the episodes of a validation run.
 
-    def __init__(self, catalogue: Catalogue) -> None:
+    `mesh_dir` holds the real meshes a split was generated with; without it objects are primitives.
+    """
+
+    def __init__(self, catalogue: Catalogue, mesh_dir: Path | None = None) -> None:
         self.catalogue = catalogue
         self.houses: dict[str, House] = {
             house.house_id: house for name in HOUSE_SETS for house in house_set(name, catalogue)
         }
-        self.world = PhysicsWorld()
+        self.world = PhysicsWorld(mesh_dir)
+        self.meshes_digest = meshes_digest(mesh_dir)
 
     def problem(self, house_id: str, poses: Sequence[StoredPose]) -> str | None:
         """None when every object stays put when simulated again; else what the first unstable object did."""

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode, read_manifest, read_shard
 from langbench.episodes.shards import sha256_file
-from langbench.errors import LangbenchError
+from langbench.errors import LangbenchError, ShardError
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
 from langbench.validate.layout import TRAIN, split_directories
@@ -24,10 +24,11 @@ PHYSICS_CHECK = "physics"
 
 @dataclass(frozen=True)
 class ValidateOptions:
-    """The optional, slower checks: pybullet re-settling and a fresh optimal search."""
+    """The optional, slower checks: pybullet re-settling (with the meshes the data was made with) and a fresh optimal search."""
 
     physics: bool = False
     replan: bool = False
+    mesh_dir: Path | None = None
 
 
 def check_physics(episode: Episode, recheck: "PoseRecheck") -> str | None:
@@ -58,6 +59,9 @@ def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationRep
 def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,
                     hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None") -> None:
     manifest = read_manifest(directory)
+    if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
+        wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
+        raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
     for shard in manifest.shards:
         path = directory / shard.file
         checksum = report.tally("checksum")
@@ -102,7 +106,7 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
     if options.physics:
         from langbench.scenes.recheck import PoseRecheck
 
-        recheck = PoseRecheck(catalogue)
+        recheck = PoseRecheck(catalogue, options.mesh_dir)
     try:
         for split, path in splits.items():
             _validate_split(split, path, catalogue, report, hygiene, options, recheck)

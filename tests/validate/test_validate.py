@@ -6,11 +6,13 @@ import json
 from pathlib import Path
 
 import pytest
+import trimesh
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.episodes import Episode
+from langbench.episodes import Episode, read_manifest, write_manifest
 from langbench.logic import Atom, Exists, to_json, to_pddl
+from langbench.scenes.geometry import meshes_digest
 from tests.validate.helpers import load_episodes, write_split
 
 
@@ -98,6 +100,21 @@ def test_physics_recheck_passes_stored_poses_and_catches_a_floating_object(episo
     code, report = run(str(write_split(tmp_path / "bad" / "train", "train", chosen)), "--physics")
     assert code == 1
     assert report["checks"]["physics"]["examples"][0].startswith(f"{chosen[1].episode_id}: {chosen[1].objects[0].id} fell")
+
+
+def test_physics_recheck_uses_the_meshes_the_split_was_made_with(episodes: list[Episode], tmp_path: Path) -> None:
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    trimesh.creation.box(extents=(1.0, 1.0, 1.0)).export(meshes / "block.obj")  # a block is a box already
+    directory = write_split(tmp_path / "train", "train", [e.model_copy(deep=True) for e in episodes[:2]])
+    manifest = read_manifest(directory)
+    write_manifest(directory, manifest.model_copy(update={"meshes_digest": meshes_digest(meshes)}))
+    for extra in ([], ["--meshes", str(tmp_path)]):  # none, or the wrong directory
+        result = CliRunner().invoke(cli, ["validate", str(directory), "--physics", *extra], catch_exceptions=False)
+        assert result.exit_code == 2 and "meshes_digest" in result.output and "manifest.json" in result.output
+        assert len(result.output.strip().splitlines()) == 1
+    code, report = run(str(directory), "--physics", "--meshes", str(meshes))
+    assert code == 0 and report["checks"]["physics"]["passed"] == 2
 
 
 def test_not_a_dataset_is_a_one_line_user_error(tmp_path: Path) -> None:
