@@ -146,32 +146,32 @@ class _Receptacle:
     def pack(self, halves: Sequence[tuple[float, float, float]], rng: np.random.Generator) -> list[Spot] | int:
         """Spots for a group that random spots could not fit, or the index of the first that does not fit.
 
-        Largest first, each into a free corner of a region, square to it: how a person fits a plate
-        and a bowl on a chair seat. Corners, yaws and regions are tried in a random order.
+        Largest first, each square into a free corner: how a person fits a plate and a bowl on a chair seat.
         """
         spots: dict[int, Spot] = {}
         for index in sorted(range(len(halves)), key=lambda i: -halves[i][0] * halves[i][1]):
-            half = halves[index]
-            spot = None
-            if self.count < self.capacity:
-                regions = self._regions_for(half)
-                for region in (regions[i] for i in _weighted_order([r.area for r in regions], rng)):
-                    for yaw in rng.permutation((0.0, math.pi / 2)).tolist():
-                        ex, ey = (half[0], half[1]) if yaw == 0.0 else (half[1], half[0])
-                        for sx, sy in rng.permutation(((-1, -1), (-1, 1), (1, -1), (1, 1))).tolist():
-                            x, y = region.cx + sx * (region.half_x - ex), region.cy + sy * (region.half_y - ey)
-                            footprint = Footprint.of(x, y, half[0], half[1], yaw, GAP)
-                            if region.half_x >= ex and region.half_y >= ey and self._free(region, footprint):
-                                spot = self._take(region, footprint, yaw)
-                                break
-                        if spot:
-                            break
-                    if spot:
-                        break
+            spot = self._corner_spot(halves[index], rng)
             if spot is None:
                 return index
             spots[index] = spot
         return [spots[i] for i in range(len(halves))]
+
+    def _corner_spot(self, half: tuple[float, float, float], rng: np.random.Generator) -> Spot | None:
+        """A free spot square into a corner of a region; regions, yaws and corners in a random order."""
+        if self.count >= self.capacity:
+            return None
+        regions = self._regions_for(half)
+        for region in (regions[i] for i in _weighted_order([r.area for r in regions], rng)):
+            for yaw in rng.permutation((0.0, math.pi / 2)).tolist():
+                ex, ey = (half[0], half[1]) if yaw == 0.0 else (half[1], half[0])
+                if region.half_x < ex or region.half_y < ey:
+                    continue
+                for sx, sy in rng.permutation(((-1, -1), (-1, 1), (1, -1), (1, 1))).tolist():
+                    footprint = Footprint.of(region.cx + sx * (region.half_x - ex), region.cy + sy * (region.half_y - ey),
+                                             half[0], half[1], yaw, GAP)
+                    if self._free(region, footprint):
+                        return self._take(region, footprint, yaw)
+        return None
 
     def _regions_for(self, half: tuple[float, float, float]) -> list[SupportRegion]:
         """The regions an object of these half extents fits under."""
@@ -206,7 +206,7 @@ def propose(
     free = {name: receptacle(name) for name in house.receptacles}
     names = sorted(free)
     requested = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
-    spots: list[tuple[str, Spot]] = [None] * len(requested)  # type: ignore[list-item]
+    found: dict[int, Spot] = {}
     for name in dict.fromkeys(where for _, where in requested):  # each receptacle's requested objects as a group
         members = [i for i, (_, where) in enumerate(requested) if where == name]
         halves = [shapes.shape(requested[i][0]).half for i in members]
@@ -216,9 +216,9 @@ def propose(
             packed = free[name].pack(halves, rng)
             if isinstance(packed, int):
                 raise Rejection(SceneReject.NO_ROOM, f"{requested[members[packed]][0]} on {name}")
-            group = packed  # type: ignore[assignment]
-        for i, spot in zip(members, group):
-            spots[i] = (name, spot)  # type: ignore[arg-type]
+            group = list(packed)
+        found.update((i, spot) for i, spot in zip(members, group) if spot is not None)
+    placed = [(category, where, found[i]) for i, (category, where) in enumerate(requested)]
     if clutter_categories:
         for index in rng.integers(len(clutter_categories), size=clutter_count):
             category = clutter_categories[int(index)]
@@ -226,12 +226,11 @@ def propose(
             for option in (names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]):
                 spot = free[option].try_place(half, rng)
                 if spot is not None:
-                    requested.append((category, option))
-                    spots.append((option, spot))
+                    placed.append((category, option, spot))
                     break  # clutter that finds no spot is left out
     numbering: Counter[str] = Counter()
     proposals = []
-    for (category, _), (option, (region, local_x, local_y, local_yaw)) in zip(requested, spots):
+    for category, option, (region, local_x, local_y, local_yaw) in placed:
         half = shapes.shape(category).half
         where = free[option].placement
         x, y = where.to_world(local_x, local_y)
