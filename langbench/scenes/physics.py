@@ -151,26 +151,41 @@ class PhysicsWorld:
                                            deterministicOverlappingPairs=1, physicsClientId=client)
         # Creation order decides contact order, so within a scene it must not depend on the other scenes:
         # receptacles by design then name, objects by category then position in the scene.
-        created: list[tuple[int, int]] = []  # (body id, scene slot)
+        receptacles = self._receptacles(scenes)
+        ids, objects = self._objects(catalogue, scenes)
+        for body_id, slot in receptacles + objects:  # each scene collides only with itself
+            pybullet.setCollisionFilterGroupMask(body_id, -1, 1 << slot, 1 << slot, physicsClientId=client)
+        for _ in range(steps):
+            pybullet.stepSimulation(physicsClientId=client)
+        return [[self._settled(body, body_id) for body, body_id in zip(bodies, ids[slot])] for slot, (_, bodies) in enumerate(scenes)]
+
+    def _receptacles(self, scenes: Sequence[tuple[House, Sequence[BodySpec]]]) -> list[tuple[int, int]]:
+        """A static body for each receptacle that holds an object, one shape and one call per design: (body id, slot)."""
         users: dict[tuple, list[tuple[int, ReceptaclePlacement]]] = {}
         for slot, (house, bodies) in enumerate(scenes):
             for name in sorted({body.receptacle for body in bodies}):
                 placement = house.receptacles[name]
                 users.setdefault(_design_key(placement.design), []).append((slot, placement))
+        created: list[tuple[int, int]] = []
         for key in sorted(users):
             parts = users[key][0][1].design.parts
             shape = pybullet.createCollisionShapeArray(
                 [pybullet.GEOM_BOX] * len(parts), halfExtents=[part.half for part in parts],
-                collisionFramePositions=[part.centre for part in parts], physicsClientId=client,
+                collisionFramePositions=[part.centre for part in parts], physicsClientId=self.client,
             )
             poses = [((p.x, p.y, 0.0), _quaternion(p.yaw)) for _, p in users[key]]
             created += zip(self._bodies(0, shape, poses), (slot for slot, _ in users[key]))
+        return created
+
+    def _objects(self, catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[BodySpec]]]) -> tuple[list[list[int]], list[tuple[int, int]]]:
+        """The objects, one call per category: the body id of each per scene, and every (body id, slot) made."""
         library = self.shapes(catalogue)
         ids: list[list[int]] = [[0] * len(bodies) for _, bodies in scenes]
         by_category: dict[str, list[tuple[int, int]]] = {}
         for slot, (_, bodies) in enumerate(scenes):
             for i, body in enumerate(bodies):
                 by_category.setdefault(body.category, []).append((slot, i))
+        created: list[tuple[int, int]] = []
         for category, members in sorted(by_category.items()):
             half = library.shape(category).half
             mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY)
@@ -178,11 +193,7 @@ class PhysicsWorld:
             for (slot, i), body_id in zip(members, self._bodies(mass, self._object_shape(library, category), poses)):
                 ids[slot][i] = body_id
                 created.append((body_id, slot))
-        for body_id, slot in created:  # each scene collides only with itself
-            pybullet.setCollisionFilterGroupMask(body_id, -1, 1 << slot, 1 << slot, physicsClientId=client)
-        for _ in range(steps):
-            pybullet.stepSimulation(physicsClientId=client)
-        return [[self._settled(body, body_id) for body, body_id in zip(bodies, ids[slot])] for slot, (_, bodies) in enumerate(scenes)]
+        return ids, created
 
     def _settled(self, body: BodySpec, body_id: int) -> Settled:
         position, orientation = pybullet.getBasePositionAndOrientation(body_id, physicsClientId=self.client)
