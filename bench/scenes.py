@@ -7,7 +7,8 @@ Naive placement puts each object on a random receptacle, at a uniform point of i
 yaw, with no capacity, edge or overlap check, then settles it with the same physics and thresholds;
 it is measured at the same object count and at a small one, where it sometimes succeeds.
 The long settle simulates the same proposals for 0.5 s instead of 0.1 s: agreement of the two verdicts
-says whether the short horizon decides stability as the long one would.
+says whether the short horizon decides stability as the long one would. Last, the same scenes settled
+side by side (as generate does) against one world per scene.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from langbench.errors import Rejection
 from langbench.scenes import House, house_set
 from langbench.scenes.house import HOUSE_SETS
 from langbench.scenes.geometry import yaw_quaternion
-from langbench.scenes.physics import DROP, TIME_STEP, BodySpec, PhysicsWorld
+from langbench.scenes.physics import DROP, SCENES_PER_WORLD, TIME_STEP, BodySpec, PhysicsWorld
 from langbench.scenes.placement import Proposal, instability, propose, settle
 from langbench.world import Catalogue, load_catalogue
 
@@ -105,6 +106,25 @@ def run(name: str, sampler: Callable[[House, np.random.Generator], list[Proposal
     return per_accepted
 
 
+def side_by_side(houses: list[House], catalogue: Catalogue, physics: PhysicsWorld,
+                 sampler: Callable[[House, np.random.Generator], list[Proposal]], episodes: int) -> None:
+    """Settling scenes SCENES_PER_WORLD to a world against one world per scene (baseline), same scenes and results."""
+    scenes = []
+    for episode in range(episodes):
+        house = houses[episode % len(houses)]
+        proposals = sampler(house, np.random.default_rng(episode))
+        scenes.append((house, [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]))
+    started = time.perf_counter()
+    alone = [physics.settle(house, catalogue, bodies) for house, bodies in scenes]
+    one_by_one = time.perf_counter() - started
+    started = time.perf_counter()
+    together = physics.settle_many(catalogue, scenes)
+    batched = time.perf_counter() - started
+    print(f"\nsettling {episodes} scenes {SCENES_PER_WORLD} to a world: {batched * 1e3 / episodes:.2f} ms per scene, "
+          f"{batched / one_by_one:.2f}x the time of one world per scene (baseline, {one_by_one * 1e3 / episodes:.2f} ms); "
+          f"identical results: {together == alone}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=300)
@@ -123,6 +143,7 @@ def main() -> None:
         return propose(house, catalogue, [], categories, args.clutter, rng, shapes)
 
     ms_ours = run("langbench placement", ours, houses, catalogue, physics, args.episodes)
+    side_by_side(houses, catalogue, physics, ours, args.episodes)
     for count in (args.clutter, args.naive_small):
         def baseline(house: House, rng: np.random.Generator, count: int = count) -> list[Proposal]:
             return naive(house, catalogue, categories, count, rng, physics)
