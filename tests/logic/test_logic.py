@@ -6,25 +6,14 @@ import pytest
 from hypothesis import given, strategies as st
 
 from langbench.errors import GoalError
-from langbench.logic import (
-    And, Atom, Exists, ForAll, Not, Or, evaluate, from_json, parse_goal, placeholders, substitute, to_json, to_pddl,
-)
+from langbench.logic import Atom, evaluate, from_json, parse_goal, placeholders, substitute, to_json, to_pddl
+from tests.strategies import goal_trees
 
 names = st.sampled_from(["apple_1", "cup_2", "sink", "fridge", "?x", "?y", "{object}", "{target}"])
 types = st.sampled_from(["apple", "fruit", "pickable_object", "surface", "{object}"])
 predicates = st.sampled_from(["on_top", "inside", "holding", "opened", "robot_at"])
 atoms = st.builds(lambda p, args: Atom(p, tuple(args)), predicates, st.lists(names, min_size=1, max_size=2))
-trees = st.recursive(
-    atoms,
-    lambda inner: st.one_of(
-        st.builds(lambda c: And(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
-        st.builds(lambda c: Or(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
-        st.builds(Not, inner),
-        st.builds(Exists, st.sampled_from(["?x", "?y"]), types, inner),
-        st.builds(ForAll, st.sampled_from(["?x", "?y"]), types, inner),
-    ),
-    max_leaves=8,
-)
+trees = goal_trees(atoms, 8, st.sampled_from(["?x", "?y"]), types, types)
 
 
 @given(trees)

@@ -15,7 +15,7 @@ from pyperplan.search import astar_search
 from langbench.cli import cli
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
-from langbench.logic import And, Atom, Expr, Not, Or, evaluate, parse_goal, to_json
+from langbench.logic import Atom, Expr, evaluate, parse_goal, to_json
 from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset, skill_of
 from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
 from langbench.pipeline.generate import generate_split
@@ -24,6 +24,7 @@ from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
 from langbench.planning.solve import Verdict, replay, solve
 from langbench.planning.task import to_dnf
 from langbench.world import load_catalogue
+from tests.strategies import goal_trees
 
 CATALOGUE = load_catalogue()
 MODEL = DomainModel(CATALOGUE)
@@ -143,15 +144,7 @@ tiny_atoms = st.one_of(
     st.builds(lambda r: Atom("robot_at", (r,)), st.sampled_from(sorted(TINY_KINDS))),
     st.sampled_from([Atom("opened", ("fridge",)), Atom("closed", ("fridge",)), Atom("hand_empty", ())]),
 )
-tiny_goals = st.recursive(
-    tiny_atoms,
-    lambda inner: st.one_of(
-        st.builds(lambda c: And(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
-        st.builds(lambda c: Or(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
-        st.builds(Not, inner),
-    ),
-    max_leaves=5,
-)
+tiny_goals = goal_trees(tiny_atoms, 5)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])

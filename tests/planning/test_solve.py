@@ -7,9 +7,10 @@ from collections import deque
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from langbench.logic import And, Atom, Exists, Expr, Fact, ForAll, Not, Or, evaluate, parse_goal
+from langbench.logic import And, Atom, Expr, Fact, Not, Or, evaluate, parse_goal
 from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols, apply_skill
 from langbench.planning.solve import MAX_STEPS, Verdict, replay, solve, solve_with_pyperplan
+from tests.strategies import goal_trees
 
 OBJECTS = {"apple_1": "apple", "apple_2": "apple", "cup_1": "cup", "ball_1": "ball"}
 SURFACES = ("sink", "sofa")
@@ -74,17 +75,8 @@ atoms = st.one_of(
     st.sampled_from([Atom("opened", ("fridge",)), Atom("closed", ("fridge",)), Atom("hand_empty", ())]),
     st.builds(lambda r: Atom("robot_at", (r,)), st.sampled_from(RECEPTACLES)),
 )
-trees = st.recursive(
-    atoms,
-    lambda inner: st.one_of(
-        st.builds(lambda c: And(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
-        st.builds(lambda c: Or(tuple(c)), st.lists(inner, min_size=1, max_size=3)),
-        st.builds(Not, inner),
-        st.builds(Exists, st.just("?x"), st.sampled_from(["apple", "fruit", "pickable_object"]), inner),
-        st.builds(ForAll, st.just("?x"), st.sampled_from(["apple", "cup", "pickable_object"]), inner),
-    ),
-    max_leaves=5,
-)
+trees = goal_trees(atoms, 5, st.just("?x"), st.sampled_from(["apple", "fruit", "pickable_object"]),
+                   st.sampled_from(["apple", "cup", "pickable_object"]))
 placements = st.fixed_dictionaries({obj: st.sampled_from(PLACES) for obj in OBJECTS})
 
 FORMS = [
