@@ -4,14 +4,15 @@ Downward (A* + LM-cut), on the same episodes; checks that all three find plans o
 
     python bench/planning.py [--per-split 20] [--dataset DIR] [--no-fast-downward]
 
-Episodes come from every split (so every template family) unless --dataset names a split directory or
-a dataset root. Needs the `planners` extra. Targets: 100x faster than (a), 50x faster than (b).
+Episodes come from every split (so every template family), --per-split of each, generated here unless
+--dataset names a split directory or a dataset root. Needs the `planners` extra. Targets: 100x faster than (a), 50x faster than (b).
 """
 
 from __future__ import annotations
 
 import argparse
 import collections
+import itertools
 import statistics
 import sys
 import tempfile
@@ -34,9 +35,10 @@ TARGETS = {"pyperplan": 100.0, "fast-downward": 50.0}
 ENGINES = {"pyperplan": "pyperplan-opt", "fast-downward": "fast-downward-opt"}
 
 
-def episodes_of(root: Path) -> list[Episode]:
+def episodes_of(root: Path, per_split: int) -> list[Episode]:
+    """The first `per_split` episodes of each split under `root` (streamed: a whole dataset never sits in memory)."""
     directories = [root] if (root / "manifest.json").exists() else sorted(p for p in root.iterdir() if (p / "manifest.json").exists())
-    return [episode for directory in directories for episode in dataset_episodes(directory)]
+    return [episode for directory in directories for episode in itertools.islice(dataset_episodes(directory), per_split)]
 
 
 def ours(episode: Episode, catalogue: Catalogue) -> tuple[float, int]:
@@ -73,7 +75,7 @@ def main() -> None:
             root = Path(scratch) / "data"
             for name, spec in load_splits().items():
                 generate_split(spec, root / name, episodes=args.per_split, seed=1, workers=1, shard_size=args.per_split)
-        episodes = episodes_of(root)
+        episodes = episodes_of(root, args.per_split)
         families = collections.Counter(e.family for e in episodes)
         print(f"{len(episodes)} episodes over {len(families)} template families")
         model = DomainModel(catalogue)

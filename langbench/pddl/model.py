@@ -44,6 +44,19 @@ SIGNATURES: dict[str, tuple[tuple[str, str], ...]] = {
 }
 
 
+class ClosedWorldProblem(Problem):
+    """A problem whose fluents all default to false and whose start facts are all set true.
+
+    Its initial values are then exactly the explicit ones. unified-planning's own `initial_values`
+    grounds every fluent over every object (about 50 ms an episode) only to add false values,
+    which a PDDL :init leaves out anyway.
+    """
+
+    @property
+    def initial_values(self) -> dict[FNode, FNode]:
+        return self.explicit_initial_values
+
+
 @dataclass
 class DomainModel:
     """The lifted domain in its own unified-planning environment, built once from the catalogue."""
@@ -133,7 +146,7 @@ class DomainModel:
         clauses: list[frozenset[Literal]],
     ) -> Problem:
         """One episode's problem: its objects, start facts, and the goal clauses (compiled unless plain)."""
-        problem = Problem(name, self.env)
+        problem = ClosedWorldProblem(name, self.env)
         for type_ in self.types.values():
             problem._add_user_type(type_)  # the shared domain declares the whole hierarchy, used or not
         objects = {START: Object(START, self.types[LOCATION], self.env)}

@@ -11,6 +11,7 @@ from pyperplan.grounding import ground
 from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.pddl.parser import Parser
 from pyperplan.search import astar_search
+from unified_planning.model import Problem
 
 from langbench.cli import cli
 from langbench.episodes import Episode
@@ -18,6 +19,7 @@ from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_f
 from langbench.logic import Atom, Expr, evaluate, parse_goal, to_json
 from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset, skill_of
 from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
+from langbench.pddl.model import ClosedWorldProblem
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
@@ -102,6 +104,18 @@ def test_every_goal_form_compiles_to_what_pyperplan_solves(dataset: Path, tmp_pa
         steps = pyperplan_plan(domain, tmp_path / f"{index}.pddl")
         assert len(steps) == expected + is_compiled(problem), goal
         assert_replays(steps, variant)
+
+
+def test_closed_world_problems_write_what_a_plain_problem_writes(dataset: Path) -> None:
+    """ClosedWorldProblem skips unified-planning's grounding of every false fact; the files must not change."""
+    episode = next(iter(dataset_episodes(dataset)))
+    for index, goal in enumerate(goal_forms(episode)):
+        variant = episode.model_copy(update={"goal": to_json(goal), "episode_id": f"form-{index}"})
+        problem = episode_problem(MODEL, variant, CATALOGUE)
+        plain = problem.clone()
+        assert type(problem) is ClosedWorldProblem and type(plain) is Problem
+        assert problem_texts(problem) == problem_texts(plain)
+        assert "(:init" in problem_texts(problem)[1] and f"(robot_at {START})" in problem_texts(problem)[1]
 
 
 def test_fast_downward_agrees_on_optimal_length(dataset: Path, tmp_path: Path) -> None:
