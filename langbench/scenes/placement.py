@@ -27,6 +27,7 @@ from langbench.world import Catalogue
 POSITION_TRIES = 20  # tries per region to find a free spot for one object
 CLUTTER_RECEPTACLES = 3  # receptacles a clutter object tries before it is left out
 GAP = 0.01  # metres kept free between footprints
+SNUG = 1e-4  # metres added when packing one footprint beside another, so touching never counts as overlap
 MOVE_TOLERANCE = 0.02  # metres an object may shift while settling
 TILT_TOLERANCE = 15.0  # degrees an object may tilt while settling
 FALL_DEPTH = 0.02  # metres below its start that count as having fallen
@@ -146,7 +147,8 @@ class _Receptacle:
     def pack(self, halves: Sequence[tuple[float, float, float]], rng: np.random.Generator) -> list[Spot] | int:
         """Spots for a group that random spots could not fit, or the index of the first that does not fit.
 
-        Largest first, each square into a free corner: how a person fits a plate and a bowl on a chair seat.
+        Largest first, each square into a free corner or beside the last: how a person fits a plate and a
+        bowl on a chair seat, or a row of three on a narrow shelf.
         """
         spots: dict[int, Spot] = {}
         for index in sorted(range(len(halves)), key=lambda i: -halves[i][0] * halves[i][1]):
@@ -157,7 +159,8 @@ class _Receptacle:
         return [spots[i] for i in range(len(halves))]
 
     def _corner_spot(self, half: tuple[float, float, float], rng: np.random.Generator) -> Spot | None:
-        """A free spot square into a corner of a region; regions, yaws and corners in a random order."""
+        """A free spot square to a region, in one of its corners or flush beside an object packed there already;
+        regions, yaws and spots in a random order."""
         if self.count >= self.capacity:
             return None
         regions = self._regions_for(half)
@@ -166,12 +169,28 @@ class _Receptacle:
                 ex, ey = (half[0], half[1]) if yaw == 0.0 else (half[1], half[0])
                 if region.half_x < ex or region.half_y < ey:
                     continue
-                for sx, sy in rng.permutation(((-1, -1), (-1, 1), (1, -1), (1, 1))).tolist():
-                    footprint = Footprint.of(region.cx + sx * (region.half_x - ex), region.cy + sy * (region.half_y - ey),
-                                             half[0], half[1], yaw, GAP)
-                    if self._free(region, footprint):
+                for x, y in self._square_spots(region, ex, ey, rng):
+                    footprint = Footprint.of(x, y, half[0], half[1], yaw, GAP)
+                    if self._inside(region, x, y, ex, ey) and self._free(region, footprint):
                         return self._take(region, footprint, yaw)
         return None
+
+    def _square_spots(self, region: SupportRegion, ex: float, ey: float, rng: np.random.Generator) -> list[tuple[float, float]]:
+        """Centres for an object of extents (ex, ey): the region's corners, then flush beside each footprint on it."""
+        low_x, high_x = region.cx - (region.half_x - ex), region.cx + (region.half_x - ex)
+        low_y, high_y = region.cy - (region.half_y - ey), region.cy + (region.half_y - ey)
+        corners = [(x, y) for x in (low_x, high_x) for y in (low_y, high_y)]
+        beside = []
+        for other in self.taken[region.name]:
+            reach_x = max(abs(px - other.x) for px, _ in other.corners) + ex + GAP / 2 + SNUG
+            reach_y = max(abs(py - other.y) for _, py in other.corners) + ey + GAP / 2 + SNUG
+            beside += [(other.x + side * reach_x, y) for side in (-1, 1) for y in (low_y, other.y, high_y)]
+            beside += [(x, other.y + side * reach_y) for side in (-1, 1) for x in (low_x, other.x, high_x)]
+        return [corners[i] for i in rng.permutation(len(corners))] + [beside[i] for i in rng.permutation(len(beside))]
+
+    @staticmethod
+    def _inside(region: SupportRegion, x: float, y: float, ex: float, ey: float) -> bool:
+        return abs(x - region.cx) <= region.half_x - ex + 1e-9 and abs(y - region.cy) <= region.half_y - ey + 1e-9
 
     def _regions_for(self, half: tuple[float, float, float]) -> list[SupportRegion]:
         """The regions an object of these half extents fits under."""

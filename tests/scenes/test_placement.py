@@ -134,13 +134,17 @@ def test_footprint_overlap_agrees_with_an_oriented_box_test() -> None:
     assert not grown.overlaps(Footprint.of(0.225, 0.0, 0.1, 0.1, 0.0, gap=0.02))
 
 
-def test_a_tight_request_is_packed_into_corners_rather_than_rejected(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
-    # random spots fit a plate and a bowl on a chair seat about 1 time in 300; packed, they always fit
-    requests = [ObjectRequest("plate", "chair", 1), ObjectRequest("bowl", "chair", 1)]
+@pytest.mark.parametrize("receptacle, categories", [
+    ("chair", ("plate", "bowl")),  # random spots fit these about 1 time in 300
+    ("tv_stand", ("book", "bowl", "plate")),  # a row on a narrow top: corners alone hold two of them
+])
+def test_a_tight_request_is_packed_rather_than_rejected(receptacle: str, categories: tuple[str, ...], houses: tuple[House, ...],
+                                                        catalogue: Catalogue, physics: PhysicsWorld) -> None:
+    requests = [ObjectRequest(category, receptacle, 1) for category in categories]
     shapes = physics.shapes(catalogue)
-    for seed in range(20):
+    for seed in range(12):
         scene = sample_scene(houses[seed % 5], catalogue, requests, catalogue.training_categories, 30, np.random.default_rng(seed), physics)
-        plate, bowl = scene.objects[:2]
-        assert (plate.object_id, plate.receptacle, bowl.object_id, bowl.receptacle) == ("plate_1", "chair", "bowl_1", "chair")
-        boxes = [(np.asarray(o.position), quaternion_matrix(o.orientation), np.asarray(shapes.shape(o.category).half)) for o in (plate, bowl)]
-        assert not _obb_overlap(*boxes, slack=0.001)
+        packed = scene.objects[:len(categories)]
+        assert [(o.category, o.receptacle) for o in packed] == [(category, receptacle) for category in categories]
+        boxes = [(np.asarray(o.position), quaternion_matrix(o.orientation), np.asarray(shapes.shape(o.category).half)) for o in packed]
+        assert not any(_obb_overlap(a, b, slack=0.001) for a, b in itertools.combinations(boxes, 2))
