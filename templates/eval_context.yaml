@@ -1,4 +1,5 @@
-# Context: a situation implies the object through one of its catalogue uses.
+# Context: single-object rearrangements whose object is implied by a situation it fits (one of its
+# catalogue uses).
 templates:
   - family: context_bring
     dataset: context
@@ -21,21 +22,24 @@ templates:
       - "To {object}, I need something. Bring it to the {target}."
       - "Soon I will {object}. Could you put what I need on the {target}?"
 
-  - family: context_hold
+
+  - family: context_bring_from
     dataset: context
-    description: Find and hold the object a situation calls for.
+    description: Move the object a situation calls for from a named surface to another.
     placeholders:
       object: {type: pickable_object, refer: use}
-      source: {type: receptacle, hidden: true}
+      source: {type: surface}
+      target: {type: surface}
+    distinct: [[source, target]]
     starts:
       - {object: object, at: source}
-    goal: "(exists (?x - {object}) (holding ?x))"
+    goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
-      - "I need to {object}. Find the thing for it and pick it up."
-      - "Pick up what I would need to {object}."
-      - "Someone wants to {object}; grab the object that helps with that."
-      - "Hold the item I could use to {object}."
-      - "To {object}, I need one thing. Find it and keep it in your hand."
-      - "I am going to {object}. Get hold of what I need."
-      - "Could you pick up the right object so that I can {object}?"
-      - "Help me {object}: locate the right item and hold it."
+      - "I want to {object}. What I need is on the {source}; put it on the {target}."
+      - "Someone is about to {object}; bring what they need from the {source} to the {target}."
+      - "On the {source} is what I would use to {object}. Move it to the {target}."
+      - "To {object}, I need something from the {source}. Please set it on the {target}."
+      - "Help me {object}: take the right item off the {source} and leave it on the {target}."
+      - "We need to {object}, so carry the object for the job from the {source} to the {target}."
+      - "Soon I will {object}. Could you move what I need from the {source} to the {target}?"
+      - "I am getting ready to {object}; fetch the right thing from the {source} for the {target}."

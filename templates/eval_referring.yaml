@@ -1,4 +1,5 @@
-# Referring Expressions: the object is named by its appearance; look-alikes are kept out of the scene.
+# Referring Expressions: single-object rearrangements whose object is named only by its appearance;
+# look-alikes are kept out of the scene.
 templates:
   - family: refer_move_hidden_source
     dataset: referring_expressions
@@ -42,21 +43,3 @@ templates:
       - "Carry {object:a} from the {source} to the {target}."
       - "Get the {object} from the {source} and set it on the {target}."
 
-  - family: refer_find_and_hold
-    dataset: referring_expressions
-    description: Find and hold an object described by appearance.
-    placeholders:
-      object: {type: pickable_object, refer: appearance}
-      source: {type: receptacle, hidden: true}
-    starts:
-      - {object: object, at: source}
-    goal: "(exists (?x - {object}) (holding ?x))"
-    phrasings:
-      - "Pick the {object} up."
-      - "Find {object:a} and hold it."
-      - "Grab the {object} and keep it in your hand."
-      - "Somewhere there is {object:a}; get hold of it."
-      - "Could you lift the {object}?"
-      - "Look for the {object} and take it."
-      - "I'd like you to be holding the {object}."
-      - "Locate the {object} and pick it up."

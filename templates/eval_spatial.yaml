@@ -1,4 +1,6 @@
-# Spatial Relationships: a receptacle is named by the neighbour it stands beside.
+# Spatial Relationships: move an object to a surface named only by the neighbour it stands beside
+# ("the surface to the left of the sink"), never by its own noun. Neighbours come from the house's
+# geometry, so the same words mean different surfaces in different houses: the agent must look.
 templates:
   - family: spatial_target
     dataset: spatial_relationships
@@ -21,39 +23,23 @@ templates:
       - "Take the {object} and leave it on the {target}."
       - "Carry {object:a} to the {target}."
 
-  - family: spatial_source
+  - family: spatial_target_from
     dataset: spatial_relationships
-    description: Move an object from a surface named by its neighbour to a named surface.
+    description: Move an object from a named surface to a surface named by its neighbour.
     placeholders:
       object: {type: pickable_object}
-      source: {type: surface, refer: position}
-      target: {type: surface}
+      source: {type: surface}
+      target: {type: surface, refer: position}
     distinct: [[source, target]]
     starts:
       - {object: object, at: source}
     goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
-      - "Shift the {object} from the {source} across to the {target}."
-      - "There is {object:a} on the {source}; bring it to the {target}."
-      - "Lift {object:a} off the {source} and put it down on the {target}."
-      - "The {object} lying on the {source} belongs on the {target}."
+      - "Shift {object:a} from the {source} across to the {target}."
+      - "Take the {object} off the {source} and put it on the {target}."
+      - "Bring the {object} from the {source} over to the {target}."
       - "Pick up the {object} from the {source} and set it on the {target}."
       - "Get {object:a} from the {source} and carry it to the {target}."
-      - "Could you move the {object} on the {source} over to the {target}?"
+      - "Could you move the {object} from the {source} to the {target}?"
       - "Fetch the {object} from the {source} and leave it on the {target}."
-
-  - family: spatial_go_to
-    dataset: spatial_relationships
-    description: Go to a receptacle named by its neighbour.
-    placeholders:
-      receptacle: {type: receptacle, refer: position}
-    goal: "(robot_at {receptacle})"
-    phrasings:
-      - "Go over to the {receptacle}."
-      - "Walk to the {receptacle}."
-      - "Head for the {receptacle}."
-      - "Could you move to the {receptacle}?"
-      - "Stop next to the {receptacle}."
-      - "Your goal is to reach the {receptacle}."
-      - "Please stand in front of the {receptacle}."
-      - "Find your way to the {receptacle}."
+      - "Lift {object:a} off the {source} and place it on the {target}."

@@ -25,6 +25,7 @@ from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.planning.skills import SceneSymbols
 from langbench.validate.layout import split_directories
 from langbench.world import Catalogue
+from langbench.world.layout import Neighbours, wall_neighbours
 
 
 @dataclass(frozen=True, slots=True)
@@ -37,6 +38,7 @@ class CompiledEpisode:
     symbols: SceneSymbols
     subgoals: tuple[frozenset[Fact], ...]
     start: SkillState  # pristine: clone it, never step it
+    layout: Neighbours  # receptacle -> (left, right) as seen facing it, from the stored poses
 
 
 def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
@@ -48,6 +50,7 @@ def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
         symbols=symbols,
         subgoals=tuple(frozenset(text_fact(text) for text in step) for step in episode.subgoals),
         start=SkillState(initial, symbols),
+        layout=wall_neighbours({r.name: (r.position[0], r.position[1], r.yaw) for r in episode.receptacles}),
     )
 
 

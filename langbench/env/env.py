@@ -108,7 +108,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._state = current.start.clone()
         self._steps = 0
         self._progress = 0
-        self._feedback = self.observer.describe(self._state)
+        self._feedback = self.observer.describe(self._state, current.layout)
         self._image = None
         if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
             self._load_camera(current.episode)
@@ -140,7 +140,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if success:
             reward += SUCCESS_REWARD
         truncated = not terminated and self._steps >= MAX_STEPS
-        feedback = self.observer.describe(state)
+        feedback = self.observer.describe(state, current.layout)
         if failure is not None:
             feedback = f"{feedback} {self.observer.failure(act, failure, state)}"
         self._feedback = feedback
@@ -160,7 +160,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
 
     def _observe(self) -> Observation:
         assert self._state is not None and self._current is not None
-        observation = {"instruction": self._current.episode.instruction, "feedback": self._feedback, **self.observer.symbolic(self._state)}
+        observation = {"instruction": self._current.episode.instruction, "feedback": self._feedback, **self.observer.symbolic(self._state, self._current.layout)}
         if self.rgb:
             observation["rgb"] = self._frame()
         return observation

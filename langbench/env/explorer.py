@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env.actions import STOP
+from langbench.env.observe import Door
 from langbench.planning.skills import parse_skill
 from langbench.world import Catalogue, load_catalogue
 
@@ -32,6 +33,7 @@ _SOURCE = re.compile(r"\b(from|off)( of)?( the| a| an)? *$")
 _RESTING = re.compile(r"^ +(lying |sitting |that is |which is )?(on|in|inside|at)( top of)? the *$")
 _SWAP = re.compile(r"\b(swap|switch|trade|transpose|exchange|change places|reverse the spots)\b")
 _RELATIVE = re.compile(r"\b(left|right|next to|beside)( of)?( the)? *$")
+_SIDE = re.compile(r"\bto the (left|right) of the *$")
 
 
 def mentions(text: str, phrases: dict[str, tuple[str, ...]]) -> list[tuple[int, int, str]]:
@@ -87,14 +89,24 @@ class ExplorerAgent:
         self.keep_shut: set[str] = set()
         self.chores: list[str] = []
         self.finally_close: list[str] = []
+        self.branch: tuple[str, bool, list[str]] | None = None  # (container, first named state is open, objects)
+        self.relations: dict[str, tuple[str, str]] = {}  # placeholder destination -> (side, anchor receptacle)
         self.last = ""
 
     def reset(self, observation: Observation, info: dict[str, Any]) -> None:
         self._clear()
         text = observation["instruction"].lower()
         objects = mentions(text, self.category_phrases)
-        places = [(at, name) for at, _, name in mentions(text, self.receptacle_phrases) if not _RELATIVE.search(text[:at])]
-        named = list(dict.fromkeys(name for _, name in places))
+        places = []
+        for at, _, name in mentions(text, self.receptacle_phrases):
+            side = _SIDE.search(text[:at])
+            if side is not None:  # a target known only by its neighbour: a placeholder resolved on the way
+                relative = f"{side.group(1)} of {name}"
+                self.relations[relative] = (side.group(1), name)
+                places.append((at, relative))
+            elif not _RELATIVE.search(text[:at]):
+                places.append((at, name))
+        named = list(dict.fromkeys(name for _, name in places if name not in self.relations))
         if not objects:
             self._chores_for(text, named)
             return
@@ -107,7 +119,9 @@ class ExplorerAgent:
         targets = [(at, name) for at, name in places if source_of[at] is None]
         condition = next((name for name in named if name in self.containers), None)
         if condition is not None and _CONDITIONAL.search(text) and len(self.pending) >= 2:
-            self._choose_branch(text, condition, observation)
+            said_open, said_closed = _OPEN.search(text), _CLOSED.search(text)
+            first_is_open = said_open is not None and (said_closed is None or said_open.start() < said_closed.start())
+            self.branch = (condition, first_is_open, self.pending[:2])
             targets = [(at, name) for at, name in targets if name != condition]
             self.keep_shut.add(condition)
         spare = next((r for r in self.receptacles if r not in named and r not in self.containers), self.receptacles[0])
@@ -132,12 +146,24 @@ class ExplorerAgent:
         for name in targets:
             self.chores += [f"nav({name})"] + ([f"{verb}({name})"] if verb else [])
 
-    def _choose_branch(self, text: str, container: str, observation: Observation) -> None:
-        """Keep the first object if the container is in the state the instruction names first, else the second."""
-        said_open, said_closed = _OPEN.search(text), _CLOSED.search(text)
-        first_is_open = said_open is not None and (said_closed is None or said_open.start() < said_closed.start())
-        is_open = bool(observation["opened"][self.containers.index(container)])
-        self.pending = [self.pending[0] if is_open == first_is_open else self.pending[1]]
+    def _look(self, observation: Observation, location: str | None) -> str | None:
+        """Walk to what a condition or a relation depends on; decide once there. None when nothing is pending."""
+        if self.branch is not None:
+            container, first_is_open, (first, second) = self.branch
+            if location != container and container not in self.explored:
+                return f"nav({container})"
+            door = observation["opened"][self.containers.index(container)]
+            self.pending = [first if (door == Door.OPEN) == first_is_open else second]
+            self.branch = None
+        for relative, (side, anchor) in list(self.relations.items()):
+            if location != anchor and anchor not in self.explored:
+                return f"nav({anchor})"
+            neighbour = int(observation[side])
+            found = self.receptacles[neighbour - 1] if neighbour else self.receptacles[0]
+            self.destination = {c: found if goal == relative else goal for c, goal in self.destination.items()}
+            self.order = [name for name in self.order if name != found] + [found]
+            del self.relations[relative]
+        return None
 
     def _choose(self, observation: Observation) -> str:
         location = self.receptacles[observation["location"] - 1] if observation["location"] else None
@@ -145,6 +171,9 @@ class ExplorerAgent:
             self.explored.add(parse_skill(self.last)[1])  # not in this house
         if self.chores:
             return self.chores.pop(0)
+        looking = self._look(observation, location)
+        if looking is not None:
+            return looking
         held = self.categories[observation["holding"] - 1] if observation["holding"] else None
         opened = dict(zip(self.containers, observation["opened"]))
         if held is not None:

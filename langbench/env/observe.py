@@ -2,13 +2,18 @@
 
 The symbolic view holds the robot's location (0 = start, then receptacles in catalogue order), the
 category it holds (0 = none, then categories in catalogue order), how many objects of each
-category it sees where it stands, and which containers are open. Only what is visible from the
-current receptacle is shown: the agent must explore to find objects.
+category it sees where it stands, each container's door (`Door`: open or closed at the container
+the robot stands at, UNKNOWN everywhere else), and the receptacles standing immediately `left` and
+`right` of where it stands, as seen facing it (same indices as `location`, 0 = none). Only what is
+visible from the current receptacle is shown: the agent must go and look, to find objects, to learn
+whether a container is open and to learn the layout.
 """
 
 from __future__ import annotations
 
+import enum
 import string
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -33,6 +38,17 @@ _REASONS = {
     Failure.ALREADY_OPEN: "{target} is already open",
     Failure.ALREADY_CLOSED: "{target} is already closed",
 }
+Layout = Mapping[str, tuple[str | None, str | None]]  # receptacle -> (left, right), see world.layout
+
+
+class Door(enum.IntEnum):
+    """A container's door as the symbolic view shows it: its state only where the robot stands."""
+
+    CLOSED = 0
+    OPEN = 1
+    UNKNOWN = 2
+
+
 _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 
 
@@ -67,29 +83,40 @@ class Observer:
             "location": spaces.Discrete(len(self.receptacle_index)),
             "holding": spaces.Discrete(self.categories + 1),
             "visible": spaces.Box(0, 255, (self.categories,), np.uint8),
-            "opened": spaces.MultiBinary(len(self.containers)),
+            "opened": spaces.MultiDiscrete([len(Door)] * len(self.containers)),
+            "left": spaces.Discrete(len(self.receptacle_index)),
+            "right": spaces.Discrete(len(self.receptacle_index)),
         }
 
-    def symbolic(self, state: SkillState) -> dict[str, Any]:
+    def symbolic(self, state: SkillState, layout: Layout) -> dict[str, Any]:
+        """The numeric view; `layout` is the episode's neighbours (`world.layout.wall_neighbours`)."""
         visible = np.zeros(self.categories, np.uint8)
         for category, ids in state.visible().items():
             visible[self.category_index[category]] = len(ids)
-        held = state.held
+        held, here = state.held, state.location
+        doors = np.full(len(self.containers), Door.UNKNOWN, np.int64)
+        if here in self.containers:
+            doors[self.containers.index(here)] = Door.OPEN if here in state.opened else Door.CLOSED
+        left, right = layout.get(here, (None, None))
         return {
             "location": self.receptacle_index[state.location],
             "holding": 0 if held is None else self.category_index[state.category[held]] + 1,
             "visible": visible,
-            "opened": np.array([name in state.opened for name in self.containers], np.int8),
+            "opened": doors,
+            "left": 0 if left is None else self.receptacle_index[left],
+            "right": 0 if right is None else self.receptacle_index[right],
         }
 
-    def describe(self, state: SkillState) -> str:
-        """'You are at the sink. You see an apple and two cups. You hold a knife.'"""
+    def describe(self, state: SkillState, layout: Layout) -> str:
+        """'You are at the sink. The fridge stands to its left and nothing to its right. You see an apple.'"""
         here = state.location
         place = self.place_noun[here]
         parts = [f"You are at {place}."]
-        if here in state.containers and here not in state.opened:
-            parts.append(f"{place.capitalize()} is closed.")
-        elif here != START:
+        if here != START:
+            parts.append(self._beside(*layout.get(here, (None, None))))
+        if here in state.containers:
+            parts.append(f"{place.capitalize()} is {'open' if here in state.opened else 'closed'}.")
+        if here != START and (here not in state.containers or here in state.opened):
             seen = state.visible()
             things = [self.one[c] if len(ids) == 1 else f"{self._count(len(ids))} {self.many[c]}" for c, ids in sorted(seen.items())]
             parts.append(f"You see {listing(things)}." if things else "You see nothing here.")
@@ -107,6 +134,14 @@ class Observer:
             here=self.place_noun[state.location],
         )
         return f"{action.name} failed: {reason}."
+
+    def _beside(self, left: str | None, right: str | None) -> str:
+        """What stands immediately left and right of the receptacle, as seen facing it."""
+        if left is None and right is None:
+            return "Nothing stands beside it."
+        on_left = "nothing" if left is None else self.place_noun[left]
+        on_right = "nothing" if right is None else self.place_noun[right]
+        return f"{on_left.capitalize()} stands to its left and {on_right} to its right."
 
     @staticmethod
     def _count(number: int) -> str:

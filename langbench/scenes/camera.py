@@ -5,7 +5,8 @@ catalogue primitives in their catalogue colour. Objects keep their settled pose 
 moves them; a placed object goes to the next free slot of its receptacle, a held one out of view.
 Where objects rest is read off the episode's settled poses, so any furniture model fits.
 The camera stands in front of the robot's receptacle looking at it; at the start it overlooks the room
-from above its middle.
+from above its middle. A container's door is drawn open only while the robot stands at that container:
+from anywhere else every door looks shut, so the image never tells an open container from afar.
 """
 
 from __future__ import annotations
@@ -147,7 +148,11 @@ class HouseCamera:
         return self._local(r, (column - 1.5) * half_x / 2, (row - 0.5) * half_y, self._rest[receptacle] + half_z + 0.1 * layer)
 
     def render(self, location: str, where: Mapping[str, str | None], opened: Set[str]) -> np.ndarray:
-        """The view from `location` after moving bodies to `where` (object -> receptacle, None when held)."""
+        """The view from `location` after moving bodies to `where` (object -> receptacle, None when held).
+
+        Of `opened`, only the container at `location` shows open (see the module docstring).
+        """
+        opened = opened & {location}
         for obj, receptacle in where.items():
             if self._where.get(obj) == receptacle:
                 continue

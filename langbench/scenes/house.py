@@ -16,6 +16,7 @@ import numpy as np
 from langbench.errors import CatalogueError
 from langbench.scenes.furniture import Design, SupportRegion, design
 from langbench.world import Catalogue, Receptacle
+from langbench.world.layout import wall_neighbours
 
 HOUSE_SEED = 20260101  # the library of houses is a pure function of this seed and the catalogue
 HOUSE_COUNT = 105
@@ -228,13 +229,7 @@ def receptacle_neighbours(house: House) -> dict[str, tuple[str | None, str | Non
     """Each receptacle's (left, right) neighbour on the same wall, as seen standing in the room facing it.
 
     None at the end of a wall run: neighbours never wrap round a corner, so every "left of X"
-    names exactly one receptacle or none.
+    names exactly one receptacle or none. Computed by `world.layout.wall_neighbours` from the poses an
+    episode stores, so the environment reads the same neighbours off the episode.
     """
-    result: dict[str, tuple[str | None, str | None]] = {}
-    for wall in Wall:
-        run = sorted((p for p in house.receptacles.values() if p.wall is wall), key=lambda p: p.offset)
-        for i, placement in enumerate(run):
-            left = run[i - 1].name if i > 0 else None
-            right = run[i + 1].name if i + 1 < len(run) else None
-            result[placement.name] = (left, right)
-    return {name: result[name] for name in house.receptacles}
+    return wall_neighbours({name: (p.x, p.y, p.yaw) for name, p in house.receptacles.items()})
