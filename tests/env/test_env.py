@@ -11,6 +11,7 @@ from gymnasium.utils.env_checker import check_env
 
 from langbench.env import ENV_IDS, LanguageRearrangementEnv, action_space_names
 from langbench.env.env import INVALID_PENALTY, STEP_PENALTY, SUBGOAL_REWARD, SUCCESS_REWARD
+from langbench.env.observe import Door
 from langbench.env.state import Failure
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
@@ -115,7 +116,8 @@ def test_feedback_describes_what_the_robot_sees(env_split: Path, env_episodes: l
     env.reset(options={"episode_index": 0})
     source = next(parse_skill(skill)[1] for skill in episode.plan if skill.startswith("nav("))
     observation = env.step(env.action_names.index(f"nav({source})"))[0]
-    assert observation["feedback"].startswith(f"You are at the {catalogue.receptacles[source].noun}. You see ")
+    assert observation["feedback"].startswith(f"You are at the {catalogue.receptacles[source].noun}. ")
+    assert " to its right. You see " in observation["feedback"] or "beside it. You see " in observation["feedback"]
     here = {obj.category for obj in episode.objects if obj.receptacle == source}
     assert all(catalogue.categories[c].noun in observation["feedback"] for c in here)
     absent = next(c for c in catalogue.categories if c not in here)
@@ -129,9 +131,10 @@ def test_closed_containers_hide_their_contents(env_split: Path) -> None:
     env = LanguageRearrangementEnv(env_split)
     env.reset(options={"episode_index": 0})
     closed = env.step(env.action_names.index("nav(fridge)"))[0]
-    assert closed["feedback"] == "You are at the fridge. The fridge is closed." and not closed["visible"].any()
+    assert closed["feedback"].startswith("You are at the fridge. ") and closed["feedback"].endswith(" The fridge is closed.")
+    assert not closed["visible"].any() and closed["opened"][0] == Door.CLOSED
     opened = env.step(env.action_names.index("open(fridge)"))[0]
-    assert opened["opened"][0] == 1 and "closed" not in opened["feedback"]
+    assert opened["opened"][0] == Door.OPEN and "The fridge is open." in opened["feedback"] and "closed" not in opened["feedback"]
 
 
 def test_rgb_observation(env_split: Path) -> None:
