@@ -4,8 +4,9 @@ Issue 13 asks each evaluation split to test what the paper's split tests. This s
 --episodes episodes (seed --seed) of each split with the langbench on the path and prints, per
 split, the explorer baseline's success, the mean words per instruction (whitespace-separated, as
 the release's figures count them), the mean plan length and the share of episodes per template
-family. For conditional splits it also runs a "blind" explorer that never goes to the container
-and guesses the branch with a fair coin: what an agent that does not look can score.
+family. It also runs a "blind" explorer that never goes to look: it guesses a conditional's branch
+with a fair coin and a relation's receptacle uniformly among the other surfaces it knows, which
+is what an agent that ignores the new observations can score.
 
 With --baseline DIR it first runs itself under DIR's code (PYTHONPATH=DIR, e.g. /work/main, the
 unchanged base) and prints both tables, so before and after come from the same run.
@@ -38,7 +39,7 @@ RELEASE_WORDS = {"conditional_instructions": 22.4, "spatial_relationships": 13.8
 
 
 class BlindExplorer(ExplorerAgent):
-    """The explorer, except that it decides a conditional by a coin flip instead of going to look."""
+    """The explorer, except that it guesses conditionals and relations instead of going to look."""
 
     def __init__(self, action_names: Sequence[str], rng: np.random.Generator) -> None:
         super().__init__(action_names, rng)
@@ -50,6 +51,11 @@ class BlindExplorer(ExplorerAgent):
         if branch is not None:
             self.pending = [branch[2][int(self.coin.integers(2))]]
             self.branch = None
+        for relative, (_, anchor) in list(getattr(self, "relations", {}).items()):
+            surfaces = [r for r in self.receptacles if r not in self.containers and r != anchor]
+            guess = surfaces[int(self.coin.integers(len(surfaces)))]
+            self.destination = {c: guess if goal == relative else goal for c, goal in self.destination.items()}
+            del self.relations[relative]
 
 
 def measure(split: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
@@ -69,7 +75,7 @@ def measure(split: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
         "plan": float(np.mean([len(e.plan) for e in data])),
         "families": {name: count / len(data) for name, count in sorted(families.items())},
     }
-    if split == "conditional_instructions" and hasattr(ExplorerAgent, "_look"):  # an explorer that can choose not to look
+    if hasattr(ExplorerAgent, "_look"):  # an explorer that goes to look, so one can be made that does not
         result["blind"] = evaluate_dataset(directory, BlindExplorer, seed=seed).splits[split].success_rate
     return result
 

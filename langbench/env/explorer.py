@@ -91,6 +91,7 @@ class ExplorerAgent:
         self.finally_close: list[str] = []
         self.branch: tuple[str, bool, list[str]] | None = None  # (container, first named state is open, objects)
         self.relations: dict[str, tuple[str, str]] = {}  # placeholder destination -> (side, anchor receptacle)
+        self.doors: dict[str, bool] = {}  # container -> open, as last seen there
         self.last = ""
 
     def reset(self, observation: Observation, info: dict[str, Any]) -> None:
@@ -167,6 +168,9 @@ class ExplorerAgent:
 
     def _choose(self, observation: Observation) -> str:
         location = self.receptacles[observation["location"] - 1] if observation["location"] else None
+        for name, door in zip(self.containers, observation["opened"]):
+            if door != Door.UNKNOWN:  # seen where it stands: remember it, the view forgets on leaving
+                self.doors[name] = door == Door.OPEN
         if self.last.startswith("nav(") and location != parse_skill(self.last)[1]:
             self.explored.add(parse_skill(self.last)[1])  # not in this house
         if self.chores:
@@ -175,7 +179,7 @@ class ExplorerAgent:
         if looking is not None:
             return looking
         held = self.categories[observation["holding"] - 1] if observation["holding"] else None
-        opened = dict(zip(self.containers, observation["opened"]))
+        opened = self.doors
         if held is not None:
             goal = self.destination.get(held, self.receptacles[0])
             if location != goal:
@@ -197,7 +201,7 @@ class ExplorerAgent:
                 if name not in self.explored and name not in self.keep_shut:
                     return f"nav({name})"
         for name in self.finally_close:
-            if opened.get(name):
+            if opened.get(name, True):  # open when last seen, or never seen: go and close it
                 return f"nav({name})" if location != name else f"close({name})"
         return STOP
 
