@@ -49,6 +49,7 @@ class Door(enum.IntEnum):
     UNKNOWN = 2
 
 
+_OPEN, _CLOSED = int(Door.OPEN), int(Door.CLOSED)  # plain ints: enum lookups cost a step's worth of time
 _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 
 
@@ -75,6 +76,8 @@ class Observer:
         self.many = {name: c.plural_noun for name, c in catalogue.categories.items()}
         self.noun = {name: c.noun for name, c in catalogue.categories.items()}
         self.categories = len(catalogue.categories)
+        self.door_slot = {name: i for i, name in enumerate(self.containers)}
+        self.doors_unknown = np.full(len(self.containers), int(Door.UNKNOWN), np.int64)
 
     def space(self) -> dict[str, spaces.Space[Any]]:
         return {
@@ -94,9 +97,10 @@ class Observer:
         for category, ids in state.visible().items():
             visible[self.category_index[category]] = len(ids)
         held, here = state.held, state.location
-        doors = np.full(len(self.containers), Door.UNKNOWN, np.int64)
-        if here in self.containers:
-            doors[self.containers.index(here)] = Door.OPEN if here in state.opened else Door.CLOSED
+        doors = self.doors_unknown.copy()
+        slot = self.door_slot.get(here)
+        if slot is not None:
+            doors[slot] = _OPEN if here in state.opened else _CLOSED
         left, right = layout.get(here, (None, None))
         return {
             "location": self.receptacle_index[state.location],
