@@ -72,7 +72,6 @@ def test_a_container_door_is_unknown_until_the_robot_stands_at_it(splits: dict[s
 
 
 def test_the_camera_shows_a_door_only_at_its_container(splits: dict[str, Path]) -> None:
-    env = LanguageRearrangementEnv(splits["conditional_instructions"], rgb=True)
     episode = episodes(splits["conditional_instructions"])[0]
     container = episode.binding["container"]
     beside = [n for n in layout(episode)[container] if n is not None][0]  # the container is in view from here
@@ -81,15 +80,14 @@ def test_the_camera_shows_a_door_only_at_its_container(splits: dict[str, Path]) 
         flipped = episode.model_copy(update={"receptacles": [
             r.model_copy(update={"opened": door_open}) if r.name == container else r for r in episode.receptacles
         ]})
-        env.episodes = [flipped]
-        env._compiled.clear()
+        env = LanguageRearrangementEnv([flipped], rgb=True)
         frames["start", door_open] = env.reset(options={"episode_index": 0})[0]["rgb"]
         frames[beside, door_open] = env.step(env.action_names.index(f"nav({beside})"))[0]["rgb"]
         frames[container, door_open] = env.step(env.action_names.index(f"nav({container})"))[0]["rgb"]
+        env.close()
     assert np.array_equal(frames["start", False], frames["start", True])
     assert np.array_equal(frames[beside, False], frames[beside, True])
     assert not np.array_equal(frames[container, False], frames[container, True])
-    env.close()
 
 
 def test_explorer_looks_before_choosing_a_branch(splits: dict[str, Path]) -> None:
@@ -173,3 +171,22 @@ def test_referring_and_context_episodes_are_single_object_rearrangements(splits:
         assert [parse_skill(s) for s in episode.plan][1:] == [("pick", obj), ("nav", target), ("place", target)]
         assert episode.goal_pddl == f"(exists (?x - {obj}) (on_top ?x {target}))"
         assert not re.search(rf"\b{re.escape(catalogue.categories[obj].noun)}\b", episode.instruction, re.IGNORECASE)
+
+
+def test_nothing_away_from_the_container_tells_open_from_closed(splits: dict[str, Path]) -> None:
+    """The same episode with the container's door flipped looks the same until the robot stands at it."""
+    for episode in episodes(splits["conditional_instructions"]):
+        container = episode.binding["container"]
+        twins = [episode, episode.model_copy(update={"receptacles": [
+            r.model_copy(update={"opened": not r.opened}) if r.name == container else r for r in episode.receptacles
+        ]})]
+        route = [r.name for r in episode.receptacles if r.name != container]
+        views = []
+        for twin in twins:
+            env = LanguageRearrangementEnv([twin])
+            seen = [env.reset(options={"episode_index": 0})[0]]
+            seen += [env.step(env.action_names.index(f"nav({name})"))[0] for name in route]
+            views.append(seen)
+        for a, b in zip(*views):
+            assert a["feedback"] == b["feedback"]
+            assert all(np.array_equal(a[key], b[key]) for key in ("location", "holding", "visible", "opened", "left", "right"))
