@@ -109,6 +109,10 @@ def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes
             click.echo(f"{name:<28} passed {tally.passed:>7}  failed {tally.failed:>5}")
             for example in tally.examples:
                 click.echo(f"  {example}")
+        for name, defect in sorted(report.release_defects.items()):
+            click.echo(f"{name:<35} checked {defect.checked:>6}  found {len(defect.episodes):>5}  (the release's own defect)")
+            for example in defect.episodes:
+                click.echo(f"  {example}")
         click.echo(f"{'OK' if report.ok else 'FAILED'}: {report.episodes} episodes checked")
     if not report.ok:
         raise SystemExit(1)
@@ -259,14 +263,27 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path, dir_okay=False, exists=True))
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root to write one split directory per file into.")
 @click.option("--split", default=None, help="Name the dataset of a single file instead of reading it off the contents and file name.")
+@json_option
 @user_errors
-def import_llarp(files: tuple[Path, ...], out: Path, split: str | None) -> None:
-    """Convert official LLaRP release episode pickles into langbench split directories (loaded with a restricted unpickler)."""
+def import_llarp(files: tuple[Path, ...], out: Path, split: str | None, as_json: bool) -> None:
+    """Convert official LLaRP release episode pickles into langbench split directories (loaded with a restricted unpickler).
+
+    Each file is imported on its own: the good ones are written, each failure is one line on
+    stderr. Exits 1 when some files failed, 2 when none could be imported.
+    """
     from langbench.importers import import_llarp as convert
 
-    for imported in convert(list(files), out, split):
-        click.echo(f"{imported.split}: {imported.episodes} episodes -> {imported.directory} "
-                   f"(named by {imported.mapped_by}; {imported.inserted_steps} skills inserted so plans replay)")
+    imported, failed = convert(list(files), out, split)
+    if as_json:
+        emit_json({"imported": [{**vars(i), "directory": str(i.directory)} for i in imported],
+                   "failed": [{"file": str(f.path), "error": str(f.error)} for f in failed]})
+    for item in imported if not as_json else ():
+        click.echo(f"{item.split}: {item.episodes} episodes -> {item.directory} (named by {item.mapped_by}; plans: "
+                   f"{item.plan_steps} skills, the release's {item.release_steps}; {item.shortened} shorter than the release's replayed)")
+    for failure in failed:
+        click.echo(f"error: {failure.error}", err=True)
+    if failed:
+        raise SystemExit(1 if imported else 2)
 
 
 def main() -> None:

@@ -54,6 +54,10 @@ class Episode(BaseModel):
     plan: list[str] = Field(description="optimal skill sequence, e.g. nav(sink), pick(apple)")
     subgoals: list[list[str]] = Field(description="per plan step, the facts it makes true")
     seed: list[int] = Field(description="SeedSequence entropy and spawn key this episode was drawn from")
+    release_plan: list[str] | None = Field(
+        default=None, exclude_if=lambda plan: plan is None,
+        description="imported episodes only: the source release's own plan as skills, one per release step (not replayable as is)",
+    )
 
 
 class ShardInfo(BaseModel):

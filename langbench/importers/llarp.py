@@ -12,8 +12,11 @@ llarp_import.json as well):
   and size is the catalogue's. The fridge starts open when start_preds says opened_fridge.
 - house_id: `replicacad/<scene name>`; no langbench house has that id, so --physics cannot
   re-settle these episodes and says so.
-- goal: the release's goal tree in logic/ terms (llarp_goal); plan and subgoals: its per-step
-  states as skills that replay under langbench's skills (llarp_plan), inserted steps counted.
+- goal: the release's goal tree in logic/ terms (llarp_goal). plan and subgoals: the optimal
+  plan our planner finds for the imported start state and goal (llarp_plan). release_plan: the
+  release's own plan, one skill per release step, nothing added; its length and ours are in
+  episode_details.
+- objects' categories: the release's object sets (data/llarp_object_sets.yaml).
 - phrasing_index -1 and an empty seed: the release keeps neither template indices nor seeds.
 - split: the release's multiple_objects file holds 3-object moves and its multiple_rearrangements
   file "all the X"; both are named by content (>= 3 placements: multiple_rearrangements; forall:
@@ -24,6 +27,8 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
+import shutil
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,10 +39,11 @@ import orjson
 
 from langbench import __version__
 from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
-from langbench.episodes.symbolic import episode_goal, episode_symbols, fact_text, initial_facts
+from langbench.episodes.symbolic import episode_goal, episode_symbols, fact_text, initial_facts, type_members
+from langbench.errors import LangbenchError
 from langbench.importers.llarp_goal import GoalConverter, parse_call
-from langbench.importers.llarp_names import ReleaseFormatError, config_category, receptacle, type_name
-from langbench.importers.llarp_plan import rebuild_plan
+from langbench.importers.llarp_names import ReleaseFormatError, asset_stem, config_category, receptacle, type_name
+from langbench.importers.llarp_plan import optimal_plan, release_replay, release_skills
 from langbench.importers.unpickle import safe_load
 from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
 from langbench.logic.expr import atoms
@@ -61,7 +67,15 @@ class ImportedSplit:
     directory: Path
     episodes: int
     mapped_by: str  # "content" or "file name" or "--split"
-    inserted_steps: int
+    release_steps: int  # skills in the release's plans, summed over the episodes
+    plan_steps: int  # skills in ours
+    shortened: int  # episodes whose plan is shorter than the release's, replayed with its implicit navs and opens
+
+
+@dataclass(frozen=True)
+class FailedFile:
+    path: Path
+    error: LangbenchError
 
 
 def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
@@ -97,8 +111,8 @@ def _objects(raw: dict[str, Any], names: dict[int, str], transforms: np.ndarray)
         config = names[int(config_index)]
         category = config_category(config)
         if category is None:
-            raise ReleaseFormatError(f"object config {config!r} has no catalogue category")
-        instance = f"{config.removesuffix('.object_config.json')}_:{seen_config[config]:04d}"
+            raise ReleaseFormatError(f"asset {asset_stem(config)!r} is not in the release's object sets (llarp_object_sets.yaml)")
+        instance = f"{asset_stem(config)}_:{seen_config[config]:04d}"
         seen_config[config] += 1
         place = receptacle(resting.get(instance, ""))
         if place is None:
@@ -177,12 +191,20 @@ def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.n
         goal=to_json(goal), goal_pddl=to_pddl(goal), house_id=f"replicacad/{scene}",
         receptacles=receptacles, objects=objects, plan=[], subgoals=[], seed=[],
     )
-    plan = rebuild_plan(raw.get("subgoals") or [], start, ids, initial_facts(episode), episode_symbols(episode))
-    episode.plan = list(plan.skills)
-    episode.subgoals = [[fact_text(fact) for fact in step] for step in plan.subgoals]
+    initial, symbols = initial_facts(episode), episode_symbols(episode)
+    goal_places = frozenset(atom.args[0] for atom in atoms(goal) if atom.predicate == "robot_at")
+    episode.release_plan = list(release_skills(raw.get("subgoals") or [], start, ids, symbols.object_category,
+                                               {obj.id: obj.receptacle for obj in objects}, goal_places))
+    result = optimal_plan(goal, initial, symbols, type_members(episode, catalogue))
+    if not result.skills:
+        raise ReleaseFormatError(f"our planner finds no plan for the goal ({result.verdict.value})")
+    episode.plan = list(result.skills)
+    episode.subgoals = [[fact_text(fact) for fact in step] for step in result.subgoals]
+    replayed = release_replay(episode.release_plan, initial, symbols)
     detail = {"release_episode_id": str(raw.get("episode_id")),
               "instruct_id": str(raw.get("instruct_id")), "scene_id": str(raw["scene_id"]),
-              "release_plan_length": plan.release_steps, "plan_length": len(plan.skills), "inserted_steps": plan.inserted}
+              "release_plan_length": len(episode.release_plan), "release_replayed_length": len(replayed.skills),
+              "plan_length": len(episode.plan)}
     return episode, detail
 
 
@@ -203,47 +225,72 @@ def classify(path: Path, goals: list[Expr]) -> tuple[str, str]:
 
 def _write_split(directory: Path, split: str, episodes: list[Episode], source: Path, mapped_by: str,
                  details: list[dict[str, Any]], catalogue_path: Path) -> None:
-    directory.mkdir(parents=True)
-    shards = [write_shard(directory / f"{split}-{start // SHARD_SIZE:05d}.jsonl.gz", episodes[start:start + SHARD_SIZE])
-              for start in range(0, len(episodes), SHARD_SIZE)]
-    digest = hashlib.sha256(source.read_bytes()).hexdigest()
-    write_manifest(directory, Manifest(
-        langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=SHARD_SIZE, shards=shards,
-        template_digest=f"llarp-release:{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
-    ))
-    report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
-              "conventions": [" ".join(item.split()) for item in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
-    (directory / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
+    """Write shards, manifest and report into a temporary sibling, then rename it: never a half-written split."""
+    temporary = directory.with_name(f".{directory.name}.tmp-{os.getpid()}")
+    if temporary.exists():
+        shutil.rmtree(temporary)
+    temporary.mkdir(parents=True)
+    try:
+        shards = [write_shard(temporary / f"{split}-{start // SHARD_SIZE:05d}.jsonl.gz", episodes[start:start + SHARD_SIZE])
+                  for start in range(0, len(episodes), SHARD_SIZE)]
+        digest = hashlib.sha256(source.read_bytes()).hexdigest()
+        write_manifest(temporary, Manifest(
+            langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=SHARD_SIZE, shards=shards,
+            template_digest=f"llarp-release:{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
+        ))
+        report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
+                  "conventions": [" ".join(item.split()) for item in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
+        (temporary / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
+        temporary.rename(directory)
+    except BaseException:
+        shutil.rmtree(temporary, ignore_errors=True)
+        raise
 
 
-def import_llarp(files: list[Path], out: Path, split: str | None = None) -> list[ImportedSplit]:
-    """Convert each release file into `out/<split>/` (shards, manifest.json, llarp_import.json)."""
+def _convert_file(path: Path, catalogue: Catalogue) -> list[tuple[Episode, dict[str, Any]]]:
+    data = read_release(path)
+    names = {int(key): str(value) for key, value in data["idx_to_name"].items()}
+    transforms = np.asarray(data["all_transforms"])
+    converted = []
+    for index, raw in enumerate(data["all_eps"]):
+        try:
+            converted.append(convert_episode(raw, names, transforms, catalogue, index))
+        except ReleaseFormatError as exc:
+            raise ReleaseFormatError(exc.message, f"{path} episode {index}") from None
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+            raise ReleaseFormatError(f"malformed episode ({type(exc).__name__}: {exc})", f"{path} episode {index}") from None
+    return converted
+
+
+def import_file(path: Path, out: Path, catalogue: Catalogue, catalogue_path: Path, split: str | None = None) -> ImportedSplit:
+    """Convert one release file into `out/<split>/` (shards, manifest.json, llarp_import.json)."""
+    converted = _convert_file(path, catalogue)
+    name, how = (split, "--split") if split else classify(path, [episode_goal(e) for e, _ in converted])
+    directory = out / name
+    if directory.exists():
+        raise ReleaseFormatError("already exists; remove it or choose another --out", directory)
+    episodes, details = [], []
+    for episode, detail in converted:
+        episode.split, episode.episode_id = name, f"llarp-{name}-{episode.episode_id}"
+        episodes.append(episode)
+        details.append({"episode_id": episode.episode_id, **detail})
+    _write_split(directory, name, episodes, path, how, details, catalogue_path)
+    return ImportedSplit(name, directory, len(episodes), how, sum(d["release_plan_length"] for d in details),
+                         sum(d["plan_length"] for d in details),
+                         sum(d["plan_length"] < d["release_replayed_length"] for d in details))
+
+
+def import_llarp(files: list[Path], out: Path, split: str | None = None) -> tuple[list[ImportedSplit], list[FailedFile]]:
+    """Import each release file on its own: the good ones are written, every failure is returned with its error."""
     if split is not None and len(files) != 1:
         raise ReleaseFormatError("--split names the dataset of one file; give one file with it")
     catalogue_path = data_file("catalogue.yaml")
     catalogue = load_catalogue(catalogue_path)
     imported: list[ImportedSplit] = []
+    failed: list[FailedFile] = []
     for path in files:
-        data = read_release(path)
-        names = {int(key): str(value) for key, value in data["idx_to_name"].items()}
-        transforms = np.asarray(data["all_transforms"])
-        converted = []
-        for index, raw in enumerate(data["all_eps"]):
-            try:
-                converted.append(convert_episode(raw, names, transforms, catalogue, index))
-            except ReleaseFormatError as exc:
-                raise ReleaseFormatError(exc.message, f"{path} episode {index}") from None
-            except (KeyError, TypeError, ValueError, IndexError) as exc:
-                raise ReleaseFormatError(f"malformed episode ({type(exc).__name__}: {exc})", f"{path} episode {index}") from None
-        name, how = (split, "--split") if split else classify(path, [episode_goal(e) for e, _ in converted])
-        directory = out / name
-        if directory.exists():
-            raise ReleaseFormatError("already exists; remove it or choose another --out", directory)
-        episodes, details = [], []
-        for episode, detail in converted:
-            episode.split, episode.episode_id = name, f"llarp-{name}-{episode.episode_id}"
-            episodes.append(episode)
-            details.append({"episode_id": episode.episode_id, **detail})
-        _write_split(directory, name, episodes, path, how, details, catalogue_path)
-        imported.append(ImportedSplit(name, directory, len(episodes), how, sum(d["inserted_steps"] for d in details)))
-    return imported
+        try:
+            imported.append(import_file(path, out, catalogue, catalogue_path, split))
+        except LangbenchError as exc:
+            failed.append(FailedFile(path, exc))
+    return imported, failed

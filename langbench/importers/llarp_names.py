@@ -1,28 +1,24 @@
 """The release's names for objects and receptacles mapped to the langbench catalogue's names.
 
 Objects are YCB and ReplicaCAD asset configs ("016_pear.object_config.json", instances
-"016_pear_:0000"); receptacles are ReplicaCAD support surfaces ("receptacle_aabb_sink_kitchen_counter")
-or the push points of articulated furniture ("fridge_push_point"). The two tables were checked
+"016_pear_:0000"), each of a category by the release's own object sets (data/llarp_object_sets.yaml,
+copied from the release's dataset.yaml); receptacles are ReplicaCAD support surfaces ("receptacle_aabb_sink_kitchen_counter")
+or the push points of articulated furniture ("fridge_push_point"). The receptacle table was checked
 against the release's own instructions (for example "black table" names Tbl1).
 """
 
 from __future__ import annotations
 
-import re
+import functools
+from dataclasses import dataclass
+
+import yaml
 
 from langbench.errors import LangbenchError
+from langbench.resources import data_file
 
-# Asset name without its numeric prefix -> category.
-ASSET_CATEGORY: dict[str, str] = {
-    "tuna_fish_can": "can", "pudding_box": "box", "banana": "banana", "strawberry": "strawberry",
-    "apple": "apple", "lemon": "lemon", "peach": "peach", "pear": "pear", "orange": "orange", "plum": "plum",
-    "bleach_cleanser": "cleanser", "mug": "mug", "sponge": "sponge", "skillet_lid": "lid", "plate": "plate",
-    "spoon": "spoon", "knife": "knife", "spatula": "spatula", "power_drill": "drill", "scissors": "scissors",
-    "padlock": "padlock", "adjustable_wrench": "wrench", "phillips_screwdriver": "screwdriver",
-    "hammer": "hammer", "extra_large_clamp": "clamp", "tennis_ball": "ball", "cups": "cup",
-    "colored_wood_blocks": "block", "toy_airplane": "toy_airplane", "lego_duplo": "lego",
-    "rubiks_cube": "rubiks_cube", "frl_apartment_book": "book", "frl_apartment_bowl": "bowl",
-}
+OBJECT_SETS = "llarp_object_sets.yaml"
+CONFIG_SUFFIX = ".object_config.json"
 
 # Support surfaces and push points -> receptacle.
 RECEPTACLE: dict[str, str] = {
@@ -43,13 +39,30 @@ RECEPTACLE: dict[str, str] = {
 # Spellings the release's goals and entity lists use for category names.
 TYPE_ALIASES: dict[str, str] = {"rubriks_cube": "rubiks_cube"}
 
-_CONFIG = re.compile(r"^(?:\d{3}(?:-[a-z])?_)?(?P<asset>.+?)(?:_\d{2})?\.object_config\.json$")
+@dataclass(frozen=True)
+class ObjectSets:
+    """The release's category of every asset it uses, and its held-out categories, in catalogue names."""
+
+    asset_category: dict[str, str]  # asset config stem ('016_pear') -> category ('pear')
+    heldout: tuple[str, ...]
+
+
+@functools.cache
+def object_sets() -> ObjectSets:
+    """The release's object sets, read once from the packaged data/llarp_object_sets.yaml."""
+    raw = yaml.safe_load(data_file(OBJECT_SETS).read_text())
+    assets = {stem: type_name(category) for category, stems in raw["categories"].items() for stem in stems}
+    return ObjectSets(assets, tuple(type_name(category) for category in raw["heldout"]))
+
+
+def asset_stem(config: str) -> str:
+    """'016_pear.object_config.json' -> '016_pear'."""
+    return config.removesuffix(CONFIG_SUFFIX)
 
 
 def config_category(config: str) -> str | None:
-    """'016_pear.object_config.json' -> 'pear'; None for an asset the catalogue has no category for."""
-    match = _CONFIG.match(config)
-    return ASSET_CATEGORY.get(match.group("asset")) if match else None
+    """'016_pear.object_config.json' -> 'pear'; None for an asset the release's object sets do not list."""
+    return object_sets().asset_category.get(asset_stem(config))
 
 
 def type_name(release_type: str) -> str:

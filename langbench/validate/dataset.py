@@ -13,6 +13,7 @@ from langbench.errors import LangbenchError, ShardError
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
 from langbench.validate.layout import TRAIN, split_directories
+from langbench.validate.release import IMPORT_CHECKS, ReleaseAudit, check_imported_optimal, is_imported
 from langbench.validate.report import ValidationReport
 from langbench.world import Catalogue, load_catalogue
 
@@ -48,16 +49,18 @@ def _record(report: ValidationReport, name: str, episode: Episode, check: Callab
 
 def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationReport, options: ValidateOptions,
                    recheck: "PoseRecheck | None") -> None:
-    for name, check in EPISODE_CHECKS.items():
+    imported = is_imported(episode)
+    for name, check in (IMPORT_CHECKS if imported else EPISODE_CHECKS).items():
         _record(report, name, episode, lambda check=check: check(episode, catalogue))
     if options.replan:
-        _record(report, REPLAN_CHECK, episode, lambda: check_optimal(episode, catalogue))
+        replan = check_imported_optimal if imported else check_optimal
+        _record(report, REPLAN_CHECK, episode, lambda: replan(episode, catalogue))
     if recheck is not None:
         _record(report, PHYSICS_CHECK, episode, lambda: check_physics(episode, recheck))
 
 
 def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,
-                    hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None") -> None:
+                    hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None", audit: ReleaseAudit) -> None:
     manifest = read_manifest(directory)
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
@@ -79,7 +82,9 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
                 count += 1
                 schema.record(True, episode.episode_id)
                 _check_episode(episode, catalogue, report, options, recheck)
-                if split == TRAIN:
+                if is_imported(episode):
+                    audit.observe(episode, train=split == TRAIN)
+                elif split == TRAIN:
                     hygiene.observe_train(episode)
                 else:
                     hygiene.observe_eval(episode)
@@ -102,6 +107,7 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
     splits = split_directories(directory)
     report = ValidationReport()
     hygiene = SplitHygiene(catalogue, report)
+    audit = ReleaseAudit(catalogue, report)
     recheck = None
     if options.physics:
         from langbench.scenes.recheck import PoseRecheck
@@ -109,7 +115,7 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
         recheck = PoseRecheck(catalogue, options.mesh_dir)
     try:
         for split, path in splits.items():
-            _validate_split(split, path, catalogue, report, hygiene, options, recheck)
+            _validate_split(split, path, catalogue, report, hygiene, options, recheck, audit)
     finally:
         if recheck is not None:
             recheck.close()

@@ -24,9 +24,23 @@ class CheckTally:
 
 
 @dataclass
+class DefectTally:
+    """A check of imported data's own quality: every failing episode is kept, for an audit of the source."""
+
+    checked: int = 0
+    episodes: list[str] = field(default_factory=list)
+
+    def record(self, ok: bool, example: str) -> None:
+        self.checked += 1
+        if not ok:
+            self.episodes.append(example)
+
+
+@dataclass
 class ValidationReport:
     episodes: int = 0
     checks: dict[str, CheckTally] = field(default_factory=dict)
+    release_defects: dict[str, DefectTally] = field(default_factory=dict)  # imports only; not part of `ok`
 
     @property
     def ok(self) -> bool:
@@ -35,9 +49,16 @@ class ValidationReport:
     def tally(self, name: str) -> CheckTally:
         return self.checks.setdefault(name, CheckTally())
 
+    def defect(self, name: str) -> DefectTally:
+        return self.release_defects.setdefault(name, DefectTally())
+
     def to_json(self) -> dict[str, Any]:
-        return {
+        result = {
             "ok": self.ok,
             "episodes": self.episodes,
             "checks": {name: vars(tally) for name, tally in sorted(self.checks.items())},
         }
+        if self.release_defects:
+            result["release_defects"] = {name: {"checked": tally.checked, "failed": len(tally.episodes), "episodes": tally.episodes}
+                                         for name, tally in sorted(self.release_defects.items())}
+        return result
