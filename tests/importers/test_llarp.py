@@ -10,10 +10,10 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.logic import And, Atom, Exists, ForAll, Not, from_json
-from tests.importers.release_format import BLACK_TABLE, FRIDGE, SINK, SOFA, ReleaseBuilder, move
+from tests.importers.release_format import BLACK_TABLE, FRIDGE, SINK, SOFA, ReleaseBuilder, move, shared_seed
 from tests.validate.helpers import load_episodes
 
-RELEASE_SAMPLE = Path(__file__).resolve().parents[3] / "shared" / "seed" / "llarp_official_new_scenes.pickle"
+RELEASE_SAMPLE = shared_seed("llarp_official_new_scenes.pickle")
 PEAR, PEAR_1 = "016_pear.object_config.json", "016_pear_:0000"
 APPLE = "013_apple.object_config.json"
 OBJECTS = [("016_pear", "pear"), ("032_knife", "knife"), ("029_plate", "plate")]
@@ -107,9 +107,12 @@ def test_episode_fields_follow_the_release(tmp_path: Path) -> None:
     assert moved.plan == ["nav(black_table)", "pick(pear)", "nav(sink)", "place(sink)"]
     assert {r.name: r.opened for r in fridge.receptacles}["fridge"] and fridge.plan == ["nav(fridge)", "close(fridge)"]
     assert isinstance(from_json(removal.goal).children[1], Not)
-    assert removal.plan == ["nav(sink)", "pick(pear)", "nav(black_table)", "place(black_table)"]
+    # ours: the optimal plan, off the sink to the first receptacle; the release's kept as it gave it, placing from afar
+    assert removal.plan == ["nav(sink)", "pick(pear)", "nav(chair)", "place(chair)"]
+    assert removal.release_plan == ["nav(sink)", "pick(pear)", "place(black_table)"]
+    assert moved.release_plan == moved.plan and removal.subgoals[-1] == ["hand_empty", "on_top pear_1 chair"]
     details = json.loads((out / "new_scenes" / "llarp_import.json").read_text())["episode_details"]
-    assert [(d["release_plan_length"], d["inserted_steps"]) for d in details] == [(4, 0), (2, 0), (3, 1)]
+    assert [(d["release_plan_length"], d["release_replayed_length"], d["plan_length"]) for d in details] == [(4, 4, 4), (2, 2, 2), (3, 4, 4)]
     (every,) = load_episodes(out / "multiple_objects")
     assert [o.id for o in every.objects[:2]] == ["apple_1", "apple_2"]
     assert from_json(every.goal) == ForAll("?x", "apple", And((Atom("on_top", ("?x", "sofa")),)))
@@ -128,10 +131,17 @@ def test_the_real_release_sample_imports_and_validates(tmp_path: Path) -> None:
     out = tmp_path / "release"
     code, output = invoke("import-llarp", str(RELEASE_SAMPLE), "--out", str(out))
     assert code == 0 and output.startswith("new_scenes: 100 episodes")
-    code, output = invoke("validate", str(out), "--json")
-    assert code == 0 and json.loads(output)["checks"]["plan_replay"] == {"passed": 100, "failed": 0, "examples": []}
+    code, output = invoke("validate", str(out), "--replan", "--json")
+    report = json.loads(output)
+    assert code == 0 and report["ok"] and report["checks"]["plan_replay"] == {"passed": 100, "failed": 0, "examples": []}
+    assert report["checks"]["optimal_plan"]["passed"] == 100
+    assert {name: tally["failed"] for name, tally in report["release_defects"].items()} == {
+        "release_goal_false_at_start": 0, "release_plan_reaches_goal": 0}
     episodes = load_episodes(out / "new_scenes")
     assert sum({r.name: r.opened for r in e.receptacles}["fridge"] for e in episodes) == 5
     assert all(len(e.objects) == 35 for e in episodes)
     details = json.loads((out / "new_scenes" / "llarp_import.json").read_text())["episode_details"]
-    assert all(d["plan_length"] == d["release_plan_length"] + d["inserted_steps"] for d in details)
+    assert all(d["plan_length"] <= d["release_replayed_length"] for d in details)
+    assert sum(d["plan_length"] < d["release_replayed_length"] for d in details) == 39
+    code, output = invoke("evaluate", "--agent", "oracle", "--data", str(out), "--json")
+    assert code == 0 and json.loads(output)["splits"]["new_scenes"]["success_rate"] == 1.0
