@@ -97,7 +97,8 @@ def generate(
 def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None) -> None:
     """Check a split directory, or every split under a dataset root: checksums, schema, plans, entities, split hygiene.
 
-    Exits 1 when any check fails.
+    Exits 1 when any check fails. Episodes imported from the LLaRP release also get the release's own
+    defects, reported apart under release_* names with every episode id; those do not fail validation.
     """
     from langbench.validate import ValidateOptions, validate_dataset
 
@@ -278,7 +279,7 @@ def import_llarp(files: tuple[Path, ...], out: Path, split: str | None, as_json:
         emit_json({"imported": [{**vars(i), "directory": str(i.directory)} for i in imported],
                    "failed": [{"file": str(f.path), "error": str(f.error)} for f in failed]})
     for item in imported if not as_json else ():
-        click.echo(f"{item.split}: {item.episodes} episodes -> {item.directory} (named by {item.mapped_by}; plans: "
+        click.echo(f"{item.split}: {item.episodes} episodes -> {item.directory} (named by {item.mapped_by}; our optimal plans "
                    f"{item.plan_steps} skills, the release's {item.release_steps}; {item.shortened} shorter than the release's replayed)")
     for failure in failed:
         click.echo(f"error: {failure.error}", err=True)

@@ -45,7 +45,7 @@ from langbench.importers.llarp_goal import GoalConverter, parse_call
 from langbench.importers.llarp_names import ReleaseFormatError, asset_stem, config_category, receptacle, type_name
 from langbench.importers.llarp_plan import optimal_plan, release_replay, release_skills
 from langbench.importers.unpickle import safe_load
-from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
+from langbench.logic import And, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
 from langbench.logic.expr import atoms
 from langbench.resources import data_file
 from langbench.world import Catalogue, load_catalogue

@@ -15,6 +15,8 @@ release did wrong is reported here under its own check names, with every episode
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
@@ -75,30 +77,35 @@ class ReleaseAudit:
         self.train_houses: set[str] = set()
         self.saw_train = False
 
-    def _record(self, name: str, episode: Episode, problem: str | None) -> None:
+    def _record(self, name: str, episode: Episode, check: Callable[[], "str | None"]) -> None:
+        try:
+            problem = check()
+        except (LangbenchError, KeyError, ValueError) as exc:
+            problem = f"cannot check: {type(exc).__name__}: {exc}"
         self.report.defect(name).record(problem is None, f"{episode.episode_id}: {problem}")
 
     def observe(self, episode: Episode, train: bool) -> None:
-        try:
-            self._record(GOAL_FALSE_AT_START, episode,
-                         "goal already true at the start" if _goal_true_at_start(episode, self.catalogue) else None)
-            self._record(PLAN_REACHES_GOAL, episode, self._plan_problem(episode))
-            if train:
-                targets = heldout_targets(episode, self.catalogue)
-                self._record(HELDOUT, episode, f"held-out target {', '.join(sorted(targets))}" if targets else None)
-        except (LangbenchError, KeyError, ValueError) as exc:
-            self._record(PLAN_REACHES_GOAL, episode, f"cannot check: {type(exc).__name__}: {exc}")
+        self._record(GOAL_FALSE_AT_START, episode, lambda: self._start_problem(episode))
+        self._record(PLAN_REACHES_GOAL, episode, lambda: self._plan_problem(episode))
         if train:
+            self._record(HELDOUT, episode, lambda: self._heldout_problem(episode))
             self.saw_train = True
             repeated = episode.instruction in self.train_instructions
-            self._record(TRAIN_DISTINCT, episode, f"repeats {episode.instruction!r}" if repeated else None)
+            self._record(TRAIN_DISTINCT, episode, lambda: f"repeats {episode.instruction!r}" if repeated else None)
             self.train_instructions.add(episode.instruction)
             self.train_houses.add(episode.house_id)
         elif self.saw_train:
             seen = episode.instruction in self.train_instructions
-            self._record(INSTRUCTIONS_UNSEEN, episode, f"train instruction {episode.instruction!r}" if seen else None)
+            self._record(INSTRUCTIONS_UNSEEN, episode, lambda: f"train instruction {episode.instruction!r}" if seen else None)
             house = episode.house_id in self.train_houses
-            self._record(HOUSES_UNSEEN, episode, f"house {episode.house_id} is a train house" if house else None)
+            self._record(HOUSES_UNSEEN, episode, lambda: f"house {episode.house_id} is a train house" if house else None)
+
+    def _start_problem(self, episode: Episode) -> str | None:
+        return "goal already true at the start" if _goal_true_at_start(episode, self.catalogue) else None
+
+    def _heldout_problem(self, episode: Episode) -> str | None:
+        targets = heldout_targets(episode, self.catalogue)
+        return f"held-out target {', '.join(sorted(targets))}" if targets else None
 
     def _plan_problem(self, episode: Episode) -> str | None:
         replayed = release_replay(episode.release_plan or [], initial_facts(episode), episode_symbols(episode))
