@@ -4,8 +4,9 @@ The release keeps, for each step of its plan, the facts true after it; the skill
 what changed: a new holding(o) is a pick, holding(o) turning into on_top(o, r) a place on r, a
 new opened_/closed_fridge an open or close, and anything else a navigation. The release's robot
 reaches every receptacle near its base, so a navigation there stands near several: it is read as
-the receptacle the next manipulation acts at, else the one the goal sends the robot to, else the
-first it stands near.
+the receptacle the next manipulation acts at when it stands near that one or the manipulation comes
+right after it, else the one among them the goal sends the robot to, else the first it stands near
+(standing near none: the next manipulation's receptacle, else where it was).
 
 - release_skills: the release's plan, one skill per release step, nothing added (Episode.release_plan).
 - release_replay: that plan with what the release's robot does without a skill of its own made
@@ -70,6 +71,7 @@ def release_skills(subgoals: Sequence[Sequence[str]], start: Sequence[str], obje
     steps = release_steps(subgoals, start)
     where = dict(resting)
     held: str | None = None
+    previous: str | None = None  # where the last navigation went
     skills: list[str] = []
 
     def acts_at(step: tuple[str, ...], index: int) -> str | None:
@@ -81,11 +83,14 @@ def release_skills(subgoals: Sequence[Sequence[str]], start: Sequence[str], obje
         if step[0] == "nav":
             candidates = [name for name in map(receptacle, step[1:]) if name]
             upcoming = next(((i, s) for i, s in enumerate(steps[index + 1:], start=index + 1) if s[0] != "nav"), None)
+            wanted = acts_at(upcoming[1], upcoming[0]) if upcoming else None
             goal_side = [name for name in candidates if name in goal_places]
-            target = (acts_at(upcoming[1], upcoming[0]) if upcoming else None) or next(iter(goal_side + candidates), None)
+            reached = wanted is not None and (wanted in candidates or upcoming[0] == index + 1)  # type: ignore[index]
+            target = wanted if reached else next(iter(goal_side + candidates), wanted or previous)
             if target is None:
                 raise ReleaseFormatError(f"plan step {index + 1} navigates near no receptacle langbench models")
             skills.append(f"nav({target})")
+            previous = target
         elif step[0] == "pick":
             held = objects.get(step[1])
             if held is None:

@@ -174,3 +174,20 @@ def test_generated_episodes_have_no_release_plan_field(tmp_path: Path) -> None:
     path = tmp_path / "generated.jsonl.gz"
     path.write_bytes(encode_shard([episode]))
     assert [e.release_plan for e in read_shard(path)] == [None]
+
+
+def test_a_release_plan_with_a_detour_is_kept_while_ours_is_optimal(tmp_path: Path) -> None:
+    builder = ReleaseBuilder()
+    pear = f"{PEAR}_:0000"
+    builder.episode(
+        "Put the pear in the sink.", [(f"{PEAR}.object_config.json", BLACK_TABLE)],
+        {"expr_type": "AND", "quantifier": "EXISTS", "inputs": [{"name": "X", "expr_type": "pear"}], "sub_exprs": [f"on_top(X, {SINK})"]},
+        [[f"robot_at({SOFA})"], [f"robot_at({BLACK_TABLE})"], [f"holding({pear})", f"robot_at({BLACK_TABLE})"],
+         [f"holding({pear})", f"robot_at({SINK})"], [f"on_top({pear},{SINK})", f"robot_at({SINK})"]], {"target_object_name": "pear"})
+    out = tmp_path / "out"
+    code, output = invoke("import-llarp", str(builder.write(tmp_path / "new_scenes.pickle")), "--out", str(out))
+    assert code == 0 and "our optimal plans 4 skills, the release's 5; 1 shorter than the release's replayed" in output
+    (episode,) = load_episodes(out / "new_scenes")
+    assert episode.release_plan == ["nav(sofa)", "nav(black_table)", "pick(pear)", "nav(sink)", "place(sink)"]
+    assert episode.plan == ["nav(black_table)", "pick(pear)", "nav(sink)", "place(sink)"]
+    assert episode.subgoals == [["robot_at black_table"], ["holding pear_1"], ["robot_at sink"], ["hand_empty", "on_top pear_1 sink"]]
