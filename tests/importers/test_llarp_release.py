@@ -14,6 +14,7 @@ from langbench.episodes import read_shard
 from langbench.episodes.shards import encode_shard
 from langbench.importers.llarp_names import OBJECT_SETS, object_sets
 from langbench.resources import data_file
+from langbench.world import load_catalogue
 from tests.importers.release_format import BLACK_TABLE, SINK, SOFA, ReleaseBuilder, move, shared_seed
 from tests.validate.helpers import load_episodes
 
@@ -57,6 +58,8 @@ def test_object_sets_use_catalogue_names() -> None:
     assert sets.asset_category["077_rubiks_cube"] == "rubiks_cube" and sets.asset_category["072-c_toy_airplane"] == "toy_airplane"
     assert sets.heldout == ("mug", "orange", "lid", "toy_airplane", "wrench")
     assert {sets.asset_category[stem] for stem in VARIANTS} == set(VARIANTS.values())
+    assert set(sets.asset_category.values()) == set(load_catalogue().categories)
+    assert sets.heldout == load_catalogue().heldout_categories
 
 
 def test_every_asset_variant_imports_as_its_category(tmp_path: Path) -> None:
@@ -191,3 +194,13 @@ def test_a_release_plan_with_a_detour_is_kept_while_ours_is_optimal(tmp_path: Pa
     assert episode.release_plan == ["nav(sofa)", "nav(black_table)", "pick(pear)", "nav(sink)", "place(sink)"]
     assert episode.plan == ["nav(black_table)", "pick(pear)", "nav(sink)", "place(sink)"]
     assert episode.subgoals == [["robot_at black_table"], ["holding pear_1"], ["robot_at sink"], ["hand_empty", "on_top pear_1 sink"]]
+
+
+def test_import_json_lists_what_was_imported_and_what_failed(tmp_path: Path) -> None:
+    good = moves(tmp_path / "new_scenes.pickle", {PEAR: "pear"})
+    broken = moves(tmp_path / "rephrasing.pickle", {"099_teapot": "pear"})
+    result = CliRunner().invoke(cli, ["import-llarp", str(good), str(broken), "--out", str(tmp_path / "out"), "--json"])
+    report = json.loads(result.stdout)
+    assert result.exit_code == 1 and [item["split"] for item in report["imported"]] == ["new_scenes"]
+    assert report["imported"][0]["plan_steps"] == 4 and report["failed"][0]["file"] == str(broken)
+    assert "099_teapot" in report["failed"][0]["error"]
