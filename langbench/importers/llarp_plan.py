@@ -82,10 +82,10 @@ def release_skills(subgoals: Sequence[Sequence[str]], start: Sequence[str], obje
     for index, step in enumerate(steps):
         if step[0] == "nav":
             candidates = [name for name in map(receptacle, step[1:]) if name]
-            upcoming = next(((i, s) for i, s in enumerate(steps[index + 1:], start=index + 1) if s[0] != "nav"), None)
-            wanted = acts_at(upcoming[1], upcoming[0]) if upcoming else None
+            after = next((i for i in range(index + 1, len(steps)) if steps[i][0] != "nav"), None)
+            wanted = acts_at(steps[after], after) if after is not None else None
             goal_side = [name for name in candidates if name in goal_places]
-            reached = wanted is not None and (wanted in candidates or upcoming[0] == index + 1)  # type: ignore[index]
+            reached = wanted is not None and (wanted in candidates or after == index + 1)
             target = wanted if reached else next(iter(goal_side + candidates), wanted or previous)
             if target is None:
                 raise ReleaseFormatError(f"plan step {index + 1} navigates near no receptacle langbench models")
