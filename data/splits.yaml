@@ -2,24 +2,44 @@
 # families whose `dataset` is listed, its houses from a house set (train houses are never used
 # by an evaluation split except Train itself), and its objects from a category set
 # (training: the 28 training categories; heldout: the 5 Novel Objects categories; all).
-# `instructions: disjoint_from_train` draws train-family instructions that the train split
-# never uses (New Scenes). Add a split by adding an entry, in this file or in your own file
-# passed with `langbench generate --splits-file FILE`.
+# `mix` weighs task types (each family's `type:`); a type's families share its weight equally,
+# a type left out gets no episodes; without a mix every family weighs the same.
+# `instructions`: `any` draws sentences freely; `spread` uses every sentence of a family before
+# any repeats, and spreads repeats evenly; `distinct` never repeats a sentence (families that run
+# out give their share to others; the manifest records how the mix moved); `disjoint_from_train`
+# spreads over the sentences the train split never uses (New Scenes).
+# Add a split by adding an entry, in this file or in your own file passed with
+# `langbench generate --splits-file FILE`.
 splits:
   train:
     datasets: [train]
     houses: train
     categories: training
     episodes: 150000
-    instructions: distinct
+    instructions: spread
+    # The paper's nine train template types, sampled alike (container variants count under the
+    # move they extend).
+    mix: &paper_mix
+      move_from_to: 1
+      move_to: 1
+      move_off: 1
+      move_two: 1
+      swap: 1
+      close: 1
+      open: 1
+      go_to: 1
+      find: 1
   new_scenes:
     datasets: [train]
     houses: test
     categories: training
     instructions: disjoint_from_train
+    mix: *paper_mix
   rephrasing:
     datasets: [rephrasing]
     houses: test
+    instructions: spread
+    mix: *paper_mix
   referring_expressions:
     datasets: [referring_expressions]
     houses: test
@@ -36,9 +56,13 @@ splits:
     datasets: [multiple_rearrangements]
     houses: test
   novel_objects:
-    datasets: [novel_objects]
+    # The train split's single-object pick-and-place families, with held-out categories as the
+    # objects: the object is the only new thing.
+    datasets: [train]
     houses: test
-    categories: all
+    categories: heldout
+    instructions: spread
+    mix: {move_from_to: 1, move_to: 1}
   multiple_objects:
     datasets: [multiple_objects]
     houses: test

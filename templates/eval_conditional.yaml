@@ -3,6 +3,7 @@
 templates:
   - family: conditional_open
     dataset: conditional_instructions
+    type: conditional
     description: If the container is open move the first object, otherwise the second; the other stays put.
     placeholders:
       container: {type: container}
@@ -33,6 +34,7 @@ templates:
 
   - family: conditional_closed
     dataset: conditional_instructions
+    type: conditional
     description: If the container is closed move the first object, otherwise the second; the other stays put.
     placeholders:
       container: {type: container}

@@ -2,6 +2,7 @@
 templates:
   - family: context_bring
     dataset: context
+    type: move_to
     description: Put on a surface the object a situation calls for; its source is hidden.
     placeholders:
       object: {type: pickable_object, refer: use}
@@ -23,6 +24,7 @@ templates:
 
   - family: context_hold
     dataset: context
+    type: find
     description: Find and hold the object a situation calls for.
     placeholders:
       object: {type: pickable_object, refer: use}

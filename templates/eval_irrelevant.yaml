@@ -2,6 +2,7 @@
 templates:
   - family: distractor_move_hidden_source
     dataset: irrelevant_text
+    type: move_to
     description: Move an object to a surface; a sentence names another object where it really lies.
     placeholders:
       object: {type: pickable_object}
@@ -26,6 +27,7 @@ templates:
 
   - family: distractor_move_named_source
     dataset: irrelevant_text
+    type: move_from_to
     description: Move an object between named surfaces; a sentence names another object where it really lies.
     placeholders:
       object: {type: pickable_object}

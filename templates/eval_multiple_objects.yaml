@@ -2,6 +2,7 @@
 templates:
   - family: all_to_surface
     dataset: multiple_objects
+    type: move_all
     description: Every instance of a category goes to one surface.
     placeholders:
       object: {type: pickable_object}
@@ -25,6 +26,7 @@ templates:
 
   - family: all_into_container
     dataset: multiple_objects
+    type: move_all
     description: Every instance of a category goes inside one container.
     placeholders:
       object: {type: pickable_object}

@@ -2,6 +2,7 @@
 templates:
   - family: three_to_one
     dataset: multiple_rearrangements
+    type: move_three
     description: Move three objects of different categories to one surface; sources are hidden.
     placeholders:
       first: {type: pickable_object}
@@ -29,6 +30,7 @@ templates:
 
   - family: three_to_three
     dataset: multiple_rearrangements
+    type: move_three
     description: Move three objects to three different surfaces; sources are hidden.
     placeholders:
       first: {type: pickable_object}

@@ -2,6 +2,7 @@
 templates:
   - family: refer_move_hidden_source
     dataset: referring_expressions
+    type: move_to
     description: Move an object described by appearance to a surface; its source is hidden.
     placeholders:
       object: {type: pickable_object, refer: appearance}
@@ -23,6 +24,7 @@ templates:
 
   - family: refer_move_named_source
     dataset: referring_expressions
+    type: move_from_to
     description: Move an object described by appearance from a named surface to another.
     placeholders:
       object: {type: pickable_object, refer: appearance}
@@ -44,6 +46,7 @@ templates:
 
   - family: refer_find_and_hold
     dataset: referring_expressions
+    type: find
     description: Find and hold an object described by appearance.
     placeholders:
       object: {type: pickable_object, refer: appearance}

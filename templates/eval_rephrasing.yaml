@@ -1,7 +1,9 @@
-# Instruction Rephrasing: train goals in words never used in training (nouns reordered, other verbs).
+# Instruction Rephrasing: train goals in words never used in training (nouns reordered, other verbs);
+# every train task type has a family here, so the split can follow train's mix.
 templates:
   - family: rephrase_move_named_source
     dataset: rephrasing
+    type: move_from_to
     description: The goal of move_named_source, said differently.
     placeholders:
       object: {type: pickable_object}
@@ -23,6 +25,7 @@ templates:
 
   - family: rephrase_move_hidden_source
     dataset: rephrasing
+    type: move_to
     description: The goal of move_hidden_source, said differently.
     placeholders:
       object: {type: pickable_object}
@@ -44,6 +47,7 @@ templates:
 
   - family: rephrase_two_to_one_hidden
     dataset: rephrasing
+    type: move_two
     description: The goal of two_to_one_hidden, nouns in the other order and other verbs.
     placeholders:
       first: {type: pickable_object}
@@ -68,6 +72,7 @@ templates:
 
   - family: rephrase_swap_objects
     dataset: rephrasing
+    type: swap
     description: The goal of swap_objects, said differently.
     placeholders:
       first: {type: pickable_object}
@@ -88,3 +93,95 @@ templates:
       - "Transpose the {second} on the {second_place} and the {first} on the {first_place}."
       - "Reverse the spots of the {first} on the {first_place} and the {second} on the {second_place}."
       - "Shuffle the {second} from the {second_place} over to the {first_place} and the {first} from the {first_place} over to the {second_place}."
+
+  - family: rephrase_clear_from_surface
+    dataset: rephrasing
+    type: move_off
+    description: The goal of clear_from_surface, said differently.
+    placeholders:
+      object: {type: pickable_object}
+      surface: {type: surface}
+    starts:
+      - {object: object, at: surface}
+    goal: "(not (exists (?x - {object}) (on_top ?x {surface})))"
+    phrasings:
+      - "From the {surface}, shift the {object} away."
+      - "The {surface} should end up without the {object} on it."
+      - "Lift away the {object} that rests on the {surface}."
+      - "Off the {surface} with the {object}, please."
+      - "Relieve the {surface} of the {object}."
+      - "Haul the {object} away from the {surface}."
+      - "Rid the {surface} of the {object}."
+      - "On the {surface} sits the {object}; clear it away."
+
+  - family: rephrase_close_container
+    dataset: rephrasing
+    type: close
+    description: The goal of close_container, said differently.
+    placeholders:
+      container: {type: container}
+    start_open: {container: 1.0}
+    goal: "(closed {container})"
+    phrasings:
+      - "Shut the door of the {container}, please."
+      - "The {container} was left ajar; seal it."
+      - "Swing the {container} closed."
+      - "See to it that the {container} is shut."
+      - "Ease the {container} closed."
+      - "The {container} is standing open. Fix that."
+      - "Seal up the {container}."
+      - "Nudge the {container} shut."
+
+  - family: rephrase_open_container
+    dataset: rephrasing
+    type: open
+    description: The goal of open_container, said differently.
+    placeholders:
+      container: {type: container}
+    goal: "(opened {container})"
+    phrasings:
+      - "Unseal the {container}."
+      - "Crack the {container} open."
+      - "The {container} needs to be opened."
+      - "Throw the {container} open."
+      - "Ease the {container} open."
+      - "See to it that the {container} is open."
+      - "Pry the {container} open, please."
+      - "Have the {container} standing open."
+
+  - family: rephrase_go_to_receptacle
+    dataset: rephrasing
+    type: go_to
+    description: The goal of go_to_receptacle, said differently.
+    placeholders:
+      receptacle: {type: receptacle}
+    goal: "(robot_at {receptacle})"
+    phrasings:
+      - "Travel to the {receptacle}."
+      - "Proceed to the {receptacle}."
+      - "The {receptacle} is where you should be."
+      - "Position yourself at the {receptacle}."
+      - "Approach the {receptacle}."
+      - "Over to the {receptacle}, please."
+      - "Find your way to the {receptacle}."
+      - "Park yourself beside the {receptacle}."
+
+  - family: rephrase_find_and_hold
+    dataset: rephrasing
+    type: find
+    description: The goal of find_and_hold, said differently.
+    placeholders:
+      object: {type: pickable_object}
+      source: {type: receptacle, hidden: true}
+    starts:
+      - {object: object, at: source}
+    goal: "(exists (?x - {object}) (holding ?x))"
+    phrasings:
+      - "Track down {object:a} and keep hold of it."
+      - "Seize the {object}."
+      - "Hunt for {object:a} and clutch it."
+      - "Take hold of the {object}."
+      - "Keep {object:a} in your gripper."
+      - "Lift {object:a} and keep it."
+      - "Scout out the {object}, then grasp it."
+      - "Have the {object} in your hand."

@@ -2,6 +2,7 @@
 templates:
   - family: spatial_target
     dataset: spatial_relationships
+    type: move_to
     description: Move an object to a surface named by its neighbour; the source is hidden.
     placeholders:
       object: {type: pickable_object}
@@ -23,6 +24,7 @@ templates:
 
   - family: spatial_source
     dataset: spatial_relationships
+    type: move_from_to
     description: Move an object from a surface named by its neighbour to a named surface.
     placeholders:
       object: {type: pickable_object}
@@ -44,6 +46,7 @@ templates:
 
   - family: spatial_go_to
     dataset: spatial_relationships
+    type: go_to
     description: Go to a receptacle named by its neighbour.
     placeholders:
       receptacle: {type: receptacle, refer: position}

@@ -2,6 +2,7 @@
 templates:
   - family: open_container
     dataset: train
+    type: open
     description: Open a container that starts closed.
     placeholders:
       container: {type: container}
@@ -21,6 +22,7 @@ templates:
 
   - family: close_container
     dataset: train
+    type: close
     description: Close a container that starts open.
     placeholders:
       container: {type: container}
@@ -41,6 +43,7 @@ templates:
 
   - family: store_and_leave_open
     dataset: train
+    type: move_to
     description: Put an object inside a container and leave the container open.
     placeholders:
       object: {type: pickable_object}
@@ -64,6 +67,7 @@ templates:
 
   - family: take_out_and_close
     dataset: train
+    type: move_from_to
     description: An object lies in an open container; move it to a surface, then close the container.
     placeholders:
       object: {type: pickable_object}

@@ -2,6 +2,7 @@
 templates:
   - family: move_named_source
     dataset: train
+    type: move_from_to
     description: Move one object from a named surface to another surface.
     placeholders:
       object: {type: pickable_object}
@@ -26,6 +27,7 @@ templates:
 
   - family: move_hidden_source
     dataset: train
+    type: move_to
     description: Move one object to a surface; the agent must find where it is.
     placeholders:
       object: {type: pickable_object}
@@ -51,6 +53,7 @@ templates:
 
   - family: move_into_container
     dataset: train
+    type: move_to
     description: Put one object inside a container, which starts closed.
     placeholders:
       object: {type: pickable_object}
@@ -74,6 +77,7 @@ templates:
 
   - family: move_out_of_container
     dataset: train
+    type: move_from_to
     description: An object starts inside a closed container; take it out onto a surface.
     placeholders:
       object: {type: pickable_object}

@@ -2,6 +2,7 @@
 templates:
   - family: go_to_receptacle
     dataset: train
+    type: go_to
     description: Navigate to a receptacle.
     placeholders:
       receptacle: {type: receptacle}
@@ -21,6 +22,7 @@ templates:
 
   - family: find_and_hold
     dataset: train
+    type: find
     description: Find an object (on a surface or in a closed container) and hold it.
     placeholders:
       object: {type: pickable_object}

@@ -1,23 +1,24 @@
-# Removal: after the episode no instance of the category may be left on the surface.
+# Removal: one object, the only one of its category, must leave the surface (no 'every'/'each': train never says 'for all').
 templates:
   - family: clear_from_surface
     dataset: train
-    description: One or two objects of a category lie on a surface; none may be left there.
+    type: move_off
+    description: An object lies on a surface (the only one of its category in the house); it must not stay there.
     placeholders:
       object: {type: pickable_object}
       surface: {type: surface}
     starts:
-      - {object: object, at: surface, count: [1, 2]}
+      - {object: object, at: surface}
     goal: "(not (exists (?x - {object}) (on_top ?x {surface})))"
     phrasings:
-      - "Make sure no {object} is left on the {surface}."
-      - "Leave no {object:plural} on the {surface}."
-      - "Clear every {object} off the {surface}."
-      - "Remove any {object:plural} from the {surface}."
-      - "Clear the {surface} of {object:plural}."
-      - "Get rid of any {object:plural} lying on the {surface}."
-      - "I don't want any {object:plural} on the {surface}."
-      - "The {surface} should have no {object:plural} on it."
-      - "Take each {object} off the {surface}."
-      - "No {object} should stay on the {surface}."
-      - "See that there are no {object:plural} left on the {surface}."
+      - "Move the {object} off the {surface}."
+      - "Take the {object} off the {surface}."
+      - "Get the {object} off the {surface}."
+      - "Remove the {object} from the {surface}."
+      - "Pick the {object} up off the {surface}."
+      - "The {object} should not be on the {surface}."
+      - "Clear the {object} off the {surface}."
+      - "I don't want the {object} on the {surface}."
+      - "Lift the {object} off the {surface}."
+      - "Please move the {object} away from the {surface}."
+      - "Could you take the {object} off the {surface}?"

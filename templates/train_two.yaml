@@ -2,6 +2,7 @@
 templates:
   - family: two_to_one_hidden
     dataset: train
+    type: move_two
     description: Move two objects of different categories to the same surface; sources are hidden.
     placeholders:
       first: {type: pickable_object}
@@ -29,6 +30,7 @@ templates:
 
   - family: two_to_one_named
     dataset: train
+    type: move_two
     description: Move two objects from one named surface to another.
     placeholders:
       first: {type: pickable_object}
@@ -55,6 +57,7 @@ templates:
 
   - family: two_to_two_hidden
     dataset: train
+    type: move_two
     description: Move two objects to two different surfaces; sources are hidden.
     placeholders:
       first: {type: pickable_object}
@@ -83,6 +86,7 @@ templates:
 
   - family: two_to_two_named_source
     dataset: train
+    type: move_two
     description: Two objects start on one named surface and go to two different surfaces.
     placeholders:
       first: {type: pickable_object}
@@ -110,6 +114,7 @@ templates:
 
   - family: swap_objects
     dataset: train
+    type: swap
     description: Two objects on two surfaces change places.
     placeholders:
       first: {type: pickable_object}

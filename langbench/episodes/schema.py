@@ -65,6 +65,18 @@ class ShardInfo(BaseModel):
     bytes: int
 
 
+class SplitMix(BaseModel):
+    """How a split's episodes are spread over task types and families: asked for, and scheduled."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    instructions: str = Field(description="the split's instruction policy: any, spread, distinct or disjoint_from_train")
+    declared: dict[str, float] = Field(description="task type -> share of episodes the split's mix asks for")
+    family_types: dict[str, str] = Field(description="family -> its task type")
+    scheduled: dict[str, int] = Field(description="family -> episodes it got (differs from declared when distinct sentences run out)")
+    sentences: dict[str, int] | None = Field(default=None, description="family -> distinct sentences it offers this split (None: drawn freely)")
+
+
 class Manifest(BaseModel):
     """What a dataset directory holds and how it was made."""
 
@@ -82,4 +94,5 @@ class Manifest(BaseModel):
     meshes_digest: str | None = Field(default=None, description="sha256 of the real-mesh directory, if one replaced the primitives")
     action_space: list[str] = Field(default_factory=list, description="skill of each Discrete action index, the same in every episode")
     rejections: dict[str, int] = Field(default_factory=dict)
+    mix: SplitMix | None = Field(default=None, description="task types and families of the split, asked for and scheduled")
     timings: dict[str, float] = Field(default_factory=dict)

@@ -19,7 +19,7 @@ from langbench.episodes.symbolic import episode_symbols, fact_text, initial_fact
 from langbench.errors import LangbenchError, Rejection
 from langbench.grounding import GroundedTask, GroundingContext, ground_template
 from langbench.logic import to_json, to_pddl
-from langbench.pipeline.schedule import InstructionSchedule
+from langbench.pipeline.schedule import InstructionSchedule, family_weights
 from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
@@ -88,15 +88,16 @@ class SplitPlan:
         """Every distinct instruction string the split's families can produce, per family, in a fixed order."""
         return library_space(self.templates, self.catalogue, self.categories)
 
-    def schedule(self, total: int) -> InstructionSchedule | None:
-        """The instruction of each episode for distinct-instruction splits; None when the split draws freely."""
+    def schedule(self, total: int) -> InstructionSchedule:
+        """The family of each episode by the split's mix, and its sentence unless the split draws sentences freely."""
         policy = self.spec.instructions
-        if policy is InstructionPolicy.ANY:
-            return None
         pool = zlib.crc32(("|".join(sorted(self.spec.datasets)) + "|" + self.spec.categories.value).encode())
-        return InstructionSchedule(
-            self.space.families, self.seed, pool, total, held_back=policy is InstructionPolicy.DISJOINT_FROM_TRAIN
-        )
+        try:
+            weights = family_weights(self.templates, self.spec.weights)
+        except LangbenchError as exc:
+            raise LangbenchError(f"split {self.spec.name!r}: {exc}") from None
+        spaces = None if policy is InstructionPolicy.ANY else self.space.families
+        return InstructionSchedule(self.templates, tuple(weights), policy, self.seed, pool, total, spaces)
 
 
 @dataclass(frozen=True)
@@ -112,24 +113,21 @@ def draft_episode(
     plan: SplitPlan,
     world: World,
     rng: np.random.Generator,
-    choice: tuple[Template, int, dict[str, str]] | None = None,
+    choice: tuple[Template, int | None, dict[str, str] | None],
     mesh_dir: str | None = None,
 ) -> Draft:
     """Ground an instruction and propose where its objects and the clutter go, or Rejection (no room).
 
-    `choice` fixes the template, phrasing and shown entities (distinct-instruction splits);
-    without it the template and everything else is drawn from `rng`. `mesh_dir` holds real
+    `choice` fixes the template and, unless they are None (splits drawing sentences freely), the
+    phrasing and shown entities; everything else is drawn from `rng`. `mesh_dir` holds real
     meshes that replace the primitive object shapes. This is all the episode draws from `rng`.
     """
     catalogue = world.catalogue
     house = plan.houses[int(rng.integers(len(plan.houses)))]
     context = GroundingContext(receptacles=tuple(house.receptacles), neighbours=receptacle_neighbours(house))
-    if choice is None:
-        template = plan.templates[int(rng.integers(len(plan.templates)))]
-        task = ground_template(template, catalogue, rng, plan.categories, context)
-    else:
-        template, phrasing_index, binding = choice
-        task = ground_template(template, catalogue, rng, plan.categories, context, choice=(phrasing_index, binding))
+    template, phrasing_index, binding = choice
+    fixed = None if phrasing_index is None or binding is None else (phrasing_index, binding)
+    task = ground_template(template, catalogue, rng, plan.categories, context, choice=fixed)
     clutter_pool = [c for c in catalogue.training_categories if c not in task.avoid_in_clutter]
     low, high = plan.spec.clutter
     proposals = propose(house, catalogue, task.requests, clutter_pool, int(rng.integers(low, high + 1)), rng,

@@ -22,7 +22,7 @@ import numpy as np
 from pydantic import BaseModel
 
 from langbench import __version__
-from langbench.episodes import Episode, Manifest, ShardInfo, write_manifest
+from langbench.episodes import Episode, Manifest, ShardInfo, SplitMix, write_manifest
 from langbench.episodes.shards import atomic_write, encode_shard, sha256_file
 from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.executors import ExecutorKind, run_jobs
@@ -86,7 +86,7 @@ def _world() -> World:
 
 
 _PLANS: dict[tuple[SplitSpec, int], SplitPlan] = {}
-_SCHEDULES: dict[tuple[SplitSpec, int, int], InstructionSchedule | None] = {}
+_SCHEDULES: dict[tuple[SplitSpec, int, int], InstructionSchedule] = {}
 
 
 def _plan(spec: SplitSpec, seed: int) -> SplitPlan:
@@ -96,7 +96,7 @@ def _plan(spec: SplitSpec, seed: int) -> SplitPlan:
     return _PLANS[(spec, seed)]
 
 
-def _schedule(spec: SplitSpec, seed: int, total: int) -> InstructionSchedule | None:
+def _schedule(spec: SplitSpec, seed: int, total: int) -> InstructionSchedule:
     key = (spec, seed, total)
     if key not in _SCHEDULES:
         _SCHEDULES[key] = _plan(spec, seed).schedule(total)
@@ -121,13 +121,11 @@ def make_shard(job: ShardJob) -> ShardOutput:
     while len(episodes) < job.episodes:
         drafts = []
         for slot in [slot for slot in range(job.episodes) if slot not in episodes][:ROUND]:
-            choice = None
-            if schedule is not None:
-                family, phrasing_index, binding = schedule.choice(job.first_episode + slot)
-                choice = (plan.templates[family], phrasing_index, binding)
+            family, phrasing_index, binding = schedule.choice(job.first_episode + slot)
+            choice = (plan.templates[family], phrasing_index, binding)
             if tries[slot] >= ATTEMPTS_PER_EPISODE:
                 top = ", ".join(f"{k}={v}" for k, v in rejections.most_common(3))
-                what = f" ({choice[0].family} with {choice[2]})" if choice else ""
+                what = f" ({choice[0].family} with {binding})" if binding else f" ({choice[0].family})"
                 raise LangbenchError(f"split {job.spec.name!r} shard {job.index}: episode {slot}{what} rejected {tries[slot]} times ({top})")
             sequence = attempt_seed(job.seed, job.spec.name, job.index, slot, tries[slot])
             tries[slot] += 1
@@ -258,12 +256,23 @@ def prepare_split(spec: SplitSpec, seed: int, episodes: int) -> World:
     """
     world = _world()
     schedule = _schedule(spec, seed, episodes)
-    if schedule is not None:
-        try:
-            schedule.quotas
-        except LangbenchError as exc:
-            raise LangbenchError(f"split {spec.name!r}: {exc}") from None
+    try:
+        schedule.quotas
+    except LangbenchError as exc:
+        raise LangbenchError(f"split {spec.name!r}: {exc}") from None
     return world
+
+
+def mix_record(spec: SplitSpec, seed: int, episodes: int) -> SplitMix:
+    """What the manifest says about the split's mix: the shares asked for, and the episodes each family got."""
+    schedule = _schedule(spec, seed, episodes)
+    return SplitMix(
+        instructions=spec.instructions.value,
+        declared=schedule.declared_shares(),
+        family_types={template.family: template.type for template in schedule.templates},
+        scheduled={template.family: quota for template, quota in zip(schedule.templates, schedule.quotas)},
+        sentences=None if schedule.sentences is None else dict(zip((t.family for t in schedule.templates), schedule.sentences)),
+    )
 
 
 def generate_split(
@@ -321,6 +330,7 @@ def generate_split(
             meshes_digest=settings.meshes_digest,
             action_space=action_space_names(world.catalogue),
             rejections=dict(sorted(rejections.items())),
+            mix=mix_record(spec, seed, episodes),
             timings={
                 "wall_seconds": round(time.perf_counter() - started, 3),
                 "shard_seconds_total": round(sum(r.seconds for r in records.values()), 3),

@@ -6,7 +6,7 @@ import enum
 from pathlib import Path
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from langbench.errors import LangbenchError
 from langbench.resources import data_file
@@ -22,8 +22,9 @@ class InstructionPolicy(str, enum.Enum):
     """How a split draws instruction strings from its families' instruction space."""
 
     ANY = "any"  # independent draws; repeats allowed
-    DISTINCT = "distinct"  # every episode a different string, by construction
-    DISJOINT_FROM_TRAIN = "disjoint_from_train"  # distinct, and never a string the train split draws
+    SPREAD = "spread"  # a family's sentences all used before any repeats, repeats spread evenly
+    DISTINCT = "distinct"  # every episode a different string, by construction (the mix bends to capacity)
+    DISJOINT_FROM_TRAIN = "disjoint_from_train"  # spread over sentences the train split never draws
 
 
 class SplitSpec(BaseModel):
@@ -38,6 +39,26 @@ class SplitSpec(BaseModel):
     episodes: int = Field(default=100, gt=0)
     clutter: tuple[int, int] = (25, 35)
     instructions: InstructionPolicy = InstructionPolicy.ANY
+    # (task type, weight) pairs, written as a mapping; a type's families share its weight equally.
+    # None: every family alike. A tuple, not a dict, so that a spec stays hashable.
+    mix: tuple[tuple[str, float], ...] | None = None
+
+    @field_validator("mix", mode="before")
+    @classmethod
+    def _pairs(cls, mix: object) -> object:
+        return tuple(mix.items()) if isinstance(mix, dict) else mix
+
+    @field_validator("mix")
+    @classmethod
+    def _weights(cls, mix: tuple[tuple[str, float], ...] | None) -> tuple[tuple[str, float], ...] | None:
+        if mix is not None and (not mix or any(w < 0 for _, w in mix) or not sum(w for _, w in mix) > 0):
+            raise ValueError("mix needs task types with weights >= 0, not all 0")
+        return mix
+
+    @property
+    def weights(self) -> dict[str, float] | None:
+        """The mix as task type -> weight, or None when every family weighs the same."""
+        return dict(self.mix) if self.mix is not None else None
 
 
 def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:

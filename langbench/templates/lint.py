@@ -210,7 +210,8 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
     """Every problem of every template file below `directory` (the packaged library by default).
 
     `split_categories` maps split name -> (its template datasets, its category set name); a split
-    that draws on train families with a category set other than 'training' is reported.
+    that draws on train families with categories 'all' is reported ('heldout' is how Novel Objects
+    reuses the train phrasings).
     """
     catalogue = catalogue or load_catalogue()
     directory, files = template_files(directory)
@@ -241,6 +242,6 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
                     findings.append(Finding(here, f"phrasing is shared between train and evaluation (also at {patterns[other][key]}): {phrasing!r}"))
                 patterns.setdefault(side, {}).setdefault(key, here)
     for split, (datasets, category_set) in sorted((split_categories or {}).items()):
-        if TRAIN in datasets and category_set != "training":
-            findings.append(Finding(f"split {split}", f"draws on train families with categories {category_set!r}; held-out objects would fill train placeholders"))
+        if TRAIN in datasets and category_set == "all":  # 'heldout' is Novel Objects: train phrasings, only new objects
+            findings.append(Finding(f"split {split}", "draws on train families with categories 'all'; held-out objects would fill train placeholders beside training ones"))
     return findings

@@ -16,6 +16,8 @@ every other placeholder appears in every phrasing. A placeholder that the goal d
 A `heldout` placeholder takes only held-out categories (Novel Objects), whatever the split offers.
 `start_open` gives, per container (placeholder or receptacle name), the chance that it starts open:
 1.0 for "close the fridge", 0.5 for the conditional instructions.
+`type` names the task type (move_to, swap, go_to, ...): what the robot must do, whatever the words.
+A split's mix (data/splits.yaml) gives each type a weight, shared equally by the families of that type.
 `keep_as_found` lists containers of `start_open` whose start state the goal also requires at the
 end: a conditional on the container's state ("if the fridge is open ...") must be obeyed, not
 satisfied by opening or closing the container to switch branches.
@@ -98,6 +100,7 @@ class Template(BaseModel):
 
     family: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
     dataset: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
+    type: str = Field(pattern=r"^[a-z][a-z0-9_]*$")  # task type: what the robot must do; a split's mix weighs types
     description: str = ""
     placeholders: dict[str, Placeholder]
     distinct: tuple[tuple[str, str], ...] = ()

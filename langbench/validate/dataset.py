@@ -62,6 +62,7 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
         raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
+    hygiene.begin_split(split, manifest)
     for shard in manifest.shards:
         path = directory / shard.file
         checksum = report.tally("checksum")
@@ -89,6 +90,7 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
         report.tally("episode_count").record(
             count == shard.episodes, f"{split}/{shard.file}: {count} episodes, manifest says {shard.episodes}"
         )
+    hygiene.end_split()
 
 
 def validate_dataset(directory: Path, catalogue: Catalogue | None = None,

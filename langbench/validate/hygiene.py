@@ -1,8 +1,18 @@
-"""Split hygiene across a dataset root: what the train split holds constrains the evaluation splits."""
+"""Split hygiene across a dataset root: what the train split holds constrains the evaluation splits.
+
+Within a split, the instruction policy its manifest declares is checked: no episode repeats another's
+(instruction, house, object layout); `distinct` splits never repeat a sentence; `spread` (and
+`disjoint_from_train`) splits use every sentence a family offers before any repeats, evenly; and
+each family holds the episodes the manifest says the mix gave it. A manifest without a mix record
+(older datasets, imports) gets the old rule: train sentences distinct.
+"""
 
 from __future__ import annotations
 
-from langbench.episodes import Episode
+import hashlib
+from collections import Counter
+
+from langbench.episodes import Episode, Manifest
 from langbench.episodes.symbolic import episode_goal, type_members
 from langbench.errors import LangbenchError
 from langbench.logic.expr import atoms
@@ -12,6 +22,20 @@ from langbench.world import Catalogue
 
 HELDOUT = "heldout_not_train_target"
 TRAIN_DISTINCT = "train_instructions_distinct"
+DISTINCT = "instructions_distinct"
+UNIQUE = "episodes_unique"
+SPREAD = "instructions_spread"
+MIX = "mix_as_scheduled"
+SENTENCE_POLICIES = ("spread", "disjoint_from_train")
+
+
+def layout_key(episode: Episode) -> bytes:
+    """A digest of what makes an episode: its instruction, house and every object's category, place and pose."""
+    digest = hashlib.blake2b(digest_size=16)
+    digest.update(f"{episode.instruction}\0{episode.house_id}\0".encode())
+    for obj in sorted(episode.objects, key=lambda o: o.id):
+        digest.update(f"{obj.category}|{obj.receptacle}|{obj.position}|{obj.orientation}\0".encode())
+    return digest.digest()
 HOUSES_UNSEEN = "eval_houses_unseen"
 INSTRUCTIONS_UNSEEN = "eval_instructions_unseen"
 
@@ -33,9 +57,10 @@ def heldout_targets(episode: Episode, catalogue: Catalogue) -> set[str]:
 
 
 class SplitHygiene:
-    """Feed the train split first, then the evaluation splits; each episode adds to the hygiene tallies.
+    """Feed each split (train first) between `begin_split` and `end_split`; each episode adds to the tallies.
 
-    Memory holds the train split's instruction strings and house ids (150,000 strings for the full split).
+    Memory holds the train split's instruction strings and house ids (150,000 strings for the full split),
+    and per split one 16-byte digest per episode and one count per (family, sentence).
     """
 
     def __init__(self, catalogue: Catalogue, report: ValidationReport) -> None:
@@ -44,22 +69,68 @@ class SplitHygiene:
         self.train_instructions: set[str] = set()
         self.train_houses: set[str] = set()
         self.saw_train = False
+        self._split = ""
+        self._manifest: Manifest | None = None
+        self._episodes: set[bytes] = set()
+        self._sentences: Counter[tuple[str, str]] = Counter()
+        self._families: Counter[str] = Counter()
+
+    def begin_split(self, split: str, manifest: Manifest) -> None:
+        self._split, self._manifest = split, manifest
+        self._episodes, self._sentences, self._families = set(), Counter(), Counter()
+
+    def _observe(self, episode: Episode) -> None:
+        """The checks of the split's own instruction policy, one episode at a time."""
+        mix = self._manifest.mix if self._manifest is not None else None
+        if mix is None:
+            return
+        key = layout_key(episode)
+        self.report.tally(UNIQUE).record(key not in self._episodes, f"{episode.episode_id}: repeats an earlier episode's instruction, house and layout")
+        self._episodes.add(key)
+        if mix.instructions == "distinct":
+            repeated = self._sentences[(episode.family, episode.instruction)] > 0
+            self.report.tally(DISTINCT).record(not repeated, f"{episode.episode_id}: repeats {episode.instruction!r}")
+        self._sentences[(episode.family, episode.instruction)] += 1
+        self._families[episode.family] += 1
+
+    def end_split(self) -> None:
+        """Per family: as many episodes as scheduled, and (spread policies) every sentence before any repeats."""
+        mix = self._manifest.mix if self._manifest is not None else None
+        if mix is None:
+            return
+        for family in sorted(set(mix.scheduled) | set(self._families)):
+            got, wanted = self._families[family], mix.scheduled.get(family, 0)
+            self.report.tally(MIX).record(got == wanted, f"{self._split}/{family}: {got} episodes, the manifest's mix scheduled {wanted}")
+        if mix.instructions not in SENTENCE_POLICIES or mix.sentences is None:
+            return
+        uses: dict[str, list[int]] = {}
+        for (family, _), count in self._sentences.items():
+            uses.setdefault(family, []).append(count)
+        for family, counts in sorted(uses.items()):
+            offered = mix.sentences.get(family, 0)
+            even = max(counts) - min(counts) <= 1 and (max(counts) == 1 or len(counts) >= offered)
+            self.report.tally(SPREAD).record(
+                even, f"{self._split}/{family}: {len(counts)} of its {offered} sentences used {min(counts)}-{max(counts)} times each"
+            )
 
     def observe_train(self, episode: Episode) -> None:
         self.saw_train = True
+        self._observe(episode)
         try:
             targets = heldout_targets(episode, self.catalogue)
             problem = f"held-out target {', '.join(sorted(targets))}" if targets else None
         except (LangbenchError, KeyError) as exc:
             problem = f"cannot check: {type(exc).__name__}: {exc}"
         self.report.tally(HELDOUT).record(problem is None, f"{episode.episode_id}: {problem}")
-        repeated = episode.instruction in self.train_instructions
-        self.report.tally(TRAIN_DISTINCT).record(not repeated, f"{episode.episode_id}: repeats {episode.instruction!r}")
+        if self._manifest is None or self._manifest.mix is None:
+            repeated = episode.instruction in self.train_instructions
+            self.report.tally(TRAIN_DISTINCT).record(not repeated, f"{episode.episode_id}: repeats {episode.instruction!r}")
         self.train_instructions.add(episode.instruction)
         self.train_houses.add(episode.house_id)
 
     def observe_eval(self, episode: Episode) -> None:
         """An evaluation episode's house and instruction must both be unseen in train."""
+        self._observe(episode)
         if not self.saw_train:
             return
         seen_house = episode.house_id in self.train_houses

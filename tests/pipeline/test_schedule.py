@@ -1,7 +1,12 @@
-"""Distinct instructions by construction, New Scenes disjoint from train, and splits defined by a user's YAML."""
+"""The schedule: families get their mix's shares, sentences spread evenly (or stay distinct), New Scenes disjoint from train.
+
+These tests read the schedule of the full 150,000-episode train split directly (which family and
+sentence each slot gets), on a few thousand slots; test_mix.py checks generated episodes.
+"""
 
 from __future__ import annotations
 
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -13,65 +18,124 @@ from langbench.episodes import read_shard
 from langbench.errors import LangbenchError
 from langbench.grounding.surface import realise
 from langbench.pipeline.factory import SplitPlan, World
-from langbench.pipeline.schedule import family_quotas
-from langbench.pipeline.splits import load_splits
+from langbench.pipeline.schedule import apportion, family_quotas
+from langbench.pipeline.splits import InstructionPolicy, load_splits
 
 WORLD = World.load()
 SPLITS = load_splits()
+TRAIN = SplitPlan.resolve(SPLITS["train"], WORLD, seed=0)
+FULL = TRAIN.schedule(150_000)
+SLOTS = 3000
 
 
 @given(st.lists(st.integers(0, 50), min_size=1, max_size=8), st.integers(0, 300))
-def test_quotas_are_fair_and_capped(capacities: list[int], total: int) -> None:
-    quotas = family_quotas(capacities, total)
+def test_equal_quotas_are_fair_and_capped(capacities: list[int], total: int) -> None:
+    quotas = family_quotas([1.0] * len(capacities), capacities, total)
     assert all(0 <= q <= c for q, c in zip(quotas, capacities))
     assert sum(quotas) == min(total, sum(capacities))
     unfilled = [q for q, c in zip(quotas, capacities) if q < c]
     assert not unfilled or max(unfilled) - min(unfilled) <= 1  # families with room left share equally
 
 
-def sentences(split: str, total: int) -> list[str]:
-    plan = SplitPlan.resolve(SPLITS[split], WORLD, seed=0)
-    schedule = plan.schedule(total)
-    assert schedule is not None
-    out = []
-    for number in range(total):
-        family, phrasing, binding = schedule.choice(number)
-        template = plan.templates[family]
-        out.append(realise(template.phrasings[phrasing], binding, WORLD.catalogue))
-    return out
+@given(st.lists(st.floats(0, 5), min_size=1, max_size=8).filter(lambda w: sum(w) > 0.1), st.integers(0, 10_000))
+def test_uncapped_quotas_follow_the_weights_to_one_episode(weights: list[float], total: int) -> None:
+    quotas = family_quotas(weights, [None] * len(weights), total)
+    assert quotas == apportion(weights, total) and sum(quotas) == total
+    assert all(abs(q - total * w / sum(weights)) < 1 for q, w in zip(quotas, weights))
 
 
-def test_train_sentences_are_distinct_and_cover_every_family() -> None:
-    plan = SplitPlan.resolve(SPLITS["train"], WORLD, seed=0)
-    schedule = plan.schedule(3000)
-    assert schedule is not None
-    families = {schedule.choice(n)[0] for n in range(3000)}
-    assert families == set(range(len(plan.templates)))
-    train = sentences("train", 3000)
-    assert len(set(train)) == 3000
+def declared_family_shares(plan: SplitPlan) -> dict[str, float]:
+    """What data/splits.yaml asks for, computed here from the YAML: type weight / families of that type."""
+    mix = plan.spec.weights
+    assert mix is not None
+    members = Counter(t.type for t in plan.templates)
+    scale = sum(mix.values())
+    return {t.family: mix.get(t.type, 0.0) / scale / members[t.type] for t in plan.templates}
+
+
+def test_train_default_is_the_papers_nine_types_alike() -> None:
+    assert TRAIN.spec.instructions is InstructionPolicy.SPREAD
+    assert FULL.declared_shares() == pytest.approx({kind: 1 / 9 for kind in FULL.declared_shares()})
+    assert len(FULL.declared_shares()) == 9
+
+
+def test_the_first_slots_of_the_full_train_split_hold_each_family_at_its_declared_share() -> None:
+    shares = declared_family_shares(TRAIN)
+    counts = Counter(TRAIN.templates[FULL.family_of(n)].family for n in range(SLOTS))
+    for family, share in shares.items():
+        assert abs(counts[family] / SLOTS - share) < 0.02, family
+    quotas = dict(zip((t.family for t in TRAIN.templates), FULL.quotas))
+    assert all(abs(quotas[f] - 150_000 * share) <= 1 for f, share in shares.items())  # the whole split: exact
+
+
+def test_a_family_uses_every_sentence_before_any_repeats_and_repeats_evenly() -> None:
+    uses: dict[int, Counter[tuple[int, tuple[tuple[str, str], ...]]]] = {}
+    for n in range(SLOTS):
+        family, phrasing, binding = FULL.choice(n)
+        assert phrasing is not None and binding is not None
+        uses.setdefault(family, Counter())[(phrasing, tuple(sorted(binding.items())))] += 1
+    assert FULL.sentences is not None
+    small = 0
+    for family, counter in uses.items():
+        offered = FULL.sentences[family]
+        seen = sum(counter.values())
+        assert len(counter) == min(seen, offered), TRAIN.templates[family].family
+        assert max(counter.values()) - min(counter.values()) <= 1
+        small += seen > offered
+    assert small >= 3  # open, close and go-to have fewer sentences than slots here: they do repeat
 
 
 def test_new_scenes_never_repeats_a_train_sentence_even_at_full_size() -> None:
     plan = SplitPlan.resolve(SPLITS["new_scenes"], WORLD, seed=0)
     held = plan.schedule(100)
-    train = SplitPlan.resolve(SPLITS["train"], WORLD, seed=0).schedule(150_000)
-    assert held is not None and train is not None
+    assert held.sentences is not None and FULL.sentences is not None
     # Both walk the same per-family permutations; train stays before the held-back tail.
-    for family, (head, tail) in enumerate(zip(train.capacities, held.capacities)):
+    for family, (head, tail) in enumerate(zip(FULL.sentences, held.sentences)):
         assert head + tail == len(plan.space.families[family])
-        assert train.quotas[family] <= head and held.quotas[family] <= tail
-    train_choices = {(f, p, tuple(sorted(b.items()))) for f, p, b in map(train.choice, range(0, 150_000, 7))}
-    held_choices = {(f, p, tuple(sorted(b.items()))) for f, p, b in map(held.choice, range(100))}
+    train_choices = {(f, p, tuple(sorted(b.items()))) for f, p, b in map(FULL.choice, range(0, 150_000, 7))}  # type: ignore[union-attr]
+    held_choices = {(f, p, tuple(sorted(b.items()))) for f, p, b in map(held.choice, range(100))}  # type: ignore[union-attr]
     assert not train_choices & held_choices
+    assert held.declared_shares() == FULL.declared_shares()
+
+
+def sentences_of(spec_name: str, total: int, **changes: object) -> tuple[SplitPlan, list[str]]:
+    plan = SplitPlan.resolve(SPLITS[spec_name].model_copy(update=changes), WORLD, seed=0)
+    schedule = plan.schedule(total)
+    out = []
+    for number in range(total):
+        family, phrasing, binding = schedule.choice(number)
+        assert phrasing is not None and binding is not None
+        out.append(realise(plan.templates[family].phrasings[phrasing], binding, WORLD.catalogue))
+    return plan, out
+
+
+def test_distinct_train_never_repeats_and_bends_the_mix_to_what_families_offer() -> None:
+    plan, sentences = sentences_of("train", 3000, instructions=InstructionPolicy.DISTINCT)
+    assert len(set(sentences)) == 3000
+    schedule = plan.schedule(3000)
+    assert schedule.sentences is not None
+    quotas = dict(zip((t.family for t in plan.templates), schedule.quotas))
+    offered = dict(zip((t.family for t in plan.templates), schedule.sentences))
+    assert quotas["open_container"] == offered["open_container"] < 3000 / 18  # ran out, gave the rest away
+    assert sum(quotas.values()) == 3000
 
 
 def test_asking_for_more_distinct_instructions_than_exist_is_an_error(tmp_path: Path) -> None:
     from langbench.pipeline.generate import generate_split
 
-    plan = SplitPlan.resolve(SPLITS["new_scenes"], WORLD, seed=0)
-    available = sum(plan.schedule(1).capacities)  # type: ignore[union-attr]
+    spec = SPLITS["new_scenes"].model_copy(update={"instructions": InstructionPolicy.DISTINCT, "mix": None})
+    plan = SplitPlan.resolve(spec, WORLD, seed=0)
+    available = sum(plan.schedule(1).sentences or [])
     with pytest.raises(LangbenchError, match="distinct instructions"):
-        generate_split(SPLITS["new_scenes"], tmp_path, available + 1, seed=0)
+        generate_split(spec, tmp_path, available + 1, seed=0)
+
+
+def test_a_mix_naming_a_type_no_family_has_is_one_line(tmp_path: Path) -> None:
+    splits_file = tmp_path / "my_splits.yaml"
+    splits_file.write_text("splits:\n  odd:\n    datasets: [train]\n    mix: {move_to: 1, juggle: 2}\n")
+    result = CliRunner().invoke(cli, ["generate", "--split", "odd", "--splits-file", str(splits_file), "--out", str(tmp_path / "ds")])
+    assert result.exit_code == 2
+    assert len(result.output.strip().splitlines()) == 1 and "'juggle'" in result.output and "split 'odd'" in result.output
 
 
 def test_a_split_written_as_yaml_generates(tmp_path: Path) -> None:
@@ -83,6 +147,7 @@ def test_a_split_written_as_yaml_generates(tmp_path: Path) -> None:
         "    houses: train\n"
         "    categories: training\n"
         "    instructions: distinct\n"
+        "    mix: {move_to: 3, go_to: 1}\n"
         "    clutter: [3, 5]\n"
         "    episodes: 4\n"
     )
@@ -95,6 +160,7 @@ def test_a_split_written_as_yaml_generates(tmp_path: Path) -> None:
     assert len(episodes) == 4 and all(e.split == "fruit_moves" for e in episodes)
     assert all(len(e.objects) <= 5 + 6 for e in episodes)  # clutter plus what the instruction needs
     assert len({e.instruction for e in episodes}) == 4
+    assert Counter(e.family == "go_to_receptacle" for e in episodes) == {False: 3, True: 1}
 
 
 def test_a_bad_split_file_names_file_and_field(tmp_path: Path) -> None:
@@ -103,3 +169,6 @@ def test_a_bad_split_file_names_file_and_field(tmp_path: Path) -> None:
     result = CliRunner().invoke(cli, ["generate", "--split", "broken", "--splits-file", str(splits_file)])
     assert result.exit_code == 2
     assert str(splits_file) in result.output and "splits.broken.datasets" in result.output
+    splits_file.write_text("splits:\n  broken:\n    datasets: [train]\n    mix: {move_to: -1}\n")
+    result = CliRunner().invoke(cli, ["generate", "--split", "broken", "--splits-file", str(splits_file)])
+    assert result.exit_code == 2 and "splits.broken.mix" in result.output

@@ -15,8 +15,9 @@ from langbench.world import load_catalogue
 
 DATASETS = {
     "train", "rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text",
-    "multiple_rearrangements", "novel_objects", "multiple_objects", "conditional_instructions",
-}
+    "multiple_rearrangements", "multiple_objects", "conditional_instructions",
+}  # novel_objects draws on the train families (with held-out objects), so it has none of its own
+PAPER_TRAIN_TYPES = {"move_from_to", "move_to", "move_off", "move_two", "swap", "close", "open", "go_to", "find"}
 LIBRARY = load_library()
 
 
@@ -58,9 +59,9 @@ def test_lint_is_clean_and_count_prints_the_promised_keys() -> None:
     assert set(data) == {"families", "phrasings", "by_split", "distinct_train_instructions"}
     assert data["families"] == len(LIBRARY.templates)
     assert data["phrasings"] == sum(len(t.phrasings) for t in LIBRARY)
-    assert set(data["by_split"]) == DATASETS | {"new_scenes"}
+    assert set(data["by_split"]) == DATASETS | {"new_scenes", "novel_objects"}
     assert data["by_split"]["train"]["families"] == len(LIBRARY.for_dataset("train"))
-    assert data["by_split"]["new_scenes"] == data["by_split"]["train"]
+    assert data["by_split"]["new_scenes"] == data["by_split"]["train"] == data["by_split"]["novel_objects"]
     assert data["distinct_train_instructions"] >= 150_000
 
 
@@ -112,8 +113,15 @@ def test_three_objects_only_outside_train() -> None:
     )
 
 
-def test_novel_objects_bind_only_held_out_categories() -> None:
-    catalogue = load_catalogue()
-    for template in LIBRARY.for_dataset("novel_objects"):
-        objects = [p for p in template.placeholders.values() if catalogue.is_a(p.type, "pickable_object")]
-        assert objects and all(p.heldout for p in objects)
+def test_train_has_the_papers_nine_task_types_and_rephrasing_all_of_them() -> None:
+    assert {t.type for t in LIBRARY.for_dataset("train")} == PAPER_TRAIN_TYPES
+    assert {t.type for t in LIBRARY.for_dataset("rephrasing")} == PAPER_TRAIN_TYPES
+
+
+def test_no_train_goal_or_sentence_quantifies_over_all_instances() -> None:
+    """The paper: the agent never sees 'for all' in training (issue 13, item 5)."""
+    for template in LIBRARY.for_dataset("train"):
+        assert not any(isinstance(node, ForAll) for node in _walk(template.goal_tree)), template.family
+        for phrasing in template.phrasings:
+            assert not {"every", "each", "all"} & set(phrasing.lower().replace(",", " ").split()), phrasing
+        assert all(start.count == (1, 1) for start in template.starts), template.family  # one instance: no hidden 'all'

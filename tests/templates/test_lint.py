@@ -24,6 +24,7 @@ templates:
     goal: "(exists (?x - {{object}}) (on_top ?x {{target}}))"
     phrasings:
 {phrasings}
+    type: move_to
 """
 
 
@@ -132,3 +133,10 @@ def test_cli_count_on_a_broken_library_is_one_line_exit_2(tmp_path: Path) -> Non
     result = CliRunner().invoke(cli, ["templates", "count", "--dir", str(tmp_path)], catch_exceptions=False)
     assert result.exit_code == 2
     assert len(result.output.strip().splitlines()) == 1 and "a.yaml:15" in result.output
+
+
+def test_a_family_without_a_task_type_is_reported_at_its_entry(tmp_path: Path) -> None:
+    found = findings_of(library(tmp_path, {"a.yaml": good().replace("    type: move_to\n", "")}))
+    assert len(found) == 1 and found[0].startswith(f"{tmp_path / 'a.yaml'}:2: templates.0.type: ") and "required" in found[0].lower()
+    heldout_split = lint_library(library(tmp_path, {"a.yaml": good()}), split_categories={"novel": (("train",), "heldout")})
+    assert heldout_split == []  # Novel Objects: the train phrasings with held-out objects only

@@ -19,7 +19,7 @@ FEW = ("knife", "scissors")
 
 def symmetric() -> Template:
     return Template.model_validate({
-        "family": "pair", "dataset": "train",
+        "family": "pair", "dataset": "train", "type": "move_two",
         "placeholders": {"a": {"type": "fruit"}, "b": {"type": "fruit"}, "s": {"type": "surface", "hidden": True}},
         "distinct": [["a", "b"]],
         "starts": [{"object": "a", "at": "s"}, {"object": "b", "at": "s"}],

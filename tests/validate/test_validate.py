@@ -29,7 +29,7 @@ def episodes(small_train: Path) -> list[Episode]:
 def test_generated_split_passes_every_check(small_train: Path) -> None:
     code, report = run(str(small_train))
     assert code == 0 and report["ok"] and report["episodes"] == 12
-    for name in ("checksum", "schema", "plan_replay", "entities", "heldout_not_train_target", "train_instructions_distinct"):
+    for name in ("checksum", "schema", "plan_replay", "entities", "heldout_not_train_target", "episodes_unique", "mix_as_scheduled", "instructions_spread"):
         assert report["checks"][name]["failed"] == 0, name
     assert report["checks"]["entities"]["passed"] == 12
 
