@@ -121,11 +121,15 @@ def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes
               help="A tokenizers-library JSON file to count tokens with [default: whitespace+punctuation].")
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False),
               help="Write PNG figures (tokens per instruction per split; word, noun, verb frequencies) here.")
+@click.option("--detail", is_flag=True, help="Every figure of every split (vocabulary, parts of speech, shares per family and task type, ...), one block per split.")
 @user_errors
-def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None) -> None:
-    """Per split: episodes, unique instructions, words and tokens per instruction, vocabulary, parts of speech, plans, objects."""
+def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None, detail: bool) -> None:
+    """One row per split, in evaluate's order: episodes, unique instructions, mean words, tokens, plan length, objects, task types.
+
+    --detail adds vocabulary, nouns and verbs, plan-length histogram, shares per family and task type.
+    """
     from langbench.stats import dataset_stats
-    from langbench.stats.summary import summary_lines
+    from langbench.stats.summary import summary_lines, table_lines
 
     result = dataset_stats(directory, tokenizer_file)
     if plot_dir is not None:
@@ -137,7 +141,7 @@ def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir:
     if as_json:
         emit_json(result.to_json())
         return
-    for line in summary_lines(result.to_json()):
+    for line in (summary_lines if detail else table_lines)(result.to_json()):
         click.echo(line)
 
 

@@ -17,10 +17,12 @@ from typing import Any
 from langbench.episodes import read_manifest
 from langbench.stats.reader import EpisodeFacts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
+from langbench.templates import load_library
 from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
 
 TOP = 20
+UNKNOWN_TYPE = "?"  # a family neither the manifest nor the template library knows (e.g. an imported release)
 
 
 def top(counter: Counter[str], n: int = TOP) -> list[tuple[str, int]]:
@@ -64,6 +66,8 @@ class SplitCounter:
     token_lengths: Counter[int] = field(default_factory=Counter)
     word_counts: Counter[str] = field(default_factory=Counter)
     plan_lengths: Counter[int] = field(default_factory=Counter)
+    families: Counter[str] = field(default_factory=Counter)
+    family_types: dict[str, str] = field(default_factory=dict)  # family -> task type (manifest, else the template library)
     object_counts: Counter[int] = field(default_factory=Counter)
     objects_on: Counter[str] = field(default_factory=Counter)
     named_receptacles: Counter[str] = field(default_factory=Counter)
@@ -77,6 +81,7 @@ class SplitCounter:
             self.word_counts.update(found)
             self.token_lengths[tokens] += 1
             self.plan_lengths[facts.plan_length] += 1
+            self.families[facts.family] += 1
             self.object_counts[len(facts.object_receptacles)] += 1
             self.objects_on.update(facts.object_receptacles)
             for value in facts.binding_values:
@@ -94,6 +99,16 @@ class SplitCounter:
     def content_words(self) -> Counter[str]:
         return Counter({word: n for word, n in self.word_counts.items() if word not in FUNCTION_WORDS})
 
+    def _shares(self, counts: Counter[str]) -> dict[str, float]:
+        """Share of the split's episodes per key, largest first (ties alphabetical)."""
+        return {key: round(n / self.episodes, 4) for key, n in top(counts, len(counts))} if self.episodes else {}
+
+    def type_counts(self) -> Counter[str]:
+        counts: Counter[str] = Counter()
+        for family, n in self.families.items():
+            counts[self.family_types.get(family, UNKNOWN_TYPE)] += n
+        return counts
+
     def to_json(self, catalogue: Catalogue, tokenizer: Tokenizer) -> dict[str, Any]:
         return {
             "episodes": self.episodes,
@@ -106,6 +121,9 @@ class SplitCounter:
             "top_nouns": top(self.nouns(catalogue)),
             "top_verbs": top(self.verbs()),
             "plan_length_histogram": {str(k): self.plan_lengths[k] for k in sorted(self.plan_lengths)},
+            **histogram_summary(self.plan_lengths, "plan"),
+            "type_shares": self._shares(self.type_counts()),
+            "family_shares": self._shares(self.families),
             **histogram_summary(self.object_counts, "objects"),
             "receptacle_usage": {
                 "objects_resting": dict(sorted(self.objects_on.items())),
@@ -148,9 +166,11 @@ def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue
     reader: Callable[[Path], Iterator[EpisodeFacts]] = validated_facts if validated else fast_facts
     receptacles = frozenset(catalogue.receptacles)
     counters: dict[str, SplitCounter] = {}
+    library_types = {template.family: template.type for template in load_library()}
     for split, path in split_directories(directory).items():
-        counter = counters[split] = SplitCounter(split)
-        for shard in read_manifest(path).shards:
+        manifest = read_manifest(path)
+        counter = counters[split] = SplitCounter(split, family_types={**library_types, **(manifest.mix.family_types if manifest.mix else {})})
+        for shard in manifest.shards:
             for batch in _batches(reader(path / shard.file)):
                 counter.add_batch(batch, tokenizer, receptacles)
     return DatasetStats(counters, catalogue, tokenizer)

@@ -1,6 +1,6 @@
 """Read the few fields stats needs from shard lines, skipping schema validation: the fast path.
 
-`langbench validate` does the full pydantic check. Stats needs four fields of a line whose bulk
+`langbench validate` does the full pydantic check. Stats needs five fields of a line whose bulk
 is object poses, so it slices them out of the raw bytes: shards are written with sorted keys
 (`encode_shard`), so the fields come in a known order. Any line that does not look like that is
 parsed whole with orjson instead, so the scan is never the only way to read a line. Both paths
@@ -32,14 +32,15 @@ class EpisodeFacts:
     """The fields of one episode that statistics read."""
 
     instruction: str
+    family: str
     plan_length: int
     object_receptacles: list[str]  # per object, the receptacle it rests on or in
     binding_values: list[str]
 
 
 def _facts(record: dict[str, Any]) -> EpisodeFacts:
-    return EpisodeFacts(record["instruction"], len(record["plan"]), [obj["receptacle"] for obj in record["objects"]],
-                        list(record["binding"].values()))
+    return EpisodeFacts(record["instruction"], record["family"], len(record["plan"]),
+                        [obj["receptacle"] for obj in record["objects"]], list(record["binding"].values()))
 
 
 def scan_facts(line: bytes) -> EpisodeFacts | None:
@@ -47,23 +48,26 @@ def scan_facts(line: bytes) -> EpisodeFacts | None:
     if not line.startswith(b'{"binding":{'):
         return None
     binding_end = line.find(b"}", 12) + 1
+    at_family = line.find(b',"family":', binding_end)
+    at_goal = line.find(b',"goal":', at_family)
     at_instruction = line.find(b',"instruction":', binding_end)
     at_objects = line.find(b',"objects":[', at_instruction)
     at_plan = line.rfind(b',"plan":[')  # searched from the end: the objects in between are most of the line
     at_phrasing = line.rfind(b'],"phrasing_index":', at_objects, at_plan)
     plan_end = line.find(b"]", at_plan)
-    if min(binding_end, at_instruction, at_objects, at_phrasing, at_plan, plan_end) <= 0:
+    if min(binding_end, at_family, at_goal, at_instruction, at_objects, at_phrasing, at_plan, plan_end) <= 0 or at_goal > at_instruction:
         return None
     try:
         binding = orjson.loads(line[11:binding_end])
+        family = orjson.loads(line[at_family + 10:at_goal])
         instruction = orjson.loads(line[at_instruction + 15:at_objects])
     except orjson.JSONDecodeError:
         return None
-    if not isinstance(binding, dict) or not isinstance(instruction, str):
+    if not isinstance(binding, dict) or not isinstance(instruction, str) or not isinstance(family, str):
         return None
     plan = line[at_plan + 9:plan_end]
     receptacles = list(map(bytes.decode, _RECEPTACLE.findall(line, at_objects, at_phrasing)))
-    return EpisodeFacts(instruction, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()))
+    return EpisodeFacts(instruction, family, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()))
 
 
 def fast_facts(path: Path) -> Iterator[EpisodeFacts]:
@@ -90,5 +94,5 @@ def fast_facts(path: Path) -> Iterator[EpisodeFacts]:
 def validated_facts(path: Path) -> Iterator[EpisodeFacts]:
     """The same facts through the pydantic Episode model: the baseline bench/stats.py measures against."""
     for episode in read_shard(path):
-        yield EpisodeFacts(episode.instruction, len(episode.plan), [obj.receptacle for obj in episode.objects],
+        yield EpisodeFacts(episode.instruction, episode.family, len(episode.plan), [obj.receptacle for obj in episode.objects],
                            list(episode.binding.values()))

@@ -1,10 +1,23 @@
-"""The human-readable form of `langbench stats`: one block per split, lists shortened to one line each."""
+"""The human-readable form of `langbench stats`: one compact table, or with --detail one block per split."""
 
 from __future__ import annotations
 
 from typing import Any
 
 SHOWN = 8  # entries of a top list printed on one line
+MIX_SHOWN = 3  # task types named in the compact table's mix column
+# The order `langbench evaluate` reports splits in (tests tie it to env/evaluate.py's aggregates).
+ORDER = (
+    "train", "new_scenes",
+    "rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text",
+    "multiple_rearrangements", "novel_objects", "multiple_objects", "conditional_instructions",
+)
+COLUMNS = (("split", "<24"), ("episodes", ">8"), ("unique", ">8"), ("words", ">6"), ("tokens", ">6"), ("plan", ">5"), ("objects", ">7"))
+
+
+def ordered(splits: dict[str, Any]) -> list[str]:
+    """Split names in evaluate's order, any others after them alphabetically."""
+    return [name for name in ORDER if name in splits] + sorted(name for name in splits if name not in ORDER)
 
 
 def _one_line(value: Any) -> str:
@@ -15,9 +28,27 @@ def _one_line(value: Any) -> str:
     return str(value)
 
 
+def _mix(shares: dict[str, float]) -> str:
+    shown = [f"{kind} {100 * share:.0f}%" for kind, share in list(shares.items())[:MIX_SHOWN]]
+    return " ".join(shown) + (" ..." if len(shares) > MIX_SHOWN else "")
+
+
+def table_lines(result: dict[str, Any]) -> list[str]:
+    """One row per split: size, unique instructions, mean words, tokens, plan length and objects, the top task types."""
+    header = " ".join(f"{name:{spec}}" for name, spec in COLUMNS) + "  task types"
+    lines = [header]
+    for split in ordered(result["splits"]):
+        fields = result["splits"][split]
+        values = (split, fields["episodes"], fields["unique_instructions"], f"{fields['words_mean']:.1f}", f"{fields['tokens_mean']:.1f}",
+                  f"{fields['plan_mean']:.1f}", f"{fields['objects_mean']:.1f}")
+        lines.append(" ".join(f"{value:{spec}}" for value, (_, spec) in zip(values, COLUMNS)) + f"  {_mix(fields['type_shares'])}")
+    return lines
+
+
 def summary_lines(result: dict[str, Any]) -> list[str]:
+    """Every field of every split, one block per split (`stats --detail`)."""
     lines = []
-    for split, fields in result["splits"].items():
+    for split in ordered(result["splits"]):
         lines.append(f"[{split}]")
-        lines.extend(f"  {key:<22} {_one_line(value)}" for key, value in fields.items())
+        lines.extend(f"  {key:<22} {_one_line(value)}" for key, value in result["splits"][split].items())
     return lines

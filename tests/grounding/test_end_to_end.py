@@ -8,7 +8,7 @@ import pytest
 
 from langbench.episodes import read_shard
 from langbench.pipeline.generate import generate_split
-from langbench.pipeline.splits import CategorySet, SplitSpec
+from langbench.pipeline.splits import CategorySet, SplitSpec, load_splits
 from langbench.templates import load_library
 from langbench.validate import validate_dataset
 
@@ -20,9 +20,10 @@ def generated(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("datasets")
     for dataset in DATASETS:
         episodes = 8 if dataset == "conditional_instructions" else 4
-        categories = CategorySet.ALL if dataset == "novel_objects" else CategorySet.TRAINING
-        spec = SplitSpec(name=dataset, datasets=(dataset,), houses="train", categories=categories, clutter=(8, 12))
+        spec = SplitSpec(name=dataset, datasets=(dataset,), houses="train", categories=CategorySet.TRAINING, clutter=(8, 12))
         generate_split(spec, root / dataset, episodes=episodes, seed=11, workers=1, shard_size=episodes)
+    novel = load_splits()["novel_objects"].model_copy(update={"clutter": (8, 12)})  # train families, held-out objects
+    generate_split(novel, root / "novel_objects", episodes=4, seed=11, workers=1, shard_size=4)
     return root
 
 
@@ -50,4 +51,6 @@ def test_novel_objects_move_held_out_categories(generated: Path) -> None:
     from langbench.world import load_catalogue
 
     heldout = set(load_catalogue().heldout_categories)
-    assert all(e.binding["object"] in heldout for e in episodes(generated, "novel_objects"))
+    found = episodes(generated, "novel_objects")
+    assert len(found) == 4 and all(e.binding["object"] in heldout for e in found)
+    assert validate_dataset(generated / "novel_objects").ok

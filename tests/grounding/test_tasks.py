@@ -71,14 +71,16 @@ def test_close_and_take_out_start_with_the_container_open(catalogue, context) ->
 
 def test_held_out_objects_are_never_training_targets(catalogue, context) -> None:  # type: ignore[no-untyped-def]
     for spec in load_splits().values():
-        if "train" in spec.datasets:
-            assert spec.categories is CategorySet.TRAINING, spec.name
+        if "train" in spec.datasets:  # train phrasings: training objects, or only held-out ones in unseen houses (Novel Objects)
+            assert spec.categories is CategorySet.TRAINING or (spec.categories is CategorySet.HELDOUT and spec.houses != "train"), spec.name
     rng = np.random.default_rng(9)
     heldout = set(catalogue.heldout_categories)
-    for template in LIBRARY.for_dataset("novel_objects"):
-        for _ in range(30):  # even offered every category, a Novel Objects placeholder takes only held-out ones
-            task = ground_template(template, catalogue, rng, tuple(catalogue.categories), context)
-            assert dict(task.binding)["object"] in heldout
+    train = LIBRARY.by_family()["move_hidden_source"]
+    placeholders = {**train.placeholders, "object": train.placeholders["object"].model_copy(update={"heldout": True})}
+    template = train.model_copy(update={"placeholders": placeholders})
+    for _ in range(30):  # even offered every category, a `heldout` placeholder takes only held-out ones
+        task = ground_template(template, catalogue, rng, tuple(catalogue.categories), context)
+        assert dict(task.binding)["object"] in heldout
 
 
 @pytest.mark.parametrize("family", ["conditional_open", "conditional_closed"])

@@ -126,3 +126,47 @@ def test_lines_in_another_key_order_take_the_full_parse_and_agree(small_train: P
     copy = tmp_path / shard.name
     copy.write_bytes(gzip.compress(b"\n".join(reordered) + b"\n"))
     assert list(fast_facts(copy)) == list(validated_facts(shard)) == list(fast_facts(shard))
+
+
+def test_shares_per_family_and_task_type_and_plan_mean_match_a_direct_computation(small_train: Path) -> None:
+    from langbench.templates import load_library
+
+    episodes = load_episodes(small_train)
+    got = stats_json(str(small_train))["train"]
+    types = {t.family: t.type for t in load_library()}
+    families = Counter(e.family for e in episodes)
+    kinds = Counter(types[e.family] for e in episodes)
+    assert got["family_shares"] == {f: round(n / 12, 4) for f, n in sorted(families.items(), key=lambda i: (-i[1], i[0]))}
+    assert got["type_shares"] == {k: round(n / 12, 4) for k, n in sorted(kinds.items(), key=lambda i: (-i[1], i[0]))}
+    assert got["plan_mean"] == round(statistics.fmean(len(e.plan) for e in episodes), 3)
+
+
+def test_plain_stats_is_one_table_in_evaluates_order_and_detail_has_the_blocks(small_train: Path, tmp_path: Path) -> None:
+    from langbench.env.evaluate import AGGREGATES, SEPARATE
+    from langbench.stats.summary import ORDER
+
+    assert ORDER == (*SEPARATE, *AGGREGATES["paraphrastic_robustness"], *AGGREGATES["behavior_generalization"])
+    episodes = load_episodes(small_train)
+    for split, part in (("novel_objects", episodes[:3]), ("train", episodes[3:6]), ("rephrasing", episodes[6:9]), ("mine", episodes[9:])):
+        write_split(tmp_path / split, split, [e.model_copy(deep=True) for e in part])
+    plain = CliRunner().invoke(cli, ["stats", str(tmp_path)], catch_exceptions=False).output.splitlines()
+    assert plain[0].split()[:3] == ["split", "episodes", "unique"]
+    assert [line.split()[0] for line in plain[1:]] == ["train", "rephrasing", "novel_objects", "mine"]
+    assert all(len(line) <= 120 for line in plain)
+    detail = CliRunner().invoke(cli, ["stats", str(tmp_path), "--detail"], catch_exceptions=False).output
+    assert [line for line in detail.splitlines() if line.startswith("[")] == ["[train]", "[rephrasing]", "[novel_objects]", "[mine]"]
+    assert "type_shares" in detail and "family_shares" in detail and "plan_length_histogram" in detail
+
+
+def test_plot_titles_fit_inside_their_figures(small_train: Path, tmp_path: Path) -> None:
+    from langbench.stats.plots import frequency_figure, tokens_figure
+
+    episodes = load_episodes(small_train)
+    for split in ("train", "conditional_instructions"):
+        write_split(tmp_path / split, split, [e.model_copy(deep=True) for e in episodes[:2]])
+    stats = dataset_stats(tmp_path)
+    for figure in (tokens_figure(stats), frequency_figure(Counter(words(episodes[0].instruction)), "Word frequency (function words left out)")):
+        figure.canvas.draw()
+        renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
+        box, title = figure.bbox, figure.axes[0].title.get_window_extent(renderer)
+        assert box.x0 <= title.x0 and title.x1 <= box.x1 and title.y1 <= box.y1
