@@ -111,9 +111,11 @@ def test_thirty_two_steps_truncate(env_split: Path) -> None:
 def test_feedback_describes_what_the_robot_sees(env_split: Path, env_episodes: list[Episode]) -> None:
     env = LanguageRearrangementEnv(env_split)
     catalogue = load_catalogue()
-    episode = env_episodes[0]
-    env.reset(options={"episode_index": 0})
-    source = next(parse_skill(skill)[1] for skill in episode.plan if skill.startswith("nav("))
+    first_nav = [next((parse_skill(skill)[1] for skill in e.plan if skill.startswith("nav(")), None) for e in env_episodes]
+    index = next(i for i, r in enumerate(first_nav) if r is not None and catalogue.receptacles[r].kind.value != "container")
+    episode, source = env_episodes[index], first_nav[index]
+    assert source is not None
+    env.reset(options={"episode_index": index})
     observation = env.step(env.action_names.index(f"nav({source})"))[0]
     assert observation["feedback"].startswith(f"You are at the {catalogue.receptacles[source].noun}. You see ")
     here = {obj.category for obj in episode.objects if obj.receptacle == source}
