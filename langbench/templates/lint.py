@@ -27,6 +27,7 @@ from langbench.world.catalogue import PICKABLE, RECEPTACLE
 TRAIN = "train"
 NOVEL = "novel_objects"
 MIN_TRAIN_PHRASINGS = 11
+FIELD_TEXT = re.compile(r"\{[^}]*\}")  # a slot, left out when reading a phrasing's own words
 # Goal predicates and the kind of entity each argument names.
 PREDICATES: dict[str, tuple[str, ...]] = {
     "on_top": (PICKABLE, "surface"),
@@ -196,6 +197,27 @@ def check_heldout(template: Template, catalogue: Catalogue, parsed: ParsedFile, 
     return findings
 
 
+ALL_INSTANCES = re.compile(r"\b(every|each|all)\b", re.I)
+
+
+def check_no_for_all(template: Template, parsed: ParsedFile, index: int) -> list[Finding]:
+    """A train family never quantifies over all instances: no forall, no 'every'/'each'/'all', one instance per start.
+
+    The paper: the agent has never seen the concept of 'for all' in training (Multiple Objects tests it).
+    """
+    at = lambda *path: parsed.where("templates", index, *path)  # noqa: E731
+    findings = []
+    if any(isinstance(node, ForAll) for node, _ in _goal_nodes(template.goal_tree, {})):
+        findings.append(Finding(at("goal"), "train goal has a forall; 'for all' is kept for evaluation"))
+    for position, phrasing in enumerate(template.phrasings):
+        if ALL_INSTANCES.search(FIELD_TEXT.sub(" ", phrasing)):
+            findings.append(Finding(at("phrasings", position), f"train phrasing speaks of every instance: {phrasing!r}"))
+    for position, start in enumerate(template.starts):
+        if start.count != (1, 1):
+            findings.append(Finding(at("starts", position, "count"), "train starts place one instance; several make the goal an implicit 'for all'"))
+    return findings
+
+
 def check_grammar(template: Template, parsed: ParsedFile, index: int) -> list[Finding]:
     """Literal articles before slots, 'all the {x}' without a plural, and the like."""
     findings = []
@@ -231,6 +253,7 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
             findings += check_grammar(template, parsed, index)
             if template.dataset == TRAIN:
                 findings += check_heldout(template, catalogue, parsed, index)
+                findings += check_no_for_all(template, parsed, index)
                 if len(template.phrasings) < MIN_TRAIN_PHRASINGS:
                     findings.append(Finding(parsed.where("templates", index, "phrasings"), f"train family has {len(template.phrasings)} phrasings, needs {MIN_TRAIN_PHRASINGS}"))
             side = "train" if template.dataset == TRAIN else "evaluation"

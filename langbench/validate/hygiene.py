@@ -15,6 +15,7 @@ from collections import Counter
 from langbench.episodes import Episode, Manifest
 from langbench.episodes.symbolic import episode_goal, type_members
 from langbench.errors import LangbenchError
+from langbench.logic import And, Exists, Expr, ForAll, Not, Or
 from langbench.logic.expr import atoms
 from langbench.validate.checks import quantifier_types
 from langbench.validate.report import ValidationReport
@@ -26,6 +27,7 @@ DISTINCT = "instructions_distinct"
 UNIQUE = "episodes_unique"
 SPREAD = "instructions_spread"
 MIX = "mix_as_scheduled"
+TRAIN_NO_FOR_ALL = "train_no_for_all"
 SENTENCE_POLICIES = ("spread", "disjoint_from_train")
 
 
@@ -38,6 +40,17 @@ def layout_key(episode: Episode) -> bytes:
     return digest.digest()
 HOUSES_UNSEEN = "eval_houses_unseen"
 INSTRUCTIONS_UNSEEN = "eval_instructions_unseen"
+
+
+def has_for_all(expr: Expr) -> bool:
+    """Whether a goal quantifies over all instances anywhere (the concept train never shows)."""
+    if isinstance(expr, ForAll):
+        return True
+    if isinstance(expr, (And, Or)):
+        return any(has_for_all(child) for child in expr.children)
+    if isinstance(expr, Not):
+        return has_for_all(expr.child)
+    return isinstance(expr, Exists) and has_for_all(expr.body)
 
 
 def heldout_targets(episode: Episode, catalogue: Catalogue) -> set[str]:
@@ -122,6 +135,11 @@ class SplitHygiene:
         except (LangbenchError, KeyError) as exc:
             problem = f"cannot check: {type(exc).__name__}: {exc}"
         self.report.tally(HELDOUT).record(problem is None, f"{episode.episode_id}: {problem}")
+        try:
+            problem = "the goal quantifies over all instances (forall)" if has_for_all(episode_goal(episode)) else None
+        except LangbenchError as exc:
+            problem = f"cannot check: {exc}"
+        self.report.tally(TRAIN_NO_FOR_ALL).record(problem is None, f"{episode.episode_id}: {problem}")
         if self._manifest is None or self._manifest.mix is None:
             repeated = episode.instruction in self.train_instructions
             self.report.tally(TRAIN_DISTINCT).record(not repeated, f"{episode.episode_id}: repeats {episode.instruction!r}")

@@ -172,3 +172,9 @@ def test_a_bad_split_file_names_file_and_field(tmp_path: Path) -> None:
     splits_file.write_text("splits:\n  broken:\n    datasets: [train]\n    mix: {move_to: -1}\n")
     result = CliRunner().invoke(cli, ["generate", "--split", "broken", "--splits-file", str(splits_file)])
     assert result.exit_code == 2 and "splits.broken.mix" in result.output
+
+
+def test_a_count_beyond_the_schedules_bound_is_refused_before_anything_is_built(tmp_path: Path) -> None:
+    result = CliRunner().invoke(cli, ["generate", "--split", "train", "--num-episodes", "1000000000000", "--out", str(tmp_path / "ds")])
+    assert result.exit_code == 2 and "at most 10,000,000" in result.output and len(result.output.strip().splitlines()) == 1
+    assert not (tmp_path / "ds" / "train").exists() or not any((tmp_path / "ds" / "train").iterdir())

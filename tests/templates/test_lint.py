@@ -103,7 +103,7 @@ def test_unknown_type_and_goal_argument_of_the_wrong_kind(tmp_path: Path) -> Non
 ])
 def test_grammar_mistakes_are_caught(tmp_path: Path, phrasing: str, message: str) -> None:
     phrasings = [phrasing] + [f'"Put {{object:a}} on the {{target}} now {i}."' for i in range(10)]
-    found = findings_of(library(tmp_path, {"a.yaml": good(phrasings=phrasings)}))
+    found = findings_of(library(tmp_path, {"a.yaml": good("multiple_objects", phrasings=phrasings)}))  # train would also say 'for all'
     assert len(found) == 1 and message in found[0] and ":13:" in found[0]
 
 
@@ -140,3 +140,13 @@ def test_a_family_without_a_task_type_is_reported_at_its_entry(tmp_path: Path) -
     assert len(found) == 1 and found[0].startswith(f"{tmp_path / 'a.yaml'}:2: templates.0.type: ") and "required" in found[0].lower()
     heldout_split = lint_library(library(tmp_path, {"a.yaml": good()}), split_categories={"novel": (("train",), "heldout")})
     assert heldout_split == []  # Novel Objects: the train phrasings with held-out objects only
+
+
+def test_a_train_family_that_quantifies_over_all_instances_is_reported(tmp_path: Path) -> None:
+    text = good().replace('"Put {object:a} on the {target} now 2."', '"Put every {object} on the {target} now 2."')
+    text = text.replace("      - {object: object, at: source}", "      - {object: object, at: source, count: [1, 2]}")
+    text = text.replace('goal: "(exists (?x - {object}) (on_top ?x {target}))"', 'goal: "(forall (?x - {object}) (on_top ?x {target}))"')
+    found = findings_of(library(tmp_path, {"a.yaml": text}))
+    assert len(found) == 3
+    assert any("forall" in f for f in found) and any("every instance" in f for f in found) and any("one instance" in f for f in found)
+    assert findings_of(library(tmp_path, {"a.yaml": good("multiple_objects", family="ev").replace("(exists", "(forall")})) == []

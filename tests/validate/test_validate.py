@@ -135,3 +135,13 @@ def test_replan_finds_a_padded_plan_not_optimal(episodes: list[Episode], tmp_pat
     assert report["checks"]["optimal_plan"]["examples"] == [
         f"{padded.episode_id}: stored plan has {len(padded.plan)} steps, the optimal plan {len(padded.plan) - 1}"
     ]
+
+
+def test_a_train_goal_over_all_instances_fails(episodes: list[Episode], tmp_path: Path) -> None:
+    from langbench.logic import ForAll
+
+    goal = ForAll("?x", episodes[0].objects[0].category, Atom("on_top", ("?x", "sofa")))
+    episodes[0].goal, episodes[0].goal_pddl = to_json(goal), to_pddl(goal)
+    code, report = run(str(write_split(tmp_path / "train", "train", episodes)))
+    assert code == 1
+    assert report["checks"]["train_no_for_all"]["examples"] == [f"{episodes[0].episode_id}: the goal quantifies over all instances (forall)"]
