@@ -3,6 +3,7 @@
 templates:
   - family: context_bring
     dataset: context
+    type: move_to
     description: Put on a surface the object a situation calls for; its source is hidden.
     placeholders:
       object: {type: pickable_object, refer: use}
@@ -25,6 +26,7 @@ templates:
 
   - family: context_bring_from
     dataset: context
+    type: move_from_to
     description: Move the object a situation calls for from a named surface to another.
     placeholders:
       object: {type: pickable_object, refer: use}

@@ -3,6 +3,7 @@
 templates:
   - family: refer_move_hidden_source
     dataset: referring_expressions
+    type: move_to
     description: Move an object described by appearance to a surface; its source is hidden.
     placeholders:
       object: {type: pickable_object, refer: appearance}
@@ -24,6 +25,7 @@ templates:
 
   - family: refer_move_named_source
     dataset: referring_expressions
+    type: move_from_to
     description: Move an object described by appearance from a named surface to another.
     placeholders:
       object: {type: pickable_object, refer: appearance}

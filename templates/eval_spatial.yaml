@@ -4,6 +4,7 @@
 templates:
   - family: spatial_target
     dataset: spatial_relationships
+    type: move_to
     description: Move an object to a surface named by its neighbour; the source is hidden.
     placeholders:
       object: {type: pickable_object}
@@ -25,6 +26,7 @@ templates:
 
   - family: spatial_target_from
     dataset: spatial_relationships
+    type: move_from_to
     description: Move an object from a named surface to a surface named by its neighbour.
     placeholders:
       object: {type: pickable_object}

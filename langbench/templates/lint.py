@@ -27,6 +27,7 @@ from langbench.world.catalogue import PICKABLE, RECEPTACLE
 TRAIN = "train"
 NOVEL = "novel_objects"
 MIN_TRAIN_PHRASINGS = 11
+FIELD_TEXT = re.compile(r"\{[^}]*\}")  # a slot, left out when reading a phrasing's own words
 # Goal predicates and the kind of entity each argument names.
 PREDICATES: dict[str, tuple[str, ...]] = {
     "on_top": (PICKABLE, "surface"),
@@ -196,6 +197,27 @@ def check_heldout(template: Template, catalogue: Catalogue, parsed: ParsedFile, 
     return findings
 
 
+ALL_INSTANCES = re.compile(r"\b(every|each|all)\b", re.I)
+
+
+def check_no_for_all(template: Template, parsed: ParsedFile, index: int) -> list[Finding]:
+    """A train family never quantifies over all instances: no forall, no 'every'/'each'/'all', one instance per start.
+
+    The paper: the agent has never seen the concept of 'for all' in training (Multiple Objects tests it).
+    """
+    at = lambda *path: parsed.where("templates", index, *path)  # noqa: E731
+    findings = []
+    if any(isinstance(node, ForAll) for node, _ in _goal_nodes(template.goal_tree, {})):
+        findings.append(Finding(at("goal"), "train goal has a forall; 'for all' is kept for evaluation"))
+    for position, phrasing in enumerate(template.phrasings):
+        if ALL_INSTANCES.search(FIELD_TEXT.sub(" ", phrasing)):
+            findings.append(Finding(at("phrasings", position), f"train phrasing speaks of every instance: {phrasing!r}"))
+    for position, start in enumerate(template.starts):
+        if start.count != (1, 1):
+            findings.append(Finding(at("starts", position, "count"), "train starts place one instance; several make the goal an implicit 'for all'"))
+    return findings
+
+
 def check_grammar(template: Template, parsed: ParsedFile, index: int) -> list[Finding]:
     """Literal articles before slots, 'all the {x}' without a plural, and the like."""
     findings = []
@@ -210,7 +232,8 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
     """Every problem of every template file below `directory` (the packaged library by default).
 
     `split_categories` maps split name -> (its template datasets, its category set name); a split
-    that draws on train families with a category set other than 'training' is reported.
+    that draws on train families with categories 'all' is reported ('heldout' is how Novel Objects
+    reuses the train phrasings).
     """
     catalogue = catalogue or load_catalogue()
     directory, files = template_files(directory)
@@ -230,6 +253,7 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
             findings += check_grammar(template, parsed, index)
             if template.dataset == TRAIN:
                 findings += check_heldout(template, catalogue, parsed, index)
+                findings += check_no_for_all(template, parsed, index)
                 if len(template.phrasings) < MIN_TRAIN_PHRASINGS:
                     findings.append(Finding(parsed.where("templates", index, "phrasings"), f"train family has {len(template.phrasings)} phrasings, needs {MIN_TRAIN_PHRASINGS}"))
             side = "train" if template.dataset == TRAIN else "evaluation"
@@ -241,6 +265,6 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
                     findings.append(Finding(here, f"phrasing is shared between train and evaluation (also at {patterns[other][key]}): {phrasing!r}"))
                 patterns.setdefault(side, {}).setdefault(key, here)
     for split, (datasets, category_set) in sorted((split_categories or {}).items()):
-        if TRAIN in datasets and category_set != "training":
-            findings.append(Finding(f"split {split}", f"draws on train families with categories {category_set!r}; held-out objects would fill train placeholders"))
+        if TRAIN in datasets and category_set == "all":  # 'heldout' is Novel Objects: train phrasings, only new objects
+            findings.append(Finding(f"split {split}", "draws on train families with categories 'all'; held-out objects would fill train placeholders beside training ones"))
     return findings
