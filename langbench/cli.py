@@ -39,6 +39,8 @@ def emit_json(data: Any) -> None:
 
 dataset_dir = click.argument("directory", type=click.Path(path_type=Path, file_okay=False))
 json_option = click.option("--json", "as_json", is_flag=True, help="Print the result as JSON for machines.")
+no_verify_option = click.option("--no-verify", is_flag=True,
+                                help="Read shards even when their sha256 or episode count differs from manifest.json.")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -121,13 +123,14 @@ def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes
               help="A tokenizers-library JSON file to count tokens with [default: whitespace+punctuation].")
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False),
               help="Write PNG figures (tokens per instruction per split; word, noun, verb frequencies) here.")
+@no_verify_option
 @user_errors
-def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None) -> None:
+def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None, no_verify: bool) -> None:
     """Per split: episodes, unique instructions, words and tokens per instruction, vocabulary, parts of speech, plans, objects."""
     from langbench.stats import dataset_stats
     from langbench.stats.summary import summary_lines
 
-    result = dataset_stats(directory, tokenizer_file)
+    result = dataset_stats(directory, tokenizer_file, verify=not no_verify)
     if plot_dir is not None:
         from langbench.stats.plots import write_figures
 
@@ -171,14 +174,18 @@ def evaluate(agent: str, data: Path, harder: bool, seed: int, as_json: bool) -> 
 @cli.command("export-pddl")
 @dataset_dir
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory for domain.pddl and the problem files.")
-@click.option("--limit", type=click.IntRange(min=1), default=None, help="Export at most this many episodes.")
+@click.option("--limit", type=click.IntRange(min=1), default=None, help="Export at most this many episodes per split.")
+@no_verify_option
 @user_errors
-def export_pddl(directory: Path, out: Path, limit: int | None) -> None:
-    """Write domain.pddl and one STRIPS problem per episode (goals compiled as needed) for other planners."""
+def export_pddl(directory: Path, out: Path, limit: int | None, no_verify: bool) -> None:
+    """Write domain.pddl and one STRIPS problem per episode (goals compiled as needed) for other planners.
+
+    DIRECTORY is a split directory (files go to OUT) or a dataset root (files go to OUT/<split>).
+    """
     from langbench.pddl import export_dataset
     from langbench.world import load_catalogue
 
-    exported = export_dataset(directory, out, load_catalogue(), limit)
+    exported = export_dataset(directory, out, load_catalogue(), limit, verify=not no_verify)
     compiled = sum(item.compiled for item in exported)
     click.echo(f"{len(exported)} problems -> {out} ({compiled} with a compiled goal in their own domain file)")
 
@@ -239,16 +246,18 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")
+@no_verify_option
 @user_errors
-def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes: Path | None) -> None:
+def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes: Path | None, no_verify: bool) -> None:
     """Draw one episode of a shard as a PNG: a top-down plan or the robot's egocentric view."""
     from itertools import islice
 
     from langbench.episodes import read_shard
+    from langbench.episodes.shards import shard_entry
     from langbench.scenes.render import View, render_episode
     from langbench.world import load_catalogue
 
-    episode = next(islice(read_shard(shard), index, None), None)
+    episode = next(islice(read_shard(shard, None if no_verify else shard_entry(shard)), index, None), None)
     if episode is None:
         raise UserError(f"{shard}: --index {index} is past the last episode")
     render_episode(episode, load_catalogue(), out, View(view), at, meshes)

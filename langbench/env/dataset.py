@@ -8,6 +8,7 @@ is reset, which costs a few milliseconds the env's bounded compiled cache then s
 from __future__ import annotations
 
 import gzip
+import io
 import zlib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -18,7 +19,8 @@ import orjson
 from pydantic import ValidationError
 
 from langbench.env.state import SkillState
-from langbench.episodes import Episode, read_manifest
+from langbench.episodes import Episode
+from langbench.episodes.shards import check_episode_count, listed_shards, verified_bytes
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
 from langbench.errors import ShardError
 from langbench.logic import Expr, Fact, ground_quantifiers
@@ -54,21 +56,25 @@ def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
 class EpisodeStore(Sequence[Episode]):
     """The episodes of one or more split directories as compressed JSON lines, parsed on access."""
 
-    def __init__(self, directories: Sequence[Path]) -> None:
+    def __init__(self, directories: Sequence[Path], verify: bool = True) -> None:
+        """`verify` checks each shard's sha256 and episode count against its manifest before keeping it."""
         self._lines: list[bytes] = []
         self._where: list[tuple[Path, int]] = []
         for directory in directories:
-            for shard in read_manifest(directory).shards:
-                path = directory / shard.file
+            for path, expected in listed_shards(directory, verify):
+                count = 0
                 try:
-                    with gzip.open(path, "rb") as stream:
-                        for number, line in enumerate(stream, start=1):
+                    source = io.BytesIO(verified_bytes(path, expected)) if expected is not None else path
+                    with gzip.open(source, "rb") as stream:
+                        for count, line in enumerate(stream, start=1):
                             self._lines.append(zlib.compress(line, 1))
-                            self._where.append((path, number))
+                            self._where.append((path, count))
                 except FileNotFoundError:
                     raise ShardError("shard file not found", path) from None
                 except (OSError, EOFError, zlib.error) as exc:
                     raise ShardError(f"corrupt gzip data ({exc})", path) from None
+                if expected is not None:
+                    check_episode_count(path, count, expected)
 
     def __len__(self) -> int:
         return len(self._lines)
@@ -95,9 +101,15 @@ class EpisodeStore(Sequence[Episode]):
         return (self[i] for i in range(len(self)))
 
 
-def load_episodes(data: Path | str | Sequence[Episode]) -> Sequence[Episode]:
-    """Episodes from a split directory, a dataset root (all its splits), or an in-memory sequence."""
-    episodes = EpisodeStore(list(split_directories(Path(data)).values())) if isinstance(data, (str, Path)) else data
+def load_episodes(data: Path | str | Sequence[Episode], verify: bool = True) -> Sequence[Episode]:
+    """Episodes from a split directory, a dataset root (all its splits), or an in-memory sequence.
+
+    Shards read from disk are checked against their manifests unless `verify` is False.
+    """
+    if isinstance(data, (str, Path)):
+        episodes: Sequence[Episode] = EpisodeStore(list(split_directories(Path(data)).values()), verify)
+    else:
+        episodes = data
     if not episodes:
         raise ShardError("the dataset holds no episodes", data if isinstance(data, (str, Path)) else None)
     return episodes

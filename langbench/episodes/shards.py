@@ -52,11 +52,49 @@ def sha256_file(path: Path) -> str:
     return digest.hexdigest()
 
 
-def read_shard(path: Path) -> Iterator[Episode]:
-    """Stream the episodes of a shard; a corrupt or invalid line raises ShardError naming shard:line."""
+def verified_bytes(path: Path, expected: ShardInfo) -> bytes:
+    """The shard's bytes if their sha256 and size are the manifest's; else ShardError naming the shard.
+
+    Hashing costs a fraction of the decompression every reader does anyway, so readers check by default.
+    """
     try:
-        with gzip.open(path, "rb") as stream:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ShardError("shard file not found (listed in manifest.json)", path) from None
+    except OSError as exc:
+        raise ShardError(f"cannot read the shard ({exc.strerror})", path) from None
+    if len(data) != expected.bytes or hashlib.sha256(data).hexdigest() != expected.sha256:
+        raise ShardError("sha256 differs from manifest.json: the shard is damaged or was edited"
+                         " (--no-verify reads it anyway)", path)
+    return data
+
+
+def check_episode_count(path: Path, found: int, expected: ShardInfo) -> None:
+    """ShardError naming the shard when it holds another number of episodes than the manifest lists."""
+    if found != expected.episodes:
+        raise ShardError(f"holds {found} episodes but manifest.json lists {expected.episodes}"
+                         " (--no-verify reads it anyway)", path)
+
+
+def check_manifest_total(directory: Path, manifest: Manifest) -> None:
+    """ShardError when the manifest's episode total is not the sum of its shards' counts."""
+    listed = sum(shard.episodes for shard in manifest.shards)
+    if listed != manifest.episodes:
+        raise ShardError(f"episodes says {manifest.episodes} but its shards list {listed} "
+                         "(--no-verify reads it anyway)", directory / MANIFEST)
+
+
+def read_shard(path: Path, expected: ShardInfo | None = None) -> Iterator[Episode]:
+    """Stream the episodes of a shard; a corrupt or invalid line raises ShardError naming shard:line.
+
+    With `expected` (its manifest entry) the bytes are checked first and the episode count at the end.
+    """
+    count = 0
+    try:
+        source = io.BytesIO(verified_bytes(path, expected)) if expected is not None else path
+        with gzip.open(source, "rb") as stream:
             for number, line in enumerate(stream, start=1):
+                count = number
                 try:
                     yield Episode.model_validate(orjson.loads(line))
                 except orjson.JSONDecodeError as exc:
@@ -69,6 +107,8 @@ def read_shard(path: Path) -> Iterator[Episode]:
         raise ShardError("shard file not found", path) from None
     except (OSError, EOFError, zlib.error) as exc:
         raise ShardError(f"corrupt gzip data ({exc})", path) from None
+    if expected is not None:
+        check_episode_count(path, count, expected)
 
 
 def write_manifest(directory: Path, manifest: Manifest) -> None:
@@ -85,3 +125,26 @@ def read_manifest(directory: Path) -> Manifest:
         error = exc.errors()[0]
         field = ".".join(str(part) for part in error["loc"])
         raise ShardError(f"{field}: {error['msg']}", path) from None
+
+
+def listed_shards(directory: Path, verify: bool = True) -> list[tuple[Path, ShardInfo | None]]:
+    """Each shard a split's manifest lists, paired with the entry to check it against (None when not verifying)."""
+    manifest = read_manifest(directory)
+    if verify:
+        check_manifest_total(directory, manifest)
+    for shard in manifest.shards:
+        if Path(shard.file).name != shard.file or not shard.file:
+            raise ShardError(f"shards: {shard.file!r} is not a file name inside the split directory", directory / MANIFEST)
+    return [(directory / shard.file, shard if verify else None) for shard in manifest.shards]
+
+
+def shard_entry(path: Path) -> ShardInfo:
+    """The manifest entry of a shard file, from the manifest.json beside it; ShardError when it has none."""
+    if not (path.parent / MANIFEST).is_file():
+        if not path.exists():
+            raise ShardError("shard file not found", path)
+        raise ShardError("no manifest.json beside the shard to check it against (--no-verify reads it anyway)", path)
+    for shard in read_manifest(path.parent).shards:
+        if shard.file == path.name:
+            return shard
+    raise ShardError("shard is not listed in the manifest.json beside it (--no-verify reads it anyway)", path)

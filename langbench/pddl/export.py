@@ -7,6 +7,9 @@ comes with its own `<episode_id>.domain.pddl`, the shared domain plus the compil
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,13 +17,14 @@ from pathlib import Path
 from unified_planning.io import PDDLWriter
 from unified_planning.model import Problem
 
-from langbench.episodes import Episode, read_manifest, read_shard
-from langbench.episodes.shards import atomic_write
+from langbench.episodes import Episode, read_shard
+from langbench.episodes.shards import MANIFEST, listed_shards
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.logic import ground_quantifiers
 from langbench.pddl.model import GOAL_REACHED, DomainModel
 from langbench.planning.task import GoalTooLarge, to_dnf
+from langbench.validate.layout import split_directories
 from langbench.world import Catalogue
 
 DOMAIN_FILE = "domain.pddl"
@@ -67,28 +71,67 @@ def problem_texts(problem: Problem) -> tuple[str | None, str]:
     return None, text.replace(own, f" (:domain {DOMAIN_NAME}-domain)", 1)
 
 
-def dataset_episodes(directory: Path) -> Iterator[Episode]:
-    manifest = read_manifest(directory)
-    for shard in manifest.shards:
-        yield from read_shard(directory / shard.file)
+def dataset_episodes(directory: Path, verify: bool = True) -> Iterator[Episode]:
+    """The episodes of one split directory, each shard checked against its manifest unless `verify` is False."""
+    for path, expected in listed_shards(directory, verify):
+        yield from read_shard(path, expected)
 
 
-def export_dataset(directory: Path, out: Path, catalogue: Catalogue, limit: int | None = None) -> list[ExportedProblem]:
-    """Write domain.pddl and every episode's problem (at most `limit`) of a dataset directory into `out`."""
-    out.mkdir(parents=True, exist_ok=True)
-    model = DomainModel(catalogue)
-    shared = out / DOMAIN_FILE
-    atomic_write(shared, domain_text(model).encode())
+def _export_split(directory: Path, staging: Path, model: DomainModel, catalogue: Catalogue, limit: int | None,
+                  verify: bool) -> list[ExportedProblem]:
+    """Write one split's domain and problems into `staging` (paths recorded as they will be after the move)."""
+    staging.mkdir(parents=True, exist_ok=True)
+    (staging / DOMAIN_FILE).write_text(domain_text(model))
     exported = []
-    for episode in dataset_episodes(directory):
+    for episode in dataset_episodes(directory, verify):
         if limit is not None and len(exported) >= limit:
             break
         own, text = problem_texts(episode_problem(model, episode, catalogue))
-        problem_path = out / f"{episode.episode_id}.pddl"
-        domain_path = shared
+        domain_name = DOMAIN_FILE
         if own is not None:
-            domain_path = out / f"{episode.episode_id}.domain.pddl"
-            atomic_write(domain_path, own.encode())
-        atomic_write(problem_path, text.encode())
-        exported.append(ExportedProblem(episode.episode_id, domain_path, problem_path, own is not None))
+            domain_name = f"{episode.episode_id}.domain.pddl"
+            (staging / domain_name).write_text(own)
+        (staging / f"{episode.episode_id}.pddl").write_text(text)
+        exported.append(ExportedProblem(episode.episode_id, Path(domain_name), Path(f"{episode.episode_id}.pddl"), own is not None))
+    return exported
+
+
+def export_dataset(directory: Path, out: Path, catalogue: Catalogue, limit: int | None = None,
+                   verify: bool = True) -> list[ExportedProblem]:
+    """Write domain.pddl and every episode's problem (at most `limit` per split) into `out`.
+
+    A split directory exports into `out`; a dataset root into `out/<split>` for each split. Every
+    file is written to a staging directory inside `out` first and moved into place only when all
+    of them were written, so a failing export (bad shard, unwritable or full disk) leaves nothing.
+    """
+    splits = split_directories(directory)
+    single = (directory / MANIFEST).is_file()
+    model = DomainModel(catalogue)
+    created = not out.exists()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".export-pddl-", dir=out))
+    except OSError as exc:
+        raise LangbenchError(f"cannot write the export here ({exc.strerror})", out) from None
+    try:
+        exported: list[ExportedProblem] = []
+        for split, split_dir in splits.items():
+            target = out if single else out / split
+            written = _export_split(split_dir, staging if single else staging / split, model, catalogue, limit, verify)
+            exported.extend(ExportedProblem(item.episode_id, target / item.domain, target / item.problem, item.compiled)
+                            for item in written)
+        for source in sorted(staging.rglob("*")):
+            destination = out / source.relative_to(staging)
+            if source.is_dir():
+                destination.mkdir(exist_ok=True)
+            else:
+                os.replace(source, destination)
+    except BaseException as exc:
+        shutil.rmtree(staging, ignore_errors=True)
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise LangbenchError(f"cannot write the export ({exc.strerror})", exc.filename or out) from None
+        raise
+    shutil.rmtree(staging, ignore_errors=True)
     return exported

@@ -24,21 +24,27 @@ from pathlib import Path
 
 
 @contextmanager
-def _c_stdout_silenced() -> Iterator[None]:
-    """pybullet prints its build date on the C stdout when it connects; keep it out of --json output."""
+def _c_stdout_silenced(streams: tuple[int, ...] = (1,)) -> Iterator[None]:
+    """Send the C-level output of pybullet (its build date, printed at import) to /dev/null.
+
+    Python's streams are flushed first and C's stdio after, so nothing of ours is lost or reordered.
+    """
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = [os.dup(fd) for fd in streams]
     with open(os.devnull, "wb") as devnull:
-        os.dup2(devnull.fileno(), 1)
+        for fd in streams:
+            os.dup2(devnull.fileno(), fd)
         try:
             yield
         finally:
             ctypes.CDLL(None).fflush(None)
-            os.dup2(saved, 1)
-            os.close(saved)
+            for fd, copy in zip(streams, saved):
+                os.dup2(copy, fd)
+                os.close(copy)
 
 
-with _c_stdout_silenced():
+with _c_stdout_silenced((1, 2)):  # "pybullet build time: ..." is neither the command's output nor an error
     import pybullet
 
 from langbench.scenes.furniture import Design

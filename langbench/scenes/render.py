@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import enum
 import math
+import os
 import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -15,6 +16,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from langbench.errors import LangbenchError
+from langbench.logic import from_json
+from langbench.logic.expr import atoms
 from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
 from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, house_set
 from langbench.scenes.physics import _c_stdout_silenced, pybullet
@@ -35,6 +38,10 @@ COLOURS = {
 FURNITURE = {"black_table": (0.2, 0.2, 0.22), "brown_table": (0.55, 0.36, 0.2), "sofa": (0.35, 0.42, 0.62),
              "fridge": (0.86, 0.88, 0.9), "chair": (0.6, 0.45, 0.3), "tv_stand": (0.4, 0.4, 0.45)}
 CABINET = (0.78, 0.7, 0.56)
+ROUTE = (0.85, 0.1, 0.45)
+MARK = (0.0, 0.55, 0.95)  # the ring around objects the instruction is about
+LABEL_POINTS = 8
+MERGE_STOPS = 0.3  # metres: stops this close share one route label
 
 
 class View(str, enum.Enum):
@@ -95,13 +102,67 @@ def _label_spot(house: House, placement: ReceptaclePlacement, characters: int) -
     return placement.to_world(-along, placement.size[1] / 2 + 0.12)  # local +x points against the offsets
 
 
+def instruction_objects(episode: "Episode", catalogue: Catalogue) -> set[str]:
+    """Ids of the objects the instruction is about: goal constants, objects the plan picks, and objects of a named type."""
+    ids = {obj.id for obj in episode.objects}
+    named = {term for atom in atoms(from_json(episode.goal)) for term in atom.args if term in ids}
+    named |= {step[5:-1] for step in episode.plan if step.startswith("pick(") and step[5:-1] in ids}
+    types = {value for value in episode.binding.values() if value in catalogue.categories or value in catalogue.groups}
+    named |= {obj.id for obj in episode.objects if any(catalogue.is_a(obj.category, kind) for kind in types)}
+    return named
+
+
+def _metres_per_point(house: House) -> float:
+    """How many metres one typographic point covers on the top plan (8 inches wide for the house plus margins)."""
+    return (house.width + 0.4) / (8 * 72)
+
+
+def _stop_groups(stops: list[tuple[float, float, str]]) -> list[tuple[float, float, list[int]]]:
+    """Stops closer than MERGE_STOPS share one label ("1,3"), so a revisited place never gets two numbers on top of each other."""
+    groups: list[tuple[float, float, list[int]]] = []
+    for number, (x, y, _) in enumerate(stops):
+        for gx, gy, numbers in groups:
+            if math.hypot(gx - x, gy - y) < MERGE_STOPS:
+                numbers.append(number)
+                break
+        else:
+            groups.append((x, y, [number]))
+    return groups
+
+
+def _label_half(text: str, metres_per_point: float) -> tuple[float, float]:
+    """Half width and half height, in metres, of the box a stop label covers (with a little margin)."""
+    return 0.32 * LABEL_POINTS * metres_per_point * len(text) + 0.03, 0.6 * LABEL_POINTS * metres_per_point + 0.02
+
+
+def stop_labels(stops: list[tuple[float, float, str]], metres_per_point: float) -> list[tuple[float, float, str]]:
+    """Where each route label goes: the nearest spot around its stop whose box overlaps no label placed before it."""
+    placed: list[tuple[float, float, float, float]] = []  # centre x, y, half width, half height
+
+    def free(x: float, y: float, hw: float, hh: float) -> bool:
+        return all(abs(x - px) >= hw + pw or abs(y - py) >= hh + ph for px, py, pw, ph in placed)
+
+    labels = []
+    for x, y, numbers in _stop_groups(stops):
+        text = ",".join(map(str, numbers))
+        hw, hh = _label_half(text, metres_per_point)
+        spots = [(x + r * math.cos(a), y + r * math.sin(a)) for r in np.arange(1, 41) * 2 * hh
+                 for a in np.radians([45, 135, 225, 315, 90, 270, 0, 180])]
+        spot = next(((sx, sy) for sx, sy in spots if free(sx, sy, hw, hh)), None)
+        if spot is None:  # every ring is taken (never in practice): above all labels placed so far
+            spot = (x, max(py + ph for _, py, _, ph in placed) + hh)
+        placed.append((*spot, hw, hh))
+        labels.append((*spot, text))
+    return labels
+
+
 def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary) -> None:
     """A top-down plan: walls, furniture parts, objects in their colours, the plan's route, the instruction."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib import pyplot
-    from matplotlib.patches import Polygon
+    from matplotlib.patches import Circle, Polygon
 
     house = episode_house(episode, catalogue)
     figure, axes = pyplot.subplots(figsize=(8, 8 * house.depth / house.width + 1.2))
@@ -122,16 +183,24 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
         colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
         axes.add_patch(Polygon(_rectangle(obj.position[0], obj.position[1], half[0], half[1], _object_yaw(obj.orientation)),
                                closed=True, facecolor=colour, edgecolor="black", linewidth=0.4, zorder=3))
+    about = instruction_objects(episode, catalogue)
+    for obj in episode.objects:
+        if obj.id in about:
+            radius = max(shapes.shape(obj.category).half[:2]) + 0.08
+            axes.add_patch(Circle(obj.position[:2], radius, fill=False, edgecolor=MARK, linewidth=1.6, zorder=4))
     stops = route(episode, house)
-    axes.plot([s[0] for s in stops], [s[1] for s in stops], "-o", color=(0.85, 0.1, 0.45), linewidth=1.5, markersize=4, zorder=4)
-    for number, (x, y, _) in enumerate(stops):
-        axes.annotate(str(number), (x, y), xytext=(4, 4), textcoords="offset points", fontsize=8, color=(0.85, 0.1, 0.45), zorder=5)
+    axes.plot([s[0] for s in stops], [s[1] for s in stops], "-o", color=ROUTE, linewidth=1.5, markersize=4, zorder=4)
+    for (x, y), (lx, ly, text) in zip(((s[0], s[1]) for s in _stop_groups(stops)), stop_labels(stops, _metres_per_point(house))):
+        axes.annotate(text, (x, y), xytext=(lx, ly), textcoords="data", ha="center", va="center", fontsize=LABEL_POINTS,
+                      color=ROUTE, zorder=5, arrowprops={"arrowstyle": "-", "color": ROUTE, "linewidth": 0.5})
     axes.set_xlim(-0.2, house.width + 0.2)
     axes.set_ylim(-0.2, house.depth + 0.2)
     axes.set_aspect("equal")
     axes.set_axis_off()
     caption = "\n".join(textwrap.wrap(f"\u201c{episode.instruction}\u201d", 90))
     plan = "\n".join(textwrap.wrap("plan: " + ", ".join(episode.plan), 110))
+    if about:
+        plan += "\ncircled: the objects the instruction is about"
     axes.set_title(f"{episode.episode_id} - {house.house_id} - north up", fontsize=9)
     figure.text(0.5, 0.02, f"{caption}\n{plan}", ha="center", va="bottom", fontsize=9, wrap=True)
     figure.subplots_adjust(left=0.02, right=0.98, top=0.95, bottom=0.12)
@@ -199,10 +268,19 @@ def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
 def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None,
                    mesh_dir: Path | None = None) -> None:
     """Write one picture of an episode to `out` (PNG); `mesh_dir` draws the real meshes the episode was made with."""
+    if view is View.TOP and at is not None:
+        raise LangbenchError("--at only applies to --view ego")
+    if not out.parent.is_dir():
+        raise LangbenchError("--out: directory does not exist", out.parent)
     shapes = ShapeLibrary(catalogue, mesh_dir)
-    if view is View.TOP:
-        if at is not None:
-            raise LangbenchError("--at only applies to --view ego")
-        render_top(episode, catalogue, out, shapes)
-    else:
-        render_ego(episode, catalogue, out, shapes, at)
+    temporary = out.with_name(f".{out.stem}.tmp-{os.getpid()}{out.suffix}")
+    try:
+        if view is View.TOP:
+            render_top(episode, catalogue, temporary, shapes)
+        else:
+            render_ego(episode, catalogue, temporary, shapes, at)
+        os.replace(temporary, out)
+    except OSError as exc:
+        raise LangbenchError(f"cannot write the picture ({exc.strerror})", out) from None
+    finally:
+        temporary.unlink(missing_ok=True)

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from langbench.episodes import read_manifest
+from langbench.episodes import ShardInfo
+from langbench.episodes.shards import listed_shards
 from langbench.stats.reader import EpisodeFacts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
 from langbench.validate.layout import split_directories
@@ -138,19 +139,20 @@ def _batches(facts: Iterable[EpisodeFacts]) -> Iterator[list[EpisodeFacts]]:
 
 
 def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue: Catalogue | None = None,
-                  validated: bool = False) -> DatasetStats:
+                  validated: bool = False, verify: bool = True) -> DatasetStats:
     """Stream every shard of a split directory or of every split under a dataset root.
 
     `validated=True` parses each line into the pydantic Episode (slower; the benchmark's baseline).
+    `verify` checks each shard's sha256 and episode count against the manifest first.
     """
     catalogue = catalogue or load_catalogue()
     tokenizer = load_tokenizer(tokenizer_file)
-    reader: Callable[[Path], Iterator[EpisodeFacts]] = validated_facts if validated else fast_facts
+    reader: Callable[[Path, ShardInfo | None], Iterator[EpisodeFacts]] = validated_facts if validated else fast_facts
     receptacles = frozenset(catalogue.receptacles)
     counters: dict[str, SplitCounter] = {}
     for split, path in split_directories(directory).items():
         counter = counters[split] = SplitCounter(split)
-        for shard in read_manifest(path).shards:
-            for batch in _batches(reader(path / shard.file)):
+        for shard, expected in listed_shards(path, verify):
+            for batch in _batches(reader(shard, expected)):
                 counter.add_batch(batch, tokenizer, receptacles)
     return DatasetStats(counters, catalogue, tokenizer)

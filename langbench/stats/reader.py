@@ -20,7 +20,8 @@ from typing import Any
 import orjson
 from isal import isal_zlib
 
-from langbench.episodes import read_shard
+from langbench.episodes import ShardInfo, read_shard
+from langbench.episodes.shards import check_episode_count, verified_bytes
 from langbench.errors import ShardError
 
 _GZIP = 31  # wbits: a gzip header and trailer around the deflate stream
@@ -37,9 +38,25 @@ class EpisodeFacts:
     binding_values: list[str]
 
 
+def _typed(value: Any, kind: type, field: str) -> Any:
+    if not isinstance(value, kind):
+        raise TypeError(f"{field} is {type(value).__name__}, expected {kind.__name__}")
+    return value
+
+
+def _strings(values: list[Any], field: str) -> list[str]:
+    return [_typed(value, str, field) for value in values]
+
+
 def _facts(record: dict[str, Any]) -> EpisodeFacts:
-    return EpisodeFacts(record["instruction"], len(record["plan"]), [obj["receptacle"] for obj in record["objects"]],
-                        list(record["binding"].values()))
+    """The facts of a parsed line, each field's type checked: a string plan is not a plan of nine skills."""
+    objects = _typed(record["objects"], list, "objects")
+    return EpisodeFacts(
+        _typed(record["instruction"], str, "instruction"),
+        len(_strings(_typed(record["plan"], list, "plan"), "plan[]")),
+        _strings([_typed(obj, dict, "objects[]")["receptacle"] for obj in objects], "objects[].receptacle"),
+        _strings(list(_typed(record["binding"], dict, "binding").values()), "binding[]"),
+    )
 
 
 def scan_facts(line: bytes) -> EpisodeFacts | None:
@@ -59,22 +76,29 @@ def scan_facts(line: bytes) -> EpisodeFacts | None:
         instruction = orjson.loads(line[at_instruction + 15:at_objects])
     except orjson.JSONDecodeError:
         return None
-    if not isinstance(binding, dict) or not isinstance(instruction, str):
+    if not isinstance(binding, dict) or not isinstance(instruction, str) or not all(isinstance(v, str) for v in binding.values()):
         return None
     plan = line[at_plan + 9:plan_end]
     receptacles = list(map(bytes.decode, _RECEPTACLE.findall(line, at_objects, at_phrasing)))
     return EpisodeFacts(instruction, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()))
 
 
-def fast_facts(path: Path) -> Iterator[EpisodeFacts]:
-    """One inflation of the whole shard (memory bounded by the shard size), then a scan or orjson per line."""
+def fast_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[EpisodeFacts]:
+    """One inflation of the whole shard (memory bounded by the shard size), then a scan or orjson per line.
+
+    With `expected` (the shard's manifest entry) its sha256 is checked first and its episode count after.
+    """
     try:
-        data = isal_zlib.decompress(path.read_bytes(), wbits=_GZIP)
+        raw = verified_bytes(path, expected) if expected is not None else path.read_bytes()
+        data = isal_zlib.decompress(raw, wbits=_GZIP)
     except FileNotFoundError:
         raise ShardError("shard file not found", path) from None
     except (OSError, isal_zlib.error, zlib.error) as exc:
         raise ShardError(f"corrupt gzip data ({exc})", path) from None
-    for number, line in enumerate(data.splitlines(), start=1):
+    lines = data.splitlines()
+    if expected is not None:
+        check_episode_count(path, len(lines), expected)
+    for number, line in enumerate(lines, start=1):
         facts = scan_facts(line)
         if facts is not None:
             yield facts
@@ -87,8 +111,8 @@ def fast_facts(path: Path) -> Iterator[EpisodeFacts]:
             raise ShardError(f"missing or malformed field ({type(exc).__name__}: {exc})", f"{path}:{number}") from None
 
 
-def validated_facts(path: Path) -> Iterator[EpisodeFacts]:
+def validated_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[EpisodeFacts]:
     """The same facts through the pydantic Episode model: the baseline bench/stats.py measures against."""
-    for episode in read_shard(path):
+    for episode in read_shard(path, expected):
         yield EpisodeFacts(episode.instruction, len(episode.plan), [obj.receptacle for obj in episode.objects],
                            list(episode.binding.values()))

@@ -13,6 +13,7 @@ from langbench.errors import LangbenchError, ShardError
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
 from langbench.validate.layout import TRAIN, split_directories
+from langbench.validate.provenance import PROVENANCE_CHECK, check_manifest, record_problem
 from langbench.validate.report import ValidationReport
 from langbench.world import Catalogue, load_catalogue
 
@@ -62,7 +63,8 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
         raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
-    for shard in manifest.shards:
+    check_manifest(directory, split, manifest, report)
+    for shard_index, shard in enumerate(manifest.shards):
         path = directory / shard.file
         checksum = report.tally("checksum")
         if not path.exists():
@@ -75,9 +77,11 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
         schema = report.tally("schema")
         count = 0
         try:
-            for episode in read_shard(path):
+            for slot, episode in enumerate(read_shard(path)):
                 count += 1
                 schema.record(True, episode.episode_id)
+                problem = record_problem(episode, manifest, shard_index, slot)
+                report.tally(PROVENANCE_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
                 _check_episode(episode, catalogue, report, options, recheck)
                 if split == TRAIN:
                     hygiene.observe_train(episode)

@@ -110,7 +110,7 @@ def test_corrupt_line_names_shard_and_line(small_train: Path, tmp_path: Path) ->
     lines = gzip.decompress(shard.read_bytes()).splitlines()
     lines[1] = b'{"instruction": "no other fields"}'
     shard.write_bytes(gzip.compress(b"\n".join(lines) + b"\n"))
-    result = CliRunner().invoke(cli, ["stats", str(copy)], catch_exceptions=False)
+    result = CliRunner().invoke(cli, ["stats", str(copy), "--no-verify"], catch_exceptions=False)
     assert result.exit_code == 2 and f"{shard.name}:2" in result.output
 
 
