@@ -14,6 +14,7 @@ import click
 from langbench import __version__
 from langbench.errors import LangbenchError
 from langbench.pipeline.executors import ExecutorKind
+from langbench.pipeline.seeds import MAX_SEED
 
 
 class UserError(click.ClickException):
@@ -53,9 +54,9 @@ def cli() -> None:
 @click.option("--split", default="train", show_default=True, help="Split to generate, or 'all' for every split in the splits file.")
 @click.option("--num-episodes", type=click.IntRange(min=1), help="Episodes per split [default: the split's size: 150,000 train, 100 evaluation].")
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), default=Path("data/datasets/default"), show_default=True, help="Dataset root; each split goes to OUT/<split>.")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Master seed; the same seed and version give identical shards.")
+@click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=0, show_default=True, help="Master seed; the same seed and version give identical shards.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Worker processes (or Ray CPUs) [default: all cores].")
-@click.option("--shard-size", type=click.IntRange(min=1), default=500, show_default=True, help="Episodes per shard.")
+@click.option("--shard-size", type=click.IntRange(min=1, max=10_000), default=500, show_default=True, help="Episodes per shard.")
 @click.option("--splits-file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="YAML split definitions [default: the packaged data/splits.yaml].")
 @click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help="Run shards in local processes or as Ray tasks (pip install 'langbench[ray]').")
 @click.option("--ray-address", default=None, help="Address of a running Ray cluster [default: start a local Ray instance].")
@@ -94,16 +95,22 @@ def generate(
 @click.option("--physics", is_flag=True, help="Also re-settle every stored pose in pybullet and check the drift (slow).")
 @click.option("--replan", is_flag=True, help="Also search each episode again and check the stored plan is optimal (slow).")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
-              help="With --physics: the real meshes the data was generated with (checked against the manifest's digest).")
+              help="With --physics or --rederive: the real meshes the data was generated with (checked against the manifest's digest).")
+@click.option("--rederive", is_flag=True, help="Also regenerate episodes from their seed records and compare them byte for byte (slow).")
+@click.option("--sample", type=click.IntRange(min=1), default=None, help="With --rederive: episodes per shard to regenerate [default: all].")
 @user_errors
-def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None) -> None:
+def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None, rederive: bool,
+             sample: int | None) -> None:
     """Check a split directory, or every split under a dataset root: checksums, schema, plans, entities, split hygiene.
 
     Exits 1 when any check fails.
     """
     from langbench.validate import ValidateOptions, validate_dataset
 
-    report = validate_dataset(directory, options=ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes))
+    if sample is not None and not rederive:
+        raise UserError("--sample: only applies with --rederive")
+    options = ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes, rederive=rederive, sample=sample)
+    report = validate_dataset(directory, options=options)
     if as_json:
         emit_json(report.to_json())
     else:

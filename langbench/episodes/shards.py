@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import gzip
 import hashlib
 import io
@@ -14,19 +15,28 @@ import orjson
 from pydantic import ValidationError
 
 from langbench.episodes.schema import Episode, Manifest, ShardInfo
-from langbench.errors import ShardError
+from langbench.errors import LangbenchError, ShardError
 
 MANIFEST = "manifest.json"
 
 
 def atomic_write(path: Path, data: bytes) -> None:
-    """Write to a temporary sibling, flush to disk, then rename: readers never see half a file."""
+    """Write to a temporary sibling, flush to disk, then rename: readers never see half a file.
+
+    A failed write (full disk, read-only directory) removes the temporary file and raises a
+    LangbenchError naming the file that could not be written.
+    """
     temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    with open(temporary, "wb") as handle:
-        handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(temporary, path)
+    try:
+        with open(temporary, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temporary, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            temporary.unlink(missing_ok=True)
+        raise LangbenchError(f"cannot write this file ({exc.strerror or exc})", path) from None
 
 
 def encode_shard(episodes: Iterable[Episode]) -> bytes:

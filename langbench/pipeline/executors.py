@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import socket
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TypeVar
@@ -11,6 +12,7 @@ from langbench.errors import LangbenchError
 
 Job = TypeVar("Job")
 Result = TypeVar("Result")
+CONNECT_TIMEOUT = 5.0  # seconds to reach a Ray cluster's address before giving up
 
 
 class ExecutorKind(str, enum.Enum):
@@ -30,6 +32,21 @@ def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: i
             yield futures[future], future.result()
 
 
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Fail in seconds when nothing listens at a Ray cluster's host:port (ray.init would retry for minutes)."""
+    if address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise LangbenchError(f"--ray-address: expected HOST:PORT, ray://HOST:PORT or auto, got {address!r}")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise LangbenchError(f"--ray-address: no Ray cluster answers at {address} ({reason})") from None
+
+
 def run_ray(
     function: Callable[[Job], Result], jobs: Sequence[Job], workers: int, address: str | None
 ) -> Iterator[tuple[Job, Result]]:
@@ -39,6 +56,8 @@ def run_ray(
     except ImportError:
         raise LangbenchError("--executor ray needs Ray: pip install 'langbench[ray]'") from None
     started_here = not ray.is_initialized()
+    if started_here and address:
+        check_reachable(address)
     if started_here:
         options = {"address": address} if address else {"num_cpus": workers}
         ray.init(**options, include_dashboard=False, log_to_driver=False, logging_level="ERROR")

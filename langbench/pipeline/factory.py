@@ -20,7 +20,7 @@ from langbench.errors import LangbenchError, Rejection
 from langbench.grounding import GroundedTask, GroundingContext, ground_template
 from langbench.logic import to_json, to_pddl
 from langbench.pipeline.schedule import InstructionSchedule
-from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec
+from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec, check_clutter_fits
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
 from langbench.scenes import House, PlacedScene, house_set, receptacle_neighbours
@@ -76,6 +76,7 @@ class SplitPlan:
         except KeyError:
             raise LangbenchError(f"split {spec.name!r}: unknown house set {spec.houses!r}") from None
         catalogue = world.catalogue
+        check_clutter_fits(spec, min(sum(catalogue.receptacles[name].capacity for name in house.receptacles) for house in houses))
         categories = {
             CategorySet.TRAINING: catalogue.training_categories,
             CategorySet.HELDOUT: catalogue.heldout_categories,

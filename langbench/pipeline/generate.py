@@ -25,16 +25,18 @@ from langbench import __version__
 from langbench.episodes import Episode, Manifest, ShardInfo, write_manifest
 from langbench.episodes.shards import atomic_write, encode_shard, sha256_file
 from langbench.errors import LangbenchError, Rejection
-from langbench.pipeline.executors import ExecutorKind, run_jobs
+from langbench.pipeline.executors import ExecutorKind, check_reachable, run_jobs
 from langbench.pipeline.factory import SplitPlan, World, draft_episode, finish_episode
 from langbench.pipeline.schedule import InstructionSchedule
-from langbench.pipeline.seeds import attempt_seed, seed_record
+from langbench.pipeline.seeds import MAX_SEED, attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
 from langbench.planning.skills import action_space_names
 from langbench.scenes.geometry import meshes_digest
 from langbench.scenes.placement import settle_scenes
 
 DEFAULT_SHARD_SIZE = 500
+MAX_SHARD_SIZE = 10_000  # a shard's episodes are held in memory while it is built (about 65 KB each)
+MAX_SHARDS = 100_000  # shard files are numbered with five digits
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
 ROUND = 64  # candidates drafted, then settled together, per round (the output does not depend on it)
 LOCK = ".langbench.lock"
@@ -202,14 +204,34 @@ def directory_lock(directory: Path) -> Iterator[None]:
                     f"another langbench generate (pid {holder}) is writing here; remove {LOCK} if it is not", directory
                 ) from None
             path.unlink(missing_ok=True)
+        except OSError as exc:
+            raise LangbenchError(f"cannot write here ({exc.strerror})", directory) from None
     else:
         raise LangbenchError("cannot take the directory lock", path)
     try:
-        os.write(fd, str(os.getpid()).encode())
-        os.close(fd)
+        try:
+            os.write(fd, str(os.getpid()).encode())
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        path.unlink(missing_ok=True)
+        raise LangbenchError(f"cannot write here ({exc.strerror})", path) from None
+    try:
         yield
     finally:
         path.unlink(missing_ok=True)
+
+
+def check_request(spec: SplitSpec, episodes: int, seed: int, shard_size: int) -> None:
+    """Refuse what cannot be made before anything is allocated or written: the shard count and size are bounded."""
+    if not 0 <= seed <= MAX_SEED:
+        raise LangbenchError(f"--seed: must be between 0 and {MAX_SEED} (2**64-1), got {seed}")
+    if not 1 <= shard_size <= MAX_SHARD_SIZE:
+        raise LangbenchError(f"--shard-size: must be between 1 and {MAX_SHARD_SIZE:,} (a shard is built in memory), got {shard_size}")
+    shards = math.ceil(episodes / shard_size) if episodes > 0 else 0
+    if not 1 <= shards <= MAX_SHARDS:
+        raise LangbenchError(f"split {spec.name!r}: {episodes:,} episodes need {shards:,} shards of {shard_size}; a split "
+                             f"holds 1 to {MAX_SHARDS:,} shards (at most {MAX_SHARDS * MAX_SHARD_SIZE:,} episodes)")
 
 
 def shard_jobs(spec: SplitSpec, episodes: int, seed: int, shard_size: int, mesh_dir: Path | None = None) -> list[ShardJob]:
@@ -235,20 +257,28 @@ class RunSettings(BaseModel):
 
 
 def claim_directory(directory: Path, settings: RunSettings) -> None:
-    """Record the run's settings, or refuse a directory whose shards were made with others."""
+    """Record the run's settings, or refuse a directory whose shards were made with others.
+
+    Settings left by a run that failed before its first shard bind nothing, so they are replaced.
+    """
     path = directory / SETTINGS
-    if path.exists():
+    if path.exists() and holds_shards(directory):
         try:
             existing = RunSettings.model_validate_json(path.read_bytes())
         except ValueError:
             raise LangbenchError(f"{SETTINGS} is corrupt; remove it to start this directory afresh", directory) from None
-        if existing != settings:
-            changed = [name for name in RunSettings.model_fields if getattr(existing, name) != getattr(settings, name)]
-            raise LangbenchError(
-                f"holds shards made with other settings ({', '.join(changed)} differ); use another --out or remove it", directory
-            )
-        return
+        if existing == settings:
+            return
+        changed = [name for name in RunSettings.model_fields if getattr(existing, name) != getattr(settings, name)]
+        raise LangbenchError(
+            f"holds shards made with other settings ({', '.join(changed)} differ); use another --out or remove it", directory
+        )
     atomic_write(path, settings.model_dump_json(indent=2).encode())
+
+
+def holds_shards(directory: Path) -> bool:
+    """Whether any shard or shard record of a run is in the directory."""
+    return any(directory.glob("*.jsonl.gz")) or any(directory.glob(".*.done.json"))
 
 
 def prepare_split(spec: SplitSpec, seed: int, episodes: int) -> World:
@@ -283,9 +313,15 @@ def generate_split(
     A directory keeps the settings of the run that started it; resuming with other settings
     (seed, size, version, templates, catalogue, meshes) is refused rather than mixing shards.
     """
-    directory.mkdir(parents=True, exist_ok=True)
+    check_request(spec, episodes, seed, shard_size)
+    if executor is ExecutorKind.RAY and ray_address:
+        check_reachable(ray_address)
     started = time.perf_counter()
     world = prepare_split(spec, seed, episodes)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LangbenchError(f"cannot create the output directory ({exc.strerror})", directory) from None
     settings = RunSettings(
         split=spec.model_dump(mode="json"), seed=seed, episodes=episodes, shard_size=shard_size,
         langbench_version=__version__, template_digest=world.library.digest, catalogue_digest=world.catalogue_digest,

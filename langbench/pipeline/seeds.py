@@ -6,6 +6,8 @@ import zlib
 
 import numpy as np
 
+MAX_SEED = 2**64 - 1  # episodes store their seed record as JSON integers, which orjson keeps to 64 bits
+
 
 def split_key(split: str) -> int:
     """A stable 32-bit number for a split name (CRC-32 of its UTF-8 bytes)."""

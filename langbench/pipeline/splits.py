@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import enum
+import re
 from pathlib import Path
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from langbench.errors import LangbenchError
 from langbench.resources import data_file
@@ -39,6 +40,42 @@ class SplitSpec(BaseModel):
     clutter: tuple[int, int] = (25, 35)
     instructions: InstructionPolicy = InstructionPolicy.ANY
 
+    @field_validator("clutter")
+    @classmethod
+    def _clutter_range(cls, value: tuple[int, int]) -> tuple[int, int]:
+        return check_clutter_range(value)
+
+
+SPLIT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def check_clutter_range(value: tuple[int, int]) -> tuple[int, int]:
+    """A clutter range is [low, high] with 0 <= low <= high."""
+    low, high = value
+    if low < 0 or high < low:
+        raise ValueError(f"expected [low, high] with 0 <= low <= high, got [{low}, {high}]")
+    return value
+
+
+def check_split_name(name: object, path: Path) -> str:
+    """Split names become directory names under --out, so they must be identifiers (no '/', '..', spaces)."""
+    if not isinstance(name, str) or not SPLIT_NAME.fullmatch(name):
+        raise LangbenchError(f"splits: split name {name!r} is not an identifier (letters, digits and _ only)", path)
+    return name
+
+
+def check_clutter_fits(spec: SplitSpec, capacity: int) -> None:
+    """Refuse clutter beyond what the split's houses can hold (more would silently be left out)."""
+    if spec.clutter[1] > capacity:
+        raise LangbenchError(f"splits.{spec.name}.clutter: at most {capacity} objects fit in a house of set "
+                             f"{spec.houses!r}, got {list(spec.clutter)}")
+
+
+def _yaml_where(path: Path, exc: yaml.YAMLError) -> str:
+    """file:line of a YAML syntax error (its problem mark), or just the file."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    return f"{path}:{mark.line + 1}" if mark is not None else str(path)
+
 
 def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
     path = path or data_file("splits.yaml")
@@ -48,10 +85,14 @@ def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
         entries = dict(raw["splits"])
     except FileNotFoundError:
         raise LangbenchError("split definitions not found", path) from None
-    except (yaml.YAMLError, KeyError, TypeError, ValueError, AttributeError) as exc:
+    except yaml.YAMLError as exc:
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise LangbenchError(f"not valid YAML: {problem}", _yaml_where(path, exc)) from None
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise LangbenchError(f"expected a mapping with a 'splits' section ({type(exc).__name__})", path) from None
     splits = {}
     for name, value in entries.items():
+        check_split_name(name, path)
         try:
             splits[name] = SplitSpec(name=name, **(value or {}))
         except TypeError:

@@ -14,6 +14,7 @@ from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optima
 from langbench.validate.hygiene import SplitHygiene
 from langbench.validate.layout import TRAIN, split_directories
 from langbench.validate.provenance import PROVENANCE_CHECK, check_manifest, record_problem
+from langbench.validate.rederive import REDERIVE_CHECK, Rederiver, sampled_slots
 from langbench.validate.report import ValidationReport
 from langbench.world import Catalogue, load_catalogue
 
@@ -30,6 +31,8 @@ class ValidateOptions:
     physics: bool = False
     replan: bool = False
     mesh_dir: Path | None = None
+    rederive: bool = False  # regenerate episodes from their seed records and compare the bytes
+    sample: int | None = None  # with rederive: episodes per shard (None: all)
 
 
 def check_physics(episode: Episode, recheck: "PoseRecheck") -> str | None:
@@ -64,7 +67,9 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
         raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
     check_manifest(directory, split, manifest, report)
+    rederiver = Rederiver(directory, manifest, options.mesh_dir) if options.rederive else None
     for shard_index, shard in enumerate(manifest.shards):
+        again = sampled_slots(shard_index, shard.episodes, options.sample) if rederiver else frozenset()
         path = directory / shard.file
         checksum = report.tally("checksum")
         if not path.exists():
@@ -83,6 +88,8 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
                 problem = record_problem(episode, manifest, shard_index, slot)
                 report.tally(PROVENANCE_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
                 _check_episode(episode, catalogue, report, options, recheck)
+                if rederiver is not None and slot in again:
+                    _record(report, REDERIVE_CHECK, episode, lambda: rederiver.problem(episode))
                 if split == TRAIN:
                     hygiene.observe_train(episode)
                 else:

@@ -1,0 +1,66 @@
+"""Make a stored episode again from its seed record alone: how a benchmark's integrity is proven, not trusted.
+
+An episode is a pure function of (seed record, version, templates, catalogue, split definition):
+its seed record names the SeedSequence it was drawn from (entropy, split key, shard, slot, try),
+its shard and slot fix its place in the instruction schedule, and physics settles a scene to the
+same floats alone or beside others. So drafting, settling and planning that one candidate again
+gives the same episode, byte for byte, as the shard that holds it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from langbench.episodes import Episode, Manifest
+from langbench.errors import LangbenchError, Rejection
+from langbench.pipeline.factory import draft_episode, finish_episode
+from langbench.pipeline.generate import SETTINGS, _plan, _schedule, _world
+from langbench.pipeline.splits import SplitSpec, load_splits
+from langbench.scenes.placement import settle_scenes
+
+
+def split_spec(directory: Path, manifest: Manifest) -> SplitSpec:
+    """The split definition a directory was generated with: its run settings, else the packaged splits file."""
+    settings = directory / SETTINGS
+    if settings.is_file():
+        try:
+            return SplitSpec.model_validate(json.loads(settings.read_bytes())["split"])
+        except (ValueError, KeyError, TypeError):
+            raise LangbenchError("not valid run settings: cannot tell how the split was defined", settings) from None
+    splits = load_splits()
+    if manifest.split not in splits:
+        raise LangbenchError(f"--rederive: no {SETTINGS} here and split {manifest.split!r} is not in the packaged "
+                             "splits file, so its definition is unknown", directory)
+    return splits[manifest.split]
+
+
+def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_dir: Path | None = None) -> Episode | Rejection:
+    """The episode that seed record `seed` of a split run gives, or the Rejection it meets instead."""
+    if len(seed) != 5:
+        return Rejection("seed record", f"{seed} is not [entropy, split key, shard, slot, try]")
+    entropy, key, shard, slot, attempt = seed
+    world = _world()
+    plan = _plan(spec, manifest.seed)
+    schedule = _schedule(spec, manifest.seed, manifest.episodes)
+    choice = None
+    if schedule is not None:
+        if not 0 <= shard * manifest.shard_size + slot < manifest.episodes:
+            return Rejection("seed record", f"shard {shard} slot {slot} lies outside the split's {manifest.episodes} episodes")
+        family, phrasing_index, binding = schedule.choice(shard * manifest.shard_size + slot)
+        choice = (plan.templates[family], phrasing_index, binding)
+    meshes = str(mesh_dir.resolve()) if mesh_dir else None
+    try:
+        sequence = np.random.SeedSequence(entropy=entropy, spawn_key=(key, shard, slot, attempt))
+    except (ValueError, TypeError) as exc:
+        return Rejection("seed record", f"{seed} is not a seed ({exc})")
+    try:
+        draft = draft_episode(plan, world, np.random.default_rng(sequence), choice, meshes)
+        (scene,) = settle_scenes(world.catalogue, [(draft.house, draft.proposals)], world.physics(meshes))
+        if isinstance(scene, Rejection):
+            return scene
+        return finish_episode(plan, world, draft, scene, f"{spec.name}-{shard:05d}-{slot:05d}", seed)
+    except Rejection as rejection:
+        return rejection
