@@ -231,7 +231,8 @@ def check_request(spec: SplitSpec, episodes: int, seed: int, shard_size: int) ->
     shards = math.ceil(episodes / shard_size) if episodes > 0 else 0
     if not 1 <= shards <= MAX_SHARDS:
         raise LangbenchError(f"split {spec.name!r}: {episodes:,} episodes need {shards:,} shards of {shard_size}; a split "
-                             f"holds 1 to {MAX_SHARDS:,} shards (at most {MAX_SHARDS * MAX_SHARD_SIZE:,} episodes)")
+                             f"holds at least 1 and at most {MAX_SHARDS:,} shards ({MAX_SHARDS * shard_size:,} episodes "
+                             "at this --shard-size)")
 
 
 def shard_jobs(spec: SplitSpec, episodes: int, seed: int, shard_size: int, mesh_dir: Path | None = None) -> list[ShardJob]:

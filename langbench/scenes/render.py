@@ -103,10 +103,9 @@ def _label_spot(house: House, placement: ReceptaclePlacement, characters: int) -
 
 
 def instruction_objects(episode: "Episode", catalogue: Catalogue) -> set[str]:
-    """Ids of the objects the instruction is about: goal constants, objects the plan picks, and objects of a named type."""
+    """Ids of the objects the instruction is about: the goal's constants and every object of a type it names."""
     ids = {obj.id for obj in episode.objects}
     named = {term for atom in atoms(from_json(episode.goal)) for term in atom.args if term in ids}
-    named |= {step[5:-1] for step in episode.plan if step.startswith("pick(") and step[5:-1] in ids}
     types = {value for value in episode.binding.values() if value in catalogue.categories or value in catalogue.groups}
     named |= {obj.id for obj in episode.objects if any(catalogue.is_a(obj.category, kind) for kind in types)}
     return named
@@ -177,7 +176,8 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
                                    facecolor=colour, edgecolor=(0.3, 0.3, 0.3), linewidth=0.5, alpha=0.9))
         text = catalogue.receptacles[name].display + (" (open)" if name in opened else "")
         axes.text(*_label_spot(house, placement, len(text)), text, ha="center", va="center", fontsize=7,
-                  rotation=(math.degrees(placement.yaw) + 90) % 180 - 90)
+                  rotation=(math.degrees(placement.yaw) + 90) % 180 - 90,
+                  fontweight="bold" if name in episode.binding.values() else "normal")
     for obj in episode.objects:
         half = shapes.shape(obj.category).half
         colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
@@ -199,8 +199,7 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
     axes.set_axis_off()
     caption = "\n".join(textwrap.wrap(f"\u201c{episode.instruction}\u201d", 90))
     plan = "\n".join(textwrap.wrap("plan: " + ", ".join(episode.plan), 110))
-    if about:
-        plan += "\ncircled: the objects the instruction is about"
+    plan += "\ncircled: the objects the instruction is about; in bold: the receptacles it names"
     axes.set_title(f"{episode.episode_id} - {house.house_id} - north up", fontsize=9)
     figure.text(0.5, 0.02, f"{caption}\n{plan}", ha="center", va="bottom", fontsize=9, wrap=True)
     figure.subplots_adjust(left=0.02, right=0.98, top=0.95, bottom=0.12)
