@@ -35,7 +35,9 @@ def test_bad_line_names_shard_and_line(env_split: Path, tmp_path: Path) -> None:
     lines = gzip.decompress(shard.read_bytes()).splitlines(keepends=True)
     lines[1] = b'{"episode_id": 3}\n'
     shard.write_bytes(gzip.compress(b"".join(lines)))
-    store = load_episodes(copy)
+    with pytest.raises(ShardError, match=rf"{shard.name}: sha256 differs"):
+        load_episodes(copy)
+    store = load_episodes(copy, verify=False)
     assert store[0].episode_id
     with pytest.raises(ShardError, match=rf"{shard.name}:2"):
         store[1]
