@@ -5,6 +5,7 @@ so unique-instruction counting does real work) into a split of --episodes episod
 500, then times:
   baseline  dataset_stats(validated=True): every line parsed into the pydantic Episode
   fast      dataset_stats(): fields sliced from the bytes (ISA-L inflate), the path `langbench stats` uses
+            (each shard checked against the manifest's sha256 and count first), and the same with verify=False
 and the peak resident memory of the fast path over a tenth of the split and over all of it,
 each in a fresh process, to show memory does not grow with the split.
 
@@ -66,9 +67,9 @@ def subset(full: Path, out: Path, episodes: int) -> Path:
     return out
 
 
-def rate(directory: Path, validated: bool) -> tuple[float, int]:
+def rate(directory: Path, validated: bool, verify: bool = True) -> tuple[float, int]:
     started = time.perf_counter()
-    result = dataset_stats(directory, validated=validated)
+    result = dataset_stats(directory, validated=validated, verify=verify)
     seconds = time.perf_counter() - started
     episodes = result.splits["train"].episodes
     return episodes / seconds, episodes
@@ -101,9 +102,12 @@ def main() -> None:
         baseline, n_small = rate(small, validated=True)
         fast_small, _ = rate(small, validated=False)
         fast_full, n_full = rate(root / "full", validated=False)
+        unverified, _ = rate(root / "full", validated=False, verify=False)
         print(f"baseline (pydantic Episode per line), {n_small} episodes: {baseline:10,.0f} episodes/s")
         print(f"fast path (byte scan),               {n_small} episodes: {fast_small:10,.0f} episodes/s  ({fast_small / baseline:.1f}x baseline)")
         print(f"fast path (byte scan),               {n_full} episodes: {fast_full:10,.0f} episodes/s  ({fast_full / baseline:.1f}x baseline)")
+        print(f"fast path, --no-verify,              {n_full} episodes: {unverified:10,.0f} episodes/s  "
+              f"(checking sha256 and counts costs {unverified / fast_full - 1:.0%} of the verified path's rate)")
         low, high = peak_memory_mb(tenth), peak_memory_mb(root / "full")
         print(f"peak RSS: {low:.0f} MB over {args.episodes // 10} episodes, {high:.0f} MB over {args.episodes} ({high / low:.2f}x for 10x the episodes)")
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import enum
 import socket
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TypeVar
 
@@ -20,7 +20,7 @@ class ExecutorKind(str, enum.Enum):
     RAY = "ray"
 
 
-def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Iterator[tuple[Job, Result]]:
+def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Generator[tuple[Job, Result], None, None]:
     """Jobs in worker processes (inline for one worker), yielded as they finish."""
     if workers <= 1 or len(jobs) <= 1:
         for job in jobs:
@@ -28,8 +28,12 @@ def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: i
         return
     with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
         futures = {pool.submit(function, job): job for job in jobs}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        finally:  # the caller failed (say, a full disk) or stopped early: start no further job
+            for future in futures:
+                future.cancel()
 
 
 def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
@@ -49,7 +53,7 @@ def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
 
 def run_ray(
     function: Callable[[Job], Result], jobs: Sequence[Job], workers: int, address: str | None
-) -> Iterator[tuple[Job, Result]]:
+) -> Generator[tuple[Job, Result], None, None]:
     """Jobs as Ray tasks on a cluster at `address`, or on a local Ray instance with `workers` CPUs."""
     try:
         import ray
@@ -79,7 +83,7 @@ def run_jobs(
     kind: ExecutorKind = ExecutorKind.LOCAL,
     workers: int = 1,
     address: str | None = None,
-) -> Iterator[tuple[Job, Result]]:
+) -> Generator[tuple[Job, Result], None, None]:
     if kind is ExecutorKind.RAY:
         return run_ray(function, jobs, workers, address)
     return run_local(function, jobs, workers)

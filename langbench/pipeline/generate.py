@@ -14,7 +14,7 @@ import os
 import time
 from collections import Counter
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -340,9 +340,10 @@ def generate_split(
                 records[job.index] = record
                 progress(record.info.episodes)
         pending = [job for job in jobs if job.index not in records]
-        for job, output in run_jobs(make_shard, pending, executor, workers, ray_address):
-            records[job.index] = save_shard(directory, job, output)
-            progress(output.episodes)
+        with closing(run_jobs(make_shard, pending, executor, workers, ray_address)) as results:
+            for job, output in results:
+                records[job.index] = save_shard(directory, job, output)
+                progress(output.episodes)
         rejections: Counter[str] = Counter()
         for record in records.values():
             rejections.update(record.rejections)

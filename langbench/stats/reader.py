@@ -80,6 +80,10 @@ def scan_facts(line: bytes) -> EpisodeFacts | None:
         return None
     plan = line[at_plan + 9:plan_end]
     receptacles = list(map(bytes.decode, _RECEPTACLE.findall(line, at_objects, at_phrasing)))
+    if plan and not (plan.startswith(b'"') and plan.endswith(b'"')):
+        return None  # not a list of strings: the full parse says what is wrong
+    if line.count(b'"category":', at_objects, at_phrasing) != len(receptacles):
+        return None  # an object whose receptacle is not a plain string
     return EpisodeFacts(instruction, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()))
 
 

@@ -8,6 +8,7 @@ shards), and every episode's split, id and seed record are the ones its place in
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -29,6 +30,7 @@ def is_imported(manifest: Manifest) -> bool:
     return manifest.template_digest.startswith(IMPORTED)
 
 
+@functools.lru_cache(maxsize=1)
 def installed_digests() -> tuple[str, str]:
     """(template digest, catalogue digest) of the installed package, as generate records them."""
     from langbench.templates import load_library
@@ -58,9 +60,9 @@ def manifest_problems(directory: Path, manifest: Manifest, digests: tuple[str, s
                 problems.append(f"{shard.file} lists {shard.episodes} episodes; shard_size {manifest.shard_size} gives {size}")
         templates, catalogue = digests
         if manifest.template_digest != templates:
-            problems.append("template_digest is not that of the installed templates")
+            problems.append("template_digest is not that of the installed templates (validate with the version that made it)")
     if manifest.catalogue_digest != digests[1]:
-        problems.append("catalogue_digest is not that of the installed catalogue")
+        problems.append("catalogue_digest is not that of the installed catalogue (validate with the version that made it)")
     problems.extend(_settings_problems(directory, manifest))
     return problems
 

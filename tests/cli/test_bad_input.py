@@ -149,6 +149,21 @@ def test_stats_refuses_an_instruction_that_is_a_number(split: Path) -> None:
     assert_one_line_error(run("stats", str(split)), f"{shard.name}:1", "instruction is int, expected str")
 
 
+@pytest.mark.parametrize("field, value, message", [
+    ("plan", [1, 2], "plan[] is int, expected str"),
+    ("objects", [{"category": "apple", "id": "apple_1", "orientation": [0, 0, 0, 1], "position": [0, 0, 0], "receptacle": 5}],
+     "objects[].receptacle is int, expected str"),
+    ("binding", {"object": ["apple"]}, "binding[] is list, expected str"),
+])
+def test_stats_checks_the_type_of_every_field_it_reads(split: Path, field: str, value: Any, message: str) -> None:
+    def retype(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        records[0][field] = value
+        return records
+
+    shard = edit_lines(split, 0, retype)
+    assert_one_line_error(run("stats", str(split)), f"{shard.name}:1", message)
+
+
 def test_evaluate_refuses_a_field_of_the_wrong_type(split: Path) -> None:
     def number(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
         records[0]["instruction"] = 42
@@ -423,3 +438,4 @@ def test_route_stop_numbers_never_overlap() -> None:
                 assert abs(x - x2) >= w + w2 - 1e-9 or abs(y - y2) >= h + h2 - 1e-9, (trial, labels)
         numbers = sorted(int(n) for _, _, text in labels for n in text.split(","))
         assert numbers == list(range(len(stops)))  # every stop numbered exactly once
+
