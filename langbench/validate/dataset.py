@@ -69,7 +69,7 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
     check_manifest(directory, split, manifest, report)
     rederiver = Rederiver(directory, manifest, options.mesh_dir) if options.rederive else None
     for shard_index, shard in enumerate(manifest.shards):
-        again = sampled_slots(shard_index, shard.episodes, options.sample) if rederiver else frozenset()
+        again = sampled_slots(shard_index, shard.episodes, options.sample)
         path = directory / shard.file
         checksum = report.tally("checksum")
         if not path.exists():
@@ -88,7 +88,7 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
                 problem = record_problem(episode, manifest, shard_index, slot)
                 report.tally(PROVENANCE_CHECK).record(problem is None, f"{episode.episode_id}: {problem}")
                 _check_episode(episode, catalogue, report, options, recheck)
-                if rederiver is not None and slot in again:
+                if rederiver is not None and (again is None or slot in again):
                     _record(report, REDERIVE_CHECK, episode, lambda: rederiver.problem(episode))
                 if split == TRAIN:
                     hygiene.observe_train(episode)

@@ -22,10 +22,10 @@ def episode_bytes(episode: Episode) -> bytes:
     return orjson.dumps(episode.model_dump(mode="json"), option=orjson.OPT_SORT_KEYS)
 
 
-def sampled_slots(shard_index: int, episodes: int, sample: int | None) -> frozenset[int]:
-    """Which slots of a shard to regenerate: all of them, or `sample` drawn by a seeded generator."""
+def sampled_slots(shard_index: int, episodes: int, sample: int | None) -> frozenset[int] | None:
+    """Which slots of a shard to regenerate: None for all of them, or `sample` drawn by a seeded generator."""
     if sample is None or sample >= episodes:
-        return frozenset(range(episodes))
+        return None
     rng = np.random.default_rng(np.random.SeedSequence(SAMPLE_KEY, spawn_key=(shard_index,)))
     return frozenset(int(slot) for slot in rng.choice(episodes, size=sample, replace=False))
 
