@@ -58,8 +58,7 @@ def manifest_problems(directory: Path, manifest: Manifest, digests: tuple[str, s
                 problems.append(f"shard {index} is {shard.file}, expected {wanted}")
             elif shard.episodes != size:
                 problems.append(f"{shard.file} lists {shard.episodes} episodes; shard_size {manifest.shard_size} gives {size}")
-        templates, catalogue = digests
-        if manifest.template_digest != templates:
+        if manifest.template_digest != digests[0]:
             problems.append("template_digest is not that of the installed templates (validate with the version that made it)")
     if manifest.catalogue_digest != digests[1]:
         problems.append("catalogue_digest is not that of the installed catalogue (validate with the version that made it)")
