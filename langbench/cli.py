@@ -14,6 +14,7 @@ import click
 from langbench import __version__
 from langbench.errors import LangbenchError
 from langbench.pipeline.executors import ExecutorKind
+from langbench.pipeline.seeds import MAX_SEED
 
 
 class UserError(click.ClickException):
@@ -39,6 +40,8 @@ def emit_json(data: Any) -> None:
 
 dataset_dir = click.argument("directory", type=click.Path(path_type=Path, file_okay=False))
 json_option = click.option("--json", "as_json", is_flag=True, help="Print the result as JSON for machines.")
+no_verify_option = click.option("--no-verify", is_flag=True,
+                                help="Read shards even when their sha256 or episode count differs from manifest.json.")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -51,9 +54,9 @@ def cli() -> None:
 @click.option("--split", default="train", show_default=True, help="Split to generate, or 'all' for every split in the splits file.")
 @click.option("--num-episodes", type=click.IntRange(min=1), help="Episodes per split [default: the split's size: 150,000 train, 100 evaluation].")
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), default=Path("data/datasets/default"), show_default=True, help="Dataset root; each split goes to OUT/<split>.")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Master seed; the same seed and version give identical shards.")
+@click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=0, show_default=True, help="Master seed; the same seed and version give identical shards.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Worker processes (or Ray CPUs) [default: all cores].")
-@click.option("--shard-size", type=click.IntRange(min=1), default=500, show_default=True, help="Episodes per shard.")
+@click.option("--shard-size", type=click.IntRange(min=1, max=10_000), default=500, show_default=True, help="Episodes per shard.")
 @click.option("--splits-file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="YAML split definitions [default: the packaged data/splits.yaml].")
 @click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help="Run shards in local processes or as Ray tasks (pip install 'langbench[ray]').")
 @click.option("--ray-address", default=None, help="Address of a running Ray cluster [default: start a local Ray instance].")
@@ -92,9 +95,12 @@ def generate(
 @click.option("--physics", is_flag=True, help="Also re-settle every stored pose in pybullet and check the drift (slow).")
 @click.option("--replan", is_flag=True, help="Also search each episode again and check the stored plan is optimal (slow).")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
-              help="With --physics: the real meshes the data was generated with (checked against the manifest's digest).")
+              help="With --physics or --rederive: the real meshes the data was generated with (checked against the manifest's digest).")
+@click.option("--rederive", is_flag=True, help="Also regenerate episodes from their seed records and compare them byte for byte (slow).")
+@click.option("--sample", type=click.IntRange(min=1), default=None, help="With --rederive: episodes per shard to regenerate [default: all].")
 @user_errors
-def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None) -> None:
+def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None, rederive: bool,
+             sample: int | None) -> None:
     """Check a split directory, or every split under a dataset root: checksums, schema, plans, entities, split hygiene.
 
     Exits 1 when any check fails. Episodes imported from the LLaRP release also get the release's own
@@ -102,7 +108,10 @@ def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes
     """
     from langbench.validate import ValidateOptions, validate_dataset
 
-    report = validate_dataset(directory, options=ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes))
+    if sample is not None and not rederive:
+        raise UserError("--sample: only applies with --rederive")
+    options = ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes, rederive=rederive, sample=sample)
+    report = validate_dataset(directory, options=options)
     if as_json:
         emit_json(report.to_json())
     else:
@@ -127,8 +136,10 @@ def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes
 @click.option("--plot", "plot_dir", type=click.Path(path_type=Path, file_okay=False),
               help="Write PNG figures (tokens per instruction per split; word, noun, verb frequencies) here.")
 @click.option("--detail", is_flag=True, help="Every figure of every split (vocabulary, parts of speech, shares per family and task type, ...), one block per split.")
+@no_verify_option
 @user_errors
-def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None, detail: bool) -> None:
+def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir: Path | None, detail: bool,
+          no_verify: bool) -> None:
     """One row per split, in evaluate's order: episodes, unique instructions, mean words, tokens, plan length, objects, task types.
 
     --detail adds vocabulary, nouns and verbs, plan-length histogram, shares per family and task type.
@@ -136,7 +147,7 @@ def stats(directory: Path, as_json: bool, tokenizer_file: Path | None, plot_dir:
     from langbench.stats import dataset_stats
     from langbench.stats.summary import summary_lines, table_lines
 
-    result = dataset_stats(directory, tokenizer_file)
+    result = dataset_stats(directory, tokenizer_file, verify=not no_verify)
     if plot_dir is not None:
         from langbench.stats.plots import write_figures
 
@@ -180,14 +191,18 @@ def evaluate(agent: str, data: Path, harder: bool, seed: int, as_json: bool) -> 
 @cli.command("export-pddl")
 @dataset_dir
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory for domain.pddl and the problem files.")
-@click.option("--limit", type=click.IntRange(min=1), default=None, help="Export at most this many episodes.")
+@click.option("--limit", type=click.IntRange(min=1), default=None, help="Export at most this many episodes per split.")
+@no_verify_option
 @user_errors
-def export_pddl(directory: Path, out: Path, limit: int | None) -> None:
-    """Write domain.pddl and one STRIPS problem per episode (goals compiled as needed) for other planners."""
+def export_pddl(directory: Path, out: Path, limit: int | None, no_verify: bool) -> None:
+    """Write domain.pddl and one STRIPS problem per episode (goals compiled as needed) for other planners.
+
+    DIRECTORY is a split directory (files go to OUT) or a dataset root (files go to OUT/<split>).
+    """
     from langbench.pddl import export_dataset
     from langbench.world import load_catalogue
 
-    exported = export_dataset(directory, out, load_catalogue(), limit)
+    exported = export_dataset(directory, out, load_catalogue(), limit, verify=not no_verify)
     compiled = sum(item.compiled for item in exported)
     click.echo(f"{len(exported)} problems -> {out} ({compiled} with a compiled goal in their own domain file)")
 
@@ -248,16 +263,18 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")
+@no_verify_option
 @user_errors
-def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes: Path | None) -> None:
+def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes: Path | None, no_verify: bool) -> None:
     """Draw one episode of a shard as a PNG: a top-down plan or the robot's egocentric view."""
     from itertools import islice
 
     from langbench.episodes import read_shard
+    from langbench.episodes.shards import shard_entry
     from langbench.scenes.render import View, render_episode
     from langbench.world import load_catalogue
 
-    episode = next(islice(read_shard(shard), index, None), None)
+    episode = next(islice(read_shard(shard, None if no_verify else shard_entry(shard)), index, None), None)
     if episode is None:
         raise UserError(f"{shard}: --index {index} is past the last episode")
     render_episode(episode, load_catalogue(), out, View(view), at, meshes)

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import enum
-from collections.abc import Callable, Iterator, Sequence
+import socket
+from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TypeVar
 
@@ -11,6 +12,7 @@ from langbench.errors import LangbenchError
 
 Job = TypeVar("Job")
 Result = TypeVar("Result")
+CONNECT_TIMEOUT = 5.0  # seconds to reach a Ray cluster's address before giving up
 
 
 class ExecutorKind(str, enum.Enum):
@@ -18,7 +20,7 @@ class ExecutorKind(str, enum.Enum):
     RAY = "ray"
 
 
-def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Iterator[tuple[Job, Result]]:
+def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Generator[tuple[Job, Result], None, None]:
     """Jobs in worker processes (inline for one worker), yielded as they finish."""
     if workers <= 1 or len(jobs) <= 1:
         for job in jobs:
@@ -26,19 +28,40 @@ def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: i
         return
     with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
         futures = {pool.submit(function, job): job for job in jobs}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        finally:  # the caller failed (say, a full disk) or stopped early: start no further job
+            for future in futures:
+                future.cancel()
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Fail in seconds when nothing listens at a Ray cluster's host:port (ray.init would retry for minutes)."""
+    if address == "auto":
+        return
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise LangbenchError(f"--ray-address: expected HOST:PORT, ray://HOST:PORT or auto, got {address!r}")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise LangbenchError(f"--ray-address: no Ray cluster answers at {address} ({reason})") from None
 
 
 def run_ray(
     function: Callable[[Job], Result], jobs: Sequence[Job], workers: int, address: str | None
-) -> Iterator[tuple[Job, Result]]:
+) -> Generator[tuple[Job, Result], None, None]:
     """Jobs as Ray tasks on a cluster at `address`, or on a local Ray instance with `workers` CPUs."""
     try:
         import ray
     except ImportError:
         raise LangbenchError("--executor ray needs Ray: pip install 'langbench[ray]'") from None
     started_here = not ray.is_initialized()
+    if started_here and address:
+        check_reachable(address)
     if started_here:
         options = {"address": address} if address else {"num_cpus": workers}
         ray.init(**options, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
@@ -60,7 +83,7 @@ def run_jobs(
     kind: ExecutorKind = ExecutorKind.LOCAL,
     workers: int = 1,
     address: str | None = None,
-) -> Iterator[tuple[Job, Result]]:
+) -> Generator[tuple[Job, Result], None, None]:
     if kind is ExecutorKind.RAY:
         return run_ray(function, jobs, workers, address)
     return run_local(function, jobs, workers)
