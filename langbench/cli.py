@@ -150,18 +150,46 @@ def schema() -> None:
 
 
 @cli.command()
-@click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, or module:Class built as Class(action_names, rng).")
+@click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, llm (a language model, see --model), or module:Class built as Class(action_names, rng).")
 @click.option("--data", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root with split subdirectories, or one split directory.")
+@click.option("--split", "splits", multiple=True, help="Evaluate only this split of the dataset root (repeatable) [default: all].")
+@click.option("--max-episodes", type=click.IntRange(min=1), default=None, help="Evaluate at most the first N episodes of each split.")
 @click.option("--harder", is_flag=True, help="The harder variant: an invalid skill ends the episode and success needs STOP.")
-@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the agent's random choices.")
+@click.option("--seed", type=click.IntRange(min=0, max=2**32 - 1), default=None, help="Seed of the agent's random choices [default: 0], and sent with every request of --agent llm [default: none].")
+@click.option("--model", default=None, help="--agent llm: the model name the server knows, e.g. gpt-4o-mini or Qwen/Qwen2.5-7B-Instruct.")
+@click.option("--base-url", default=None, help="--agent llm: the OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 [default: $OPENAI_BASE_URL, else OpenAI].")
+@click.option("--api-key-env", default="OPENAI_API_KEY", show_default=True, help="--agent llm: environment variable holding the API key (a local server needs none).")
+@click.option("--protocol", type=click.Choice(["plan", "replan"]), default="replan", show_default=True, help="--agent llm: plan = one whole plan per episode (ZS-LLaMA); replan = new plans after feedback (ZS-ChatGPT).")
+@click.option("--temperature", type=click.FloatRange(min=0.0), default=0.0, show_default=True, help="--agent llm: sampling temperature.")
+@click.option("--concurrency", type=click.IntRange(min=1), default=8, show_default=True, help="--agent llm: episodes in flight at once; the results do not depend on it.")
+@click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent llm: write run.json and trajectories.jsonl here; rerunning with the same directory resumes.")
+@click.option("--prompt", "prompt_file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="--agent llm: your own prompt template ($receptacles, $containers, $objects, $actions) [default: the built-in one].")
+@click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="--agent llm: tries per request on timeouts, connection errors, 429 and 5xx before the episode counts as failed.")
+@click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="--agent llm: seconds before the first retry; doubles each time, with jitter.")
+@click.option("--timeout", type=click.FloatRange(min=0.1), default=120.0, show_default=True, help="--agent llm: seconds to wait for one reply.")
 @json_option
 @user_errors
-def evaluate(agent: str, data: Path, harder: bool, seed: int, as_json: bool) -> None:
-    """Run an agent on every episode and print success and efficiency per split and per aggregate."""
-    from langbench.env.agents import agent_factory
-    from langbench.env.evaluate import evaluate_dataset
+def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
+             model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
+             log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, as_json: bool) -> None:
+    """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
+    if agent == "llm":
+        from tqdm import tqdm
 
-    result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed)
+        from langbench.env.llm import ClientSettings, LLMRun, Prompt, Protocol, evaluate_llm
+
+        if not model:
+            raise UserError("--agent llm needs --model NAME")
+        settings = ClientSettings(model=model, base_url=base_url, api_key_env=api_key_env, temperature=temperature, seed=seed,
+                                  timeout=timeout, max_tries=max_tries, retry_delay=retry_delay)
+        run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes)
+        with tqdm(unit="ep", desc=model, disable=None, dynamic_ncols=True) as bar:
+            result = evaluate_llm(data, run, splits, log_dir, on_episode=bar.update)
+    else:
+        from langbench.env.agents import agent_factory
+        from langbench.env.evaluate import evaluate_dataset
+
+        result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes, agent_name=agent)
     if as_json:
         emit_json(result.to_json())
     else:

@@ -46,3 +46,7 @@ class Rejection(Exception):
         self.reason = reason
         self.detail = detail
         super().__init__(f"{reason}: {detail}" if detail else str(reason))
+
+
+class ModelServerError(LangbenchError):
+    """A language-model server that refuses the whole run: bad credentials, an unknown model, no such endpoint."""

@@ -1,13 +1,17 @@
 """Baseline agents, and how evaluate finds an agent by name or by "module:Class".
 
 An agent is any class built as `Agent(action_names, rng)` with `reset(observation, info)` called
-at the start of each episode and `act(observation) -> int` once per step. Only the oracle reads
-the privileged `info["plan"]`; the others see what any policy sees.
+at the start of each episode and `act(observation) -> int` (an action index) once per step. Agents
+see what any policy sees; only a class that sets `privileged = True` (the oracle) is handed the
+stored plan, goal and subgoals in the reset info, and a run with one is marked privileged.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
+import os
+import sys
 from collections.abc import Sequence
 from typing import Any, Protocol
 
@@ -47,6 +51,8 @@ class RandomAgent:
 class OracleAgent:
     """Replays the stored optimal plan, then STOP: the ceiling, and a check that plans and env agree."""
 
+    privileged = True  # reads info["plan"]: evaluate hands it the solution and marks the run
+
     def __init__(self, action_names: Sequence[str], rng: np.random.Generator) -> None:
         self.index = {name: i for i, name in enumerate(action_names)}
         self.queue: list[int] = []
@@ -62,14 +68,38 @@ BASELINES: dict[str, AgentFactory] = {"random": RandomAgent, "oracle": OracleAge
 
 
 def agent_factory(spec: str) -> AgentFactory:
-    """A baseline by name, or any importable "module:Class" built as Class(action_names, rng)."""
+    """A baseline by name, or any importable "module:Class" built as Class(action_names, rng).
+
+    The module is looked up in the current directory first, as `python -m` would.
+    """
     if spec in BASELINES:
         return BASELINES[spec]
     module_name, _, class_name = spec.partition(":")
     if not module_name or not class_name:
-        raise LangbenchError(f"unknown agent {spec!r}: use {', '.join(BASELINES)} or module:Class")
+        raise LangbenchError(f"unknown agent {spec!r}: use {', '.join(BASELINES)}, llm or module:Class")
     try:
-        factory = getattr(importlib.import_module(module_name), class_name)
+        factory = getattr(_import_from_cwd(module_name), class_name)
     except (ImportError, AttributeError) as exc:
         raise LangbenchError(f"cannot load agent {spec!r}: {exc}") from None
+    missing = [method for method in ("reset", "act") if not callable(getattr(factory, method, None))]
+    if not inspect.isclass(factory) or missing:
+        what = f"a class without {' and '.join(missing)}()" if inspect.isclass(factory) else f"not a class ({type(factory).__name__})"
+        raise LangbenchError(f"agent {spec!r} is {what}: an agent is a class Agent(action_names, rng) with reset(observation, info) and act(observation) -> int")
     return factory
+
+
+def is_privileged(factory: AgentFactory) -> bool:
+    """Whether the agent declares that it reads the solution (the plan, goal and subgoals)."""
+    return getattr(factory, "privileged", False) is True
+
+
+def _import_from_cwd(module_name: str) -> Any:
+    cwd = os.getcwd()
+    added = cwd not in sys.path and "" not in sys.path
+    if added:
+        sys.path.insert(0, cwd)
+    try:
+        return importlib.import_module(module_name)
+    finally:
+        if added:
+            sys.path.remove(cwd)

@@ -43,7 +43,9 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
 
     `data` is a split directory, a dataset root (all its splits) or a sequence of episodes.
     reset(options={"episode_index": i}) plays episode i; otherwise `np_random` draws one.
-    The reset info carries the stored `plan`: privileged, for oracles and imitation only.
+    Every info carries the feedback line and the reset info the action names (`skills`), so an agent
+    needs no private knowledge of the action space. Only with `privileged=True` (oracles, imitation
+    learning) does the reset info also carry the solution: the stored `plan`, `goal` and `subgoals`.
     """
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 2}
@@ -56,12 +58,14 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         rgb: bool = False,
         render_mode: str | None = None,
         catalogue: Catalogue | None = None,
+        privileged: bool = False,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise LangbenchError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.catalogue = catalogue or load_catalogue()
         self.episodes = load_episodes(data)
         self.harder = harder
+        self.privileged = privileged
         self.rgb = rgb
         self.render_mode = render_mode
         self.actions = build_actions(self.catalogue)
@@ -113,8 +117,17 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
             self._load_camera(current.episode)
         episode = current.episode
-        info = {"episode_id": episode.episode_id, "split": episode.split, "plan": tuple(episode.plan)}
+        info: dict[str, Any] = {"episode_id": episode.episode_id, "split": episode.split, "skills": self.action_names, "feedback": self._feedback}
+        if self.privileged:
+            info.update(plan=tuple(episode.plan), goal=episode.goal, subgoals=tuple(tuple(step) for step in episode.subgoals))
         return self._observe(), info
+
+    @property
+    def episode(self) -> Episode:
+        """The episode being played (after reset)."""
+        if self._current is None:
+            raise LangbenchError("call reset() before reading the episode")
+        return self._current.episode
 
     def step(self, action: np.int64 | int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         state, current = self._state, self._current
@@ -146,7 +159,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._feedback = feedback
         if failure is None and act.kind is not SkillKind.STOP:
             self._image = None
-        info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress}
+        info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress, "feedback": feedback}
         return self._observe(), reward, terminated, truncated, info
 
     def _advance(self, current: CompiledEpisode, state: SkillState) -> int:

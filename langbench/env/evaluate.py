@@ -1,21 +1,27 @@
-"""Run an agent over every episode of each split and report the paper's metrics.
+"""Run an agent over the episodes of each split and report the paper's metrics with standard errors.
 
 Success rate per split; efficiency 1 - n/max_steps averaged over episodes (n = max_steps on
 failure, so a failed episode scores 0); the Paraphrastic Robustness and Behavior Generalization
-aggregates are the unweighted means over the member splits present (paper, Table 1).
+aggregates are the unweighted means over the member splits present, and Total the mean over the
+nine evaluation datasets present, train and new_scenes excluded (paper, Tables 1 and 5). Standard
+errors are over episodes; an aggregate's is that of a mean of independent split means.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from langbench.env.agents import AgentFactory
+from langbench.env.agents import Agent, AgentFactory, is_privileged
 from langbench.env.env import LanguageRearrangementEnv
+from langbench.errors import LangbenchError
 from langbench.planning.solve import MAX_STEPS
 from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
@@ -24,102 +30,199 @@ AGGREGATES: dict[str, tuple[str, ...]] = {
     "paraphrastic_robustness": ("rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text"),
     "behavior_generalization": ("multiple_rearrangements", "novel_objects", "multiple_objects", "conditional_instructions"),
 }
+TOTAL = "total"
+EVALUATION_SPLITS = tuple(split for members in AGGREGATES.values() for split in members)  # the nine of Total
 SEPARATE = ("train", "new_scenes")
-TITLES = {"paraphrastic_robustness": "Paraphrastic Robustness", "behavior_generalization": "Behavior Generalization"}
+TITLES = {"paraphrastic_robustness": "Paraphrastic Robustness", "behavior_generalization": "Behavior Generalization", TOTAL: "Total"}
+LEGEND = (
+    "success: episodes whose goal held, in %; se: its standard error over episodes.\n"
+    f"efficiency: the paper's 1 - steps/{MAX_STEPS} for a success, 0 for a failure, averaged over episodes.\n"
+    "k/n sets: the aggregate is the mean over the k of its n datasets present in --data."
+)
+
+
+def standard_error(values: Sequence[float]) -> float:
+    """The standard error of the mean of `values` (0 for fewer than two)."""
+    return float(np.std(values, ddof=1) / math.sqrt(len(values))) if len(values) > 1 else 0.0
+
+
+@dataclass(frozen=True)
+class EpisodeOutcome:
+    """How one episode ended, with what a language-model agent spent on it."""
+
+    episode_id: str
+    success: bool
+    steps: int
+    format_errors: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    gave_up: str | None = None  # why the episode was abandoned (e.g. the server failed K times), else None
+
+    @property
+    def efficiency(self) -> float:
+        return 1.0 - self.steps / MAX_STEPS if self.success else 0.0
 
 
 @dataclass
 class SplitResult:
-    episodes: int = 0
-    successes: int = 0
-    efficiency_total: float = 0.0
+    outcomes: list[EpisodeOutcome] = field(default_factory=list)
+
+    @property
+    def episodes(self) -> int:
+        return len(self.outcomes)
 
     @property
     def success_rate(self) -> float:
-        return self.successes / self.episodes if self.episodes else 0.0
+        return float(np.mean([o.success for o in self.outcomes])) if self.outcomes else 0.0
+
+    @property
+    def success_se(self) -> float:
+        return standard_error([float(o.success) for o in self.outcomes])
 
     @property
     def efficiency(self) -> float:
-        return self.efficiency_total / self.episodes if self.episodes else 0.0
+        return float(np.mean([o.efficiency for o in self.outcomes])) if self.outcomes else 0.0
+
+    @property
+    def efficiency_se(self) -> float:
+        return standard_error([o.efficiency for o in self.outcomes])
+
+    def count(self, name: str) -> int:
+        return sum(getattr(o, name) for o in self.outcomes)
 
     def to_json(self) -> dict[str, Any]:
-        return {"success_rate": round(self.success_rate, 4), "efficiency": round(self.efficiency, 4), "episodes": self.episodes}
+        return {
+            "success_rate": round(self.success_rate, 4), "success_rate_se": round(self.success_se, 4),
+            "efficiency": round(self.efficiency, 4), "efficiency_se": round(self.efficiency_se, 4),
+            "episodes": self.episodes, "format_errors": self.count("format_errors"),
+            "prompt_tokens": self.count("prompt_tokens"), "completion_tokens": self.count("completion_tokens"),
+            "gave_up": sum(o.gave_up is not None for o in self.outcomes),
+        }
 
 
 @dataclass
 class Evaluation:
     splits: dict[str, SplitResult] = field(default_factory=dict)
+    privileged: bool = False  # the agent was handed the stored plan, goal and subgoals
+
+    def members(self, name: str) -> tuple[str, ...]:
+        return EVALUATION_SPLITS if name == TOTAL else AGGREGATES[name]
 
     def aggregate(self, name: str) -> dict[str, Any] | None:
-        """Mean success and efficiency over the member splits present; None when none is."""
-        members = [split for split in AGGREGATES[name] if split in self.splits]
+        """Mean success and efficiency over the member splits present, with standard errors; None when none is."""
+        members = [split for split in self.members(name) if split in self.splits]
         if not members:
             return None
+        results = [self.splits[s] for s in members]
+
+        def mean_se(errors: list[float]) -> float:
+            return round(math.sqrt(sum(e * e for e in errors)) / len(errors), 4)
+
         return {
-            "success_rate": round(float(np.mean([self.splits[s].success_rate for s in members])), 4),
-            "efficiency": round(float(np.mean([self.splits[s].efficiency for s in members])), 4),
+            "success_rate": round(float(np.mean([r.success_rate for r in results])), 4),
+            "success_rate_se": mean_se([r.success_se for r in results]),
+            "efficiency": round(float(np.mean([r.efficiency for r in results])), 4),
+            "efficiency_se": mean_se([r.efficiency_se for r in results]),
             "splits": members,
         }
 
     def to_json(self) -> dict[str, Any]:
         return {
+            "privileged": self.privileged,
             "splits": {name: result.to_json() for name, result in self.splits.items()},
-            "aggregate": {name: self.aggregate(name) for name in AGGREGATES},
+            "aggregate": {name: self.aggregate(name) for name in (*AGGREGATES, TOTAL)},
         }
 
     def table(self) -> str:
-        """Train and New Scenes, then each aggregate over its splits, then any other split."""
-        rows = [f"{'dataset':<30}{'success':>9}{'efficiency':>12}{'episodes':>10}"]
+        """Train and New Scenes, then each aggregate over its splits, then Total, any other split and a legend."""
+        model = any(r.count("prompt_tokens") or r.count("format_errors") for r in self.splits.values())
+        extra = f"{'format errors':>15}{'tokens':>11}" if model else ""
+        rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'efficiency':>12}{'episodes':>10}{extra}"]
 
-        def row(label: str, success: float, efficiency: float, episodes: str) -> None:
-            rows.append(f"{label:<30}{100 * success:>8.1f}%{efficiency:>12.3f}{episodes:>10}")
+        def row(label: str, summary: dict[str, Any], episodes: str, result: SplitResult | None = None) -> None:
+            line = f"{label:<30}{100 * summary['success_rate']:>8.1f}%{100 * summary['success_rate_se']:>6.1f}{summary['efficiency']:>12.3f}{episodes:>10}"
+            if model and result is not None:
+                line += f"{result.count('format_errors'):>15}{result.count('prompt_tokens') + result.count('completion_tokens'):>11}"
+            rows.append(line)
 
         for name in SEPARATE:
             if name in self.splits:
                 result = self.splits[name]
-                row(name, result.success_rate, result.efficiency, str(result.episodes))
-        for name, members in AGGREGATES.items():
+                row(name, result.to_json(), str(result.episodes), result)
+        for name in (*AGGREGATES, TOTAL):
             summary = self.aggregate(name)
             if summary is None:
                 continue
-            row(TITLES[name], summary["success_rate"], summary["efficiency"], f"{len(summary['splits'])}/{len(members)} sets")
-            for split in summary["splits"]:
+            row(TITLES[name], summary, f"{len(summary['splits'])}/{len(self.members(name))} sets")
+            for split in summary["splits"] if name != TOTAL else ():
                 result = self.splits[split]
-                row(f"  {split}", result.success_rate, result.efficiency, str(result.episodes))
-        grouped = set(SEPARATE).union(*AGGREGATES.values())
+                row(f"  {split}", result.to_json(), str(result.episodes), result)
+        grouped = set(SEPARATE).union(EVALUATION_SPLITS)
         for name, result in self.splits.items():
             if name not in grouped:
-                row(name, result.success_rate, result.efficiency, str(result.episodes))
-        return "\n".join(rows)
+                row(name, result.to_json(), str(result.episodes), result)
+        if self.privileged:
+            rows.append("privileged: the agent was handed the stored plan, goal and subgoals.")
+        return "\n".join([*rows, "", LEGEND])
 
 
-def run_split(env: LanguageRearrangementEnv, factory: AgentFactory, rng: np.random.Generator) -> SplitResult:
-    """Every episode of the env once, in order; the agent is built once and reset per episode."""
-    agent = factory(env.action_names, rng)
+def select_splits(data: Path, names: Sequence[str] = ()) -> dict[str, Path]:
+    """The split directories of a dataset root (or the one split directory), restricted to `names` if given."""
+    directories = split_directories(data)
+    unknown = [name for name in names if name not in directories]
+    if unknown:
+        raise LangbenchError(f"no split {', '.join(map(repr, unknown))} here; it holds {', '.join(directories)}", data)
+    return {name: path for name, path in directories.items() if not names or name in names}
+
+
+def check_action(value: Any, actions: int, agent: str, episode_id: str, step: int) -> int:
+    """The action index an agent returned, or a one-line error naming the agent, the episode and the value."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool) and 0 <= int(value) < actions:
+        return int(value)
+    raise LangbenchError(f"agent {agent!r} returned {value!r} at step {step} of episode {episode_id}: "
+                         f"act() must return an action index 0..{actions - 1} (the position of the skill in action_names)")
+
+
+def run_split(env: LanguageRearrangementEnv, agent: Agent, name: str, indices: Sequence[int], rng: np.random.Generator) -> SplitResult:
+    """The given episodes of the env once, in order; the agent is reset per episode."""
     result = SplitResult()
-    for index in range(len(env.episodes)):
+    actions = len(env.action_names)
+    for index in indices:
         observation, info = env.reset(seed=int(rng.integers(2**31)), options={"episode_index": index})
         agent.reset(observation, info)
         success, steps = False, MAX_STEPS
-        for _ in range(MAX_STEPS):
-            observation, _, terminated, truncated, step_info = env.step(agent.act(observation))
+        for step in range(1, MAX_STEPS + 1):
+            action = check_action(agent.act(observation), actions, name, info["episode_id"], step)
+            observation, _, terminated, truncated, step_info = env.step(action)
             if terminated or truncated:
                 success, steps = step_info["success"], step_info["steps"]
                 break
-        result.episodes += 1
-        if success:
-            result.successes += 1
-            result.efficiency_total += 1.0 - steps / MAX_STEPS
+        result.outcomes.append(EpisodeOutcome(info["episode_id"], success, steps))
     return result
 
 
-def evaluate_dataset(data: Path, factory: AgentFactory, harder: bool = False, seed: int = 0, catalogue: Catalogue | None = None) -> Evaluation:
-    """Evaluate on a dataset root (each split subdirectory) or on one split directory."""
+def evaluate_dataset(
+    data: Path,
+    factory: AgentFactory,
+    harder: bool = False,
+    seed: int = 0,
+    catalogue: Catalogue | None = None,
+    splits: Sequence[str] = (),
+    max_episodes: int | None = None,
+    agent_name: str = "agent",
+) -> Evaluation:
+    """Evaluate on a dataset root (each split subdirectory, or those named in `splits`) or one split directory."""
     catalogue = catalogue or load_catalogue()
-    evaluation = Evaluation()
-    for name, directory in split_directories(data).items():
-        env = LanguageRearrangementEnv(directory, harder=harder, catalogue=catalogue)
+    privileged = is_privileged(factory)
+    evaluation = Evaluation(privileged=privileged)
+    for name, directory in select_splits(data, splits).items():
+        env = LanguageRearrangementEnv(directory, harder=harder, catalogue=catalogue, privileged=privileged)
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
-        evaluation.splits[name] = run_split(env, factory, rng)
+        try:
+            agent = factory(env.action_names, rng)
+        except TypeError as exc:
+            raise LangbenchError(f"cannot build agent {agent_name!r} as Agent(action_names, rng): {exc}") from None
+        indices = range(min(len(env.episodes), max_episodes or len(env.episodes)))
+        evaluation.splits[name] = run_split(env, agent, agent_name, indices, rng)
         env.close()
     return evaluation

@@ -26,7 +26,7 @@ def play(env: LanguageRearrangementEnv, agent: object, index: int) -> tuple[bool
 
 @pytest.mark.parametrize("harder", [False, True])
 def test_oracle_succeeds_everywhere(env_split: Path, env_episodes: list[Episode], harder: bool) -> None:
-    env = LanguageRearrangementEnv(env_split, harder=harder)
+    env = LanguageRearrangementEnv(env_split, harder=harder, privileged=True)
     agent = OracleAgent(env.action_names, np.random.default_rng(0))
     for index, episode in enumerate(env_episodes):
         success, infos = play(env, agent, index)
@@ -45,7 +45,7 @@ def test_explorer_acts_validly_and_solves_named_moves(env_split: Path, env_episo
 
 
 def test_explorer_ignores_the_privileged_plan(env_split: Path) -> None:
-    env = LanguageRearrangementEnv(env_split)
+    env = LanguageRearrangementEnv(env_split, privileged=True)
     agent = ExplorerAgent(env.action_names, np.random.default_rng(0))
     observation, info = env.reset(options={"episode_index": 0})
     agent.reset(observation, {})

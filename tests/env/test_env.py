@@ -61,10 +61,10 @@ def expected_return(episode: Episode, harder: bool) -> float:
 
 @pytest.mark.parametrize("harder", [False, True])
 def test_every_stored_plan_succeeds_with_the_expected_reward(env_split: Path, env_episodes: list[Episode], harder: bool) -> None:
-    env = LanguageRearrangementEnv(env_split, harder=harder)
+    env = LanguageRearrangementEnv(env_split, harder=harder, privileged=True)
     for index, episode in enumerate(env_episodes):
         _, info = env.reset(options={"episode_index": index})
-        assert info["plan"] == tuple(episode.plan)
+        assert info["plan"] == tuple(episode.plan) and info["subgoals"] == tuple(map(tuple, episode.subgoals)) and info["goal"] == episode.goal
         skills = [*episode.plan, "STOP"] if harder else episode.plan
         total, done = 0.0, False
         for number, skill in enumerate(skills, start=1):
@@ -163,3 +163,12 @@ def test_vectorised_envs_batch_language_observations(env_split: Path) -> None:
         observation, rewards, _, _, _ = envs.step(envs.action_space.sample())
     assert rewards.shape == (2,) and all(text.startswith("You are at") for text in observation["feedback"])
     envs.close()
+
+
+def test_only_a_privileged_env_hands_out_the_solution(env_split: Path) -> None:
+    env = LanguageRearrangementEnv(env_split)
+    observation, info = env.reset(options={"episode_index": 0})
+    assert set(info) == {"episode_id", "split", "skills", "feedback"}
+    assert info["skills"] == env.action_names and info["feedback"] == observation["feedback"]
+    _, _, _, _, step_info = env.step(env.action_names.index("pick(apple)"))
+    assert "plan" not in step_info and "pick(apple) failed" in step_info["feedback"]

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.env.evaluate import AGGREGATES, Evaluation, SplitResult
+from langbench.env.evaluate import AGGREGATES, TOTAL, EpisodeOutcome, Evaluation, SplitResult, standard_error
 from langbench.episodes import Episode
 from langbench.planning.solve import MAX_STEPS
 from tests.env.helpers import renamed_copy
@@ -20,20 +20,25 @@ def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episod
     result = CliRunner().invoke(cli, ["evaluate", "--agent", "oracle", "--data", str(env_root), "--json"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     report = json.loads(result.output)
-    assert set(report) == {"splits", "aggregate"}
+    assert set(report) == {"privileged", "splits", "aggregate"} and report["privileged"] is True
     train = report["splits"]["train"]
-    efficiency = sum(1 - len(e.plan) / MAX_STEPS for e in env_episodes) / len(env_episodes)
-    assert train == {"success_rate": 1.0, "efficiency": pytest.approx(efficiency, abs=1e-4), "episodes": len(env_episodes)}
-    assert report["aggregate"] == {name: None for name in AGGREGATES}
+    efficiencies = [1 - len(e.plan) / MAX_STEPS for e in env_episodes]
+    assert train == {
+        "success_rate": 1.0, "success_rate_se": 0.0, "efficiency": pytest.approx(sum(efficiencies) / len(efficiencies), abs=1e-4),
+        "efficiency_se": pytest.approx(standard_error(efficiencies), abs=1e-4), "episodes": len(env_episodes),
+        "format_errors": 0, "prompt_tokens": 0, "completion_tokens": 0, "gave_up": 0,
+    }
+    assert report["aggregate"] == {name: None for name in (*AGGREGATES, TOTAL)}
 
 
 @pytest.mark.parametrize("agent", ["random", "explorer", "langbench.env.agents:RandomAgent"])
 def test_table_on_one_split_directory(env_split: Path, agent: str) -> None:
     result = CliRunner().invoke(cli, ["evaluate", "--agent", agent, "--data", str(env_split), "--harder"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
-    header, row = result.output.splitlines()
-    assert header.split() == ["dataset", "success", "efficiency", "episodes"]
+    header, row, _, *legend = result.output.splitlines()
+    assert header.split() == ["dataset", "success", "se", "efficiency", "episodes"]
     assert row.split()[0] == "train" and row.split()[-1] == "10"
+    assert "1 - steps/32" in legend[1] and "k/n sets" in legend[2]
 
 
 def test_user_errors_are_one_line(tmp_path: Path, env_split: Path) -> None:
@@ -59,14 +64,44 @@ def test_splits_of_a_root_are_reported_by_manifest_name(env_split: Path, tmp_pat
 
 
 def test_aggregates_average_the_member_splits_present() -> None:
+    def outcomes(successes: list[int], steps: int = 16) -> SplitResult:
+        return SplitResult([EpisodeOutcome(f"e{i}", bool(s), steps if s else MAX_STEPS) for i, s in enumerate(successes)])
+
     evaluation = Evaluation({
-        "train": SplitResult(10, 10, 5.0),
-        "rephrasing": SplitResult(4, 2, 1.0),
-        "context": SplitResult(10, 10, 8.0),
-        "novel_objects": SplitResult(5, 0, 0.0),
+        "train": outcomes([1] * 10),
+        "rephrasing": outcomes([1, 1, 0, 0]),
+        "context": outcomes([1] * 10, steps=8),
+        "novel_objects": outcomes([0] * 5),
     })
     report = evaluation.to_json()
-    assert report["aggregate"]["paraphrastic_robustness"] == {"success_rate": 0.75, "efficiency": 0.525, "splits": ["rephrasing", "context"]}
+    rephrasing_se = standard_error([1, 1, 0, 0])
+    assert report["aggregate"]["paraphrastic_robustness"] == {
+        "success_rate": 0.75, "success_rate_se": round(rephrasing_se / 2, 4), "efficiency": 0.5,
+        "efficiency_se": round(standard_error([0.5, 0.5, 0, 0]) / 2, 4), "splits": ["rephrasing", "context"]}
     assert report["aggregate"]["behavior_generalization"]["success_rate"] == 0.0
-    table = evaluation.table().splitlines()
-    assert [line.split()[0] for line in table] == ["dataset", "train", "Paraphrastic", "rephrasing", "context", "Behavior", "novel_objects"]
+    total = report["aggregate"][TOTAL]
+    assert total["splits"] == ["rephrasing", "context", "novel_objects"] and total["success_rate"] == pytest.approx(0.5, abs=1e-4)
+    assert total["success_rate_se"] == pytest.approx(rephrasing_se / 3, abs=1e-4)
+    table = evaluation.table().split("\n\n")[0].splitlines()
+    assert [line.split()[0] for line in table] == ["dataset", "train", "Paraphrastic", "rephrasing", "context", "Behavior", "novel_objects", "Total"]
+    assert table[-1].split()[-2:] == ["3/9", "sets"]
+
+
+def test_the_total_is_reported_for_every_agent(env_split: Path, tmp_path: Path) -> None:
+    renamed_copy(env_split, tmp_path / "root" / "train", "train")
+    renamed_copy(env_split, tmp_path / "root" / "context", "context")
+    result = CliRunner().invoke(cli, ["evaluate", "--agent", "explorer", "--data", str(tmp_path / "root"), "--json"], catch_exceptions=False)
+    report = json.loads(result.output)
+    assert report["privileged"] is False
+    assert report["aggregate"][TOTAL]["splits"] == ["context"]
+    assert report["aggregate"][TOTAL]["success_rate"] == report["splits"]["context"]["success_rate"]
+
+
+def test_split_and_max_episodes_pick_what_is_evaluated(env_split: Path, tmp_path: Path) -> None:
+    renamed_copy(env_split, tmp_path / "root" / "a", "rephrasing")
+    renamed_copy(env_split, tmp_path / "root" / "b", "context")
+    args = ["evaluate", "--agent", "random", "--data", str(tmp_path / "root"), "--json", "--split", "context", "--max-episodes", "3"]
+    report = json.loads(CliRunner().invoke(cli, args, catch_exceptions=False).output)
+    assert list(report["splits"]) == ["context"] and report["splits"]["context"]["episodes"] == 3
+    missing = CliRunner().invoke(cli, ["evaluate", "--data", str(tmp_path / "root"), "--split", "nope"])
+    assert missing.exit_code == 2 and "no split 'nope'" in missing.output

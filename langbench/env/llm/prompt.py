@@ -1,0 +1,119 @@
+"""The prompt a language-model agent is given: skill rules, the episode's actions and names, two examples.
+
+A prompt template is text with `$receptacles`, `$containers`, `$objects` and `$actions` placeholders
+(Python's string.Template), rendered per episode into the system message; the instruction follows
+as the first user message. Names are written as the instruction writes them ("black table"), and
+every skill taught maps to an action of the environment's action space (tests hold the two to it).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import string
+from dataclasses import dataclass
+from pathlib import Path
+
+from langbench.episodes import Episode
+from langbench.errors import LangbenchError
+from langbench.world import Catalogue
+
+PLACEHOLDERS = ("receptacles", "containers", "objects", "actions")
+
+DEFAULT_TEMPLATE = """\
+You control a household robot through a handful of high-level skills. Answer every message with a
+plan: the skills to run, in order, one per line, and nothing else.
+
+The skills you can use in this house:
+$actions
+
+What the skills require:
+- The robot holds at most one object. Pick it, then place it before you pick another.
+- pick(object) takes an object of that kind from the receptacle the robot stands at; navigate there first.
+- place(receptacle) puts the held object on (or into) the receptacle the robot stands at.
+- The containers ($containers) must be opened before you pick from them or place into them, and the robot must stand at a container to open or close it.
+- You may not know where an object is. Then look for it: navigate to receptacles you have not visited yet, opening the closed containers on the way.
+- Leave every container as the instruction asks; close one again only if told to.
+- Write STOP when the instruction is done. You have 32 skills in all.
+
+Receptacles: $receptacles.
+Objects that may be in the house: $objects.
+
+Example 1
+Instruction: Move a bowl from the sink to the sofa.
+Plan:
+navigate(sink)
+pick(bowl)
+navigate(sofa)
+place(sofa)
+STOP
+
+Example 2
+Instruction: Put an apple in the fridge.
+Plan:
+navigate(black table)
+navigate(brown table)
+pick(apple)
+navigate(fridge)
+open(fridge)
+place(fridge)
+STOP
+"""
+INSTRUCTION = "Instruction: {instruction}"
+AFTER_FAILURE = "{feedback} Give a new plan from here."
+AFTER_PLAN = "{feedback} The plan has ended but the instruction is not done yet. Give a new plan from here."
+AFTER_FORMAT_ERROR = "I could not read a skill in your answer. Write one skill per line, such as navigate(sofa) or pick(apple). {feedback}"
+
+
+@dataclass(frozen=True)
+class Prompt:
+    """A template and the fixed messages around it; `digest` names exactly what a run asked with."""
+
+    template: str
+    source: str = "default"
+
+    @classmethod
+    def load(cls, path: Path | None) -> Prompt:
+        """The default prompt, or a user's template file, checked for unknown placeholders."""
+        if path is None:
+            return cls(DEFAULT_TEMPLATE)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise LangbenchError(f"cannot read the prompt template ({exc.__class__.__name__})", path) from None
+        prompt = cls(text, str(path))
+        prompt.check(path)
+        return prompt
+
+    def check(self, where: Path | str) -> None:
+        template = string.Template(self.template)
+        if not template.is_valid():
+            raise LangbenchError("invalid $-placeholder (write $$ for a literal dollar sign)", where)
+        unknown = sorted(set(template.get_identifiers()) - set(PLACEHOLDERS))
+        if unknown:
+            raise LangbenchError(f"unknown placeholder ${unknown[0]}; known: {', '.join('$' + p for p in PLACEHOLDERS)}", where)
+
+    @property
+    def digest(self) -> str:
+        fixed = "\n".join((self.template, INSTRUCTION, AFTER_FAILURE, AFTER_PLAN, AFTER_FORMAT_ERROR))
+        return hashlib.sha256(fixed.encode()).hexdigest()
+
+    def messages(self, episode: Episode, catalogue: Catalogue) -> list[dict[str, str]]:
+        """The system prompt rendered for this episode's house, then the instruction."""
+        receptacles = [catalogue.receptacles[r.name] for r in episode.receptacles]
+        containers = [r.noun for r in receptacles if r.opens]
+        actions = [
+            "navigate(receptacle): walk to a receptacle",
+            "pick(object): pick up an object at the receptacle you stand at",
+            "place(receptacle): put down what you hold at the receptacle you stand at",
+        ]
+        if containers:
+            actions += ["open(container): open the container you stand at", "close(container): close the container you stand at"]
+        actions.append("STOP: end the episode")
+        values = {
+            "receptacles": ", ".join(r.noun for r in receptacles),
+            "containers": ", ".join(containers) or "none",
+            "objects": ", ".join(c.noun for c in catalogue.categories.values()),
+            "actions": "\n".join(f"- {line}" for line in actions),
+        }
+        system = string.Template(self.template).safe_substitute(values)
+        return [{"role": "system", "content": system}, {"role": "user", "content": INSTRUCTION.format(instruction=episode.instruction)}]

@@ -1,0 +1,85 @@
+"""A real OpenAI-compatible chat server on 127.0.0.1 for the language-model agent tests.
+
+It runs http.server in a thread on a real socket; the real `openai` client talks to it over HTTP.
+`respond(body)` gets each request's JSON body and returns the reply text, or (status, JSON body)
+to play an error.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+import time
+from collections.abc import Callable
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from typing import Any
+
+Answer = str | tuple[int, dict[str, Any]]
+
+
+def completion(text: str, prompt_tokens: int = 7, completion_tokens: int = 3) -> dict[str, Any]:
+    return {
+        "id": "chatcmpl-test", "object": "chat.completion", "created": 0, "model": "scripted",
+        "choices": [{"index": 0, "message": {"role": "assistant", "content": text}, "finish_reason": "stop"}],
+        "usage": {"prompt_tokens": prompt_tokens, "completion_tokens": completion_tokens, "total_tokens": prompt_tokens + completion_tokens},
+    }
+
+
+def error(status: int, message: str) -> tuple[int, dict[str, Any]]:
+    return status, {"error": {"message": message, "type": "test", "code": None}}
+
+
+class ChatServer:
+    """Serves /v1/chat/completions from `respond`; keeps every request body it received."""
+
+    def __init__(self, respond: Callable[[dict[str, Any]], Answer], latency: float = 0.0) -> None:
+        self.respond = respond
+        self.latency = latency
+        self.bodies: list[dict[str, Any]] = []
+        self.headers: list[dict[str, str]] = []
+        self._lock = threading.Lock()
+        server = self
+
+        class Handler(BaseHTTPRequestHandler):
+            protocol_version = "HTTP/1.1"
+
+            def do_POST(self) -> None:  # noqa: N802 (http.server's name)
+                body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
+                with server._lock:
+                    server.bodies.append(body)
+                    server.headers.append(dict(self.headers))
+                if server.latency:
+                    time.sleep(server.latency)
+                answer = server.respond(body)
+                status, payload = (200, completion(answer)) if isinstance(answer, str) else answer
+                data = json.dumps(payload).encode()
+                self.send_response(status)
+                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Length", str(len(data)))
+                self.end_headers()
+                self.wfile.write(data)
+
+            def log_message(self, format: str, *args: Any) -> None:  # quiet
+                return None
+
+        self._httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self._httpd.daemon_threads = True
+        self._thread = threading.Thread(target=self._httpd.serve_forever, daemon=True)
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self._httpd.server_address[1]}/v1"
+
+    def __enter__(self) -> ChatServer:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._httpd.shutdown()
+        self._httpd.server_close()
+
+
+def instruction_of(body: dict[str, Any]) -> str:
+    """The episode's instruction, from the first user message."""
+    first = next(m["content"] for m in body["messages"] if m["role"] == "user")
+    return first.removeprefix("Instruction: ")
