@@ -29,6 +29,11 @@ def error(status: int, message: str) -> tuple[int, dict[str, Any]]:
     return status, {"error": {"message": message, "type": "test", "code": None}}
 
 
+class _QuietServer(ThreadingHTTPServer):
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        """A client that hangs up (a cancelled or killed run) is normal here."""
+
+
 class ChatServer:
     """Serves /v1/chat/completions from `respond`; keeps every request body it received."""
 
@@ -47,7 +52,7 @@ class ChatServer:
                 body = json.loads(self.rfile.read(int(self.headers["Content-Length"])))
                 with server._lock:
                     server.bodies.append(body)
-                    server.headers.append(dict(self.headers))
+                    server.headers.append({k.lower(): v for k, v in self.headers.items()})
                 if server.latency:
                     time.sleep(server.latency)
                 answer = server.respond(body)
@@ -62,7 +67,7 @@ class ChatServer:
             def log_message(self, format: str, *args: Any) -> None:  # quiet
                 return None
 
-        self._httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+        self._httpd = _QuietServer(("127.0.0.1", 0), Handler)
         self._httpd.daemon_threads = True
         self._thread = threading.Thread(target=self._httpd.serve_forever, daemon=True)
 

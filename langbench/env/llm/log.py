@@ -3,7 +3,8 @@
 One JSON line per finished episode, appended and flushed as each ends, so a killed run loses only
 the episodes in flight; a torn last line is cut off when the log is reopened. Reopening a directory
 with the same settings resumes (finished episodes are read back, not asked again); different
-settings are refused, so one directory never mixes two runs.
+settings (model, protocol, prompt text, temperature, seed, variant, version) are refused, so one
+directory never mixes two runs; the base URL may change (a local server restarted on another port).
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ from langbench.errors import LangbenchError
 
 RUN_FILE = "run.json"
 TRAJECTORIES = "trajectories.jsonl"
+
+
+RECORDED_ONLY = frozenset({"base_url", "prompt"})  # may change on resume: a server can move, a file be renamed
 
 
 class RunLog:
@@ -39,7 +43,7 @@ class RunLog:
                 recorded = json.loads(path.read_text(encoding="utf-8"))
             except (OSError, ValueError):
                 raise LangbenchError("not a langbench run file; use another --log-dir", path) from None
-            changed = sorted(key for key in settings.keys() | recorded.keys() if settings.get(key) != recorded.get(key))
+            changed = sorted(key for key in settings.keys() | recorded.keys() if key not in RECORDED_ONLY and settings.get(key) != recorded.get(key))
             if changed:
                 key = changed[0]
                 raise LangbenchError(f"this log directory holds a run with {key}={recorded.get(key)!r}, not {settings.get(key)!r}; "
