@@ -83,7 +83,7 @@ def agent_factory(spec: str) -> AgentFactory:
         raise LangbenchError(f"cannot load agent {spec!r}: {exc}") from None
     missing = [method for method in ("reset", "act") if not callable(getattr(factory, method, None))]
     if not inspect.isclass(factory) or missing:
-        what = f"a class without {' and '.join(missing)}()" if inspect.isclass(factory) else f"not a class ({type(factory).__name__})"
+        what = f"a class without {' and '.join(m + '()' for m in missing)}" if inspect.isclass(factory) else f"not a class ({type(factory).__name__})"
         raise LangbenchError(f"agent {spec!r} is {what}: an agent is a class Agent(action_names, rng) with reset(observation, info) and act(observation) -> int")
     return factory
 

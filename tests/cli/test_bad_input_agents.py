@@ -1,0 +1,137 @@
+"""What a user may throw at `evaluate --agent`: each a one-line error with exit code 2, or a score that means something.
+
+Agents are written into a module in a temporary current directory, found there as `python -m` would.
+"""
+
+from __future__ import annotations
+
+import json
+import textwrap
+import zlib
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from langbench.cli import cli
+from langbench.env.dataset import EpisodeStore
+from langbench.pipeline.generate import generate_split
+from langbench.pipeline.splits import load_splits
+
+
+@pytest.fixture(scope="module")
+def split(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    directory = tmp_path_factory.mktemp("bad_agents") / "train"
+    generate_split(load_splits()["train"], directory, episodes=4, seed=5, workers=1, shard_size=4)
+    return directory
+
+
+def agent_module(directory: Path, name: str, body: str) -> str:
+    (directory / f"{name}.py").write_text(textwrap.dedent(body))
+    return name
+
+
+def run(split: Path, agent: str, *extra: str) -> tuple[int, str]:
+    result = CliRunner().invoke(cli, ["evaluate", "--agent", agent, "--data", str(split), *extra])
+    return result.exit_code, result.output
+
+
+def assert_one_line(code: int, output: str, *says: str) -> None:
+    assert code == 2, output
+    assert len(output.strip().splitlines()) == 1 and "Traceback" not in output, output
+    for text in says:
+        assert text in output, output
+
+
+@pytest.mark.parametrize(("agent", "says"), [
+    ("os:system", "not a class (builtin_function_or_method)"),
+    ("collections:OrderedDict", "a class without reset() and act()"),
+])
+def test_something_that_is_not_an_agent_class(split: Path, agent: str, says: str) -> None:
+    assert_one_line(*run(split, agent), f"agent {agent!r}", says)
+
+
+def test_an_agent_without_reset(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    module = agent_module(tmp_path, "no_reset_agent", """
+        class Agent:
+            def __init__(self, action_names, rng): pass
+            def act(self, observation): return 0
+    """)
+    assert_one_line(*run(split, f"{module}:Agent"), f"agent '{module}:Agent'", "without reset()")
+
+
+@pytest.mark.parametrize(("returned", "shown"), [("9999", "9999"), ('"STOP"', "'STOP'"), ("1.5", "1.5"), ("True", "True")])
+def test_an_agent_returning_what_is_not_an_action_index(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, returned: str, shown: str) -> None:
+    monkeypatch.chdir(tmp_path)
+    module = agent_module(tmp_path, f"returns_{zlib.crc32(returned.encode())}", f"""
+        class Agent:
+            def __init__(self, action_names, rng): pass
+            def reset(self, observation, info): pass
+            def act(self, observation): return {returned}
+    """)
+    first = EpisodeStore([split])[0].episode_id
+    code, output = run(split, f"{module}:Agent")
+    assert_one_line(code, output, f"agent '{module}:Agent'", f"returned {shown}", f"episode {first}", "action index 0..")
+
+
+def test_an_agent_that_cannot_be_built(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    module = agent_module(tmp_path, "wrong_init_agent", """
+        class Agent:
+            def __init__(self): pass
+            def reset(self, observation, info): pass
+            def act(self, observation): return 0
+    """)
+    assert_one_line(*run(split, f"{module}:Agent"), "cannot build agent", "Agent(action_names, rng)")
+
+
+def test_a_module_in_the_current_directory_is_found(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    module = agent_module(tmp_path, "my_stop_agent", """
+        class StopAgent:
+            def __init__(self, action_names, rng):
+                self.stop = list(action_names).index("STOP")
+            def reset(self, observation, info): pass
+            def act(self, observation): return self.stop
+    """)
+    code, output = run(split, f"{module}:StopAgent", "--json")
+    assert code == 0, output
+    assert json.loads(output)["splits"]["train"]["success_rate"] == 0.0
+
+
+def test_a_user_agent_gets_no_solution_but_skills_and_feedback(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The cheat of issue 15: replaying info["plan"]. It gets no plan; it does get the action names and feedback."""
+    monkeypatch.chdir(tmp_path)
+    module = agent_module(tmp_path, "cheat_agent", """
+        SEEN = []
+        class Cheat:
+            def __init__(self, action_names, rng):
+                self.index = {name: i for i, name in enumerate(action_names)}
+            def reset(self, observation, info):
+                SEEN.append(sorted(info))
+                assert list(info["skills"]) == list(self.index) and info["feedback"] == observation["feedback"]
+                self.queue = [self.index[s] for s in (*info.get("plan", ()), "STOP")][::-1]
+            def act(self, observation):
+                return self.queue.pop() if self.queue else self.index["STOP"]
+        class DeclaredCheat(Cheat):
+            privileged = True
+    """)
+    code, output = run(split, f"{module}:Cheat", "--json")
+    assert code == 0, output
+    report = json.loads(output)
+    assert report["splits"]["train"]["success_rate"] == 0.0 and report["privileged"] is False
+    import cheat_agent  # type: ignore[import-not-found]  # the module evaluate loaded from the current directory
+
+    assert cheat_agent.SEEN[0] == ["episode_id", "feedback", "skills", "split"]
+    code, output = run(split, f"{module}:DeclaredCheat", "--json")
+    report = json.loads(output)
+    assert report["splits"]["train"]["success_rate"] == 1.0 and report["privileged"] is True
+    code, table = run(split, f"{module}:DeclaredCheat")
+    assert "privileged: the agent was handed the stored plan" in table
+
+
+def test_the_built_in_oracle_is_marked_privileged_and_the_explorer_is_not(split: Path) -> None:
+    assert json.loads(run(split, "oracle", "--json")[1])["privileged"] is True
+    explorer = json.loads(run(split, "explorer", "--json")[1])
+    assert explorer["privileged"] is False and explorer["splits"]["train"]["episodes"] == 4
