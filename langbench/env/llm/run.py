@@ -78,8 +78,9 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
     records: list[dict[str, Any] | None] = [None] * count
     pending = []
     for index in range(count):
-        episode = store[index]
-        records[index] = log.finished.get((episode.split, episode.episode_id)) if log is not None else None
+        if log is not None and log.finished:
+            episode = store[index]
+            records[index] = log.finished.get((episode.split, episode.episode_id))
         if records[index] is None:
             pending.append(index)
         elif on_episode is not None:

@@ -1,0 +1,104 @@
+"""The language-model harness's own cost, against a loopback chat server, as ratios measured in the same run.
+
+    python bench/llm.py [--episodes 48] [--latency 0.1]
+
+Each figure is marginal: a run over all episodes minus a run over the first one, so the per-run
+setup (catalogue, client, connection) is left out and only the per-episode cost is compared.
+1. Zero model latency: seconds per executed skill of `evaluate --agent llm` (openai client, HTTP on
+   127.0.0.1, parsing, logging-free scoring) against a plain `env.step` replaying the same skills.
+   Two answer styles: the whole stored plan in one reply (plan protocol), and one skill per reply
+   (replan protocol, the worst case: one request per skill).
+2. Simulated latency (the server sleeps before each reply): episodes/s at concurrency 1 and 16.
+The loopback server is the test suite's (tests/env/chat_server.py): a real socket and real HTTP.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from langbench.env import LanguageRearrangementEnv
+from langbench.env.dataset import EpisodeStore
+from langbench.env.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
+from langbench.pipeline.generate import generate_split
+from langbench.pipeline.splits import load_splits
+from langbench.world import load_catalogue
+from tests.env.chat_server import ChatServer, instruction_of
+
+CATALOGUE = load_catalogue()
+
+
+def marginal(directory: Path, plans: dict[str, list[str]], protocol: Protocol, one_per_reply: bool, concurrency: int, latency: float) -> float:
+    """Seconds for all episodes but the first: a full run minus a one-episode run."""
+    return harness(directory, plans, protocol, one_per_reply, concurrency, latency) - harness(directory, plans, protocol, one_per_reply, concurrency, latency, 1)
+
+
+def plain_steps(directory: Path, plans: list[list[str]], repeats: int) -> tuple[float, int]:
+    """Seconds and skills for env.reset + env.step over every stored plan, `repeats` times (compiled cache warm)."""
+    env = LanguageRearrangementEnv(directory)
+    index = {name: i for i, name in enumerate(env.action_names)}
+    actions = [[index[s] for s in plan] for plan in plans]
+    started, skills = time.perf_counter(), 0
+    for _ in range(repeats):
+        for number, plan in enumerate(actions):
+            env.reset(options={"episode_index": number})
+            for action in plan:
+                env.step(action)
+            skills += len(plan)
+    return time.perf_counter() - started, skills
+
+
+def harness(directory: Path, plans: dict[str, list[str]], protocol: Protocol, one_per_reply: bool, concurrency: int, latency: float,
+            episodes: int | None = None) -> float:
+    """Seconds for evaluate_llm over the first `episodes`, with a server that answers each episode from its stored plan."""
+
+    def respond(body: dict[str, Any]) -> str:
+        plan = plans[instruction_of(body)]
+        if not one_per_reply:
+            return "\n".join(plan)
+        turn = sum(m["role"] == "assistant" for m in body["messages"])
+        return plan[turn] if turn < len(plan) else "STOP"
+
+    with ChatServer(respond, latency=latency) as server:
+        run = LLMRun(ClientSettings(model="loopback", base_url=server.url, retry_delay=0.01), protocol, concurrency=concurrency, max_episodes=episodes)
+        started = time.perf_counter()
+        result = evaluate_llm(directory, run, catalogue=CATALOGUE)
+        elapsed = time.perf_counter() - started
+    assert result.splits["train"].success_rate == 1.0, "the harness must replay every stored plan"
+    return elapsed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=48)
+    parser.add_argument("--latency", type=float, default=0.1, help="simulated model latency in seconds")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        directory = Path(tmp) / "train"
+        generate_split(load_splits()["train"], directory, args.episodes, seed=3, workers=1, shard_size=args.episodes)
+        episodes = list(EpisodeStore([directory]))
+        plans = {e.instruction: e.plan for e in episodes}
+        if len(plans) != len(episodes):
+            raise SystemExit("two episodes share an instruction; try another --episodes")
+        skills = sum(len(e.plan) for e in episodes[1:])  # the marginal runs skip the first episode
+        plain_steps(directory, [e.plan for e in episodes], 1)  # warm
+        seconds, stepped = plain_steps(directory, [e.plan for e in episodes], 20)
+        base = seconds / stepped
+        harness(directory, plans, Protocol.PLAN, False, 1, 0.0)  # warm: imports, connection pool
+        print(f"{args.episodes} train episodes ({skills} skills after the first); baseline: plain env.step {1e6 * base:.1f} us per skill")
+        print(f"{'zero model latency, concurrency 1':<52}{'us/skill':>10}{'x env.step':>12}")
+        for label, protocol, one in (("plan: whole plan in one reply", Protocol.PLAN, False), ("replan: one skill per reply", Protocol.REPLAN, True)):
+            per_skill = marginal(directory, plans, protocol, one, 1, 0.0) / skills
+            print(f"  {label:<50}{1e6 * per_skill:>10.0f}{per_skill / base:>12.0f}")
+        print(f"{f'{1000 * args.latency:.0f} ms model latency, plan protocol':<52}{'episodes/s':>10}{'x conc. 1':>12}")
+        single = (args.episodes - 1) / marginal(directory, plans, Protocol.PLAN, False, 1, args.latency)
+        for concurrency in (1, 16):
+            rate = single if concurrency == 1 else (args.episodes - 1) / marginal(directory, plans, Protocol.PLAN, False, concurrency, args.latency)
+            print(f"  {f'concurrency {concurrency}':<50}{rate:>10.1f}{rate / single:>12.1f}")
+
+
+if __name__ == "__main__":
+    main()
