@@ -66,3 +66,22 @@ def test_agents_load_by_name_or_module_path() -> None:
     for bad in ("nope", "langbench.env.agents:Nope", "no_such_module:Agent"):
         with pytest.raises(LangbenchError):
             agent_factory(bad)
+
+
+def test_the_readme_agent_example_runs(env_split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The 10-line example of the README's agent interface, run as written through evaluate."""
+    import json
+    import re
+
+    from click.testing import CliRunner
+
+    from langbench.cli import cli
+
+    readme = (Path(__file__).parents[2] / "README.md").read_text()
+    example = re.search(r"### Agents.*?```python\n(.*?)```", readme, re.DOTALL).group(1)  # type: ignore[union-attr]
+    assert len(example.strip().splitlines()) <= 12
+    (tmp_path / "readme_agent.py").write_text(example)
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(cli, ["evaluate", "--agent", "readme_agent:GoToSofa", "--data", str(env_split), "--json"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.output)["splits"]["train"]["episodes"] == 10

@@ -231,3 +231,16 @@ def test_a_killed_run_resumes_and_other_settings_are_refused(env_root: Path, env
     records = [json.loads(line) for line in (log / "trajectories.jsonl").read_text().splitlines()]
     assert sorted(r["episode_id"] for r in records) == sorted(e.episode_id for e in env_episodes)
     assert refused.exit_code == 2 and "protocol='replan'" in refused.output and len(refused.output.strip().splitlines()) == 1
+
+
+def test_a_server_that_is_not_there_stops_the_run_in_one_line(env_root: Path) -> None:
+    import socket
+
+    with socket.socket() as probe:  # a port nobody listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    args = ["evaluate", "--agent", "llm", "--model", "m", "--base-url", f"http://127.0.0.1:{port}/v1", "--data", str(env_root),
+            "--retry-delay", "0.01", "--max-tries", "2"]
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 2 and "cannot reach the server after 2 tries" in result.output
+    assert len(result.output.strip().splitlines()) == 1

@@ -3,7 +3,7 @@
 Timeouts, connection errors, 429 and 5xx are retried with exponential backoff and full jitter, at
 most `max_tries` times per request; then the request gives up with a reason (the episode fails, the
 run goes on). Bad credentials, an unknown model or a missing endpoint stop the run at once with
-`ModelServerError`. The API key is never part of a message: replies and reasons are scrubbed of it.
+`ModelServerError`, and so does a server that could not be reached at all before any reply came. The API key is never part of a message: replies and reasons are scrubbed of it.
 """
 
 from __future__ import annotations
@@ -76,6 +76,7 @@ class ChatClient:
         self._client = openai.AsyncOpenAI(api_key=self._key or "no-key", base_url=settings.base_url, max_retries=0, timeout=settings.timeout)
         self.base_url = str(self._client.base_url)
         self._jitter = np.random.default_rng()
+        self._answered = False  # some request of this run got a reply: the server exists
 
     def scrub(self, text: str) -> str:
         """`text` with the API key replaced, so that no log or message can carry it."""
@@ -90,7 +91,7 @@ class ChatClient:
             extra["seed"] = settings.seed
         if settings.max_tokens is not None:
             extra["max_tokens"] = settings.max_tokens
-        reason = ""
+        reason, unreachable = "", False
         for attempt in range(settings.max_tries):
             try:
                 response = await self._client.chat.completions.create(
@@ -102,12 +103,13 @@ class ChatClient:
                 raise ModelServerError(f"model {settings.model!r} or its chat endpoint was not found (HTTP {exc.status_code}): "
                                        "check --model and --base-url", self.base_url) from None
             except (openai.RateLimitError, openai.InternalServerError, openai.APIConnectionError) as exc:
-                reason = self._reason(exc)
+                reason, unreachable = self._reason(exc), isinstance(exc, openai.APIConnectionError) and not isinstance(exc, openai.APITimeoutError)
             except openai.APIStatusError as exc:  # other 4xx: this request is wrong, retrying will not help
                 raise GaveUp(self._reason(exc), attempt) from None
             except openai.APIError as exc:  # a reply that is not a chat completion
                 raise GaveUp(self._reason(exc), attempt) from None
             else:
+                self._answered = True
                 choice = response.choices[0] if response.choices else None
                 usage = response.usage
                 return Reply(
@@ -119,6 +121,8 @@ class ChatClient:
                 )
             if attempt + 1 < settings.max_tries:
                 await asyncio.sleep(self._backoff(attempt))
+        if unreachable and not self._answered:
+            raise ModelServerError(f"cannot reach the server after {settings.max_tries} tries ({reason}): check --base-url", self.base_url)
         raise GaveUp(f"gave up after {settings.max_tries} tries: {reason}", settings.max_tries - 1)
 
     def _backoff(self, attempt: int) -> float:
