@@ -35,7 +35,7 @@ EVALUATION_SPLITS = tuple(split for members in AGGREGATES.values() for split in 
 SEPARATE = ("train", "new_scenes")
 TITLES = {"paraphrastic_robustness": "Paraphrastic Robustness", "behavior_generalization": "Behavior Generalization", TOTAL: "Total"}
 LEGEND = (
-    "success: episodes whose goal held, in %; se: its standard error over episodes.\n"
+    "success: episodes whose goal held, in %; se: the standard error over episodes of the column before.\n"
     f"efficiency: the paper's 1 - steps/{MAX_STEPS} for a success, 0 for a failure, averaged over episodes.\n"
     "k/n sets: the aggregate is the mean over the k of its n datasets present in --data."
 )
@@ -137,10 +137,11 @@ class Evaluation:
         """Train and New Scenes, then each aggregate over its splits, then Total, any other split and a legend."""
         model = any(r.count("prompt_tokens") or r.count("format_errors") for r in self.splits.values())
         extra = f"{'format errors':>15}{'tokens':>11}" if model else ""
-        rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'efficiency':>12}{'episodes':>10}{extra}"]
+        rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'efficiency':>12}{'se':>7}{'episodes':>10}{extra}"]
 
         def row(label: str, summary: dict[str, Any], episodes: str, result: SplitResult | None = None) -> None:
-            line = f"{label:<30}{100 * summary['success_rate']:>8.1f}%{100 * summary['success_rate_se']:>6.1f}{summary['efficiency']:>12.3f}{episodes:>10}"
+            line = (f"{label:<30}{100 * summary['success_rate']:>8.1f}%{100 * summary['success_rate_se']:>6.1f}"
+                    f"{summary['efficiency']:>12.3f}{summary['efficiency_se']:>7.3f}{episodes:>10}")
             if model and result is not None:
                 line += f"{result.count('format_errors'):>15}{result.count('prompt_tokens') + result.count('completion_tokens'):>11}"
             rows.append(line)

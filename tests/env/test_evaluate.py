@@ -36,7 +36,7 @@ def test_table_on_one_split_directory(env_split: Path, agent: str) -> None:
     result = CliRunner().invoke(cli, ["evaluate", "--agent", agent, "--data", str(env_split), "--harder"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     header, row, _, *legend = result.output.splitlines()
-    assert header.split() == ["dataset", "success", "se", "efficiency", "episodes"]
+    assert header.split() == ["dataset", "success", "se", "efficiency", "se", "episodes"]
     assert row.split()[0] == "train" and row.split()[-1] == "10"
     assert "1 - steps/32" in legend[1] and "k/n sets" in legend[2]
 

@@ -71,6 +71,33 @@ def test_the_stored_plans_in_the_papers_syntax_reach_full_success(env_root: Path
     assert len(server.bodies) == len(env_episodes)  # one request each: the plan succeeds at once
 
 
+ANSWER_FORMS: dict[str, Callable[[list[str]], str]] = {
+    "environment names": lambda plan: "\n".join([*plan, "STOP"]),
+    "paper calls in a plan list": lambda plan: "plan = [" + ", ".join(map(paper_syntax, plan)) + ", STOP]",
+    "code fence": lambda plan: "```python\n" + "\n".join(map(paper_syntax, plan)) + "\n```",
+    "numbered with comments": lambda plan: "\n".join(f"{i}. {s}  # step {i}" for i, s in enumerate(plan, 1)) + "\nSTOP // done",
+    "display names with spaces": lambda plan: ", ".join(s.replace("_", " ") for s in plan),
+}
+
+
+@pytest.mark.parametrize("form", ANSWER_FORMS)
+def test_every_answer_form_through_the_server(env_root: Path, env_episodes: list[Episode], form: str) -> None:
+    plans = stored_plans(env_episodes)
+    with ChatServer(lambda body: ANSWER_FORMS[form](plans[instruction_of(body)])) as server:
+        report = report_of(evaluate(server, env_root, "--json", "--protocol", "plan", "--max-episodes", "4"))
+    assert report["splits"]["train"]["success_rate"] == 1.0 and report["splits"]["train"]["format_errors"] == 0
+
+
+@pytest.mark.parametrize("protocol", ["plan", "replan"])
+def test_a_reply_without_a_skill_is_a_format_error_and_the_run_goes_on(env_root: Path, protocol: str) -> None:
+    with ChatServer(lambda body: "I am not sure what to do here.") as server:
+        report = report_of(evaluate(server, env_root, "--json", "--protocol", protocol, "--max-episodes", "2"))
+    train = report["splits"]["train"]
+    assert train["success_rate"] == 0.0 and train["episodes"] == 2
+    assert train["format_errors"] == (2 if protocol == "plan" else 2 * 32)  # replan asks again until the budget of requests
+    assert len(server.bodies) == train["format_errors"]
+
+
 def scripted_chat(plans: dict[str, list[str]]) -> Callable[[dict[str, Any]], Answer]:
     """Deterministic per episode: a third answer right, a third start with prose, a third with an impossible skill."""
 
