@@ -271,3 +271,14 @@ def test_a_server_that_is_not_there_stops_the_run_in_one_line(env_root: Path) ->
     result = CliRunner().invoke(cli, args)
     assert result.exit_code == 2 and "cannot reach the server after 2 tries" in result.output
     assert len(result.output.strip().splitlines()) == 1
+
+
+def test_a_damaged_log_is_refused_in_one_line(env_root: Path, env_episodes: list[Episode], tmp_path: Path) -> None:
+    plans = stored_plans(env_episodes)
+    log = tmp_path / "log"
+    with ChatServer(lambda body: "\n".join(plans[instruction_of(body)])) as server:
+        report_of(evaluate(server, env_root, "--json", "--log-dir", str(log), "--max-episodes", "2"))
+        lines = (log / "trajectories.jsonl").read_text().splitlines()
+        (log / "trajectories.jsonl").write_text('{"split": "train"}\n' + "\n".join(lines) + "\n")
+        result = evaluate(server, env_root, "--log-dir", str(log))
+    assert result.exit_code == 2 and "trajectories.jsonl:1: not a trajectory record" in result.output

@@ -18,6 +18,7 @@ from langbench.errors import LangbenchError
 
 RUN_FILE = "run.json"
 TRAJECTORIES = "trajectories.jsonl"
+REQUIRED = frozenset({"split", "episode_id", "success", "steps_taken", "format_errors", "prompt_tokens", "completion_tokens"})
 
 
 RECORDED_ONLY = frozenset({"base_url", "prompt"})  # may change on resume: a server can move, a file be renamed
@@ -65,7 +66,7 @@ class RunLog:
                     record = json.loads(line) if line.endswith(b"\n") else None
                 except ValueError:
                     record = None
-                if not isinstance(record, dict) or "split" not in record or "episode_id" not in record:
+                if not isinstance(record, dict) or not REQUIRED <= record.keys():
                     if stream.read(1):
                         raise LangbenchError("not a trajectory record; use another --log-dir", f"{path}:{number}")
                     break  # the torn last line of a killed run
