@@ -2,7 +2,7 @@
 
 It runs http.server in a thread on a real socket; the real `openai` client talks to it over HTTP.
 `respond(body)` gets each request's JSON body and returns the reply text, or (status, JSON body)
-to play an error.
+to play an error, or (status, JSON body, extra headers).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from collections.abc import Callable
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any
 
-Answer = str | tuple[int, dict[str, Any]]
+Answer = str | tuple[int, dict[str, Any]] | tuple[int, dict[str, Any], dict[str, str]]
 
 
 def completion(text: str, prompt_tokens: int = 7, completion_tokens: int = 3) -> dict[str, Any]:
@@ -42,6 +42,7 @@ class ChatServer:
         self.latency = latency
         self.bodies: list[dict[str, Any]] = []
         self.headers: list[dict[str, str]] = []
+        self.arrivals: list[float] = []  # time.monotonic() of each request
         self._lock = threading.Lock()
         server = self
 
@@ -54,12 +55,15 @@ class ChatServer:
                 with server._lock:
                     server.bodies.append(body)
                     server.headers.append({k.lower(): v for k, v in self.headers.items()})
+                    server.arrivals.append(time.monotonic())
                 if server.latency:
                     time.sleep(server.latency)
                 answer = server.respond(body)
-                status, payload = (200, completion(answer)) if isinstance(answer, str) else answer
+                status, payload, *extra = (200, completion(answer)) if isinstance(answer, str) else answer
                 data = json.dumps(payload).encode()
                 self.send_response(status)
+                for name, value in (extra[0] if extra else {}).items():
+                    self.send_header(name, value)
                 self.send_header("Content-Type", "application/json")
                 self.send_header("Content-Length", str(len(data)))
                 self.end_headers()

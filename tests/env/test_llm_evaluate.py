@@ -282,3 +282,17 @@ def test_a_damaged_log_is_refused_in_one_line(env_root: Path, env_episodes: list
         (log / "trajectories.jsonl").write_text('{"split": "train"}\n' + "\n".join(lines) + "\n")
         result = evaluate(server, env_root, "--log-dir", str(log))
     assert result.exit_code == 2 and "trajectories.jsonl:1: not a trajectory record" in result.output
+
+
+def test_a_429_retry_after_is_honoured(env_root: Path, env_episodes: list[Episode]) -> None:
+    plans = stored_plans(env_episodes)
+
+    def respond(body: dict[str, Any]) -> Answer:
+        if len(server.bodies) == 1:
+            return 429, {"error": {"message": "slow down", "type": "rate_limit", "code": None}}, {"Retry-After": "0.4"}
+        return "\n".join(plans[instruction_of(body)])
+
+    with ChatServer(respond) as server:
+        report = report_of(evaluate(server, env_root, "--json", "--max-episodes", "1", "--retry-delay", "0"))
+    assert report["splits"]["train"]["success_rate"] == 1.0
+    assert len(server.arrivals) == 2 and server.arrivals[1] - server.arrivals[0] >= 0.4  # waited as asked, not 0 s

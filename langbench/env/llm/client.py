@@ -91,7 +91,7 @@ class ChatClient:
             extra["seed"] = settings.seed
         if settings.max_tokens is not None:
             extra["max_tokens"] = settings.max_tokens
-        reason, unreachable = "", False
+        reason, unreachable, wait = "", False, 0.0
         for attempt in range(settings.max_tries):
             try:
                 response = await self._client.chat.completions.create(
@@ -104,6 +104,7 @@ class ChatClient:
                                        "check --model and --base-url", self.base_url) from None
             except (openai.RateLimitError, openai.InternalServerError, openai.APIConnectionError) as exc:
                 reason, unreachable = self._reason(exc), isinstance(exc, openai.APIConnectionError) and not isinstance(exc, openai.APITimeoutError)
+                wait = _retry_after(exc)
             except openai.APIStatusError as exc:  # other 4xx: this request is wrong, retrying will not help
                 raise GaveUp(self._reason(exc), attempt) from None
             except openai.APIError as exc:  # a reply that is not a chat completion
@@ -120,13 +121,13 @@ class ChatClient:
                     retries=attempt,
                 )
             if attempt + 1 < settings.max_tries:
-                await asyncio.sleep(self._backoff(attempt))
+                await asyncio.sleep(max(wait, self._backoff(attempt)))
         if unreachable and not self._answered:
             raise ModelServerError(f"cannot reach the server after {settings.max_tries} tries ({reason}): check --base-url", self.base_url)
         raise GaveUp(f"gave up after {settings.max_tries} tries: {reason}", settings.max_tries - 1)
 
     def _backoff(self, attempt: int) -> float:
-        """Full jitter: uniform in [0, delay * 2**attempt], the cap at 60 s."""
+        """Full jitter: uniform in [0, delay * 2**attempt], the cap at 60 s (a server's Retry-After is waited at least)."""
         return float(self._jitter.uniform(0.0, min(60.0, self.settings.retry_delay * 2**attempt)))
 
     def _reason(self, exc: Exception) -> str:
@@ -136,3 +137,12 @@ class ChatClient:
 
     async def close(self) -> None:
         await self._client.close()
+
+
+def _retry_after(exc: Exception) -> float:
+    """The seconds a 429 or 503 reply's Retry-After header asks for (at most 60), else 0."""
+    response = getattr(exc, "response", None)
+    try:
+        return min(60.0, max(0.0, float(response.headers.get("retry-after", 0)))) if response is not None else 0.0
+    except ValueError:  # an HTTP date instead of seconds: fall back to our own backoff
+        return 0.0
