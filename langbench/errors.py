@@ -49,4 +49,4 @@ class Rejection(Exception):
 
 
 class ModelServerError(LangbenchError):
-    """A language-model server that refuses the whole run: bad credentials, an unknown model, no such endpoint."""
+    """A language-model server that ends the whole run: bad credentials, an unknown model or endpoint, no server at all."""
