@@ -187,11 +187,13 @@ def schema() -> None:
 @click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="--agent llm: tries per request on timeouts, connection errors, 429 and 5xx before the episode counts as failed.")
 @click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="--agent llm: seconds before the first retry; doubles each time, with jitter.")
 @click.option("--timeout", type=click.FloatRange(min=0.1), default=120.0, show_default=True, help="--agent llm: seconds to wait for one reply.")
+@no_verify_option
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
              model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
-             log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, as_json: bool) -> None:
+             log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, no_verify: bool,
+             as_json: bool) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
     if agent == "llm":
         from tqdm import tqdm
@@ -202,14 +204,15 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
             raise UserError("--agent llm needs --model NAME")
         settings = ClientSettings(model=model, base_url=base_url, api_key_env=api_key_env, temperature=temperature, seed=seed,
                                   timeout=timeout, max_tries=max_tries, retry_delay=retry_delay)
-        run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes)
+        run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes, not no_verify)
         with tqdm(unit="ep", desc=model, disable=None, dynamic_ncols=True) as bar:
             result = evaluate_llm(data, run, splits, log_dir, on_episode=bar.update)
     else:
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset
 
-        result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes, agent_name=agent)
+        result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
+                                  agent_name=agent, verify=not no_verify)
     if as_json:
         emit_json(result.to_json())
     else:

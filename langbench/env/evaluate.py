@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env.agents import Agent, AgentFactory, is_privileged
+from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.errors import LangbenchError
 from langbench.planning.solve import MAX_STEPS
@@ -211,13 +212,17 @@ def evaluate_dataset(
     splits: Sequence[str] = (),
     max_episodes: int | None = None,
     agent_name: str = "agent",
+    verify: bool = True,
 ) -> Evaluation:
-    """Evaluate on a dataset root (each split subdirectory, or those named in `splits`) or one split directory."""
+    """Evaluate on a dataset root (each split subdirectory, or those named in `splits`) or one split directory.
+
+    `verify` checks every shard against its manifest first (sha256, episode count).
+    """
     catalogue = catalogue or load_catalogue()
     privileged = is_privileged(factory)
     evaluation = Evaluation(privileged=privileged)
     for name, directory in select_splits(data, splits).items():
-        env = LanguageRearrangementEnv(directory, harder=harder, catalogue=catalogue, privileged=privileged)
+        env = LanguageRearrangementEnv(load_episodes(directory, verify), harder=harder, catalogue=catalogue, privileged=privileged)
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
         try:
             agent = factory(env.action_names, rng)

@@ -129,6 +129,8 @@ def test_no_verify_reads_a_damaged_shard_anyway(split: Path) -> None:
     edit_lines(split, 2, lambda records: records[:-1], fix_manifest=False)
     result = run("stats", str(split), "--no-verify", "--json")
     assert result.exit_code == 0 and json.loads(result.output)["splits"]["train"]["episodes"] == 11
+    result = run("evaluate", "--data", str(split), "--agent", "random", "--no-verify", "--json")
+    assert result.exit_code == 0 and json.loads(result.output)["splits"]["train"]["episodes"] == 11
 
 
 def test_stats_refuses_a_plan_that_is_a_string(split: Path) -> None:

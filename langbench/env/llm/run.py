@@ -36,6 +36,7 @@ class LLMRun:
     harder: bool = False
     concurrency: int = 8
     max_episodes: int | None = None
+    verify: bool = True
 
     def log_settings(self, base_url: str) -> dict[str, Any]:
         """What run.json records; the API key is not a setting and never written."""
@@ -73,7 +74,7 @@ async def _evaluate(data: Path, run: LLMRun, splits: Sequence[str], log_dir: Pat
 
 async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue: Catalogue,
                      log: RunLog | None, on_episode: Callable[[], None] | None) -> SplitResult:
-    store = load_episodes(directory)
+    store = load_episodes(directory, run.verify)
     count = min(len(store), run.max_episodes or len(store))
     records: list[dict[str, Any] | None] = [None] * count
     pending = []
