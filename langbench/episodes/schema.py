@@ -82,4 +82,5 @@ class Manifest(BaseModel):
     meshes_digest: str | None = Field(default=None, description="sha256 of the real-mesh directory, if one replaced the primitives")
     action_space: list[str] = Field(default_factory=list, description="skill of each Discrete action index, the same in every episode")
     rejections: dict[str, int] = Field(default_factory=dict)
+    settling: dict[str, int] = Field(default_factory=dict, description="scene candidates accepted at rest without simulation, and simulated by why")
     timings: dict[str, float] = Field(default_factory=dict)

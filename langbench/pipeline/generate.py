@@ -15,7 +15,7 @@ import time
 from collections import Counter
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +32,7 @@ from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
 from langbench.planning.skills import action_space_names
 from langbench.scenes.geometry import meshes_digest
-from langbench.scenes.placement import settle_scenes
+from langbench.scenes.placement import AT_REST, settle_scenes
 
 DEFAULT_SHARD_SIZE = 500
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
@@ -64,6 +64,7 @@ class ShardOutput:
     episodes: int
     rejections: dict[str, int]
     seconds: float
+    settling: dict[str, int] = field(default_factory=dict)
 
 
 class ShardRecord(BaseModel):
@@ -72,6 +73,7 @@ class ShardRecord(BaseModel):
     info: ShardInfo
     rejections: dict[str, int]
     seconds: float
+    settling: dict[str, int] = {}
 
 
 _WORLD: World | None = None
@@ -112,6 +114,7 @@ def make_shard(job: ShardJob) -> ShardOutput:
     schedule = _schedule(job.spec, job.seed, job.split_episodes)
     physics = world.physics(job.mesh_dir)
     rejections: Counter[str] = Counter()
+    settling: Counter[str] = Counter()
     episodes: dict[int, Episode] = {}
     tries = [0] * job.episodes
 
@@ -135,8 +138,10 @@ def make_shard(job: ShardJob) -> ShardOutput:
                 drafts.append((slot, sequence, draft_episode(plan, world, np.random.default_rng(sequence), choice, job.mesh_dir)))
             except Rejection as rejection:
                 rejected(rejection)
-        scenes = settle_scenes(world.catalogue, [(draft.house, draft.proposals) for _, _, draft in drafts], physics)
-        for (slot, sequence, draft), scene in zip(drafts, scenes):
+        settlements = settle_scenes(world.catalogue, [(draft.house, draft.proposals) for _, _, draft in drafts], physics)
+        for (slot, sequence, draft), settlement in zip(drafts, settlements):
+            settling[AT_REST if settlement.simulated is None else settlement.simulated.value] += 1
+            scene = settlement.outcome
             try:
                 if isinstance(scene, Rejection):
                     raise scene
@@ -145,7 +150,8 @@ def make_shard(job: ShardJob) -> ShardOutput:
             except Rejection as rejection:
                 rejected(rejection)
     ordered = [episodes[slot] for slot in range(job.episodes)]
-    return ShardOutput(encode_shard(ordered), len(ordered), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3))
+    return ShardOutput(encode_shard(ordered), len(ordered), dict(sorted(rejections.items())), round(time.perf_counter() - started, 3),
+                       dict(sorted(settling.items())))
 
 
 def _record_path(directory: Path, job: ShardJob) -> Path:
@@ -157,7 +163,7 @@ def save_shard(directory: Path, job: ShardJob, output: ShardOutput) -> ShardReco
     path = directory / job.file_name
     atomic_write(path, output.data)
     info = ShardInfo(file=job.file_name, episodes=output.episodes, sha256=hashlib.sha256(output.data).hexdigest(), bytes=len(output.data))
-    record = ShardRecord(info=info, rejections=output.rejections, seconds=output.seconds)
+    record = ShardRecord(info=info, rejections=output.rejections, seconds=output.seconds, settling=output.settling)
     atomic_write(_record_path(directory, job), record.model_dump_json().encode())
     return record
 
@@ -307,8 +313,10 @@ def generate_split(
             records[job.index] = save_shard(directory, job, output)
             progress(output.episodes)
         rejections: Counter[str] = Counter()
+        settling: Counter[str] = Counter()
         for record in records.values():
             rejections.update(record.rejections)
+            settling.update(record.settling)
         manifest = Manifest(
             langbench_version=__version__,
             split=spec.name,
@@ -321,6 +329,7 @@ def generate_split(
             meshes_digest=settings.meshes_digest,
             action_space=action_space_names(world.catalogue),
             rejections=dict(sorted(rejections.items())),
+            settling=dict(sorted(settling.items())),
             timings={
                 "wall_seconds": round(time.perf_counter() - started, 3),
                 "shard_seconds_total": round(sum(r.seconds for r in records.values()), 3),

@@ -43,6 +43,7 @@ class ObjectShape:
     collision: CollisionKind
     source: str  # "primitive" or the mesh file it was read from
     hull_vertices: tuple[tuple[float, float, float], ...]  # the convex hull physics collides with
+    digest: str  # sha256 of the hull's vertices: shapes with equal hulls rest alike (scenes/rest.py keys on it)
 
 
 def _fit(mesh: trimesh.Trimesh, size: tuple[float, float, float]) -> trimesh.Trimesh:
@@ -107,8 +108,10 @@ class ShapeLibrary:
             else:
                 mesh, collision, source = load_mesh(path, spec), CollisionKind.HULL, str(path)
             half = tuple(float(v) for v in (mesh.bounds[1] - mesh.bounds[0]) / 2)
-            hull = tuple(tuple(float(v) for v in vertex) for vertex in mesh.convex_hull.vertices)
-            self._shapes[category] = ObjectShape(mesh, half, collision, source, hull)  # type: ignore[arg-type]
+            vertices = np.asarray(mesh.convex_hull.vertices, dtype=np.float64)
+            hull = tuple(tuple(float(v) for v in vertex) for vertex in vertices)
+            digest = hashlib.sha256(vertices.tobytes()).hexdigest()
+            self._shapes[category] = ObjectShape(mesh, half, collision, source, hull, digest)  # type: ignore[arg-type]
         return self._shapes[category]
 
 

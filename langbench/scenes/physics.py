@@ -56,12 +56,14 @@ SCENES_PER_WORLD = 8  # more share calls better, but overlapping scenes slow the
 
 @dataclass(frozen=True, slots=True)
 class BodySpec:
-    """An object to simulate: its category, the receptacle it rests on or in, its start pose (world, quaternion x, y, z, w)."""
+    """An object to simulate: its category, the receptacle it rests on or in, its start pose (world, quaternion x, y, z, w);
+    a body that is not `dynamic` stays where it is (static), for others to rest against."""
 
     category: str
     receptacle: str
     position: tuple[float, float, float]
     orientation: tuple[float, float, float, float]
+    dynamic: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,12 +83,14 @@ def _quaternion(yaw: float) -> tuple[float, float, float, float]:
 
 
 def _up(q: Sequence[float]) -> tuple[float, float, float]:
+    """The world's up direction in the body's own frame (the rotation's third row), whatever the body's yaw."""
     x, y, z, w = q
-    return 2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)
+    return 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)
 
 
 def _tilt_degrees(start: Sequence[float], end: Sequence[float]) -> float:
-    """Angle between the body's up axis before and after, from the two quaternions."""
+    """How far the body turned away from level, from the two quaternions: the angle between the world's up
+    direction seen from the body before and after (a body lying on its side that rolls counts too)."""
     cosine = sum(a * b for a, b in zip(_up(start), _up(end)))
     return math.degrees(math.acos(min(1.0, max(-1.0, cosine))))
 
@@ -178,17 +182,17 @@ class PhysicsWorld:
         return created
 
     def _objects(self, catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[BodySpec]]]) -> tuple[list[list[int]], list[tuple[int, int]]]:
-        """The objects, one call per category: the body id of each per scene, and every (body id, slot) made."""
+        """The objects, one call per category (and static or not): the body id of each per scene, and every (body id, slot) made."""
         library = self.shapes(catalogue)
         ids: list[list[int]] = [[0] * len(bodies) for _, bodies in scenes]
-        by_category: dict[str, list[tuple[int, int]]] = {}
+        by_category: dict[tuple[str, bool], list[tuple[int, int]]] = {}
         for slot, (_, bodies) in enumerate(scenes):
             for i, body in enumerate(bodies):
-                by_category.setdefault(body.category, []).append((slot, i))
+                by_category.setdefault((body.category, body.dynamic), []).append((slot, i))
         created: list[tuple[int, int]] = []
-        for category, members in sorted(by_category.items()):
+        for (category, dynamic), members in sorted(by_category.items()):
             half = library.shape(category).half
-            mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY)
+            mass = max(0.05, 8 * half[0] * half[1] * half[2] * DENSITY) if dynamic else 0.0
             poses = [(scenes[slot][1][i].position, scenes[slot][1][i].orientation) for slot, i in members]
             for (slot, i), body_id in zip(members, self._bodies(mass, self._object_shape(library, category), poses)):
                 ids[slot][i] = body_id

@@ -1,9 +1,13 @@
-"""Put the objects an instruction needs, plus clutter, on support regions without overlap, then settle them.
+"""Put the objects an instruction needs, plus clutter, at rest on support regions without overlap.
 
-Sampling works in each receptacle's own frame: an object is a rectangle (its footprint at a random
-yaw) that must lie inside a region, fit under the region's ceiling, and keep a gap from every
-rectangle already there; a receptacle takes at most its catalogue capacity. The proposals are then
-settled in pybullet and any object that falls, tips or moves beyond a tolerance rejects the scene.
+Each object takes one of its shape's rest poses (scenes/rest.py) and a random yaw. Sampling works in
+each receptacle's own frame: an object is a rectangle (its resting footprint at that yaw) that must lie
+inside a region, fit under the region's ceiling, and keep a gap from every rectangle already there; a
+receptacle takes at most its catalogue capacity. The object is put exactly at rest on the region, so a
+scene whose objects all rest at poses with a tipping margin and keep CONTACT_MARGIN apart is already
+settled and is accepted without simulation. Only where that does not hold (objects that may touch, a
+pose without margin) are those objects settled in pybullet, and any that falls, tips or moves beyond
+a tolerance rejects the scene.
 """
 
 from __future__ import annotations
@@ -19,9 +23,10 @@ import numpy as np
 from langbench.errors import Rejection
 from langbench.grounding import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
-from langbench.scenes.geometry import ShapeLibrary, yaw_quaternion
+from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House, ReceptaclePlacement
-from langbench.scenes.physics import DROP, SETTLE_STEPS, BodySpec, PhysicsWorld, Settled
+from langbench.scenes.physics import SETTLE_STEPS, BodySpec, PhysicsWorld, Settled
+from langbench.scenes.rest import RestPose, compose, rest_poses
 from langbench.world import Catalogue
 
 POSITION_TRIES = 20  # tries per region to find a free spot for one object
@@ -32,6 +37,8 @@ MOVE_TOLERANCE = 0.02  # metres an object may shift while settling
 TILT_TOLERANCE = 15.0  # degrees an object may tilt while settling
 FALL_DEPTH = 0.02  # metres below its start that count as having fallen
 REST_SPEED = 0.05  # m/s: anything faster at the end of settling is still on its way somewhere
+CONTACT_MARGIN = 0.005  # metres: objects whose footprints come closer may touch, so they are simulated
+HEIGHT_STEP = 1e-4  # metres: stored heights are rounded up to this, so an object never starts inside its support
 
 
 class SceneReject(str, enum.Enum):
@@ -41,6 +48,18 @@ class SceneReject(str, enum.Enum):
     FELL = "fell_while_settling"
     TIPPED = "tipped_while_settling"
     MOVED = "moved_while_settling"
+
+
+class SettleReason(str, enum.Enum):
+    """Why a scene was simulated rather than accepted as placed (the manifest counts each)."""
+
+    OFF_REGION = "not_at_rest_on_its_region"
+    CONTACT = "objects_within_contact_margin"
+    NO_MARGIN_POSE = "rest_pose_without_tipping_margin"
+    ALL = "every_scene_simulated"  # asked for (settle_all): the design before rest poses, kept as a check
+
+
+AT_REST = "accepted_at_rest"  # the manifest's count of scenes accepted without simulation
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,7 +82,12 @@ class PlacedScene:
 
 @dataclass(frozen=True, slots=True)
 class Proposal:
-    """An object where sampling put it, before settling."""
+    """An object where sampling put it: at rest on its region at `orientation`, which is a rest pose turned by `yaw`.
+
+    `half` bounds it in the resting frame before the yaw (half widths, half height) and `height` is its
+    centre's height above the support at rest; `margin` is False for a pose that tips by less than the
+    rest poses' margin (its shape had no better one).
+    """
 
     object_id: str
     category: str
@@ -71,6 +95,10 @@ class Proposal:
     region: str
     position: tuple[float, float, float]
     yaw: float
+    orientation: tuple[float, float, float, float]
+    half: tuple[float, float, float]
+    height: float
+    margin: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -194,7 +222,7 @@ class _Receptacle:
 
     def _regions_for(self, half: tuple[float, float, float]) -> list[SupportRegion]:
         """The regions an object of these half extents fits under."""
-        return [r for r in self.placement.regions if r.clearance is None or 2 * half[2] + DROP < r.clearance - 0.01]
+        return [r for r in self.placement.regions if r.clearance is None or 2 * half[2] < r.clearance - 0.01]
 
     def _free(self, region: SupportRegion, footprint: Footprint) -> bool:
         return not any(footprint.overlaps(other) for other in self.taken[region.name])
@@ -224,11 +252,15 @@ def propose(
 
     free = {name: receptacle(name) for name in house.receptacles}
     names = sorted(free)
+    def pose(category: str) -> RestPose:
+        return rest_poses(shapes.shape(category)).draw(rng)
+
     requested = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
+    poses = [pose(category) for category, _ in requested]
     found: dict[int, Spot] = {}
     for name in dict.fromkeys(where for _, where in requested):  # each receptacle's requested objects as a group
         members = [i for i, (_, where) in enumerate(requested) if where == name]
-        halves = [shapes.shape(requested[i][0]).half for i in members]
+        halves = [poses[i].half for i in members]
         group = [free[name].try_place(half, rng) for half in halves]
         if None in group:  # random spots left no room for the whole group: start again, packed
             free[name] = receptacle(name)
@@ -237,29 +269,34 @@ def propose(
                 raise Rejection(SceneReject.NO_ROOM, f"{requested[members[packed]][0]} on {name}")
             group = list(packed)
         found.update((i, spot) for i, spot in zip(members, group) if spot is not None)
-    placed = [(category, where, found[i]) for i, (category, where) in enumerate(requested)]
+    placed = [(category, where, poses[i], found[i]) for i, (category, where) in enumerate(requested)]
     if clutter_categories:
         for index in rng.integers(len(clutter_categories), size=clutter_count):
             category = clutter_categories[int(index)]
-            half = shapes.shape(category).half
+            rest = pose(category)
             for option in (names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]):
-                spot = free[option].try_place(half, rng)
+                spot = free[option].try_place(rest.half, rng)
                 if spot is not None:
-                    placed.append((category, option, spot))
+                    placed.append((category, option, rest, spot))
                     break  # clutter that finds no spot is left out
     numbering: Counter[str] = Counter()
     proposals = []
-    for category, option, (region, local_x, local_y, local_yaw) in placed:
-        half = shapes.shape(category).half
+    for category, option, rest, (region, local_x, local_y, local_yaw) in placed:
         where = free[option].placement
         x, y = where.to_world(local_x, local_y)
+        yaw = round(_wrap(where.yaw + local_yaw), 4) + 0.0
         numbering[category] += 1
         proposals.append(Proposal(
             f"{category}_{numbering[category]}", category, option, region.name,
-            (round(x, 4) + 0.0, round(y, 4) + 0.0, round(region.z + half[2] + DROP, 4) + 0.0),
-            round(_wrap(where.yaw + local_yaw), 4) + 0.0,
+            (round(x, 4) + 0.0, round(y, 4) + 0.0, resting_height(region.z, rest.height)),
+            yaw, compose(yaw, rest.rotation), rest.half, rest.height, rest_poses(shapes.shape(category)).with_margin,
         ))
     return proposals
+
+
+def resting_height(support: float, height: float) -> float:
+    """The stored height of a centre `height` above a support at `support`: rounded up, never into the support."""
+    return round(math.ceil(round((support + height) / HEIGHT_STEP, 6)) * HEIGHT_STEP, 4) + 0.0
 
 
 def instability(result: Settled) -> tuple[SceneReject, str] | None:
@@ -273,28 +310,90 @@ def instability(result: Settled) -> tuple[SceneReject, str] | None:
     return None
 
 
+def _rests_on_region(house: House, proposal: Proposal) -> bool:
+    """Whether the proposal's footprint lies within its region and its height is that of resting on it."""
+    where = house.receptacles[proposal.receptacle]
+    region = next((r for r in where.regions if r.name == proposal.region), None)
+    if region is None or proposal.position[2] != resting_height(region.z, proposal.height):
+        return False
+    cos, sin = math.cos(where.yaw), math.sin(where.yaw)
+    dx, dy = proposal.position[0] - where.x, proposal.position[1] - where.y
+    local_x, local_y = cos * dx + sin * dy, cos * dy - sin * dx
+    turn = proposal.yaw - where.yaw
+    c, s = abs(math.cos(turn)), abs(math.sin(turn))
+    extent_x = c * proposal.half[0] + s * proposal.half[1]
+    extent_y = s * proposal.half[0] + c * proposal.half[1]
+    slack = 1e-4  # stored positions are rounded to 0.1 mm
+    return (abs(local_x - region.cx) <= region.half_x - extent_x + slack
+            and abs(local_y - region.cy) <= region.half_y - extent_y + slack)
+
+
+def needs_settling(house: House, proposals: Sequence[Proposal]) -> tuple[SettleReason | None, frozenset[int]]:
+    """Why a proposed scene must be simulated, and which of its objects (by index): (None, {}) when it is
+    already at rest: every object resting on its flat region at a pose with a tipping margin, its footprint
+    CONTACT_MARGIN from all others."""
+    for reason, test in ((SettleReason.OFF_REGION, lambda p: not _rests_on_region(house, p)),
+                         (SettleReason.NO_MARGIN_POSE, lambda p: not p.margin)):
+        moving = {i for i, p in enumerate(proposals) if test(p)}
+        if moving:
+            return reason, frozenset(moving)
+    by_region: dict[tuple[str, str], list[tuple[int, Footprint]]] = {}
+    for i, p in enumerate(proposals):
+        footprint = Footprint.of(p.position[0], p.position[1], p.half[0], p.half[1], p.yaw, CONTACT_MARGIN)
+        by_region.setdefault((p.receptacle, p.region), []).append((i, footprint))
+    for members in by_region.values():
+        for k, (i, a) in enumerate(members):
+            for j, b in members[k + 1:]:
+                if a.overlaps(b):
+                    moving.update((i, j))
+    return (SettleReason.CONTACT if moving else None), frozenset(moving)
+
+
+@dataclass(frozen=True, slots=True)
+class Settlement:
+    """What became of a proposed scene: placed (or the Rejection of its first unstable object), and why it was simulated (None: it was not)."""
+
+    outcome: PlacedScene | Rejection
+    simulated: SettleReason | None
+
+
 def settle_scenes(catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[Proposal]]], physics: PhysicsWorld,
-                  steps: int = SETTLE_STEPS) -> list[PlacedScene | Rejection]:
-    """Settle many scenes in one go (cheaper per scene, same outcome): each a PlacedScene, or the Rejection of its first unstable object."""
-    bodies = [[BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals] for _, proposals in scenes]
-    outcomes: list[PlacedScene | Rejection] = []
-    for (house, proposals), results in zip(scenes, physics.settle_many(catalogue, list(zip((h for h, _ in scenes), bodies)), steps)):
-        objects = []
-        for proposal, result in zip(proposals, results):
-            problem = instability(result)
+                  steps: int = SETTLE_STEPS, settle_all: bool = False) -> list[Settlement]:
+    """Accept each scene that is already at rest as placed; settle the others in one go, only their objects that may move dynamic.
+
+    `settle_all` simulates every scene with every object dynamic (the design before rest poses).
+    """
+    decisions = [(SettleReason.ALL, frozenset(range(len(proposals)))) if settle_all else needs_settling(house, proposals)
+                 for house, proposals in scenes]
+    simulate = [k for k, (reason, _) in enumerate(decisions) if reason is not None]
+    bodies = [(scenes[k][0], [BodySpec(p.category, p.receptacle, p.position, p.orientation, i in decisions[k][1])
+                              for i, p in enumerate(scenes[k][1])]) for k in simulate]
+    results = dict(zip(simulate, physics.settle_many(catalogue, bodies, steps))) if bodies else {}
+    settlements = []
+    for k, (house, proposals) in enumerate(scenes):
+        reason, moving = decisions[k]
+        settlements.append(Settlement(_outcome(house, proposals, results.get(k), moving), reason))
+    return settlements
+
+
+def _outcome(house: House, proposals: Sequence[Proposal], results: Sequence[Settled] | None, moving: frozenset[int]) -> PlacedScene | Rejection:
+    """The placed scene: simulated objects where they settled, the others as placed; or the first unstable object's Rejection."""
+    objects = []
+    for i, proposal in enumerate(proposals):
+        position, orientation = proposal.position, proposal.orientation
+        if results is not None and i in moving:
+            problem = instability(results[i])
             if problem is not None:
-                outcomes.append(Rejection(problem[0], f"{proposal.object_id} {problem[1]}"))
-                break
-            objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, result.position,
-                                        result.orientation, proposal.region))
-        else:
-            outcomes.append(PlacedScene(house.house_id, tuple(objects)))
-    return outcomes
+                return Rejection(problem[0], f"{proposal.object_id} {problem[1]}")
+            position, orientation = results[i].position, results[i].orientation
+        objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, position, orientation, proposal.region))
+    return PlacedScene(house.house_id, tuple(objects))
 
 
-def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld, steps: int = SETTLE_STEPS) -> PlacedScene:
-    """Settle the proposals in pybullet; the first object that fell, tipped or moved rejects the scene."""
-    outcome = settle_scenes(catalogue, [(house, proposals)], physics, steps)[0]
+def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld, steps: int = SETTLE_STEPS,
+           settle_all: bool = False) -> PlacedScene:
+    """settle_scenes for one scene; the first object that fell, tipped or moved rejects it."""
+    outcome = settle_scenes(catalogue, [(house, proposals)], physics, steps, settle_all)[0].outcome
     if isinstance(outcome, Rejection):
         raise outcome
     return outcome

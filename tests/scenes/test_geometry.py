@@ -12,7 +12,7 @@ from langbench.errors import CatalogueError
 from langbench.grounding import ObjectRequest
 from langbench.scenes import House, sample_scene
 from langbench.scenes.furniture import design
-from langbench.scenes.geometry import CollisionKind, ShapeLibrary
+from langbench.scenes.geometry import CollisionKind, ShapeLibrary, quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
 from langbench.world import Catalogue
 
@@ -60,8 +60,12 @@ def test_a_mesh_directory_replaces_a_primitive(tmp_path: Path, catalogue: Catalo
     finally:
         physics.close()
     assert [o.object_id for o in scene.objects] == ["apple_1", "apple_2", "apple_3"]
-    # a box-shaped apple rests flat: its up axis stays vertical
-    assert all(abs(o.orientation[0]) < 1e-3 and abs(o.orientation[1]) < 1e-3 for o in scene.objects)
+    # a box-shaped apple rests on one of its faces, with that face on the table top
+    table_top = houses[0].receptacles["black_table"].regions[0].z
+    for o in scene.objects:
+        up_in_body = quaternion_matrix(o.orientation)[2]
+        assert np.abs(up_in_body).max() > 0.999
+        assert o.position[2] - float(np.abs(up_in_body) @ np.asarray(apple.half)) == pytest.approx(table_top, abs=2e-4)
 
 
 def test_a_bad_mesh_directory_or_file_is_a_catalogue_error_naming_it(tmp_path: Path, catalogue: Catalogue) -> None:

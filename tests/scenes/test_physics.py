@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from langbench.scenes import House
-from langbench.scenes.geometry import yaw_quaternion
 from langbench.scenes.physics import SCENES_PER_WORLD, BodySpec, PhysicsWorld
 from langbench.scenes.placement import propose
 from langbench.world import Catalogue
@@ -13,7 +12,7 @@ from langbench.world import Catalogue
 
 def _bodies(house: House, catalogue: Catalogue, physics: PhysicsWorld, seed: int) -> list[BodySpec]:
     proposals = propose(house, catalogue, [], catalogue.training_categories, 30, np.random.default_rng(seed), physics.shapes(catalogue))
-    return [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]
+    return [BodySpec(p.category, p.receptacle, p.position, p.orientation) for p in proposals]
 
 
 def test_scenes_settled_together_match_each_settled_alone(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:

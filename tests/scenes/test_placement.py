@@ -8,13 +8,15 @@ from collections import Counter
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
 from langbench.errors import Rejection
 from langbench.grounding import ObjectRequest
 from langbench.scenes import House, PlacedScene, SceneReject, sample_scene
 from langbench.scenes.geometry import quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
-from langbench.scenes.placement import Footprint, Proposal, settle
+from langbench.scenes.placement import Footprint, Proposal, resting_height, settle
+from langbench.scenes.rest import compose, rest_poses
 from langbench.world import Catalogue
 
 
@@ -36,6 +38,24 @@ def _obb_overlap(a: tuple[np.ndarray, np.ndarray, np.ndarray], b: tuple[np.ndarr
         reach = np.abs(ra.T @ axis) @ ha + np.abs(rb.T @ axis) @ hb
         if abs(float((cb - ca) @ axis)) > reach - slack:
             return False
+    return True
+
+
+def _hull_outline(shape_vertices: tuple, position: tuple, orientation: tuple) -> tuple[np.ndarray, float, float]:
+    """An object's hull seen from above (its 2-D convex hull, world frame) and its lowest and highest z."""
+    points = np.asarray(shape_vertices) @ quaternion_matrix(orientation).T + np.asarray(position)
+    flat = points[:, :2]
+    return flat[ConvexHull(flat).vertices], float(points[:, 2].min()), float(points[:, 2].max())
+
+
+def _polygons_overlap(a: np.ndarray, b: np.ndarray, slack: float) -> bool:
+    """Whether two convex polygons overlap deeper than `slack` (separating axes: every edge normal of both)."""
+    for polygon in (a, b):
+        for start, end in zip(polygon, np.roll(polygon, -1, axis=0)):
+            normal = np.array([start[1] - end[1], end[0] - start[0]])
+            normal /= np.linalg.norm(normal)
+            if min(a @ normal) > max(b @ normal) - slack or min(b @ normal) > max(a @ normal) - slack:
+                return False
     return True
 
 
@@ -66,20 +86,19 @@ def test_objects_stay_in_capacity_apart_and_where_they_were_put(seed: int, house
         assert o.object_id == f"{o.category}_{numbers[o.category]}"
     assert [o.receptacle for o in scene.objects[:4]] == ["fridge", "fridge", "left_drawer", "sofa"]
     shapes = physics.shapes(catalogue)
-    boxes = []
+    outlines = []
     for o in scene.objects:
         p = house.receptacles[o.receptacle]
         region = next(r for r in p.regions if r.name == o.region)
-        half = np.asarray(shapes.shape(o.category).half)
-        rotation = quaternion_matrix(o.orientation)
-        lowest = o.position[2] - float(np.abs(rotation[2]) @ half)
-        assert abs(lowest - region.z) < 0.01, (o.object_id, lowest, region.z)  # resting on its region
+        outline, lowest, highest = _hull_outline(shapes.shape(o.category).hull_vertices, o.position, o.orientation)
+        assert -1e-6 <= lowest - region.z < 2e-4, (o.object_id, lowest, region.z)  # resting on its region (quaternions are rounded)
         assert region.enclosed == catalogue.receptacles[o.receptacle].opens
         if region.clearance is not None:
-            assert o.position[2] + float(np.abs(rotation[2]) @ half) < region.z + region.clearance
-        boxes.append((np.asarray(o.position), rotation, half))
-    for (i, a), (j, b) in itertools.combinations(enumerate(boxes), 2):
-        assert not _obb_overlap(a, b, slack=0.001), (scene.objects[i].object_id, scene.objects[j].object_id)
+            assert highest < region.z + region.clearance
+        outlines.append((outline, lowest, highest))
+    for (i, (a, a_low, a_high)), (j, (b, b_low, b_high)) in itertools.combinations(enumerate(outlines), 2):
+        apart_in_height = a_high <= b_low or b_high <= a_low
+        assert apart_in_height or not _polygons_overlap(a, b, slack=0.001), (scene.objects[i].object_id, scene.objects[j].object_id)
 
 
 def test_more_than_a_receptacle_holds_is_rejected_as_no_room(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
@@ -91,11 +110,13 @@ def test_more_than_a_receptacle_holds_is_rejected_as_no_room(houses: tuple[House
 
 
 def _over_edge(house: House, catalogue: Catalogue, physics: PhysicsWorld, category: str, beyond: float, number: int = 1) -> Proposal:
-    """An object on the black table pushed out over its front edge until its centre is `beyond` metres past it."""
+    """An object at its most probable rest pose on the black table, pushed out over its front edge until its
+    centre is `beyond` metres past it."""
     table = house.receptacles["black_table"]
-    half = physics.shapes(catalogue).shape(category).half
+    rest = rest_poses(physics.shapes(catalogue).shape(category)).poses[0]
     x, y = table.to_world(0.0, table.size[1] / 2 + beyond)
-    return Proposal(f"{category}_{number}", category, "black_table", "top", (x, y, table.regions[0].z + half[2] + 0.0005), table.yaw)
+    return Proposal(f"{category}_{number}", category, "black_table", "top", (x, y, resting_height(table.regions[0].z, rest.height)),
+                    table.yaw, compose(table.yaw, rest.rotation), rest.half, rest.height)
 
 
 UNSTABLE = {SceneReject.FELL, SceneReject.TIPPED, SceneReject.MOVED}
@@ -146,5 +167,5 @@ def test_a_tight_request_is_packed_rather_than_rejected(receptacle: str, categor
         scene = sample_scene(houses[seed % 5], catalogue, requests, catalogue.training_categories, 30, np.random.default_rng(seed), physics)
         packed = scene.objects[:len(categories)]
         assert [(o.category, o.receptacle) for o in packed] == [(category, receptacle) for category in categories]
-        boxes = [(np.asarray(o.position), quaternion_matrix(o.orientation), np.asarray(shapes.shape(o.category).half)) for o in packed]
-        assert not any(_obb_overlap(a, b, slack=0.001) for a, b in itertools.combinations(boxes, 2))
+        outlines = [_hull_outline(shapes.shape(o.category).hull_vertices, o.position, o.orientation)[0] for o in packed]
+        assert not any(_polygons_overlap(a, b, slack=0.001) for a, b in itertools.combinations(outlines, 2))
