@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import ctypes
 import enum
+import os
+import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TypeVar
@@ -18,13 +24,48 @@ class ExecutorKind(str, enum.Enum):
     RAY = "ray"
 
 
+PARENT_POLL_SECONDS = 0.5  # how often a worker checks that the process that started it is still there
+PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): a signal the kernel sends when the parent dies
+
+
+def _parent_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return os.getppid() == pid
+
+
+def _watch_parent(pid: int) -> None:
+    while _parent_alive(pid):
+        time.sleep(PARENT_POLL_SECONDS)
+    os._exit(1)  # the parent is gone (killed, even with -9): nothing will read this worker's result
+
+
+def die_with_parent(pid: int) -> None:
+    """Worker initialiser: exit as soon as the driver process `pid` is gone.
+
+    On Linux the kernel sends SIGKILL when the parent dies (prctl PR_SET_PDEATHSIG); everywhere a
+    daemon thread also polls the parent and exits when it has gone, which covers other systems and a
+    parent that died before prctl was set.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass  # no prctl in this libc: the watchdog thread alone will do
+    threading.Thread(target=_watch_parent, args=(pid,), name="langbench-parent-watch", daemon=True).start()
+
+
 def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Iterator[tuple[Job, Result]]:
     """Jobs in worker processes (inline for one worker), yielded as they finish."""
     if workers <= 1 or len(jobs) <= 1:
         for job in jobs:
             yield job, function(job)
         return
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(function, job): job for job in jobs}
         for future in as_completed(futures):
             yield futures[future], future.result()
