@@ -89,7 +89,7 @@ def generate(
 @cli.command()
 @dataset_dir
 @json_option
-@click.option("--physics", is_flag=True, help="Also re-settle every stored pose in pybullet and check the drift (slow).")
+@click.option("--physics", is_flag=True, help="Also settle every scene again in pybullet for 0.5 s and fail any object that moves over 5 mm or tilts over 2 degrees (slow).")
 @click.option("--replan", is_flag=True, help="Also search each episode again and check the stored plan is optimal (slow).")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="With --physics: the real meshes the data was generated with (checked against the manifest's digest).")

@@ -1,7 +1,9 @@
-"""Re-settle stored object poses in pybullet and say which object fell, tipped or moved: validate --physics.
+"""Settle stored object poses fully in pybullet and say which object left its pose: validate --physics.
 
-The thresholds are the ones placement rejects candidates with, so a stored scene passes exactly
-when it would have been accepted had it been sampled at these poses.
+Generation places objects at rest and simulates only scenes where objects may touch; this is the
+proof that nothing but the time changed. Every object of a scene is simulated for FULL_SETTLE_STEPS
+(half a second, five times generation's settle), all dynamic, and a scene passes only when no object
+fell, moved more than REST_DRIFT or tilted more than REST_TILT.
 """
 
 from __future__ import annotations
@@ -11,12 +13,28 @@ from pathlib import Path
 
 from langbench.scenes.geometry import meshes_digest
 from langbench.scenes.house import HOUSE_SETS, House, house_set
-from langbench.scenes.physics import BodySpec, PhysicsWorld
-from langbench.scenes.placement import FALL_DEPTH, MOVE_TOLERANCE, REST_SPEED, TILT_TOLERANCE
+from langbench.scenes.physics import TIME_STEP, BodySpec, PhysicsWorld, Settled
+from langbench.scenes.placement import FALL_DEPTH
 from langbench.world import Catalogue
+
+FULL_SETTLE_STEPS = round(0.5 / TIME_STEP)
+REST_DRIFT = 0.005  # metres an object at rest may move when simulated again
+REST_TILT = 2.0  # degrees it may tilt
 
 # object id, category, receptacle, position, quaternion (x, y, z, w)
 StoredPose = tuple[str, str, str, tuple[float, float, float], tuple[float, float, float, float]]
+
+
+def rest_problem(object_ids: Sequence[str], results: Sequence[Settled]) -> str | None:
+    """What the first object that did not stay at rest did, or None when every one stayed."""
+    for object_id, result in zip(object_ids, results):
+        if result.drop > FALL_DEPTH:
+            return f"{object_id} fell {result.drop:.3f} m"
+        if result.tilt > REST_TILT:
+            return f"{object_id} tilted {result.tilt:.1f} degrees (tolerance {REST_TILT:g})"
+        if result.drift > REST_DRIFT:
+            return f"{object_id} moved {result.drift * 1000:.1f} mm (tolerance {REST_DRIFT * 1000:g} mm)"
+    return None
 
 
 class PoseRecheck:
@@ -34,20 +52,14 @@ class PoseRecheck:
         self.meshes_digest = meshes_digest(mesh_dir)
 
     def problem(self, house_id: str, poses: Sequence[StoredPose]) -> str | None:
-        """None when every object stays put when simulated again; else what the first unstable object did."""
+        """None when every object stays at rest when settled fully again; else what the first one that did not did."""
         house = self.houses.get(house_id)
         if house is None:
             return f"house {house_id!r} is not a langbench house, cannot simulate it"
         bodies = [BodySpec(category, receptacle, tuple(position), tuple(orientation))
                   for _, category, receptacle, position, orientation in poses]
-        for (object_id, *_), result in zip(poses, self.world.settle(house, self.catalogue, bodies)):
-            if result.drop > FALL_DEPTH:
-                return f"{object_id} fell {result.drop:.3f} m"
-            if result.tilt > TILT_TOLERANCE:
-                return f"{object_id} tilted {result.tilt:.0f} degrees"
-            if result.drift > MOVE_TOLERANCE or result.speed > REST_SPEED:
-                return f"{object_id} drifts {result.drift:.3f} m (tolerance {MOVE_TOLERANCE} m), at {result.speed:.2f} m/s"
-        return None
+        results = self.world.settle(house, self.catalogue, bodies, FULL_SETTLE_STEPS)
+        return rest_problem([object_id for object_id, *_ in poses], results)
 
     def close(self) -> None:
         self.world.close()

@@ -32,7 +32,7 @@ class ValidateOptions:
 
 
 def check_physics(episode: Episode, recheck: "PoseRecheck") -> str | None:
-    """None when every stored pose stays within placement's tolerances when simulated again."""
+    """None when every stored object stays at rest (within 5 mm and 2 degrees) when its scene is settled fully again."""
     poses = [(obj.id, obj.category, obj.receptacle, obj.position, obj.orientation) for obj in episode.objects]
     return recheck.problem(episode.house_id, poses)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import json
 from pathlib import Path
 
@@ -135,3 +137,18 @@ def test_replan_finds_a_padded_plan_not_optimal(episodes: list[Episode], tmp_pat
     assert report["checks"]["optimal_plan"]["examples"] == [
         f"{padded.episode_id}: stored plan has {len(padded.plan)} steps, the optimal plan {len(padded.plan) - 1}"
     ]
+
+
+def test_physics_recheck_fails_an_object_stored_off_its_rest_pose(episodes: list[Episode], tmp_path: Path) -> None:
+    chosen = [e.model_copy(deep=True) for e in episodes[:1]]
+    target = chosen[0].objects[0]
+    x, y, z = target.position
+    target.position = (x, y, z + 0.01)  # tipped by 25 degrees about its x axis, a centimetre up: it falls back flat
+    tip = (math.sin(math.radians(12.5)), 0.0, 0.0, math.cos(math.radians(12.5)))
+    qx, qy, qz, qw = target.orientation
+    tx, _, _, tw = tip
+    target.orientation = (qw * tx + qx * tw, qy * tw + qz * tx, qz * tw - qy * tx, qw * tw - qx * tx)
+    code, report = run(str(write_split(tmp_path / "train", "train", chosen)), "--physics")
+    assert code == 1
+    example = report["checks"]["physics"]["examples"][0]
+    assert example.startswith(f"{chosen[0].episode_id}: {target.id} ") and ("tilted" in example or "moved" in example or "fell" in example)
