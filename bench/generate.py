@@ -1,8 +1,10 @@
 """Generation throughput: episodes/s with 1 and 2 workers (baseline: 1 worker), the projected wall time
 of the whole benchmark, peak RSS per worker, and where the per-episode time goes.
 
-    python bench/generate.py [--episodes 400] [--full]
+    python bench/generate.py [--episodes 800] [--full] [--baseline /path/to/other/checkout] [--json]
 
+--baseline measures another checkout of langbench (say the one before rest poses) in a subprocess in
+the same run and prints both side by side with ratios, so a loaded machine inflates both alike.
 --full generates the whole benchmark (150,000 train + 10 x 100 evaluation) into a temporary directory
 and reports its measured wall time instead of the projection.
 """
@@ -11,8 +13,11 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import json
+import os
 import pstats
 import resource
+import subprocess
 import sys
 import tempfile
 import time
@@ -27,7 +32,9 @@ STAGES = {  # label -> (file the function is in, function name); "~" marks a C f
     "drafting (all)": ("pipeline/factory.py", "draft_episode"),
     "  grounding": ("grounding/bind.py", "ground_template"),
     "  object placement": ("scenes/placement.py", "propose"),
+    "    rest pose draws": ("scenes/rest.py", "draw"),
     "physics settling (all)": ("scenes/placement.py", "settle_scenes"),
+    "  deciding what to simulate": ("scenes/placement.py", "needs_settling"),
     "  pybullet stepSimulation": ("~", "<built-in method pybullet.stepSimulation>"),
     "  pybullet createMultiBody": ("~", "<built-in method pybullet.createMultiBody>"),
     "  pybullet resetSimulation": ("~", "<built-in method pybullet.resetSimulation>"),
@@ -47,61 +54,83 @@ def rate(workers: int, episodes: int, shard_size: int, root: Path) -> float:
     return episodes / (time.perf_counter() - started)
 
 
-def profile(episodes: int) -> None:
+def profile(episodes: int) -> dict[str, float]:
+    """ms per episode of each stage under cProfile (which inflates small Python calls), plus 'whole' and 'pybullet'."""
     spec = load_splits()["train"]
     make_shard(ShardJob(spec, 2, 0, 5, 0, 5 + episodes))  # warm the per-process world
     profiler = cProfile.Profile()
     profiler.enable()
     make_shard(ShardJob(spec, 2, 1, episodes, 5, 5 + episodes))
     profiler.disable()
-    stats = pstats.Stats(profiler)
-    whole = max(entry[3] for key, entry in stats.stats.items() if key[2] == "make_shard")  # type: ignore[attr-defined]
-    print(f"\nwhere the time goes ({episodes} train episodes, {1000 * whole / episodes:.1f} ms/episode):")
+    stats = pstats.Stats(profiler).stats  # type: ignore[attr-defined]
+    costs = {"whole": max(entry[3] for key, entry in stats.items() if key[2] == "make_shard")}
     for label, (where, function) in STAGES.items():
-        cumulative = sum(
-            entry[3] for key, entry in stats.stats.items()  # type: ignore[attr-defined]
-            if key[0].endswith(where) and key[2] == function
-        )
-        print(f"  {label:<28} {1000 * cumulative / episodes:7.2f} ms/episode  {100 * cumulative / whole:5.1f} %")
-    pybullet = sum(
-        entry[2] for key, entry in stats.stats.items()  # type: ignore[attr-defined]
-        if key[0] == "~" and key[2].startswith("<built-in method pybullet.")
-    ) / episodes
+        costs[label] = sum(entry[3] for key, entry in stats.items() if key[0].endswith(where) and key[2] == function)
+    costs["every pybullet call"] = sum(entry[2] for key, entry in stats.items() if key[0] == "~" and key[2].startswith("<built-in method pybullet."))
+    return {label: 1000 * seconds / episodes for label, seconds in costs.items()}
+
+
+def measure(episodes: int) -> dict[str, object]:
+    shard_size = max(1, episodes // 8)
+    with tempfile.TemporaryDirectory() as temporary:
+        root = Path(temporary)
+        one = rate(1, episodes, shard_size, root)
+        rss_one = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        two = rate(2, episodes, shard_size, root)
+        rss_workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return {"one": one, "two": two, "rss_one": rss_one, "rss_workers": rss_workers, "load": os.getloadavg(),
+            "stages": profile(min(episodes, 300))}
+
+
+def report(result: dict, baseline: dict | None) -> None:
     total = sum(spec.episodes for spec in load_splits().values())
-    floor = total * pybullet / 2
-    print(f"  {'every pybullet call':<28} {1000 * pybullet:7.2f} ms/episode  {100 * pybullet * episodes / whole:5.1f} %")
-    print(f"pybullet's own time alone for the whole benchmark on 2 workers: {floor:.0f} s "
-          f"({floor / TARGET_SECONDS:.2f}x the 5 min target)")
+    def versus(key: str) -> str:
+        return f"   baseline {baseline[key]:8.1f}  ({result[key] / baseline[key]:.2f}x)" if baseline else ""
+    print(f"load average (1, 5, 15 min) while measuring: {', '.join(f'{v:.1f}' for v in result['load'])} on {os.cpu_count()} cores")
+    print(f"train episodes/s, 1 worker:   {result['one']:8.1f}{versus('one')}")
+    print(f"train episodes/s, 2 workers:  {result['two']:8.1f}{versus('two')}   scaling {result['two'] / result['one']:.2f}x of 1 worker")
+    print(f"peak RSS: 1-worker process {result['rss_one']:.0f} MiB, largest worker {result['rss_workers']:.0f} MiB "
+          f"({result['rss_workers'] / TARGET_RSS_MIB:.2f}x the {TARGET_RSS_MIB:.0f} MiB target)")
+    projected = total / result["two"]
+    print(f"whole benchmark ({total} episodes), projected at the 2-worker rate: {projected:.0f} s ({projected / TARGET_SECONDS:.2f}x the 5 min target)")
+    ideal = total / (2 * result["one"])
+    print(f"  at twice the 1-worker rate (2 cores to ourselves): {ideal:.0f} s ({ideal / TARGET_SECONDS:.2f}x the target)")
+    stages = result["stages"]
+    print(f"\nwhere the time goes (train episodes under cProfile, {stages['whole']:.2f} ms/episode"
+          + (f"; baseline {baseline['stages']['whole']:.2f}" if baseline else "") + "):")
+    for label in [*STAGES, "every pybullet call"]:
+        before = f"   baseline {baseline['stages'].get(label, 0.0):7.2f}" if baseline else ""
+        print(f"  {label:<30} {stages[label]:7.2f} ms/episode  {100 * stages[label] / stages['whole']:5.1f} %{before}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=800)
     parser.add_argument("--full", action="store_true")
+    parser.add_argument("--baseline", type=Path, help="another langbench checkout to measure in the same run")
+    parser.add_argument("--json", action="store_true", help="print the measurements as JSON")
     args = parser.parse_args()
-    shard_size = max(1, args.episodes // 8)
-    with tempfile.TemporaryDirectory() as temporary:
-        root = Path(temporary)
-        one = rate(1, args.episodes, shard_size, root)
-        rss_one = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        two = rate(2, args.episodes, shard_size, root)
-        rss_workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        print(f"train episodes/s, 1 worker (baseline): {one:8.1f}")
-        print(f"train episodes/s, 2 workers:           {two:8.1f}   scaling {two / one:.2f}x of baseline")
-        print(f"peak RSS: 1-worker process {rss_one:.0f} MiB, largest worker {rss_workers:.0f} MiB "
-              f"({rss_workers / TARGET_RSS_MIB:.2f}x the {TARGET_RSS_MIB:.0f} MiB target)")
+    baseline = None
+    if args.baseline is not None:
+        environment = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
+        run = subprocess.run([sys.executable, __file__, "--episodes", str(args.episodes), "--json"], env=environment,
+                             capture_output=True, text=True, check=True)
+        baseline = json.loads(run.stdout.strip().splitlines()[-1])
+    result = measure(args.episodes)
+    if args.json:
+        print(json.dumps(result))
+        return
+    if baseline is not None:
+        print(f"baseline: {args.baseline} (measured first, in a subprocess)")
+    report(result, baseline)
+    if args.full:
         total = sum(spec.episodes for spec in load_splits().values())
-        if args.full:
+        with tempfile.TemporaryDirectory() as temporary:
             started = time.perf_counter()
             for spec in load_splits().values():
-                generate_split(spec, root / "full" / spec.name, spec.episodes, seed=0, workers=2)
+                generate_split(spec, Path(temporary) / spec.name, spec.episodes, seed=0, workers=2)
             wall = time.perf_counter() - started
-            print(f"whole benchmark ({total} episodes), measured: {wall:.0f} s ({wall / TARGET_SECONDS:.2f}x the 5 min target)")
-        else:
-            projected = total / two
-            print(f"whole benchmark ({total} episodes), projected at the 2-worker rate: {projected:.0f} s "
-                  f"({projected / TARGET_SECONDS:.2f}x the 5 min target)")
-    profile(min(args.episodes, 200))
+        print(f"whole benchmark ({total} episodes), measured: {wall:.0f} s ({wall / TARGET_SECONDS:.2f}x the 5 min target)")
     sys.stdout.flush()
 
 

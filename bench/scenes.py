@@ -1,14 +1,16 @@
-"""Scene sampling and settling: per-episode time (median, p90) and rejection rates by reason, for langbench's
-placement against naive random placement measured in the same run, and the short settle against a long one.
+"""Scene sampling and settling: per-scene time and how many scenes need simulating, for langbench's
+rest-pose placement against the design before it (every scene settled, every object dynamic) and
+against naive random placement, all measured in the same run; then the proof that placing at rest
+poses changes nothing but the time: every scene settled fully (0.5 s) moves no object over 5 mm
+and tilts none over 2 degrees.
 
     python bench/scenes.py [--episodes 300] [--clutter 30] [--naive-small 4]
 
-Naive placement puts each object on a random receptacle, at a uniform point of its footprint and a random
-yaw, with no capacity, edge or overlap check, then settles it with the same physics and thresholds;
-it is measured at the same object count and at a small one, where it sometimes succeeds.
-The long settle simulates the same proposals for 0.5 s instead of 0.1 s: agreement of the two verdicts
-says whether the short horizon decides stability as the long one would. Last, the same scenes settled
-side by side (as generate does) against one world per scene.
+Naive placement puts each object upright on a random receptacle, at a uniform point of its footprint
+and a random yaw, with no capacity, edge or overlap check, a hair above its support, then settles it
+with the same physics and thresholds; it is measured at the same object count and at a small one,
+where it sometimes succeeds. Last, the same scenes settled side by side (as generate does when it
+simulates) against one world per scene.
 """
 
 from __future__ import annotations
@@ -22,14 +24,16 @@ from collections.abc import Callable
 import numpy as np
 
 from langbench.errors import Rejection
+from langbench.grounding import ObjectRequest
 from langbench.scenes import House, house_set
-from langbench.scenes.house import HOUSE_SETS
 from langbench.scenes.geometry import yaw_quaternion
-from langbench.scenes.physics import DROP, SCENES_PER_WORLD, TIME_STEP, BodySpec, PhysicsWorld
-from langbench.scenes.placement import Proposal, instability, propose, settle
+from langbench.scenes.house import HOUSE_SETS
+from langbench.scenes.physics import DROP, SCENES_PER_WORLD, BodySpec, PhysicsWorld
+from langbench.scenes.placement import Proposal, propose, settle_scenes
+from langbench.scenes.recheck import FULL_SETTLE_STEPS, REST_DRIFT, REST_TILT
 from langbench.world import Catalogue, load_catalogue
 
-LONG_STEPS = int(0.5 / TIME_STEP)
+Sampler = Callable[[House, np.random.Generator], list[Proposal]]
 
 
 def naive(house: House, catalogue: Catalogue, categories: tuple[str, ...], count: int, rng: np.random.Generator,
@@ -45,19 +49,21 @@ def naive(house: House, catalogue: Catalogue, categories: tuple[str, ...], count
         local = (rng.uniform(-where.size[0] / 2, where.size[0] / 2), rng.uniform(-where.size[1] / 2, where.size[1] / 2))
         x, y = where.to_world(float(local[0]), float(local[1]))
         half = physics.shapes(catalogue).shape(category).half
+        yaw = round(float(rng.uniform(-math.pi, math.pi)), 4)
         numbering[category] += 1
         proposals.append(Proposal(f"{category}_{numbering[category]}", category, where.name, region.name,
-                                  (round(x, 4) + 0.0, round(y, 4) + 0.0, round(region.z + half[2] + DROP, 4)), float(rng.uniform(-math.pi, math.pi))))
+                                  (round(x, 4) + 0.0, round(y, 4) + 0.0, round(region.z + half[2] + DROP, 4)), yaw,
+                                  yaw_quaternion(yaw), half, half[2]))
     return proposals
 
 
-def run(name: str, sampler: Callable[[House, np.random.Generator], list[Proposal]], houses: list[House], catalogue: Catalogue,
-        physics: PhysicsWorld, episodes: int) -> float:
-    """Sample and settle `episodes` scenes; print times and rejections; return milliseconds per accepted scene."""
-    sample_ms, settle_ms, long_ms = [], [], []
+def run(name: str, sampler: Sampler, houses: list[House], catalogue: Catalogue, physics: PhysicsWorld, episodes: int,
+        settle_all: bool = False) -> float:
+    """Sample and settle `episodes` scenes one at a time; print times, how many were simulated and rejections; return ms per accepted scene."""
+    sample_ms, settle_ms = [], []
     reasons: Counter[str] = Counter()
-    agree = missed = objects = unstable_objects = proposed = 0
-    started = time.perf_counter()
+    simulated: Counter[str] = Counter()
+    objects = 0
     for episode in range(episodes):
         rng = np.random.default_rng(episode)
         house = houses[episode % len(houses)]
@@ -68,52 +74,53 @@ def run(name: str, sampler: Callable[[House, np.random.Generator], list[Proposal
             reasons[rejection.reason.value] += 1
             continue
         sampled = time.perf_counter()
-        verdict = "accepted"
-        try:
-            objects += len(settle(house, catalogue, proposals, physics).objects)
-        except Rejection as rejection:
-            verdict = rejection.reason.value
-        settled = time.perf_counter()
-        bodies = [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]
-        unstable_objects += sum(instability(r) is not None for r in physics.settle(house, catalogue, bodies))
-        proposed += len(proposals)
+        settlement = settle_scenes(catalogue, [(house, proposals)], physics, settle_all=settle_all)[0]
+        settle_ms.append((time.perf_counter() - sampled) * 1e3)
         sample_ms.append((sampled - begun) * 1e3)
-        settle_ms.append((settled - sampled) * 1e3)
-        reasons[verdict] += 1
-        long_verdict = "accepted"
-        long_started = time.perf_counter()
-        try:
-            settle(house, catalogue, proposals, physics, LONG_STEPS)
-        except Rejection as rejection:
-            long_verdict = rejection.reason.value
-        long_ms.append((time.perf_counter() - long_started) * 1e3)
-        started += time.perf_counter() - settled  # the per-object count and long settle are checks, not cost
-        agree += (verdict == "accepted") == (long_verdict == "accepted")
-        missed += verdict == "accepted" and long_verdict != "accepted"
-    elapsed = time.perf_counter() - started
+        simulated[settlement.simulated.value if settlement.simulated else "not simulated"] += 1
+        if isinstance(settlement.outcome, Rejection):
+            reasons[settlement.outcome.reason.value] += 1
+        else:
+            reasons["accepted"] += 1
+            objects += len(settlement.outcome.objects)
     accepted = reasons["accepted"]
     print(f"\n{name}: {episodes} episodes, {accepted / episodes:.1%} accepted, {objects / max(accepted, 1):.1f} objects per accepted scene")
-    for label, values in (("sample", sample_ms), ("settle (0.1 s)", settle_ms), ("long settle (0.5 s)", long_ms)):
-        print(f"  {label:<20} median {np.median(values):7.2f} ms   p90 {np.percentile(values, 90):7.2f} ms")
+    for label, values in (("sample", sample_ms), ("settle", settle_ms)):
+        print(f"  {label:<8} median {np.median(values):7.2f} ms   p90 {np.percentile(values, 90):7.2f} ms   mean {np.mean(values):7.2f} ms")
+    print("  scenes simulated: " + ", ".join(f"{reason} {count / episodes:.1%}" for reason, count in sorted(simulated.items())))
     for reason, count in sorted(reasons.items()):
         if reason != "accepted":
             print(f"  rejected {reason:<26} {count / episodes:6.1%}")
-    print(f"  objects unstable after settling: {unstable_objects / max(proposed, 1):.1%} of {proposed}")
-    print(f"  verdict agrees with the long settle in {agree / max(len(long_ms), 1):.1%} of episodes; "
-          f"accepted but unstable at 0.5 s: {missed / max(len(long_ms), 1):.1%}")
-    per_accepted = elapsed * 1e3 / accepted if accepted else math.inf
+    per_accepted = (sum(sample_ms) + sum(settle_ms)) / accepted if accepted else math.inf
     print(f"  {per_accepted:.2f} ms per accepted scene")
     return per_accepted
 
 
-def side_by_side(houses: list[House], catalogue: Catalogue, physics: PhysicsWorld,
-                 sampler: Callable[[House, np.random.Generator], list[Proposal]], episodes: int) -> None:
+def proof(houses: list[House], catalogue: Catalogue, physics: PhysicsWorld, sampler: Sampler, episodes: int) -> None:
+    """Every scene langbench accepts at rest, settled fully with every object dynamic: how far objects move and tilt."""
+    scenes = []
+    for episode in range(episodes):
+        house = houses[episode % len(houses)]
+        try:
+            proposals = sampler(house, np.random.default_rng(episode))
+        except Rejection:
+            continue
+        scenes.append((house, [BodySpec(p.category, p.receptacle, p.position, p.orientation) for p in proposals]))
+    results = [r for scene in physics.settle_many(catalogue, scenes, FULL_SETTLE_STEPS) for r in scene]
+    drift = np.array([r.drift for r in results]) * 1000
+    tilt = np.array([r.tilt for r in results])
+    print(f"\nproof: {len(scenes)} scenes, {len(results)} objects placed at rest poses, settled fully ({FULL_SETTLE_STEPS} steps, all dynamic)")
+    print(f"  moved  max {drift.max():.2f} mm  p99 {np.percentile(drift, 99):.2f} mm   over {REST_DRIFT * 1000:g} mm: {(drift > REST_DRIFT * 1000).sum()}")
+    print(f"  tilted max {tilt.max():.2f} deg p99 {np.percentile(tilt, 99):.2f} deg  over {REST_TILT:g} deg: {(tilt > REST_TILT).sum()}")
+
+
+def side_by_side(houses: list[House], catalogue: Catalogue, physics: PhysicsWorld, sampler: Sampler, episodes: int) -> None:
     """Settling scenes SCENES_PER_WORLD to a world against one world per scene (baseline), same scenes and results."""
     scenes = []
     for episode in range(episodes):
         house = houses[episode % len(houses)]
         proposals = sampler(house, np.random.default_rng(episode))
-        scenes.append((house, [BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals]))
+        scenes.append((house, [BodySpec(p.category, p.receptacle, p.position, p.orientation) for p in proposals]))
     started = time.perf_counter()
     alone = [physics.settle(house, catalogue, bodies) for house, bodies in scenes]
     one_by_one = time.perf_counter() - started
@@ -138,11 +145,18 @@ def main() -> None:
     physics = PhysicsWorld()
     categories = catalogue.training_categories
     shapes = physics.shapes(catalogue)
+    tight = [ObjectRequest("plate", "chair", 1), ObjectRequest("bowl", "chair", 1)]  # packed into corners
 
     def ours(house: House, rng: np.random.Generator) -> list[Proposal]:
-        return propose(house, catalogue, [], categories, args.clutter, rng, shapes)
+        requests = tight if int(rng.integers(10)) == 0 else []
+        return propose(house, catalogue, requests, categories, args.clutter, rng, shapes)
 
-    ms_ours = run("langbench placement", ours, houses, catalogue, physics, args.episodes)
+    propose(houses[0], catalogue, [], categories, args.clutter, np.random.default_rng(0), shapes)  # rest poses, once per process
+    ms_ours = run("langbench placement at rest poses", ours, houses, catalogue, physics, args.episodes)
+    ms_all = run("the same scenes, every one settled (the design before rest poses, baseline)", ours, houses, catalogue, physics,
+                 args.episodes, settle_all=True)
+    print(f"  time per accepted scene, at rest / every scene settled: {ms_ours / ms_all:.3f}")
+    proof(houses, catalogue, physics, ours, args.episodes)
     side_by_side(houses, catalogue, physics, ours, args.episodes)
     for count in (args.clutter, args.naive_small):
         def baseline(house: House, rng: np.random.Generator, count: int = count) -> list[Proposal]:
@@ -151,7 +165,6 @@ def main() -> None:
         ms_naive = run(f"naive random placement of {count} objects (baseline)", baseline, houses, catalogue, physics, args.episodes)
         ratio = f"{ms_ours / ms_naive:.3f}" if math.isfinite(ms_naive) else "0 (naive never succeeds)"
         print(f"  time per accepted scene, langbench at {args.clutter} objects / naive at {count}: {ratio}")
-    print(f"settle: {int(0.1 / TIME_STEP)} steps of {TIME_STEP * 1e3:.2f} ms (long: {LONG_STEPS})")
 
 
 if __name__ == "__main__":

@@ -77,9 +77,13 @@ def robot_pose(episode: "Episode", house: House, at: str | None) -> tuple[float,
     return x, y, heading
 
 
-def _object_yaw(orientation: tuple[float, float, float, float]) -> float:
-    matrix = quaternion_matrix(orientation)
-    return math.atan2(matrix[1, 0], matrix[0, 0])
+def _outline(vertices: tuple[tuple[float, float, float], ...], position: tuple[float, float, float],
+             orientation: tuple[float, float, float, float]) -> np.ndarray:
+    """An object's convex hull seen from above, at its pose (upright or lying on its side)."""
+    from scipy.spatial import ConvexHull
+
+    flat = (np.asarray(vertices) @ quaternion_matrix(orientation).T)[:, :2] + np.asarray(position[:2])
+    return flat[ConvexHull(flat).vertices]
 
 
 def _rectangle(x: float, y: float, hx: float, hy: float, yaw: float) -> np.ndarray:
@@ -118,9 +122,8 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
         axes.text(*_label_spot(house, placement, len(text)), text, ha="center", va="center", fontsize=7,
                   rotation=(math.degrees(placement.yaw) + 90) % 180 - 90)
     for obj in episode.objects:
-        half = shapes.shape(obj.category).half
         colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
-        axes.add_patch(Polygon(_rectangle(obj.position[0], obj.position[1], half[0], half[1], _object_yaw(obj.orientation)),
+        axes.add_patch(Polygon(_outline(shapes.shape(obj.category).hull_vertices, obj.position, obj.orientation),
                                closed=True, facecolor=colour, edgecolor="black", linewidth=0.4, zorder=3))
     stops = route(episode, house)
     axes.plot([s[0] for s in stops], [s[1] for s in stops], "-o", color=(0.85, 0.1, 0.45), linewidth=1.5, markersize=4, zorder=4)
