@@ -103,31 +103,43 @@ class Proposal:
 
 @dataclass(frozen=True, slots=True)
 class Footprint:
-    """A rotated rectangle on a support region, grown by half the gap kept around it, with what the
-    separating-axis test needs computed once: its corners and its two edge directions."""
+    """A rotated rectangle on a support region (centre, half sides, the cosine and sine of its yaw), grown by
+    half the gap kept around it. Overlap is the separating-axis test in closed form: along each of the four
+    edge directions, the centres are further apart than the two rectangles reach."""
 
     x: float
     y: float
+    half_x: float
+    half_y: float
+    cos: float
+    sin: float
     reach: float  # distance from the centre to a corner
-    corners: tuple[tuple[float, float], ...]
-    axes: tuple[tuple[float, float], tuple[float, float]]
 
     @classmethod
     def of(cls, x: float, y: float, half_x: float, half_y: float, yaw: float, gap: float = 0.0) -> "Footprint":
         hx, hy = half_x + gap / 2, half_y + gap / 2
-        c, s = math.cos(yaw), math.sin(yaw)
-        corners = tuple((x + c * a - s * b, y + s * a + c * b) for a, b in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)))
-        return cls(x, y, math.hypot(hx, hy), corners, ((c, s), (-s, c)))
+        return cls(x, y, hx, hy, math.cos(yaw), math.sin(yaw), math.hypot(hx, hy))
+
+    @property
+    def extents(self) -> tuple[float, float]:
+        """Half its extent along the region's x and y axes."""
+        c, s = abs(self.cos), abs(self.sin)
+        return c * self.half_x + s * self.half_y, s * self.half_x + c * self.half_y
 
     def overlaps(self, other: "Footprint") -> bool:
-        if math.hypot(self.x - other.x, self.y - other.y) > self.reach + other.reach:
+        """Whether the two rectangles share any point (touching counts)."""
+        dx, dy = other.x - self.x, other.y - self.y
+        reach = self.reach + other.reach
+        if dx * dx + dy * dy > reach * reach:
             return False
-        for ax, ay in self.axes + other.axes:
-            mine = [px * ax + py * ay for px, py in self.corners]
-            theirs = [px * ax + py * ay for px, py in other.corners]
-            if max(mine) < min(theirs) or max(theirs) < min(mine):
-                return False
-        return True
+        c1, s1, c2, s2 = self.cos, self.sin, other.cos, other.sin
+        turn_cos, turn_sin = abs(c1 * c2 + s1 * s2), abs(s1 * c2 - c1 * s2)
+        return not (
+            abs(dx * c1 + dy * s1) > self.half_x + turn_cos * other.half_x + turn_sin * other.half_y
+            or abs(dy * c1 - dx * s1) > self.half_y + turn_sin * other.half_x + turn_cos * other.half_y
+            or abs(dx * c2 + dy * s2) > other.half_x + turn_cos * self.half_x + turn_sin * self.half_y
+            or abs(dy * c2 - dx * s2) > other.half_y + turn_sin * self.half_x + turn_cos * self.half_y
+        )
 
 
 def _weighted_order(weights: Sequence[float], rng: np.random.Generator) -> list[int]:
@@ -210,8 +222,9 @@ class _Receptacle:
         corners = [(x, y) for x in (low_x, high_x) for y in (low_y, high_y)]
         beside = []
         for other in self.taken[region.name]:
-            reach_x = max(abs(px - other.x) for px, _ in other.corners) + ex + GAP / 2 + SNUG
-            reach_y = max(abs(py - other.y) for _, py in other.corners) + ey + GAP / 2 + SNUG
+            other_x, other_y = other.extents
+            reach_x = other_x + ex + GAP / 2 + SNUG
+            reach_y = other_y + ey + GAP / 2 + SNUG
             beside += [(other.x + side * reach_x, y) for side in (-1, 1) for y in (low_y, other.y, high_y)]
             beside += [(x, other.y + side * reach_y) for side in (-1, 1) for x in (low_x, other.x, high_x)]
         return [corners[i] for i in rng.permutation(len(corners))] + [beside[i] for i in rng.permutation(len(beside))]
@@ -270,11 +283,13 @@ def propose(
             group = list(packed)
         found.update((i, spot) for i, spot in zip(members, group) if spot is not None)
     placed = [(category, where, poses[i], found[i]) for i, (category, where) in enumerate(requested)]
-    if clutter_categories:
-        for index in rng.integers(len(clutter_categories), size=clutter_count):
-            category = clutter_categories[int(index)]
+    if clutter_categories and clutter_count > 0:
+        choices = rng.integers(len(clutter_categories), size=clutter_count).tolist()
+        orders = np.argsort(rng.random((clutter_count, len(names))), axis=1, kind="stable")[:, :CLUTTER_RECEPTACLES].tolist()
+        for index, order in zip(choices, orders):  # each a category and the receptacles it tries, in a random order
+            category = clutter_categories[index]
             rest = pose(category)
-            for option in (names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]):
+            for option in (names[i] for i in order):
                 spot = free[option].try_place(rest.half, rng)
                 if spot is not None:
                     placed.append((category, option, rest, spot))
@@ -310,19 +325,16 @@ def instability(result: Settled) -> tuple[SceneReject, str] | None:
     return None
 
 
-def _rests_on_region(house: House, proposal: Proposal) -> bool:
-    """Whether the proposal's footprint lies within its region and its height is that of resting on it."""
-    where = house.receptacles[proposal.receptacle]
-    region = next((r for r in where.regions if r.name == proposal.region), None)
+def _rests_on_region(region: SupportRegion | None, where: ReceptaclePlacement, proposal: Proposal, footprint: Footprint) -> bool:
+    """Whether the proposal's footprint (grown by CONTACT_MARGIN) lies within its region and its height is that of resting on it."""
     if region is None or proposal.position[2] != resting_height(region.z, proposal.height):
         return False
     cos, sin = math.cos(where.yaw), math.sin(where.yaw)
     dx, dy = proposal.position[0] - where.x, proposal.position[1] - where.y
     local_x, local_y = cos * dx + sin * dy, cos * dy - sin * dx
-    turn = proposal.yaw - where.yaw
-    c, s = abs(math.cos(turn)), abs(math.sin(turn))
-    extent_x = c * proposal.half[0] + s * proposal.half[1]
-    extent_y = s * proposal.half[0] + c * proposal.half[1]
+    turn_cos, turn_sin = abs(footprint.cos * cos + footprint.sin * sin), abs(footprint.sin * cos - footprint.cos * sin)
+    extent_x = turn_cos * proposal.half[0] + turn_sin * proposal.half[1]
+    extent_y = turn_sin * proposal.half[0] + turn_cos * proposal.half[1]
     slack = 1e-4  # stored positions are rounded to 0.1 mm
     return (abs(local_x - region.cx) <= region.half_x - extent_x + slack
             and abs(local_y - region.cy) <= region.half_y - extent_y + slack)
@@ -332,15 +344,22 @@ def needs_settling(house: House, proposals: Sequence[Proposal]) -> tuple[SettleR
     """Why a proposed scene must be simulated, and which of its objects (by index): (None, {}) when it is
     already at rest: every object resting on its flat region at a pose with a tipping margin, its footprint
     CONTACT_MARGIN from all others."""
-    for reason, test in ((SettleReason.OFF_REGION, lambda p: not _rests_on_region(house, p)),
-                         (SettleReason.NO_MARGIN_POSE, lambda p: not p.margin)):
-        moving = {i for i, p in enumerate(proposals) if test(p)}
-        if moving:
-            return reason, frozenset(moving)
+    off_region, no_margin = set(), set()
     by_region: dict[tuple[str, str], list[tuple[int, Footprint]]] = {}
     for i, p in enumerate(proposals):
         footprint = Footprint.of(p.position[0], p.position[1], p.half[0], p.half[1], p.yaw, CONTACT_MARGIN)
+        where = house.receptacles[p.receptacle]
+        region = next((r for r in where.regions if r.name == p.region), None)
+        if not _rests_on_region(region, where, p, footprint):
+            off_region.add(i)
+        if not p.margin:
+            no_margin.add(i)
         by_region.setdefault((p.receptacle, p.region), []).append((i, footprint))
+    if off_region:
+        return SettleReason.OFF_REGION, frozenset(off_region)
+    if no_margin:
+        return SettleReason.NO_MARGIN_POSE, frozenset(no_margin)
+    moving: set[int] = set()
     for members in by_region.values():
         for k, (i, a) in enumerate(members):
             for j, b in members[k + 1:]:

@@ -132,7 +132,6 @@ def compose(yaw: float, rotation: Sequence[float]) -> tuple[float, float, float,
     """The (x, y, z, w) quaternion of `rotation` followed by a turn of `yaw` about the vertical; rounded, no -0.0."""
     sz, cz = math.sin(yaw / 2), math.cos(yaw / 2)
     x, y, z, w = rotation
-    q = (cz * x - sz * y, cz * y + sz * x, cz * z + sz * w, cz * w - sz * z)
-    if q[3] < 0:
-        q = tuple(-c for c in q)  # type: ignore[assignment]
-    return tuple(round(c, 6) + 0.0 for c in q)  # type: ignore[return-value]
+    sign = -1.0 if cz * w - sz * z < 0 else 1.0  # one of the two equal quaternions: w >= 0
+    return (round(sign * (cz * x - sz * y), 6) + 0.0, round(sign * (cz * y + sz * x), 6) + 0.0,
+            round(sign * (cz * z + sz * w), 6) + 0.0, round(sign * (cz * w - sz * z), 6) + 0.0)
