@@ -3,8 +3,8 @@ of the whole benchmark, peak RSS per worker, and where the per-episode time goes
 
     python bench/generate.py [--episodes 800] [--full] [--baseline /path/to/other/checkout] [--json]
 
---baseline measures another checkout of langbench (say the one before rest poses) in a subprocess in
-the same run and prints both side by side with ratios, so a loaded machine inflates both alike.
+--baseline measures another checkout of langbench (say the one before rest poses) in a subprocess right
+after, and prints both side by side with ratios, so a loaded machine inflates both alike.
 --full generates the whole benchmark (150,000 train + 10 x 100 evaluation) into a temporary directory
 and reports its measured wall time instead of the projection.
 """
@@ -110,18 +110,17 @@ def main() -> None:
     parser.add_argument("--baseline", type=Path, help="another langbench checkout to measure in the same run")
     parser.add_argument("--json", action="store_true", help="print the measurements as JSON")
     args = parser.parse_args()
+    result = measure(args.episodes)  # first: the workers' peak RSS counts every child reaped so far
+    if args.json:
+        print(json.dumps(result))
+        return
     baseline = None
     if args.baseline is not None:
         environment = {**os.environ, "PYTHONPATH": str(args.baseline.resolve())}
         run = subprocess.run([sys.executable, __file__, "--episodes", str(args.episodes), "--json"], env=environment,
                              capture_output=True, text=True, check=True)
         baseline = json.loads(run.stdout.strip().splitlines()[-1])
-    result = measure(args.episodes)
-    if args.json:
-        print(json.dumps(result))
-        return
-    if baseline is not None:
-        print(f"baseline: {args.baseline} (measured first, in a subprocess)")
+        print(f"baseline: {args.baseline} (measured right after, in a subprocess)")
     report(result, baseline)
     if args.full:
         total = sum(spec.episodes for spec in load_splits().values())

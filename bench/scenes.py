@@ -28,12 +28,13 @@ from langbench.grounding import ObjectRequest
 from langbench.scenes import House, house_set
 from langbench.scenes.geometry import yaw_quaternion
 from langbench.scenes.house import HOUSE_SETS
-from langbench.scenes.physics import DROP, SCENES_PER_WORLD, BodySpec, PhysicsWorld
+from langbench.scenes.physics import SCENES_PER_WORLD, BodySpec, PhysicsWorld
 from langbench.scenes.placement import Proposal, propose, settle_scenes
 from langbench.scenes.recheck import FULL_SETTLE_STEPS, REST_DRIFT, REST_TILT
 from langbench.world import Catalogue, load_catalogue
 
 Sampler = Callable[[House, np.random.Generator], list[Proposal]]
+DROP = 0.0005  # metres above its support a naive object starts, so it never starts inside it
 
 
 def naive(house: House, catalogue: Catalogue, categories: tuple[str, ...], count: int, rng: np.random.Generator,

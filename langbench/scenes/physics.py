@@ -7,7 +7,9 @@ creates) but never touch, and a scene settles to exactly the same floats alone o
 before or beside it, and a shard's bytes do not depend on which worker built it. Only receptacles
 that hold an object are built, one static body each from a shape per furniture design; objects are
 rigid bodies (maximal coordinates, created in one batched call per category) with their exact box
-or their convex hull. Creation and stepping are the cost; bench/scenes.py measures both.
+or their convex hull; a body that is not dynamic is static, for the others to rest against. Creation
+and stepping are the cost; bench/scenes.py measures both. Generation calls this only for scenes whose
+objects may touch (scenes/placement.py); validate --physics calls it for every scene (scenes/recheck.py).
 """
 
 from __future__ import annotations
@@ -50,7 +52,6 @@ TIME_STEP = 1.0 / 240.0  # at 1/120 s small hulls rock by up to 5 degrees while 
 SETTLE_STEPS = 24  # 0.1 s: anything unsupported has dropped, tipped or gathered speed by then
 SOLVER_ITERATIONS = 10
 DENSITY = 400.0  # kg / m^3 of an object's bounding box; only ratios matter for resting contact
-DROP = 0.0005  # metres above its support an object starts, so it never starts in contact
 SCENES_PER_WORLD = 8  # more share calls better, but overlapping scenes slow the broadphase (bench/generate.py)
 
 
