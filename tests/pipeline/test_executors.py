@@ -95,3 +95,27 @@ def test_workers_exit_by_themselves_after_kill_9_of_their_parent(tmp_path: Path)
     while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not any(_alive(pid) for pid in workers)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forks and reads processes from /proc")
+def test_the_watchdog_alone_ends_a_worker_whose_parent_died(tmp_path: Path) -> None:
+    """Without prctl (other systems), the parent-watching thread ends an orphaned worker by itself."""
+    script = (
+        "import os, sys, time\n"
+        "from langbench.pipeline.executors import _watch_parent\n"
+        "import threading\n"
+        "parent = os.getpid()\n"
+        "child = os.fork()\n"
+        "if child == 0:\n"
+        "    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()\n"
+        "    time.sleep(60)\n"
+        "    os._exit(0)\n"
+        "print(child, flush=True)\n"
+        "os._exit(0)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, timeout=60)
+    child = int(result.stdout.strip())
+    deadline = time.monotonic() + 10
+    while _alive(child) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(child)

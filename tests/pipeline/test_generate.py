@@ -117,3 +117,14 @@ def test_round_size_does_not_change_a_shard(monkeypatch: pytest.MonkeyPatch) -> 
     whole = make_shard(job)
     monkeypatch.setattr(generate, "ROUND", 2)  # other batches for physics, other order of tries
     assert make_shard(job).data == whole.data
+
+
+def test_manifest_counts_scenes_accepted_at_rest_and_simulated(small_train: Path) -> None:
+    from langbench.scenes.placement import AT_REST, SettleReason
+
+    manifest = read_manifest(small_train)
+    assert set(manifest.settling) <= {AT_REST} | {reason.value for reason in SettleReason}
+    drafted = sum(manifest.settling.values())
+    rejected_after_drafting = sum(count for reason, count in manifest.rejections.items() if reason != "no_room_on_receptacle")
+    assert drafted == manifest.episodes + rejected_after_drafting  # every candidate that got a scene, counted once
+    assert manifest.settling.get(AT_REST, 0) > 0
