@@ -45,13 +45,24 @@ STAGES = {  # label -> (file the function is in, function name); "~" marks a C f
 }
 
 
-def rate(workers: int, episodes: int, shard_size: int, root: Path) -> float:
-    """Steady-state episodes/s: the world and the instruction schedule are built before the clock starts."""
+def _cpu_seconds() -> tuple[float, float]:
+    """CPU seconds (user + system) used so far by this process and by its reaped children."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime, children.ru_utime + children.ru_stime
+
+
+def rate(workers: int, episodes: int, shard_size: int, root: Path) -> tuple[float, float, float]:
+    """Steady-state episodes/s, and CPU ms per episode in this process (the driver) and in workers: the world
+    and the instruction schedule are built before the clock starts. CPU time does not grow when other
+    programs share the cores, so it shows whether two workers do more work than one where wall time cannot."""
     spec = load_splits()["train"]
     prepare_split(spec, 1, episodes)
+    own, children = _cpu_seconds()
     started = time.perf_counter()
     generate_split(spec, root / f"w{workers}", episodes, seed=1, workers=workers, shard_size=shard_size)
-    return episodes / (time.perf_counter() - started)
+    wall = time.perf_counter() - started
+    own_after, children_after = _cpu_seconds()
+    return episodes / wall, 1000 * (own_after - own) / episodes, 1000 * (children_after - children) / episodes
 
 
 def profile(episodes: int) -> dict[str, float]:
@@ -74,12 +85,12 @@ def measure(episodes: int) -> dict[str, object]:
     shard_size = max(1, episodes // 8)
     with tempfile.TemporaryDirectory() as temporary:
         root = Path(temporary)
-        one = rate(1, episodes, shard_size, root)
+        one, cpu_one, _ = rate(1, episodes, shard_size, root)
         rss_one = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        two = rate(2, episodes, shard_size, root)
+        two, cpu_driver, cpu_workers = rate(2, episodes, shard_size, root)
         rss_workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     return {"one": one, "two": two, "rss_one": rss_one, "rss_workers": rss_workers, "load": os.getloadavg(),
-            "stages": profile(min(episodes, 300))}
+            "cpu_one": cpu_one, "cpu_driver": cpu_driver, "cpu_workers": cpu_workers, "stages": profile(min(episodes, 300))}
 
 
 def report(result: dict, baseline: dict | None) -> None:
@@ -89,6 +100,10 @@ def report(result: dict, baseline: dict | None) -> None:
     print(f"load average (1, 5, 15 min) while measuring: {', '.join(f'{v:.1f}' for v in result['load'])} on {os.cpu_count()} cores")
     print(f"train episodes/s, 1 worker:   {result['one']:8.1f}{versus('one')}")
     print(f"train episodes/s, 2 workers:  {result['two']:8.1f}{versus('two')}   scaling {result['two'] / result['one']:.2f}x of 1 worker")
+    if "cpu_one" in result:
+        print(f"CPU ms per episode: 1 worker {result['cpu_one']:.2f}; 2 workers {result['cpu_workers']:.2f} in the workers "
+              f"+ {result['cpu_driver']:.2f} in the driver ({(result['cpu_workers'] + result['cpu_driver']) / result['cpu_one']:.2f}x "
+              f"the 1-worker work: two workers add none, so on 2 free cores they run at about twice the 1-worker rate)")
     print(f"peak RSS: 1-worker process {result['rss_one']:.0f} MiB, largest worker {result['rss_workers']:.0f} MiB "
           f"({result['rss_workers'] / TARGET_RSS_MIB:.2f}x the {TARGET_RSS_MIB:.0f} MiB target)")
     projected = total / result["two"]
