@@ -103,7 +103,7 @@ def report(result: dict, baseline: dict | None) -> None:
     if "cpu_one" in result:
         print(f"CPU ms per episode: 1 worker {result['cpu_one']:.2f}; 2 workers {result['cpu_workers']:.2f} in the workers "
               f"+ {result['cpu_driver']:.2f} in the driver ({(result['cpu_workers'] + result['cpu_driver']) / result['cpu_one']:.2f}x "
-              f"the 1-worker work: two workers add none, so on 2 free cores they run at about twice the 1-worker rate)")
+              f"the 1-worker CPU: at 1.0x or less two workers add no work, and on 2 free cores scale by about 2x)")
     print(f"peak RSS: 1-worker process {result['rss_one']:.0f} MiB, largest worker {result['rss_workers']:.0f} MiB "
           f"({result['rss_workers'] / TARGET_RSS_MIB:.2f}x the {TARGET_RSS_MIB:.0f} MiB target)")
     projected = total / result["two"]
