@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
+import trimesh
 
 from langbench.grounding import ObjectRequest
 from langbench.scenes import House
 from langbench.scenes.physics import BodySpec, PhysicsWorld
 from langbench.scenes.placement import CONTACT_MARGIN, Proposal, SettleReason, needs_settling, propose, resting_height, settle_scenes
 from langbench.scenes.recheck import FULL_SETTLE_STEPS, REST_DRIFT, REST_TILT
-from langbench.scenes.rest import MIN_TIP_DEGREES, compose, rest_poses
+from langbench.scenes.rest import MIN_TIP_DEGREES, compose, compute_rest_poses, rest_poses
 from langbench.world import Catalogue
 
 SCENES = 200  # about 6,000 objects
@@ -76,3 +79,13 @@ def test_settle_all_simulates_every_scene(houses: tuple[House, ...], catalogue: 
     settlement = settle_scenes(catalogue, [(houses[1], scene)], physics, settle_all=True)[0]
     assert settlement.simulated is SettleReason.ALL
     assert all(abs(o.position[2] - p.position[2]) < 0.002 for o, p in zip(settlement.outcome.objects, scene))
+
+
+def test_a_shape_without_a_pose_with_margin_keeps_its_likeliest_and_is_always_simulated(houses: tuple[House, ...], catalogue: Catalogue,
+                                                                                          physics: PhysicsWorld) -> None:
+    round_ball = trimesh.creation.icosphere(subdivisions=3, radius=0.04)  # many small facets: each tips by a few degrees
+    poses = compute_rest_poses(round_ball.vertices.tolist())
+    assert not poses.with_margin and len(poses.poses) == 1 and poses.poses[0].tip_degrees < MIN_TIP_DEGREES
+    steady = _on_table(houses[0], catalogue, physics, "book", 0.0)
+    shaky = dataclasses.replace(_on_table(houses[0], catalogue, physics, "apple", -0.4), margin=False)
+    assert needs_settling(houses[0], [steady, shaky]) == (SettleReason.NO_MARGIN_POSE, frozenset({1}))
