@@ -265,6 +265,7 @@ def propose(
 
     free = {name: receptacle(name) for name in house.receptacles}
     names = sorted(free)
+
     def pose(category: str) -> RestPose:
         return rest_poses(shapes.shape(category)).draw(rng)
 
