@@ -29,7 +29,8 @@ from langbench.scenes import House, house_set
 from langbench.scenes.geometry import yaw_quaternion
 from langbench.scenes.house import HOUSE_SETS
 from langbench.scenes.physics import SCENES_PER_WORLD, BodySpec, PhysicsWorld
-from langbench.scenes.placement import Proposal, propose, settle_scenes
+from langbench.scenes.placement import Proposal, propose
+from langbench.scenes.settling import settle_scenes
 from langbench.scenes.recheck import FULL_SETTLE_STEPS, REST_DRIFT, REST_TILT
 from langbench.world import Catalogue, load_catalogue
 

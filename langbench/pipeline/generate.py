@@ -32,7 +32,7 @@ from langbench.pipeline.seeds import attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
 from langbench.planning.skills import action_space_names
 from langbench.scenes.geometry import meshes_digest
-from langbench.scenes.placement import AT_REST, settle_scenes
+from langbench.scenes.settling import AT_REST, settle_scenes
 
 DEFAULT_SHARD_SIZE = 500
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up

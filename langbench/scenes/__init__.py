@@ -2,7 +2,8 @@
 
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, Wall, house_library, house_set, receptacle_neighbours
-from langbench.scenes.placement import PlacedObject, PlacedScene, SceneReject, sample_scene
+from langbench.scenes.placement import SceneReject
+from langbench.scenes.settling import PlacedObject, PlacedScene, sample_scene
 
 __all__ = [
     "House", "PlacedObject", "PlacedScene", "ReceptaclePlacement", "SceneReject", "SupportRegion", "Wall",

@@ -14,7 +14,7 @@ from pathlib import Path
 from langbench.scenes.geometry import meshes_digest
 from langbench.scenes.house import HOUSE_SETS, House, house_set
 from langbench.scenes.physics import TIME_STEP, BodySpec, PhysicsWorld, Settled
-from langbench.scenes.placement import FALL_DEPTH
+from langbench.scenes.settling import FALL_DEPTH
 from langbench.world import Catalogue
 
 FULL_SETTLE_STEPS = round(0.5 / TIME_STEP)

@@ -120,7 +120,7 @@ def test_round_size_does_not_change_a_shard(monkeypatch: pytest.MonkeyPatch) -> 
 
 
 def test_manifest_counts_scenes_accepted_at_rest_and_simulated(small_train: Path) -> None:
-    from langbench.scenes.placement import AT_REST, SettleReason
+    from langbench.scenes.settling import AT_REST, SettleReason
 
     manifest = read_manifest(small_train)
     assert set(manifest.settling) <= {AT_REST} | {reason.value for reason in SettleReason}

@@ -15,7 +15,8 @@ from langbench.grounding import ObjectRequest
 from langbench.scenes import House, PlacedScene, SceneReject, sample_scene
 from langbench.scenes.geometry import quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
-from langbench.scenes.placement import Footprint, Proposal, resting_height, settle
+from langbench.scenes.placement import Footprint, Proposal, resting_height
+from langbench.scenes.settling import settle
 from langbench.scenes.rest import compose, rest_poses
 from langbench.world import Catalogue
 

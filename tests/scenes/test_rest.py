@@ -11,7 +11,8 @@ import trimesh
 from langbench.grounding import ObjectRequest
 from langbench.scenes import House
 from langbench.scenes.physics import BodySpec, PhysicsWorld
-from langbench.scenes.placement import CONTACT_MARGIN, Proposal, SettleReason, needs_settling, propose, resting_height, settle_scenes
+from langbench.scenes.placement import Proposal, propose, resting_height
+from langbench.scenes.settling import CONTACT_MARGIN, SettleReason, needs_settling, settle_scenes
 from langbench.scenes.recheck import FULL_SETTLE_STEPS, REST_DRIFT, REST_TILT
 from langbench.scenes.rest import MIN_TIP_DEGREES, compose, compute_rest_poses, rest_poses
 from langbench.world import Catalogue
