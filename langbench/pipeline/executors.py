@@ -28,20 +28,25 @@ PARENT_POLL_SECONDS = 0.5  # how often a worker checks that the process that sta
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): a signal the kernel sends when the parent dies
 
 
-def _parent_alive(pid: int) -> bool:
+def _alive(pid: int) -> bool:
+    """Whether process `pid` still exists (signal 0 checks without sending; on Windows it would send Ctrl-C)."""
+    if os.name == "nt":
+        return True  # there the change of parent below is the only test
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return os.getppid() == pid
+    return True
 
 
 def _watch_parent(pid: int) -> None:
-    while _parent_alive(pid):
+    """Exit this process once the driver `pid` is gone, or once this process is handed to another parent."""
+    parent = os.getppid()  # the driver when forked, a fork server under other start methods
+    while _alive(pid) and os.getppid() == parent:
         time.sleep(PARENT_POLL_SECONDS)
-    os._exit(1)  # the parent is gone (killed, even with -9): nothing will read this worker's result
+    os._exit(1)  # the driver is gone (killed, even with -9): nothing will read this worker's result
 
 
 def die_with_parent(pid: int) -> None:
