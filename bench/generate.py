@@ -28,13 +28,13 @@ from langbench.pipeline.splits import load_splits
 
 TARGET_SECONDS = 300.0
 TARGET_RSS_MIB = 500.0
-STAGES = {  # label -> (file the function is in, function name); "~" marks a C function of pybullet
+STAGES = {  # label -> (part of the path of the file the function is in, function name); "~" marks a C function of pybullet
     "drafting (all)": ("pipeline/factory.py", "draft_episode"),
     "  grounding": ("grounding/bind.py", "ground_template"),
     "  object placement": ("scenes/placement.py", "propose"),
     "    rest pose draws": ("scenes/rest.py", "draw"),
-    "physics settling (all)": ("scenes/placement.py", "settle_scenes"),
-    "  deciding what to simulate": ("scenes/placement.py", "needs_settling"),
+    "physics settling (all)": ("langbench/scenes/", "settle_scenes"),  # placement.py before rest poses, settling.py now
+    "  deciding what to simulate": ("scenes/settling.py", "needs_settling"),
     "  pybullet stepSimulation": ("~", "<built-in method pybullet.stepSimulation>"),
     "  pybullet createMultiBody": ("~", "<built-in method pybullet.createMultiBody>"),
     "  pybullet resetSimulation": ("~", "<built-in method pybullet.resetSimulation>"),
@@ -76,9 +76,51 @@ def profile(episodes: int) -> dict[str, float]:
     stats = pstats.Stats(profiler).stats  # type: ignore[attr-defined]
     costs = {"whole": max(entry[3] for key, entry in stats.items() if key[2] == "make_shard")}
     for label, (where, function) in STAGES.items():
-        costs[label] = sum(entry[3] for key, entry in stats.items() if key[0].endswith(where) and key[2] == function)
+        costs[label] = sum(entry[3] for key, entry in stats.items() if (key[0] == where if where == "~" else where in key[0]) and key[2] == function)
     costs["every pybullet call"] = sum(entry[2] for key, entry in stats.items() if key[0] == "~" and key[2].startswith("<built-in method pybullet."))
     return {label: 1000 * seconds / episodes for label, seconds in costs.items()}
+
+
+TIMED = {  # label -> (module, name it is called by): wrapped with a clock, no profiler overhead
+    "drafting (all)": ("langbench.pipeline.generate", "draft_episode"),
+    "  grounding": ("langbench.pipeline.factory", "ground_template"),
+    "  object placement": ("langbench.pipeline.factory", "propose"),
+    "physics settling (all)": ("langbench.pipeline.generate", "settle_scenes"),
+    "finishing (all)": ("langbench.pipeline.generate", "finish_episode"),
+    "  planning": ("langbench.pipeline.factory", "solve"),
+    "shard encoding": ("langbench.pipeline.generate", "encode_shard"),
+}
+
+
+def timed_stages(episodes: int) -> dict[str, float]:
+    """ms per episode of each stage measured with perf_counter around the calls (no profiler), plus 'whole'."""
+    import importlib
+
+    spent: dict[str, float] = dict.fromkeys(TIMED, 0.0)
+    originals = []
+    for label, (module_name, name) in TIMED.items():
+        module = importlib.import_module(module_name)
+        original = getattr(module, name)
+        originals.append((module, name, original))
+
+        def timed(*args, _original=original, _label=label, **kwargs):  # type: ignore[no-untyped-def]
+            started = time.perf_counter()
+            try:
+                return _original(*args, **kwargs)
+            finally:
+                spent[_label] += time.perf_counter() - started
+        setattr(module, name, timed)
+    try:
+        spec = load_splits()["train"]
+        make_shard(ShardJob(spec, 3, 0, 5, 0, 5 + episodes))  # warm the per-process world
+        spent.update(dict.fromkeys(TIMED, 0.0))
+        started = time.perf_counter()
+        make_shard(ShardJob(spec, 3, 1, episodes, 5, 5 + episodes))
+        whole = time.perf_counter() - started
+    finally:
+        for module, name, original in originals:
+            setattr(module, name, original)
+    return {"whole": 1000 * whole / episodes, **{label: 1000 * seconds / episodes for label, seconds in spent.items()}}
 
 
 def measure(episodes: int) -> dict[str, object]:
@@ -90,7 +132,8 @@ def measure(episodes: int) -> dict[str, object]:
         two, cpu_driver, cpu_workers = rate(2, episodes, shard_size, root)
         rss_workers = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     return {"one": one, "two": two, "rss_one": rss_one, "rss_workers": rss_workers, "load": os.getloadavg(),
-            "cpu_one": cpu_one, "cpu_driver": cpu_driver, "cpu_workers": cpu_workers, "stages": profile(min(episodes, 300))}
+            "cpu_one": cpu_one, "cpu_driver": cpu_driver, "cpu_workers": cpu_workers, "timed": timed_stages(min(episodes, 1000)),
+            "stages": profile(min(episodes, 300))}
 
 
 def report(result: dict, baseline: dict | None) -> None:
@@ -110,6 +153,12 @@ def report(result: dict, baseline: dict | None) -> None:
     print(f"whole benchmark ({total} episodes), projected at the 2-worker rate: {projected:.0f} s ({projected / TARGET_SECONDS:.2f}x the 5 min target)")
     ideal = total / (2 * result["one"])
     print(f"  at twice the 1-worker rate (2 cores to ourselves): {ideal:.0f} s ({ideal / TARGET_SECONDS:.2f}x the target)")
+    timed = result["timed"]
+    print(f"\nwhere the time goes, clocked without a profiler (train, 1 process, {timed['whole']:.2f} ms/episode"
+          + (f"; baseline {baseline['timed']['whole']:.2f}" if baseline and "timed" in baseline else "") + "):")
+    for label in TIMED:
+        before = f"   baseline {baseline['timed'][label]:7.2f}" if baseline and "timed" in baseline else ""
+        print(f"  {label:<30} {timed[label]:7.2f} ms/episode  {100 * timed[label] / timed['whole']:5.1f} %{before}")
     stages = result["stages"]
     print(f"\nwhere the time goes (train episodes under cProfile, {stages['whole']:.2f} ms/episode"
           + (f"; baseline {baseline['stages']['whole']:.2f}" if baseline else "") + "):")
