@@ -41,9 +41,8 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _watch_parent(pid: int) -> None:
-    """Exit this process once the driver `pid` is gone, or once this process is handed to another parent."""
-    parent = os.getppid()  # the driver when forked, a fork server under other start methods
+def _watch_parent(pid: int, parent: int) -> None:
+    """Exit this process once the driver `pid` is gone, or once it is handed from `parent` to another one."""
     while _alive(pid) and os.getppid() == parent:
         time.sleep(PARENT_POLL_SECONDS)
     os._exit(1)  # the driver is gone (killed, even with -9): nothing will read this worker's result
@@ -61,7 +60,8 @@ def die_with_parent(pid: int) -> None:
             ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
         except (OSError, AttributeError):
             pass  # no prctl in this libc: the watchdog thread alone will do
-    threading.Thread(target=_watch_parent, args=(pid,), name="langbench-parent-watch", daemon=True).start()
+    parent = os.getppid()  # the driver when forked, a fork server under other start methods
+    threading.Thread(target=_watch_parent, args=(pid, parent), name="langbench-parent-watch", daemon=True).start()
 
 
 def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: int) -> Iterator[tuple[Job, Result]]:

@@ -101,15 +101,20 @@ def test_workers_exit_by_themselves_after_kill_9_of_their_parent(tmp_path: Path)
 def test_the_watchdog_alone_ends_a_worker_whose_parent_died(tmp_path: Path) -> None:
     """Without prctl (other systems), the parent-watching thread ends an orphaned worker by itself."""
     script = (
-        "import os, sys, time\n"
+        "import os, threading, time\n"
         "from langbench.pipeline.executors import _watch_parent\n"
-        "import threading\n"
-        "parent = os.getpid()\n"
+        "driver = os.getpid()\n"
+        "ready_read, ready_write = os.pipe()\n"
         "child = os.fork()\n"
         "if child == 0:\n"
-        "    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()\n"
+        "    null = os.open(os.devnull, os.O_WRONLY)\n"
+        "    os.dup2(null, 1)\n"  # let go of the test's stdout pipe
+        "    os.dup2(null, 2)\n"
+        "    threading.Thread(target=_watch_parent, args=(driver, os.getppid()), daemon=True).start()\n"
+        "    os.write(ready_write, b'x')\n"
         "    time.sleep(60)\n"
         "    os._exit(0)\n"
+        "os.read(ready_read, 1)\n"  # the orphan-to-be is watching: now the driver dies
         "print(child, flush=True)\n"
         "os._exit(0)\n"
     )
