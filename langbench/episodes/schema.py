@@ -99,4 +99,5 @@ class Manifest(BaseModel):
     action_space: list[str] = Field(default_factory=list, description="skill of each Discrete action index, the same in every episode")
     rejections: dict[str, int] = Field(default_factory=dict)
     mix: SplitMix | None = Field(default=None, description="task types and families of the split, asked for and scheduled")
+    settling: dict[str, int] = Field(default_factory=dict, description="scene candidates accepted at rest without simulation, and simulated by why")
     timings: dict[str, float] = Field(default_factory=dict)

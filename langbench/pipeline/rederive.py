@@ -2,7 +2,7 @@
 
 An episode is a pure function of (seed record, version, templates, catalogue, split definition):
 its seed record names the SeedSequence it was drawn from (entropy, split key, shard, slot, try),
-its shard and slot fix its place in the instruction schedule, and physics settles a scene to the
+its shard and slot fix its place in the instruction schedule, and a scene settles (or is accepted at rest) to the
 same floats alone or beside others. So drafting, settling and planning that one candidate again
 gives the same episode, byte for byte, as the shard that holds it.
 """
@@ -19,7 +19,7 @@ from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.factory import draft_episode, finish_episode
 from langbench.pipeline.generate import SETTINGS, _plan, _schedule, _world
 from langbench.pipeline.splits import SplitSpec, load_splits
-from langbench.scenes.placement import settle_scenes
+from langbench.scenes.settling import settle_scenes
 
 
 def split_spec(directory: Path, manifest: Manifest) -> SplitSpec:
@@ -58,7 +58,8 @@ def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_
         return Rejection("seed record", f"{seed} is not a seed ({exc})")
     try:
         draft = draft_episode(plan, world, np.random.default_rng(sequence), choice, meshes)
-        (scene,) = settle_scenes(world.catalogue, [(draft.house, draft.proposals)], world.physics(meshes))
+        (settlement,) = settle_scenes(world.catalogue, [(draft.house, draft.proposals)], world.physics(meshes))
+        scene = settlement.outcome
         if isinstance(scene, Rejection):
             return scene
         return finish_episode(plan, world, draft, scene, f"{spec.name}-{shard:05d}-{slot:05d}", seed)

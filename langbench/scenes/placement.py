@@ -1,9 +1,10 @@
-"""Put the objects an instruction needs, plus clutter, on support regions without overlap, then settle them.
+"""Put the objects an instruction needs, plus clutter, at rest on support regions without overlap.
 
-Sampling works in each receptacle's own frame: an object is a rectangle (its footprint at a random
-yaw) that must lie inside a region, fit under the region's ceiling, and keep a gap from every
-rectangle already there; a receptacle takes at most its catalogue capacity. The proposals are then
-settled in pybullet and any object that falls, tips or moves beyond a tolerance rejects the scene.
+Each object takes one of its shape's rest poses (scenes/rest.py) and a random yaw. Sampling works in
+each receptacle's own frame: an object is a rectangle (its resting footprint at that yaw) that must lie
+inside a region, fit under the region's ceiling, and keep a gap from every rectangle already there; a
+receptacle takes at most its catalogue capacity. The object is put exactly at rest on the region;
+scenes/settling.py decides whether a proposed scene still needs simulating.
 """
 
 from __future__ import annotations
@@ -19,19 +20,16 @@ import numpy as np
 from langbench.errors import Rejection
 from langbench.grounding import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
-from langbench.scenes.geometry import ShapeLibrary, yaw_quaternion
+from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House, ReceptaclePlacement
-from langbench.scenes.physics import DROP, SETTLE_STEPS, BodySpec, PhysicsWorld, Settled
+from langbench.scenes.rest import RestPose, compose, rest_poses
 from langbench.world import Catalogue
 
 POSITION_TRIES = 20  # tries per region to find a free spot for one object
 CLUTTER_RECEPTACLES = 3  # receptacles a clutter object tries before it is left out
 GAP = 0.01  # metres kept free between footprints
 SNUG = 1e-4  # metres added when packing one footprint beside another, so touching never counts as overlap
-MOVE_TOLERANCE = 0.02  # metres an object may shift while settling
-TILT_TOLERANCE = 15.0  # degrees an object may tilt while settling
-FALL_DEPTH = 0.02  # metres below its start that count as having fallen
-REST_SPEED = 0.05  # m/s: anything faster at the end of settling is still on its way somewhere
+HEIGHT_STEP = 1e-4  # metres: stored heights are rounded up to this, so an object never starts inside its support
 
 
 class SceneReject(str, enum.Enum):
@@ -44,26 +42,13 @@ class SceneReject(str, enum.Enum):
 
 
 @dataclass(frozen=True, slots=True)
-class PlacedObject:
-    """An object of an episode at its settled pose, on or in `receptacle` (on its support `region`)."""
-
-    object_id: str
-    category: str
-    receptacle: str
-    position: tuple[float, float, float]
-    orientation: tuple[float, float, float, float]
-    region: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class PlacedScene:
-    house_id: str
-    objects: tuple[PlacedObject, ...]
-
-
-@dataclass(frozen=True, slots=True)
 class Proposal:
-    """An object where sampling put it, before settling."""
+    """An object where sampling put it: at rest on its region at `orientation`, which is a rest pose turned by `yaw`.
+
+    `half` bounds it in the resting frame before the yaw (half widths, half height) and `height` is its
+    centre's height above the support at rest; `margin` is False for a pose that tips by less than the
+    rest poses' margin (its shape had no better one).
+    """
 
     object_id: str
     category: str
@@ -71,35 +56,51 @@ class Proposal:
     region: str
     position: tuple[float, float, float]
     yaw: float
+    orientation: tuple[float, float, float, float]
+    half: tuple[float, float, float]
+    height: float
+    margin: bool = True
 
 
 @dataclass(frozen=True, slots=True)
 class Footprint:
-    """A rotated rectangle on a support region, grown by half the gap kept around it, with what the
-    separating-axis test needs computed once: its corners and its two edge directions."""
+    """A rotated rectangle on a support region (centre, half sides, the cosine and sine of its yaw), grown by
+    half the gap kept around it. Overlap is the separating-axis test in closed form: along each of the four
+    edge directions, the centres are further apart than the two rectangles reach."""
 
     x: float
     y: float
+    half_x: float
+    half_y: float
+    cos: float
+    sin: float
     reach: float  # distance from the centre to a corner
-    corners: tuple[tuple[float, float], ...]
-    axes: tuple[tuple[float, float], tuple[float, float]]
 
     @classmethod
     def of(cls, x: float, y: float, half_x: float, half_y: float, yaw: float, gap: float = 0.0) -> "Footprint":
         hx, hy = half_x + gap / 2, half_y + gap / 2
-        c, s = math.cos(yaw), math.sin(yaw)
-        corners = tuple((x + c * a - s * b, y + s * a + c * b) for a, b in ((hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)))
-        return cls(x, y, math.hypot(hx, hy), corners, ((c, s), (-s, c)))
+        return cls(x, y, hx, hy, math.cos(yaw), math.sin(yaw), math.hypot(hx, hy))
+
+    @property
+    def extents(self) -> tuple[float, float]:
+        """Half its extent along the region's x and y axes."""
+        c, s = abs(self.cos), abs(self.sin)
+        return c * self.half_x + s * self.half_y, s * self.half_x + c * self.half_y
 
     def overlaps(self, other: "Footprint") -> bool:
-        if math.hypot(self.x - other.x, self.y - other.y) > self.reach + other.reach:
+        """Whether the two rectangles share any point (touching counts)."""
+        dx, dy = other.x - self.x, other.y - self.y
+        reach = self.reach + other.reach
+        if dx * dx + dy * dy > reach * reach:
             return False
-        for ax, ay in self.axes + other.axes:
-            mine = [px * ax + py * ay for px, py in self.corners]
-            theirs = [px * ax + py * ay for px, py in other.corners]
-            if max(mine) < min(theirs) or max(theirs) < min(mine):
-                return False
-        return True
+        c1, s1, c2, s2 = self.cos, self.sin, other.cos, other.sin
+        turn_cos, turn_sin = abs(c1 * c2 + s1 * s2), abs(s1 * c2 - c1 * s2)
+        return not (
+            abs(dx * c1 + dy * s1) > self.half_x + turn_cos * other.half_x + turn_sin * other.half_y
+            or abs(dy * c1 - dx * s1) > self.half_y + turn_sin * other.half_x + turn_cos * other.half_y
+            or abs(dx * c2 + dy * s2) > other.half_x + turn_cos * self.half_x + turn_sin * self.half_y
+            or abs(dy * c2 - dx * s2) > other.half_y + turn_sin * self.half_x + turn_cos * self.half_y
+        )
 
 
 def _weighted_order(weights: Sequence[float], rng: np.random.Generator) -> list[int]:
@@ -182,8 +183,9 @@ class _Receptacle:
         corners = [(x, y) for x in (low_x, high_x) for y in (low_y, high_y)]
         beside = []
         for other in self.taken[region.name]:
-            reach_x = max(abs(px - other.x) for px, _ in other.corners) + ex + GAP / 2 + SNUG
-            reach_y = max(abs(py - other.y) for _, py in other.corners) + ey + GAP / 2 + SNUG
+            other_x, other_y = other.extents
+            reach_x = other_x + ex + GAP / 2 + SNUG
+            reach_y = other_y + ey + GAP / 2 + SNUG
             beside += [(other.x + side * reach_x, y) for side in (-1, 1) for y in (low_y, other.y, high_y)]
             beside += [(x, other.y + side * reach_y) for side in (-1, 1) for x in (low_x, other.x, high_x)]
         return [corners[i] for i in rng.permutation(len(corners))] + [beside[i] for i in rng.permutation(len(beside))]
@@ -194,7 +196,7 @@ class _Receptacle:
 
     def _regions_for(self, half: tuple[float, float, float]) -> list[SupportRegion]:
         """The regions an object of these half extents fits under."""
-        return [r for r in self.placement.regions if r.clearance is None or 2 * half[2] + DROP < r.clearance - 0.01]
+        return [r for r in self.placement.regions if r.clearance is None or 2 * half[2] < r.clearance - 0.01]
 
     def _free(self, region: SupportRegion, footprint: Footprint) -> bool:
         return not any(footprint.overlaps(other) for other in self.taken[region.name])
@@ -224,11 +226,16 @@ def propose(
 
     free = {name: receptacle(name) for name in house.receptacles}
     names = sorted(free)
+
+    def pose(category: str) -> RestPose:
+        return rest_poses(shapes.shape(category)).draw(rng)
+
     requested = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
+    poses = [pose(category) for category, _ in requested]
     found: dict[int, Spot] = {}
     for name in dict.fromkeys(where for _, where in requested):  # each receptacle's requested objects as a group
         members = [i for i, (_, where) in enumerate(requested) if where == name]
-        halves = [shapes.shape(requested[i][0]).half for i in members]
+        halves = [poses[i].half for i in members]
         group = [free[name].try_place(half, rng) for half in halves]
         if None in group:  # random spots left no room for the whole group: start again, packed
             free[name] = receptacle(name)
@@ -237,78 +244,33 @@ def propose(
                 raise Rejection(SceneReject.NO_ROOM, f"{requested[members[packed]][0]} on {name}")
             group = list(packed)
         found.update((i, spot) for i, spot in zip(members, group) if spot is not None)
-    placed = [(category, where, found[i]) for i, (category, where) in enumerate(requested)]
-    if clutter_categories:
-        for index in rng.integers(len(clutter_categories), size=clutter_count):
-            category = clutter_categories[int(index)]
-            half = shapes.shape(category).half
-            for option in (names[int(i)] for i in rng.permutation(len(names))[:CLUTTER_RECEPTACLES]):
-                spot = free[option].try_place(half, rng)
+    placed = [(category, where, poses[i], found[i]) for i, (category, where) in enumerate(requested)]
+    if clutter_categories and clutter_count > 0:
+        choices = rng.integers(len(clutter_categories), size=clutter_count).tolist()
+        orders = np.argsort(rng.random((clutter_count, len(names))), axis=1, kind="stable")[:, :CLUTTER_RECEPTACLES].tolist()
+        for index, order in zip(choices, orders):  # each a category and the receptacles it tries, in a random order
+            category = clutter_categories[index]
+            rest = pose(category)
+            for option in (names[i] for i in order):
+                spot = free[option].try_place(rest.half, rng)
                 if spot is not None:
-                    placed.append((category, option, spot))
+                    placed.append((category, option, rest, spot))
                     break  # clutter that finds no spot is left out
     numbering: Counter[str] = Counter()
     proposals = []
-    for category, option, (region, local_x, local_y, local_yaw) in placed:
-        half = shapes.shape(category).half
+    for category, option, rest, (region, local_x, local_y, local_yaw) in placed:
         where = free[option].placement
         x, y = where.to_world(local_x, local_y)
+        yaw = round(_wrap(where.yaw + local_yaw), 4) + 0.0
         numbering[category] += 1
         proposals.append(Proposal(
             f"{category}_{numbering[category]}", category, option, region.name,
-            (round(x, 4) + 0.0, round(y, 4) + 0.0, round(region.z + half[2] + DROP, 4) + 0.0),
-            round(_wrap(where.yaw + local_yaw), 4) + 0.0,
+            (round(x, 4) + 0.0, round(y, 4) + 0.0, resting_height(region.z, rest.height)),
+            yaw, compose(yaw, rest.rotation), rest.half, rest.height, rest_poses(shapes.shape(category)).with_margin,
         ))
     return proposals
 
 
-def instability(result: Settled) -> tuple[SceneReject, str] | None:
-    """Why a settled body is not at rest where it was put (reason and how much), or None when it is."""
-    if result.drop > FALL_DEPTH:
-        return SceneReject.FELL, f"fell {result.drop:.3f} m"
-    if result.tilt > TILT_TOLERANCE:
-        return SceneReject.TIPPED, f"tilted {result.tilt:.0f} degrees"
-    if result.drift > MOVE_TOLERANCE or result.speed > REST_SPEED:
-        return SceneReject.MOVED, f"moved {result.drift:.3f} m, still at {result.speed:.2f} m/s"
-    return None
-
-
-def settle_scenes(catalogue: Catalogue, scenes: Sequence[tuple[House, Sequence[Proposal]]], physics: PhysicsWorld,
-                  steps: int = SETTLE_STEPS) -> list[PlacedScene | Rejection]:
-    """Settle many scenes in one go (cheaper per scene, same outcome): each a PlacedScene, or the Rejection of its first unstable object."""
-    bodies = [[BodySpec(p.category, p.receptacle, p.position, yaw_quaternion(p.yaw)) for p in proposals] for _, proposals in scenes]
-    outcomes: list[PlacedScene | Rejection] = []
-    for (house, proposals), results in zip(scenes, physics.settle_many(catalogue, list(zip((h for h, _ in scenes), bodies)), steps)):
-        objects = []
-        for proposal, result in zip(proposals, results):
-            problem = instability(result)
-            if problem is not None:
-                outcomes.append(Rejection(problem[0], f"{proposal.object_id} {problem[1]}"))
-                break
-            objects.append(PlacedObject(proposal.object_id, proposal.category, proposal.receptacle, result.position,
-                                        result.orientation, proposal.region))
-        else:
-            outcomes.append(PlacedScene(house.house_id, tuple(objects)))
-    return outcomes
-
-
-def settle(house: House, catalogue: Catalogue, proposals: Sequence[Proposal], physics: PhysicsWorld, steps: int = SETTLE_STEPS) -> PlacedScene:
-    """Settle the proposals in pybullet; the first object that fell, tipped or moved rejects the scene."""
-    outcome = settle_scenes(catalogue, [(house, proposals)], physics, steps)[0]
-    if isinstance(outcome, Rejection):
-        raise outcome
-    return outcome
-
-
-def sample_scene(
-    house: House,
-    catalogue: Catalogue,
-    requests: Sequence[ObjectRequest],
-    clutter_categories: Sequence[str],
-    clutter_count: int,
-    rng: np.random.Generator,
-    physics: PhysicsWorld,
-) -> PlacedScene:
-    """Sample a populated scene and settle it: Rejection(SceneReject.X) when no room or unstable."""
-    proposals = propose(house, catalogue, requests, clutter_categories, clutter_count, rng, physics.shapes(catalogue))
-    return settle(house, catalogue, proposals, physics)
+def resting_height(support: float, height: float) -> float:
+    """The stored height of a centre `height` above a support at `support`: rounded up, never into the support."""
+    return round(math.ceil(round((support + height) / HEIGHT_STEP, 6)) * HEIGHT_STEP, 4) + 0.0
