@@ -8,7 +8,7 @@ DEMO   := data/datasets/demo
 $(BIN)/langbench: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test,ray,planners]'
+	$(BIN)/pip install --quiet -e '.[test,ray,planners,export]'
 	touch $@
 
 install: $(BIN)/langbench

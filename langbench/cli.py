@@ -183,6 +183,31 @@ def export_pddl(directory: Path, out: Path, limit: int | None) -> None:
     click.echo(f"{len(exported)} problems -> {out} ({compiled} with a compiled goal in their own domain file)")
 
 
+@cli.command()
+@dataset_dir
+@click.option("--format", "output_format", type=click.Choice(["parquet"]), default="parquet", show_default=True, help="File format of the exported episodes.")
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory to write (replaced only if it is empty or a previous export).")
+@click.option("--license", "license_id", default="mit", show_default=True, help="License declared in the card and croissant.json: mit, apache-2.0, cc-by-4.0, cc-by-sa-4.0, cc-by-nc-4.0, cc0-1.0.")
+@click.option("--name", default=None, help="Dataset name in the card and Croissant [default: the name of OUT].")
+@user_errors
+def export(directory: Path, output_format: str, out: Path, license_id: str, name: str | None) -> None:
+    """Export a dataset as users load datasets: Parquet per split, a Hugging Face README.md card, croissant.json.
+
+    Needs pip install 'langbench[export]'. The result loads with datasets.load_dataset(OUT), validates with
+    langbench validate OUT, and plays with gymnasium.make(..., data=OUT/<split>).
+    """
+    try:
+        from langbench.export.publish import export_dataset
+    except ImportError as exc:
+        raise UserError(f"export needs pip install 'langbench[export]' ({exc.name} is missing)") from None
+    from tqdm import tqdm
+
+    with tqdm(unit="ep", desc="export", disable=None, dynamic_ncols=True) as bar:
+        result = export_dataset(directory, out, license_id, name, bar.update)
+    click.echo(f"{sum(result.episodes.values())} episodes of {len(result.episodes)} splits in {result.files} Parquet files "
+               f"({result.bytes:,} bytes) -> {out}, with README.md and croissant.json")
+
+
 @cli.group()
 def templates() -> None:
     """Check and count the instruction template library."""

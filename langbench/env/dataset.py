@@ -21,6 +21,7 @@ from langbench.env.state import SkillState
 from langbench.episodes import Episode, read_manifest
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
 from langbench.errors import ShardError
+from langbench.export.reader import PARQUET_SUFFIX, episode_lines, exported_manifest, exported_splits
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.planning.skills import SceneSymbols
 from langbench.validate.layout import split_directories
@@ -58,8 +59,13 @@ class EpisodeStore(Sequence[Episode]):
         self._lines: list[bytes] = []
         self._where: list[tuple[Path, int]] = []
         for directory in directories:
-            for shard in read_manifest(directory).shards:
+            for shard in (exported_manifest(directory) or read_manifest(directory)).shards:
                 path = directory / shard.file
+                if path.suffix == PARQUET_SUFFIX:
+                    for number, line in enumerate(episode_lines(path), start=1):
+                        self._lines.append(zlib.compress(line, 1))
+                        self._where.append((path, number))
+                    continue
                 try:
                     with gzip.open(path, "rb") as stream:
                         for number, line in enumerate(stream, start=1):
@@ -97,7 +103,10 @@ class EpisodeStore(Sequence[Episode]):
 
 def load_episodes(data: Path | str | Sequence[Episode]) -> Sequence[Episode]:
     """Episodes from a split directory, a dataset root (all its splits), or an in-memory sequence."""
-    episodes = EpisodeStore(list(split_directories(Path(data)).values())) if isinstance(data, (str, Path)) else data
+    if isinstance(data, (str, Path)):
+        episodes: Sequence[Episode] = EpisodeStore(list((exported_splits(Path(data)) or split_directories(Path(data))).values()))
+    else:
+        episodes = data
     if not episodes:
         raise ShardError("the dataset holds no episodes", data if isinstance(data, (str, Path)) else None)
     return episodes

@@ -16,6 +16,7 @@ import numpy as np
 
 from langbench.env.agents import AgentFactory
 from langbench.env.env import LanguageRearrangementEnv
+from langbench.export.reader import exported_splits
 from langbench.planning.solve import MAX_STEPS
 from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
@@ -117,7 +118,7 @@ def evaluate_dataset(data: Path, factory: AgentFactory, harder: bool = False, se
     """Evaluate on a dataset root (each split subdirectory) or on one split directory."""
     catalogue = catalogue or load_catalogue()
     evaluation = Evaluation()
-    for name, directory in split_directories(data).items():
+    for name, directory in (exported_splits(data) or split_directories(data)).items():
         env = LanguageRearrangementEnv(directory, harder=harder, catalogue=catalogue)
         rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
         evaluation.splits[name] = run_split(env, factory, rng)

@@ -7,9 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from langbench.episodes import Episode, read_manifest, read_shard
+from langbench.episodes import Episode, read_manifest
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
+from langbench.export.reader import exported_manifest, exported_splits, read_episodes
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
 from langbench.validate.layout import TRAIN, split_directories
@@ -58,7 +59,7 @@ def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationRep
 
 def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,
                     hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None") -> None:
-    manifest = read_manifest(directory)
+    manifest = exported_manifest(directory) or read_manifest(directory)
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
         raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
@@ -75,7 +76,7 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
         schema = report.tally("schema")
         count = 0
         try:
-            for episode in read_shard(path):
+            for episode in read_episodes(path):
                 count += 1
                 schema.record(True, episode.episode_id)
                 _check_episode(episode, catalogue, report, options, recheck)
@@ -99,7 +100,7 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
     directory without any manifest is a LangbenchError.
     """
     catalogue = catalogue or load_catalogue()
-    splits = split_directories(directory)
+    splits = exported_splits(directory) or split_directories(directory)
     report = ValidationReport()
     hygiene = SplitHygiene(catalogue, report)
     recheck = None
