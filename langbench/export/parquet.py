@@ -17,13 +17,29 @@ from langbench.errors import LangbenchError, ShardError
 from langbench.export.arrow import EPISODE_SCHEMA, episodes_table, row_episode
 
 COMPRESSION = "zstd"  # read by pyarrow, pandas, polars, DuckDB, Spark and the Hugging Face viewer
+COMPRESSION_LEVEL = 9  # 12% smaller than the default 3 for 0.2 ms more per episode (bench/export.py)
 BATCH_ROWS = 256
+
+
+def _leaf_columns(data_type: pa.DataType, path: str) -> list[tuple[str, pa.DataType]]:
+    """Parquet's leaf column paths (e.g. objects.list.element.position.list.element) with their types."""
+    if pa.types.is_struct(data_type):
+        return [leaf for member in data_type for leaf in _leaf_columns(member.type, f"{path}.{member.name}")]
+    if pa.types.is_list(data_type) or pa.types.is_fixed_size_list(data_type):
+        return _leaf_columns(data_type.value_type, f"{path}.list.element")
+    return [(path, data_type)]
+
+
+# Poses are high-entropy doubles: a dictionary of them only grows the file, so they are stored plain.
+DICTIONARY_COLUMNS = [path for field in EPISODE_SCHEMA for path, data_type in _leaf_columns(field.type, field.name)
+                      if not pa.types.is_floating(data_type)]
 
 
 def encode_parquet(episodes: list[Episode]) -> bytes:
     """One Parquet file of the episodes; no timestamps, so the bytes depend on content and pyarrow version only."""
     buffer = io.BytesIO()
-    pq.write_table(episodes_table(episodes), buffer, compression=COMPRESSION, row_group_size=BATCH_ROWS)
+    pq.write_table(episodes_table(episodes), buffer, compression=COMPRESSION, compression_level=COMPRESSION_LEVEL,
+                   use_dictionary=DICTIONARY_COLUMNS)  # one row group per file: a shard is a few hundred KB
     return buffer.getvalue()
 
 
