@@ -82,7 +82,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=20_000, help="train episodes (150,000 is the full split)")
     parser.add_argument("--real-train", type=int, default=500, help="real train episodes generated (one shard)")
-    parser.add_argument("--real-eval", type=int, default=30, help="real episodes generated per evaluation split")
+    parser.add_argument("--real-eval", type=int, default=EVAL_EPISODES, help="real episodes generated per evaluation split")
     args = parser.parse_args()
     datasets.disable_progress_bars()
     with tempfile.TemporaryDirectory() as tmp:
@@ -94,11 +94,12 @@ def main() -> None:
             generate_split(spec, real / spec.name, episodes=real_episodes, seed=0, workers=1, shard_size=SHARD)
             replicate(real / spec.name, source / spec.name, args.episodes if spec.name == "train" else EVAL_EPISODES)
         export_dataset(real, work / "real-exported")
-        real_jsonl = sum(p.stat().st_size for p in real.glob("*/*.jsonl.gz"))
-        real_parquet = sum(p.stat().st_size for p in (work / "real-exported").glob("*/*.parquet"))
-        real_total = sum(read_manifest(p).episodes for p in real.iterdir())
-        print(f"size on {real_total:,} real episodes: parquet {real_parquet / 1e6:.2f} MB, gzip jsonl {real_jsonl / 1e6:.2f} MB, "
-              f"ratio {real_parquet / real_jsonl:.2f}x")
+        for label, names in (("train", ["train"]), ("evaluation splits", [n for n in splits if n != "train"])):
+            jsonl = sum(p.stat().st_size for n in names for p in (real / n).glob("*.jsonl.gz"))
+            parquet = sum(p.stat().st_size for n in names for p in (work / "real-exported" / n).glob("*.parquet"))
+            count = sum(read_manifest(real / n).episodes for n in names)
+            print(f"size of real {label} ({count:,} episodes): parquet {parquet / 1e6:.3f} MB, gzip jsonl {jsonl / 1e6:.3f} MB, "
+                  f"ratio {parquet / jsonl:.2f}x")
         total = sum(read_manifest(p).episodes for p in source.iterdir())
         jsonl_bytes = sum(p.stat().st_size for p in source.glob("*/*.jsonl.gz"))
 

@@ -31,6 +31,7 @@ CONTEXT: dict[str, Any] = {  # the JSON-LD context the Croissant 1.0 specificati
     "conformsTo": "dct:conformsTo",
     "data": {"@id": "cr:data", "@type": "@json"},
     "dataType": {"@id": "cr:dataType", "@type": "@vocab"},
+    "equivalentProperty": "cr:equivalentProperty",
     "examples": {"@id": "cr:examples", "@type": "@json"},
     "extract": "cr:extract",
     "field": "cr:field",
@@ -50,6 +51,7 @@ CONTEXT: dict[str, Any] = {  # the JSON-LD context the Croissant 1.0 specificati
     "regex": "cr:regex",
     "repeated": "cr:repeated",
     "replace": "cr:replace",
+    "samplingRate": "cr:samplingRate",
     "separator": "cr:separator",
     "source": "cr:source",
     "subField": "cr:subField",
@@ -150,9 +152,13 @@ def check_croissant(path: Path) -> None:
     """Refuse (ShardError) a Croissant file mlcroissant does not accept; its warnings are not refusals."""
     import mlcroissant
 
-    logging.getLogger("absl").setLevel(logging.ERROR)  # mlcroissant logs every warning; only errors matter here
+    logger = logging.getLogger("absl")  # mlcroissant logs its warnings there; only errors refuse an export
+    level = logger.level
+    logger.setLevel(logging.ERROR)
     try:
         mlcroissant.Dataset(jsonld=path)
     except mlcroissant.ValidationError as exc:
         first = str(exc).strip().splitlines()
         raise ShardError(f"mlcroissant rejects the Croissant metadata: {' '.join(first[:3])}", path) from None
+    finally:
+        logger.setLevel(level)

@@ -34,6 +34,8 @@ DESCRIPTION = (
 
 @dataclass(frozen=True)
 class ExportResult:
+    """What an export wrote, for the command's one-line summary."""
+
     out: Path
     episodes: dict[str, int]  # split -> episodes
     files: int
