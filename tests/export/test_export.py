@@ -126,9 +126,10 @@ def test_gymnasium_plays_an_exported_split(exported: Path, source_root: Path) ->
     env.close()
 
 
-def test_export_is_deterministic(source_root: Path, exported: Path, tmp_path: Path) -> None:
+def test_export_is_deterministic_and_replaces_a_previous_export(source_root: Path, exported: Path, tmp_path: Path) -> None:
     again = tmp_path / "published"
-    publish.export_dataset(source_root, again)
+    publish.export_dataset(source_root, again, license_id="cc-by-4.0")
+    publish.export_dataset(source_root, again)  # over the first: replaced whole
     files = sorted(p.relative_to(exported) for p in exported.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(again) for p in again.rglob("*") if p.is_file())
     for name in files:
