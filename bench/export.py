@@ -6,7 +6,8 @@ episodes and every evaluation split at its size of 100, in shards of 500. Then, 
   size      the Parquet files against the gzip JSONL shards they were exported from, on the real
             episodes only (replicas repeat, which Parquet's dictionaries compress unfairly well)
   export    export_dataset (Parquet + card with stats + Croissant checked by mlcroissant), against
-            the baseline of rewriting the same shards as JSONL (read_shard + write_shard)
+            the baseline of rewriting the same shards as JSONL (read_shard + write_shard); best of
+            --repeats alternated runs of each
   load      one evaluation split and the train split with datasets.load_dataset on the export
             (cold: Arrow cache built; warm: cache reused; then every row iterated) against
             our own reader (read_shard of every shard into Episode objects)
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import tempfile
 import time
 from collections.abc import Callable
@@ -81,6 +83,7 @@ def with_datasets(exported: Path, split: str, cache: Path) -> tuple[float, float
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=20_000, help="train episodes (150,000 is the full split)")
+    parser.add_argument("--repeats", type=int, default=2, help="timings of export and baseline, best kept")
     parser.add_argument("--real-train", type=int, default=500, help="real train episodes generated (one shard)")
     parser.add_argument("--real-eval", type=int, default=EVAL_EPISODES, help="real episodes generated per evaluation split")
     args = parser.parse_args()
@@ -103,8 +106,12 @@ def main() -> None:
         total = sum(read_manifest(p).episodes for p in source.iterdir())
         jsonl_bytes = sum(p.stat().st_size for p in source.glob("*/*.jsonl.gz"))
 
-        baseline, _ = timed(lambda: rewrite_jsonl(source, work / "rewritten"))
-        export_seconds, _ = timed(lambda: export_dataset(source, work / "exported"))
+        baselines, exports = [], []
+        for _ in range(args.repeats):  # alternated, best of each: the machine is shared, so noise is one-sided
+            shutil.rmtree(work / "rewritten", ignore_errors=True)
+            baselines.append(timed(lambda: rewrite_jsonl(source, work / "rewritten"))[0])
+            exports.append(timed(lambda: export_dataset(source, work / "exported"))[0])
+        baseline, export_seconds = min(baselines), min(exports)
         print(f"replicated dataset: {total:,} episodes in {len(splits)} splits, {jsonl_bytes / 1e6:.1f} MB of gzip JSONL")
         print(f"export {export_seconds:.2f} s against rewriting the JSONL shards (baseline) {baseline:.2f} s: "
               f"ratio {export_seconds / baseline:.2f}x")

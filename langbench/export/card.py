@@ -29,6 +29,8 @@ LICENSE_URLS = {
     "cc-by-nc-4.0": "https://spdx.org/licenses/CC-BY-NC-4.0.html",
     "cc0-1.0": "https://spdx.org/licenses/CC0-1.0.html",
 }
+_SIZE_CATEGORIES = ((1_000, "n<1K"), (10_000, "1K<n<10K"), (100_000, "10K<n<100K"), (1_000_000, "100K<n<1M"),
+                    (10_000_000, "1M<n<10M"))  # the hub's size_categories labels
 _STAT_ROWS = ("episodes", "unique_instructions", "words_mean", "words_median", "words_p95", "tokens_mean",
               "tokens_p95", "vocabulary_size", "objects_mean", "objects_max")
 
@@ -74,8 +76,7 @@ class ExportMetadata(BaseModel):
 def card_header(name: str, license_id: str, metadata: ExportMetadata) -> dict[str, Any]:
     """The YAML header: Hugging Face hub fields first, then the langbench block."""
     total = sum(split.episodes for split in metadata.splits.values())
-    size = next(label for bound, label in ((1_000, "n<1K"), (10_000, "1K<n<10K"), (100_000, "10K<n<100K"),
-                                           (1_000_000, "100K<n<1M")) if total < bound) if total < 1_000_000 else "1M<n<10M"
+    size = next((label for bound, label in _SIZE_CATEGORIES if total < bound), "10M<n<100M")
     data_files = [{"split": split, "path": f"{split}/*.parquet"} for split in metadata.splits]
     configs: list[dict[str, Any]] = [{"config_name": "default", "default": True, "data_files": data_files}]
     configs += [{"config_name": entry["split"], "data_files": [dict(entry)]} for entry in data_files]
