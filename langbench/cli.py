@@ -189,8 +189,9 @@ def export_pddl(directory: Path, out: Path, limit: int | None) -> None:
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory to write (replaced only if it is empty or a previous export).")
 @click.option("--license", "license_id", default="mit", show_default=True, help="License declared in the card and croissant.json: mit, apache-2.0, cc-by-4.0, cc-by-sa-4.0, cc-by-nc-4.0, cc0-1.0.")
 @click.option("--name", default=None, help="Dataset name in the card and Croissant [default: the name of OUT].")
+@click.option("--date", "date_published", default=None, help="Publication date YYYY-MM-DD for croissant.json [default: none, so the export depends on its input alone].")
 @user_errors
-def export(directory: Path, output_format: str, out: Path, license_id: str, name: str | None) -> None:
+def export(directory: Path, output_format: str, out: Path, license_id: str, name: str | None, date_published: str | None) -> None:
     """Export a dataset as users load datasets: Parquet per split, a Hugging Face README.md card, croissant.json.
 
     Needs pip install 'langbench[export]'. The result loads with datasets.load_dataset(OUT), validates with
@@ -203,7 +204,7 @@ def export(directory: Path, output_format: str, out: Path, license_id: str, name
     from tqdm import tqdm
 
     with tqdm(unit="ep", desc="export", disable=None, dynamic_ncols=True) as bar:
-        result = export_dataset(directory, out, license_id, name, bar.update)
+        result = export_dataset(directory, out, license_id, name, bar.update, date_published)
     click.echo(f"{sum(result.episodes.values())} episodes of {len(result.episodes)} splits in {result.files} Parquet files "
                f"({result.bytes:,} bytes) -> {out}, with README.md and croissant.json")
 

@@ -125,7 +125,7 @@ def _field(record_set: str, file_set: str, field: pa.Field) -> dict[str, Any]:
 
 
 def croissant_metadata(name: str, description: str, version: str, license_url: str, cite_as: str,
-                       splits: dict[str, int]) -> dict[str, Any]:
+                       splits: dict[str, int], date_published: str | None = None) -> dict[str, Any]:
     """The Croissant document for split -> episode count, files at <split>/*.parquet beside it."""
     distribution, record_sets = [], []
     for split, episodes in splits.items():
@@ -143,7 +143,7 @@ def croissant_metadata(name: str, description: str, version: str, license_url: s
         "@context": CONTEXT, "@type": "sc:Dataset", "conformsTo": CONFORMS_TO, "name": name,
         "description": description, "version": version, "license": license_url, "citeAs": cite_as,
         "keywords": ["embodied AI", "rearrangement", "planning", "PDDL", "synthetic"],
-        "isLiveDataset": False, **RESPONSIBLE_AI,
+        "isLiveDataset": False, **({"datePublished": date_published} if date_published else {}), **RESPONSIBLE_AI,
         "distribution": distribution, "recordSet": record_sets,
     }
 

@@ -12,6 +12,7 @@ import os
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
+from datetime import date
 from pathlib import Path
 
 from langbench import __version__
@@ -79,10 +80,18 @@ def _replace(staging: Path, out: Path) -> None:
 
 
 def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str | None = None,
-                   progress: Callable[[int], None] = lambda _: None) -> ExportResult:
-    """Export every split under SOURCE (or the one split SOURCE is) to OUT as Parquet + README.md + croissant.json."""
+                   progress: Callable[[int], None] = lambda _: None, date_published: str | None = None) -> ExportResult:
+    """Export every split under SOURCE (or the one split SOURCE is) to OUT as Parquet + README.md + croissant.json.
+
+    `date_published` (YYYY-MM-DD) goes into croissant.json; left out, the export depends on its input alone.
+    """
     if license_id not in LICENSE_URLS:
         raise ShardError(f"unknown license {license_id!r}; known: {', '.join(LICENSE_URLS)}")
+    if date_published is not None:
+        try:
+            date.fromisoformat(date_published)
+        except ValueError:
+            raise ShardError(f"--date: {date_published!r} is not a YYYY-MM-DD date") from None
     splits = split_directories(source)
     action_spaces = {tuple(read_manifest(path).action_space) for path in splits.values()}
     if len(action_spaces) != 1:
@@ -101,7 +110,7 @@ def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str |
         atomic_write(staging / CARD_FILE, text.encode())
         cite = f"@misc{{{name.replace(' ', '_')}, title = {{{name}}}, note = {{Generated with langbench {__version__}}}}}"
         croissant = croissant_metadata(name, DESCRIPTION, __version__, LICENSE_URLS[license_id], cite,
-                                       {split: entry.episodes for split, entry in exported.items()})
+                                       {split: entry.episodes for split, entry in exported.items()}, date_published)
         atomic_write(staging / CROISSANT_FILE, json.dumps(croissant, indent=2).encode() + b"\n")
         check_croissant(staging / CROISSANT_FILE)
         _replace(staging, out)

@@ -172,6 +172,14 @@ def test_a_corrupt_source_shard_is_one_line_and_writes_nothing(source_root: Path
     assert len(result.output.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
 
 
+def test_a_publication_date_reaches_croissant_and_a_bad_one_is_a_user_error(source_root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "dated"
+    result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(out), "--date", "2026-12-15"], catch_exceptions=False)
+    assert result.exit_code == 0 and json.loads((out / "croissant.json").read_text())["datePublished"] == "2026-12-15"
+    result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(tmp_path / "o"), "--date", "15/12/2026"])
+    assert result.exit_code == 2 and "--date: '15/12/2026' is not a YYYY-MM-DD date" in result.output
+
+
 def test_an_unknown_license_is_a_user_error(source_root: Path, tmp_path: Path) -> None:
     result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(tmp_path / "o"), "--license", "wtfpl"])
     assert result.exit_code == 2 and "unknown license 'wtfpl'" in result.output
