@@ -23,6 +23,7 @@ from langbench.episodes import Episode
 from langbench.episodes.shards import check_episode_count, listed_shards, verified_bytes
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
 from langbench.errors import ShardError
+from langbench.export.reader import PARQUET_SUFFIX, episode_lines, exported_manifest, exported_splits
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.planning.skills import SceneSymbols
 from langbench.validate.layout import split_directories
@@ -64,8 +65,17 @@ class EpisodeStore(Sequence[Episode]):
         self._lines: list[bytes] = []
         self._where: list[tuple[Path, int]] = []
         for directory in directories:
-            for path, expected in listed_shards(directory, verify):
+            for path, expected in listed_shards(directory, verify, exported_manifest(directory)):
                 count = 0
+                if path.suffix == PARQUET_SUFFIX:
+                    if expected is not None:
+                        verified_bytes(path, expected)
+                    for count, line in enumerate(episode_lines(path), start=1):
+                        self._lines.append(zlib.compress(line, 1))
+                        self._where.append((path, count))
+                    if expected is not None:
+                        check_episode_count(path, count, expected)
+                    continue
                 try:
                     source = io.BytesIO(verified_bytes(path, expected)) if expected is not None else path
                     with gzip.open(source, "rb") as stream:
@@ -105,12 +115,13 @@ class EpisodeStore(Sequence[Episode]):
 
 
 def load_episodes(data: Path | str | Sequence[Episode], verify: bool = True) -> Sequence[Episode]:
-    """Episodes from a split directory, a dataset root (all its splits), or an in-memory sequence.
+    """Episodes from a split directory, a dataset root (all its splits), an export, or an in-memory sequence.
 
-    Shards read from disk are checked against their manifests unless `verify` is False.
+    Shards read from disk are checked against their manifests (an export's card) unless `verify` is False.
     """
     if isinstance(data, (str, Path)):
-        episodes: Sequence[Episode] = EpisodeStore(list(split_directories(Path(data)).values()), verify)
+        directories = exported_splits(Path(data)) or split_directories(Path(data))
+        episodes: Sequence[Episode] = EpisodeStore(list(directories.values()), verify)
     else:
         episodes = data
     if not episodes:

@@ -23,6 +23,7 @@ from langbench.env.agents import Agent, AgentFactory, is_privileged
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.errors import LangbenchError
+from langbench.export.reader import exported_splits
 from langbench.planning.solve import MAX_STEPS
 from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
@@ -169,8 +170,8 @@ class Evaluation:
 
 
 def select_splits(data: Path, names: Sequence[str] = ()) -> dict[str, Path]:
-    """The split directories of a dataset root (or the one split directory), restricted to `names` if given."""
-    directories = split_directories(data)
+    """The split directories of a dataset root, an export or one split directory, restricted to `names` if given."""
+    directories = exported_splits(data) or split_directories(data)
     unknown = [name for name in names if name not in directories]
     if unknown:
         raise LangbenchError(f"no split {', '.join(map(repr, unknown))} here; it holds {', '.join(directories)}", data)

@@ -137,9 +137,12 @@ def read_manifest(directory: Path) -> Manifest:
         raise ShardError(f"{field}: {error['msg']}", path) from None
 
 
-def listed_shards(directory: Path, verify: bool = True) -> list[tuple[Path, ShardInfo | None]]:
-    """Each shard a split's manifest lists, paired with the entry to check it against (None when not verifying)."""
-    manifest = read_manifest(directory)
+def listed_shards(directory: Path, verify: bool = True, manifest: Manifest | None = None) -> list[tuple[Path, ShardInfo | None]]:
+    """Each shard a split's manifest lists, paired with the entry to check it against (None when not verifying).
+
+    `manifest` stands in for the directory's manifest.json where another record holds it (an export's card).
+    """
+    manifest = manifest or read_manifest(directory)
     if verify:
         check_manifest_total(directory, manifest)
     for shard in manifest.shards:

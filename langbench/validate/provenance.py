@@ -15,11 +15,13 @@ from pathlib import Path
 
 from langbench.episodes import Episode, Manifest
 from langbench.errors import LangbenchError
+from langbench.export.reader import PARQUET_SUFFIX
 from langbench.pipeline.seeds import split_key
 from langbench.resources import data_file
 from langbench.validate.report import ValidationReport
 
 SHARD_SUFFIX = ".jsonl.gz"
+SHARD_SUFFIXES = (SHARD_SUFFIX, PARQUET_SUFFIX)  # generated shards; an export's Parquet files
 IMPORTED = "llarp-release:"  # template_digest prefix of a split converted from the official release: no seeds
 RUN_SETTINGS = ".langbench-run.json"
 MANIFEST_CHECK = "manifest"
@@ -44,7 +46,7 @@ def manifest_problems(directory: Path, manifest: Manifest, digests: tuple[str, s
     listed = [shard.file for shard in manifest.shards]
     if len(set(listed)) != len(listed):
         problems.append("a shard is listed twice")
-    for path in sorted(directory.glob(f"*{SHARD_SUFFIX}")):
+    for path in sorted(p for suffix in SHARD_SUFFIXES for p in directory.glob(f"*{suffix}")):
         if path.name not in listed:
             problems.append(f"{path.name} is on disk but not listed in manifest.json")
     total = sum(shard.episodes for shard in manifest.shards)
@@ -52,7 +54,8 @@ def manifest_problems(directory: Path, manifest: Manifest, digests: tuple[str, s
         problems.append(f"episodes says {manifest.episodes} but its shards list {total}")
     if not is_imported(manifest):
         for index, shard in enumerate(manifest.shards):
-            wanted = f"{manifest.split}-{index:05d}{SHARD_SUFFIX}"
+            suffix = next((s for s in SHARD_SUFFIXES if shard.file.endswith(s)), SHARD_SUFFIX)
+            wanted = f"{manifest.split}-{index:05d}{suffix}"
             size = min(manifest.shard_size, manifest.episodes - index * manifest.shard_size)
             if shard.file != wanted:
                 problems.append(f"shard {index} is {shard.file}, expected {wanted}")
