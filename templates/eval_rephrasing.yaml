@@ -103,7 +103,7 @@ templates:
       surface: {type: surface}
     starts:
       - {object: object, at: surface}
-    goal: "(not (exists (?x - {object}) (on_top ?x {surface})))"
+    goal: "(and (hand_empty) (not (exists (?x - {object}) (on_top ?x {surface}))))"
     phrasings:
       - "From the {surface}, shift the {object} away."
       - "The {surface} should end up without the {object} on it."

@@ -36,6 +36,7 @@ PREDICATES: dict[str, tuple[str, ...]] = {
     "opened": ("container",),
     "closed": ("container",),
     "robot_at": (RECEPTACLE,),
+    "hand_empty": (),
 }
 _GRAMMAR = (
     (re.compile(r"\b(a|an) \{[a-z0-9_]+(:[a-z]+)?\}", re.I), "write {name:a}, not a literal article before a slot"),

@@ -81,9 +81,14 @@ def test_all_the_x_is_a_forall(template) -> None:  # type: ignore[no-untyped-def
     assert all("all" in p.lower() or "every" in p.lower() or "each" in p.lower() for p in template.phrasings)
 
 
-def test_removal_is_a_negated_exists() -> None:
-    goal = LIBRARY.by_family()["clear_from_surface"].goal_tree
-    assert isinstance(goal, Not) and isinstance(goal.child, Exists)
+@pytest.mark.parametrize("family", ["clear_from_surface", "rephrase_clear_from_surface"])
+def test_removal_is_a_negated_exists_with_the_hand_empty(family: str) -> None:
+    """As in the release: the object must be put down elsewhere, not just held."""
+    goal = LIBRARY.by_family()[family].goal_tree
+    assert isinstance(goal, And)
+    hand, removed = goal.children
+    assert hand == Atom("hand_empty", ())
+    assert isinstance(removed, Not) and isinstance(removed.child, Exists)
 
 
 @pytest.mark.parametrize("template", LIBRARY.for_dataset("conditional_instructions"), ids=lambda t: t.family)
