@@ -33,9 +33,14 @@ import numpy as np
 from langbench.env.dataset import load_episodes
 from langbench.env.evaluate import evaluate_dataset
 from langbench.env.explorer import ExplorerAgent
+from langbench.templates import load_library
 
 SPLITS = ("conditional_instructions", "spatial_relationships", "referring_expressions", "context")
-RELEASE_WORDS = {"conditional_instructions": 22.4, "spatial_relationships": 13.8, "referring_expressions": 11.3, "context": 14.2}
+RELEASE_WORDS = {  # mean words per instruction of the release's evaluation files and its train sample
+    "conditional_instructions": 22.4, "spatial_relationships": 13.8, "referring_expressions": 11.3, "context": 14.2,
+    "multiple_rearrangements": 20.1, "irrelevant_text": 17.1, "novel_objects": 12.4, "new_scenes": 11.4,
+    "rephrasing": 11.0, "train": 10.2, "multiple_objects": 10.2,
+}
 
 
 class BlindExplorer(ExplorerAgent):
@@ -68,6 +73,7 @@ def measure(split: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
     directory = root / split
     data = list(load_episodes(directory))
     families = Counter(e.family for e in data)
+    types = {t.family: getattr(t, "type", None) for t in load_library()}  # task types exist from 0.2.0 on
     result = {
         "episodes": len(data),
         "explorer": evaluate_dataset(directory, ExplorerAgent, seed=seed).splits[split].success_rate,
@@ -75,13 +81,16 @@ def measure(split: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
         "plan": float(np.mean([len(e.plan) for e in data])),
         "families": {name: count / len(data) for name, count in sorted(families.items())},
     }
+    if all(types.get(family) for family in families):
+        kinds = Counter(types[e.family] for e in data)
+        result["families"] = {name: count / len(data) for name, count in sorted(kinds.items())}
     if hasattr(ExplorerAgent, "_look"):  # an explorer that goes to look, so one can be made that does not
         result["blind"] = evaluate_dataset(directory, BlindExplorer, seed=seed).splits[split].success_rate
     return result
 
 
 def table(title: str, results: dict[str, dict[str, Any]]) -> str:
-    lines = [title, f"{'split':<26}{'explorer':>9}{'blind':>7}{'words':>7}{'(rel.)':>8}{'plan':>6}  families"]
+    lines = [title, f"{'split':<26}{'explorer':>9}{'blind':>7}{'words':>7}{'(rel.)':>8}{'plan':>6}  task types (else families)"]
     for split, r in results.items():
         blind = f"{r['blind']:.2f}" if "blind" in r else "-"
         families = ", ".join(f"{name} {share:.0%}" for name, share in r["families"].items())
