@@ -252,7 +252,7 @@ template_dir = click.option("--dir", "directory", type=click.Path(path_type=Path
 def templates_lint(directory: Path | None) -> None:
     """Report every template problem as file:line: message; exits 1 when there is any."""
     from langbench.pipeline.splits import load_splits
-    from langbench.templates.lint import lint_library
+    from langbench.grounding.lint import lint_library
 
     splits = {name: (spec.datasets, spec.categories.value) for name, spec in load_splits().items()}
     findings = lint_library(directory, split_categories=splits)
@@ -271,7 +271,7 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
     """Count families and phrasings per split and the distinct instructions the train families can produce."""
     from langbench.pipeline.splits import load_splits
     from langbench.templates import load_library
-    from langbench.templates.space import library_counts
+    from langbench.grounding.space import library_counts
     from langbench.world import load_catalogue
 
     splits = {name: spec.datasets for name, spec in load_splits().items()}

@@ -11,7 +11,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-from langbench.planning.skills import STOP, action_space_names, parse_skill
+from langbench.domain import STOP, action_space_names, parse_skill
 
 __all__ = ["STOP", "Action", "SkillKind", "action_space_names", "parse_action"]
 
@@ -35,7 +35,7 @@ class Action:
 
 
 def parse_action(index: int, name: str) -> Action:
-    """An action from its skill string (STOP or a skill that `planning.skills` understands)."""
+    """An action from its skill string (STOP or a skill that `domain.skills` understands)."""
     if name == STOP:
         return Action(index, name, SkillKind.STOP, "")
     kind, argument = parse_skill(name)

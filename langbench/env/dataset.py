@@ -18,14 +18,14 @@ from typing import overload
 import orjson
 from pydantic import ValidationError
 
+from langbench.domain import SceneSymbols, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
+from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import check_episode_count, listed_shards, verified_bytes
-from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, text_fact, type_members
+from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import ShardError
 from langbench.logic import Expr, Fact, ground_quantifiers
-from langbench.planning.skills import SceneSymbols
-from langbench.validate.layout import split_directories
 from langbench.world import Catalogue
 from langbench.world.layout import Neighbours, wall_neighbours
 

@@ -22,9 +22,9 @@ import numpy as np
 from langbench.env.agents import Agent, AgentFactory, is_privileged
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
+from langbench.episodes.discovery import split_directories
 from langbench.errors import LangbenchError
 from langbench.planning.solve import MAX_STEPS
-from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
 
 AGGREGATES: dict[str, tuple[str, ...]] = {

@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from langbench.domain import parse_skill
 from langbench.env.actions import STOP
 from langbench.env.observe import Door
-from langbench.planning.skills import parse_skill
 from langbench.world import Catalogue, load_catalogue
 
 Observation = dict[str, Any]

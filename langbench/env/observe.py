@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from langbench.domain import START
 from langbench.env.actions import Action
 from langbench.env.state import Failure, SkillState
-from langbench.planning.skills import START
 from langbench.world import Catalogue
 
 TEXT_LENGTH = 1024

@@ -1,4 +1,4 @@
-"""An indexed, mutable copy of the skill semantics of `planning.skills`, fast enough for RL.
+"""An indexed, mutable copy of the skill semantics of `domain.skills`, fast enough for RL.
 
 `apply_skill` rebuilds a frozenset per step; here each receptacle keeps its objects by category
 in id order, so pick(category) is a dict lookup. The fact set is updated in place alongside, so
@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import enum
 
+from langbench.domain import HAND_EMPTY, START, SceneSymbols, held_object, robot_location
 from langbench.env.actions import Action, SkillKind
 from langbench.logic import Fact
-from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols, held_object, robot_location
 
 
 class Failure(enum.Enum):

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from langbench.domain import HAND_EMPTY, START, SceneSymbols
 from langbench.episodes.schema import Episode
 from langbench.logic import Expr, Fact, from_json
-from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
 from langbench.world import Catalogue
 
 
@@ -42,11 +42,3 @@ def type_members(episode: Episode, catalogue: Catalogue) -> dict[str, tuple[str,
 
 def episode_goal(episode: Episode) -> Expr:
     return from_json(episode.goal)
-
-
-def fact_text(fact: Fact) -> str:
-    return " ".join(fact)
-
-
-def text_fact(text: str) -> Fact:
-    return tuple(text.split())

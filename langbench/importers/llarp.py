@@ -38,8 +38,9 @@ import numpy as np
 import orjson
 
 from langbench import __version__
+from langbench.domain import fact_text
 from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
-from langbench.episodes.symbolic import episode_goal, episode_symbols, fact_text, initial_facts, type_members
+from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.importers.llarp_goal import GoalConverter, parse_call
 from langbench.importers.llarp_names import ReleaseFormatError, asset_stem, config_category, receptacle, type_name

@@ -23,10 +23,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from langbench.domain import SceneSymbols, accessible_objects, apply_skill, parse_skill, robot_location
 from langbench.importers.llarp_goal import parse_call
 from langbench.importers.llarp_names import ReleaseFormatError, receptacle
 from langbench.logic import Expr, Fact, evaluate
-from langbench.planning.skills import SceneSymbols, accessible_objects, apply_skill, parse_skill, robot_location
 from langbench.planning.solve import PlanResult, Verdict, solve
 
 _STATE_CHANGE = {"opened_fridge": "open", "closed_fridge": "close", "opened_drawer": "open", "closed_drawer": "close"}

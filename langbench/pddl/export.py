@@ -18,13 +18,13 @@ from unified_planning.io import PDDLWriter
 from unified_planning.model import Problem
 
 from langbench.episodes import Episode, read_shard
+from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import MANIFEST, listed_shards
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.logic import ground_quantifiers
 from langbench.pddl.model import GOAL_REACHED, DomainModel
 from langbench.planning.task import GoalTooLarge, to_dnf
-from langbench.validate.layout import split_directories
 from langbench.world import Catalogue
 
 DOMAIN_FILE = "domain.pddl"

@@ -22,27 +22,14 @@ from unified_planning.environment import Environment
 from unified_planning.model import Fluent, FNode, InstantaneousAction, Object, Parameter, Problem
 from unified_planning.model.types import Type
 
+from langbench.domain import LOCATION, PREDICATES, START
 from langbench.logic import Fact
-from langbench.planning.skills import START
 from langbench.planning.task import Literal
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE, ReceptacleKind
 
-LOCATION = "location"
 GOAL_REACHED = "goal_reached"
 COMPLEMENT = "not_"
-
-# predicate -> (parameter name, parameter type), in argument order
-SIGNATURES: dict[str, tuple[tuple[str, str], ...]] = {
-    "on_top": (("o", PICKABLE), ("r", RECEPTACLE)),
-    "inside": (("o", PICKABLE), ("r", RECEPTACLE)),
-    "holding": (("o", PICKABLE),),
-    "hand_empty": (),
-    "robot_at": (("l", LOCATION),),
-    "opened": (("c", ReceptacleKind.CONTAINER.value),),
-    "closed": (("c", ReceptacleKind.CONTAINER.value),),
-}
-
 
 class ClosedWorldProblem(Problem):
     """A problem whose fluents all default to false and whose start facts are all set true.
@@ -81,14 +68,14 @@ class DomainModel:
         self.types = types
         self.fluents = {
             name: Fluent(name, None, self._params(signature, types), self.env)
-            for name, signature in SIGNATURES.items()
+            for name, signature in PREDICATES.items()
         }
 
     def _params(self, signature: tuple[tuple[str, str], ...], types: Mapping[str, Type]) -> list[Parameter]:
         return [Parameter(name, types[t], self.env) for name, t in signature]
 
     def complement(self, predicate: str) -> Fluent:
-        signature = SIGNATURES[predicate]
+        signature = PREDICATES[predicate]
         return Fluent(COMPLEMENT + predicate, None, self._params(signature, self.types), self.env)
 
     def actions(self, complemented: frozenset[str] = frozenset()) -> list[InstantaneousAction]:
@@ -243,7 +230,7 @@ def _decided(
 
 
 def _expressible(fact: Fact, objects: Mapping[str, Object], types: Mapping[str, Type]) -> bool:
-    signature = SIGNATURES.get(fact[0])
+    signature = PREDICATES.get(fact[0])
     if signature is None or len(signature) != len(fact) - 1:
         return False
     kinds = (types[type_name] for _, type_name in signature)

@@ -14,20 +14,21 @@ from pathlib import Path
 
 import numpy as np
 
+from langbench.domain import fact_text
 from langbench.episodes import Episode, ObjectState, ReceptacleState
-from langbench.episodes.symbolic import episode_symbols, fact_text, initial_facts, type_members
+from langbench.episodes.symbolic import episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError, Rejection
 from langbench.grounding import GroundedTask, GroundingContext, ground_template
+from langbench.grounding.space import LibrarySpace, library_space
 from langbench.logic import to_json, to_pddl
 from langbench.pipeline.schedule import InstructionSchedule, family_weights
 from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec, check_clutter_fits
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
 from langbench.scenes import House, PlacedScene, house_set, receptacle_neighbours
-from langbench.scenes.placement import Proposal, propose
 from langbench.scenes.physics import PhysicsWorld
+from langbench.scenes.placement import Proposal, propose
 from langbench.templates import Template, TemplateLibrary, load_library
-from langbench.templates.space import LibrarySpace, library_space
 from langbench.world import Catalogue, load_catalogue
 
 

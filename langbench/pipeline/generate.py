@@ -30,7 +30,7 @@ from langbench.pipeline.factory import SplitPlan, World, draft_episode, finish_e
 from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.seeds import MAX_SEED, attempt_seed, seed_record
 from langbench.pipeline.splits import SplitSpec
-from langbench.planning.skills import action_space_names
+from langbench.domain import action_space_names
 from langbench.scenes.geometry import meshes_digest
 from langbench.scenes.placement import settle_scenes
 

@@ -23,9 +23,9 @@ from functools import cached_property
 import numpy as np
 
 from langbench.errors import LangbenchError
+from langbench.grounding.space import FamilySpace
 from langbench.pipeline.splits import InstructionPolicy
 from langbench.templates import Template
-from langbench.templates.space import FamilySpace
 
 HOLD_BACK = 0.1  # share of each family's sentences kept for the split disjoint from train
 MAX_EPISODES = 10_000_000  # per split run: the schedule holds a few bytes per episode

@@ -20,8 +20,8 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from langbench.domain import START
 from langbench.logic import Fact
-from langbench.planning.skills import START
 from langbench.planning.task import Literal
 
 HELD = -1

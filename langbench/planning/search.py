@@ -1,6 +1,6 @@
 """Optimal search over the agent's own skills: pyperplan's A* on compact states with the admissible clause bound.
 
-The search expands exactly the skills of BENCHMARK.md with the semantics of planning/skills.py
+The search expands exactly the skills of BENCHMARK.md with the semantics of domain/skills.py
 (pick(category) takes the accessible instance with the smallest id), so every plan it returns
 is a skill sequence the environment executes as found. Only relevant objects are tracked
 (planning/task.py explains why the rest cannot matter). Two receptacles that no goal literal
@@ -18,9 +18,9 @@ from functools import lru_cache
 from pyperplan.search import astar_search
 from pyperplan.search.searchspace import SearchNode
 
+from langbench.domain import SceneSymbols, held_object, robot_location
 from langbench.logic import Fact
 from langbench.planning.clauses import HELD, IMPOSSIBLE, NOWHERE, Clause, Layout, State, compile_clause
-from langbench.planning.skills import SceneSymbols, held_object, robot_location
 from langbench.planning.task import Literal
 
 

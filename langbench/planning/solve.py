@@ -10,10 +10,10 @@ from dataclasses import dataclass
 from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.search import astar_search
 
+from langbench.domain import SceneSymbols, apply_skill
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.logic.evaluate import holds
 from langbench.planning.search import SkillTask
-from langbench.planning.skills import SceneSymbols, apply_skill
 from langbench.planning.task import GoalTooLarge, build_task, relevant_objects, to_dnf
 
 MAX_STEPS = 32

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 from pyperplan.task import Operator, Task
 
+from langbench.domain import HAND_EMPTY, START, SceneSymbols
 from langbench.logic import And, Atom, Expr, Fact, Not, Or, ground_quantifiers
-from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
 
 GOAL_FACT = "(goal-reached)"
 MAX_DISJUNCTS = 4096

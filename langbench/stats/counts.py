@@ -15,11 +15,11 @@ from pathlib import Path
 from typing import Any
 
 from langbench.episodes import ShardInfo, read_manifest
+from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import listed_shards
 from langbench.stats.reader import EpisodeFacts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
 from langbench.templates import load_library
-from langbench.validate.layout import split_directories
 from langbench.world import Catalogue, load_catalogue
 
 TOP = 20

@@ -72,8 +72,8 @@ def check_entities(episode: Episode, catalogue: Catalogue) -> str | None:
 
 
 def check_optimal(episode: Episode, catalogue: Catalogue) -> str | None:
-    """None when a fresh search finds no shorter plan than the stored one (planning.replan owns the search)."""
-    from langbench.planning.replan import replan_check
+    """None when a fresh search finds no shorter plan than the stored one (validate.replan owns the search)."""
+    from langbench.validate.replan import replan_check
 
     return replan_check(episode, catalogue)
 

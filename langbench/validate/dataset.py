@@ -8,14 +8,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode, read_manifest, read_shard
+from langbench.episodes.discovery import TRAIN, split_directories
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
-from langbench.validate.layout import TRAIN, split_directories
-from langbench.validate.release import IMPORT_CHECKS, ReleaseAudit, check_imported_optimal, is_imported
 from langbench.validate.provenance import PROVENANCE_CHECK, check_manifest, record_problem
 from langbench.validate.rederive import REDERIVE_CHECK, Rederiver, sampled_slots
+from langbench.validate.release import IMPORT_CHECKS, ReleaseAudit, check_imported_optimal, is_imported
 from langbench.validate.report import ValidationReport
 from langbench.world import Catalogue, load_catalogue
 

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+from langbench.domain import parse_skill
 from langbench.env import ENV_IDS, LanguageRearrangementEnv, action_space_names
 from langbench.env.env import INVALID_PENALTY, STEP_PENALTY, SUBGOAL_REWARD, SUCCESS_REWARD
 from langbench.env.observe import Door
 from langbench.env.state import Failure
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-from langbench.planning.skills import parse_skill
 from langbench.planning.solve import MAX_STEPS
 from langbench.world import load_catalogue
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from langbench.domain import parse_skill
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.dataset import EpisodeStore
 from langbench.env.explorer import ExplorerAgent
@@ -21,7 +22,6 @@ from langbench.env.observe import Door
 from langbench.episodes import Episode
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
-from langbench.planning.skills import parse_skill
 from langbench.world import load_catalogue
 from langbench.world.layout import wall_neighbours
 

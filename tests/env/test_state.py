@@ -1,14 +1,14 @@
-"""The env's indexed fast path agrees with planning.skills.apply_skill, step by step: one semantics."""
+"""The env's indexed fast path agrees with domain.skills.apply_skill, step by step: one semantics."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from langbench.domain import apply_skill
 from langbench.env.actions import SkillKind, build_actions, parse_action
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_symbols, initial_facts
-from langbench.planning.skills import apply_skill
 from langbench.world import load_catalogue
 
 STEPS = 400

@@ -14,6 +14,7 @@ from pyperplan.search import astar_search
 from unified_planning.model import Problem
 
 from langbench.cli import cli
+from langbench.domain import HAND_EMPTY, START, SceneSymbols
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.logic import Atom, Expr, evaluate, parse_goal, to_json
@@ -22,7 +23,6 @@ from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, pr
 from langbench.pddl.model import ClosedWorldProblem
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
-from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols
 from langbench.planning.solve import Verdict, replay, solve
 from langbench.planning.task import to_dnf
 from langbench.world import load_catalogue

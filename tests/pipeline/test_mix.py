@@ -14,11 +14,11 @@ from pathlib import Path
 import pytest
 
 from langbench.episodes import Episode, read_manifest, read_shard, write_manifest, write_shard
+from langbench.grounding.space import pattern_key
 from langbench.grounding.surface import realise
 from langbench.pipeline.generate import generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.templates import load_library
-from langbench.templates.space import pattern_key
 from langbench.validate import validate_dataset
 from langbench.validate.hygiene import layout_key
 from langbench.world import load_catalogue

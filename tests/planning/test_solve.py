@@ -7,8 +7,8 @@ from collections import deque
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from langbench.domain import HAND_EMPTY, START, SceneSymbols, apply_skill
 from langbench.logic import And, Atom, Expr, Fact, Not, Or, evaluate, parse_goal
-from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols, apply_skill
 from langbench.planning.solve import MAX_STEPS, Verdict, replay, solve, solve_with_pyperplan
 from tests.strategies import goal_trees
 
@@ -197,7 +197,7 @@ def test_replan_check_flags_a_stored_plan_that_is_not_optimal(tmp_path) -> None:
     from langbench.episodes import read_manifest, read_shard
     from langbench.pipeline.generate import generate_split
     from langbench.pipeline.splits import load_splits
-    from langbench.planning.replan import replan_check
+    from langbench.validate.replan import replan_check
     from langbench.world import load_catalogue
 
     catalogue = load_catalogue()

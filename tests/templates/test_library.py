@@ -8,9 +8,9 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
+from langbench.grounding.space import pattern_key
 from langbench.logic import And, Atom, Exists, ForAll, Not, Or
 from langbench.templates import load_library
-from langbench.templates.space import pattern_key
 from langbench.world import load_catalogue
 
 DATASETS = {

@@ -15,7 +15,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from langbench.planning.skills import STOP
+from langbench.domain import STOP
 from langbench.world import Catalogue
 
 _CALL = re.compile(r"\b([A-Za-z_][A-Za-z_0-9]*)\s*\(\s*([^()\n]*?)\s*\)|\bSTOP\b")

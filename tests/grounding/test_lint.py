@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.templates.lint import lint_library
+from langbench.grounding.lint import lint_library
 
 GOOD = """\
 templates:

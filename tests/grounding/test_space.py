@@ -7,9 +7,9 @@ import pytest
 
 from langbench.grounding import GroundingContext, ground_template
 from langbench.grounding.bind import partners
+from langbench.grounding.space import instruction_space, library_space
 from langbench.grounding.surface import noun_forms, realise
 from langbench.templates import Template, load_library
-from langbench.templates.space import instruction_space, library_space
 from langbench.world import load_catalogue
 
 CATALOGUE = load_catalogue()

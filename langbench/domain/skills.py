@@ -1,9 +1,11 @@
-"""The skill semantics of BENCHMARK.md on symbolic states: the transition model the env executes.
+"""The skill semantics of BENCHMARK.md on symbolic states: the one reference transition model.
 
 Skills are named as the agent names them: nav(sink), pick(apple), place(sofa), open(fridge),
 close(fridge). pick(category) takes the accessible instance with the smallest id, so a skill
 sequence has exactly one outcome. The planner searches instance-level STRIPS operators
-(planning/task.py) and its plan is turned into these skills and replayed here.
+(planning/task.py) and its plan is turned into these skills and replayed here. Fast paths that
+re-implement this model for speed (env/state.py, planning/search.py with planning/clauses.py) say so
+in their docstrings and are tested against `apply_skill` on random states and skills.
 """
 
 from __future__ import annotations
@@ -12,12 +14,11 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from langbench.domain.facts import HAND_EMPTY, START, held_object, robot_location
 from langbench.logic import Fact
 from langbench.world import Catalogue
 
-START = "start"  # where the robot stands before its first nav; not a receptacle
 STOP = "STOP"  # the agent's explicit end of an episode (required by the harder variant)
-HAND_EMPTY: Fact = ("hand_empty",)
 
 _SKILL = re.compile(r"^(nav|pick|place|open|close)\(([a-z0-9_]+)\)$")
 
@@ -36,20 +37,6 @@ def parse_skill(skill: str) -> tuple[str, str]:
     if not match:
         raise ValueError(f"not a skill: {skill!r}")
     return match.group(1), match.group(2)
-
-
-def robot_location(facts: frozenset[Fact]) -> str:
-    for fact in facts:
-        if fact[0] == "robot_at":
-            return fact[1]
-    raise ValueError("state has no robot_at fact")
-
-
-def held_object(facts: frozenset[Fact]) -> str | None:
-    for fact in facts:
-        if fact[0] == "holding":
-            return fact[1]
-    return None
 
 
 def accessible_objects(facts: frozenset[Fact], receptacle: str, symbols: SceneSymbols) -> list[str]:

@@ -14,13 +14,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from langbench.domain import LOCATION, argument_kinds
 from langbench.grounding.bind import candidates, partners
 from langbench.grounding.referring import descriptions
+from langbench.grounding.space import pattern_key
 from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or
 from langbench.logic.expr import PLACEHOLDER
 from langbench.templates.loader import ParsedFile, parse_template_file, template_files
 from langbench.templates.schema import Refer, Template
-from langbench.templates.space import pattern_key
 from langbench.world import Catalogue, load_catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE
 
@@ -28,15 +29,6 @@ TRAIN = "train"
 NOVEL = "novel_objects"
 MIN_TRAIN_PHRASINGS = 11
 FIELD_TEXT = re.compile(r"\{[^}]*\}")  # a slot, left out when reading a phrasing's own words
-# Goal predicates and the kind of entity each argument names.
-PREDICATES: dict[str, tuple[str, ...]] = {
-    "on_top": (PICKABLE, "surface"),
-    "inside": (PICKABLE, "container"),
-    "holding": (PICKABLE,),
-    "opened": ("container",),
-    "closed": ("container",),
-    "robot_at": (RECEPTACLE,),
-}
 _GRAMMAR = (
     (re.compile(r"\b(a|an) \{[a-z0-9_]+(:[a-z]+)?\}", re.I), "write {name:a}, not a literal article before a slot"),
     (re.compile(r"\b(all|all of the|all the|many|several|both) \{[a-z0-9_]+(:a)?\}", re.I), "a quantity word needs {name:plural}"),
@@ -93,7 +85,7 @@ def check_goal(template: Template, catalogue: Catalogue) -> list[str]:
                 problems.append(f"quantifier over {node.type!r}, which is not an object type")
         if not isinstance(node, Atom):
             continue
-        expected = PREDICATES.get(node.predicate)
+        expected = argument_kinds(node.predicate)
         if expected is None:
             problems.append(f"unknown predicate {node.predicate!r}")
             continue
@@ -105,6 +97,7 @@ def check_goal(template: Template, catalogue: Catalogue) -> list[str]:
                 problems.append(f"variable {arg} is not bound by a quantifier")
                 continue
             kind = _kind_of(arg, template, catalogue, bound)
+            want = RECEPTACLE if want == LOCATION else want  # a goal can name no location but a receptacle
             if kind is None:
                 problems.append(f"{node.predicate}: {arg!r} names nothing in the catalogue")
             elif not catalogue.is_a(kind, want):
