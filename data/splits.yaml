@@ -8,10 +8,14 @@
 # any repeats, and spreads repeats evenly; `distinct` never repeats a sentence (families that run
 # out give their share to others; the manifest records how the mix moved); `disjoint_from_train`
 # spreads over the sentences the train split never uses (New Scenes).
+# `role`: train or evaluation (the default); `aggregate`: the paper's group an evaluation split
+# counts in (paraphrastic_robustness or behavior_generalization; Total is both), or none. evaluate,
+# stats and validate read roles, aggregates and the order of this file.
 # Add a split by adding an entry, in this file or in your own file passed with
 # `langbench generate --splits-file FILE`.
 splits:
   train:
+    role: train
     datasets: [train]
     houses: train
     categories: training
@@ -30,42 +34,61 @@ splits:
       go_to: 1
       find: 1
   new_scenes:
+    role: evaluation
     datasets: [train]
     houses: test
     categories: training
     instructions: disjoint_from_train
     mix: *paper_mix
   rephrasing:
+    role: evaluation
+    aggregate: paraphrastic_robustness
     datasets: [rephrasing]
     houses: test
     instructions: spread
     mix: *paper_mix
   referring_expressions:
+    role: evaluation
+    aggregate: paraphrastic_robustness
     datasets: [referring_expressions]
     houses: test
   spatial_relationships:
+    role: evaluation
+    aggregate: paraphrastic_robustness
     datasets: [spatial_relationships]
     houses: test
   context:
+    role: evaluation
+    aggregate: paraphrastic_robustness
     datasets: [context]
     houses: test
   irrelevant_text:
+    role: evaluation
+    aggregate: paraphrastic_robustness
     datasets: [irrelevant_text]
     houses: test
   multiple_rearrangements:
+    role: evaluation
+    aggregate: behavior_generalization
     datasets: [multiple_rearrangements]
     houses: test
   novel_objects:
     # The train split's single-object pick-and-place families, with held-out categories as the
     # objects: the object is the only new thing.
+    role: evaluation
+    aggregate: behavior_generalization
     datasets: [train]
     houses: test
     categories: heldout
     instructions: spread
     mix: {move_from_to: 1, move_to: 1}
   multiple_objects:
+    role: evaluation
+    aggregate: behavior_generalization
     datasets: [multiple_objects]
     houses: test
   conditional_instructions:
+    role: evaluation
+    aggregate: behavior_generalization
     datasets: [conditional_instructions]
     houses: test

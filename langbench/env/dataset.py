@@ -26,6 +26,7 @@ from langbench.episodes.shards import check_episode_count, listed_shards, verifi
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import ShardError
 from langbench.logic import Expr, Fact, ground_quantifiers
+from langbench.pipeline.splits import train_splits
 from langbench.world import Catalogue
 from langbench.world.layout import Neighbours, wall_neighbours
 
@@ -110,7 +111,7 @@ def load_episodes(data: Path | str | Sequence[Episode], verify: bool = True) -> 
     Shards read from disk are checked against their manifests unless `verify` is False.
     """
     if isinstance(data, (str, Path)):
-        episodes: Sequence[Episode] = EpisodeStore(list(split_directories(Path(data)).values()), verify)
+        episodes: Sequence[Episode] = EpisodeStore(list(split_directories(Path(data), first=train_splits()).values()), verify)
     else:
         episodes = data
     if not episodes:

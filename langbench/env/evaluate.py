@@ -3,7 +3,8 @@
 Success rate per split; efficiency 1 - n/max_steps averaged over episodes (n = max_steps on
 failure, so a failed episode scores 0); the Paraphrastic Robustness and Behavior Generalization
 aggregates are the unweighted means over the member splits present, and Total the mean over the
-nine evaluation datasets present, train and new_scenes excluded (paper, Tables 1 and 5). Standard
+nine evaluation datasets present, train and new_scenes excluded (paper, Tables 1 and 5); which split
+counts in which aggregate is data (data/splits.yaml, `aggregate:`). Standard
 errors are over episodes; an aggregate's is that of a mean of independent split means.
 """
 
@@ -24,22 +25,33 @@ from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.episodes.discovery import split_directories
 from langbench.errors import LangbenchError
+from langbench.pipeline.splits import Aggregate, aggregate_members, split_order, train_splits
 from langbench.planning.solve import MAX_STEPS
 from langbench.world import Catalogue, load_catalogue
 
-AGGREGATES: dict[str, tuple[str, ...]] = {
-    "paraphrastic_robustness": ("rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text"),
-    "behavior_generalization": ("multiple_rearrangements", "novel_objects", "multiple_objects", "conditional_instructions"),
-}
 TOTAL = "total"
-EVALUATION_SPLITS = tuple(split for members in AGGREGATES.values() for split in members)  # the nine of Total
-SEPARATE = ("train", "new_scenes")
-TITLES = {"paraphrastic_robustness": "Paraphrastic Robustness", "behavior_generalization": "Behavior Generalization", TOTAL: "Total"}
+TITLES = {Aggregate.PARAPHRASTIC_ROBUSTNESS.value: "Paraphrastic Robustness", Aggregate.BEHAVIOR_GENERALIZATION.value: "Behavior Generalization", TOTAL: "Total"}
 LEGEND = (
     "success: episodes whose goal held, in %; se: the standard error over episodes of the column before.\n"
     f"efficiency: the paper's 1 - steps/{MAX_STEPS} for a success, 0 for a failure, averaged over episodes.\n"
     "k/n sets: the aggregate is the mean over the k of its n datasets present in --data."
 )
+
+
+def aggregates() -> dict[str, tuple[str, ...]]:
+    """Each aggregate's name with its member splits, as data/splits.yaml says; Total is every member of one."""
+    return {aggregate.value: members for aggregate, members in aggregate_members().items()}
+
+
+def evaluation_splits() -> tuple[str, ...]:
+    """The splits Total averages over (the paper's nine): those that count in an aggregate."""
+    return tuple(split for members in aggregates().values() for split in members)
+
+
+def separate_splits() -> tuple[str, ...]:
+    """The splits reported on their own rows, counted in no aggregate (train and new_scenes), in file order."""
+    counted = set(evaluation_splits())
+    return tuple(split for split in split_order() if split not in counted)
 
 
 def standard_error(values: Sequence[float]) -> float:
@@ -107,7 +119,7 @@ class Evaluation:
     privileged: bool = False  # the agent was handed the stored plan, goal and subgoals
 
     def members(self, name: str) -> tuple[str, ...]:
-        return EVALUATION_SPLITS if name == TOTAL else AGGREGATES[name]
+        return evaluation_splits() if name == TOTAL else aggregates()[name]
 
     def aggregate(self, name: str) -> dict[str, Any] | None:
         """Mean success and efficiency over the member splits present, with standard errors; None when none is."""
@@ -131,7 +143,7 @@ class Evaluation:
         return {
             "privileged": self.privileged,
             "splits": {name: result.to_json() for name, result in self.splits.items()},
-            "aggregate": {name: self.aggregate(name) for name in (*AGGREGATES, TOTAL)},
+            "aggregate": {name: self.aggregate(name) for name in (*aggregates(), TOTAL)},
         }
 
     def table(self) -> str:
@@ -147,11 +159,11 @@ class Evaluation:
                 line += f"{result.count('format_errors'):>15}{result.count('prompt_tokens') + result.count('completion_tokens'):>11}"
             rows.append(line)
 
-        for name in SEPARATE:
+        for name in separate_splits():
             if name in self.splits:
                 result = self.splits[name]
                 row(name, result.to_json(), str(result.episodes), result)
-        for name in (*AGGREGATES, TOTAL):
+        for name in (*aggregates(), TOTAL):
             summary = self.aggregate(name)
             if summary is None:
                 continue
@@ -159,7 +171,7 @@ class Evaluation:
             for split in summary["splits"] if name != TOTAL else ():
                 result = self.splits[split]
                 row(f"  {split}", result.to_json(), str(result.episodes), result)
-        grouped = set(SEPARATE).union(EVALUATION_SPLITS)
+        grouped = set(separate_splits()).union(evaluation_splits())
         for name, result in self.splits.items():
             if name not in grouped:
                 row(name, result.to_json(), str(result.episodes), result)
@@ -170,7 +182,7 @@ class Evaluation:
 
 def select_splits(data: Path, names: Sequence[str] = ()) -> dict[str, Path]:
     """The split directories of a dataset root (or the one split directory), restricted to `names` if given."""
-    directories = split_directories(data)
+    directories = split_directories(data, first=train_splits())
     unknown = [name for name in names if name not in directories]
     if unknown:
         raise LangbenchError(f"no split {', '.join(map(repr, unknown))} here; it holds {', '.join(directories)}", data)

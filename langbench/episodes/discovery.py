@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from langbench.episodes.shards import MANIFEST, read_manifest
 from langbench.errors import ShardError
 
-TRAIN = "train"
 
+def split_directories(directory: Path, first: Sequence[str] = ()) -> dict[str, Path]:
+    """Split name (as its manifest says) -> directory; a directory with manifest.json is one split.
 
-def split_directories(directory: Path) -> dict[str, Path]:
-    """Split name (as its manifest says) -> directory, train first; a directory with manifest.json is one split."""
+    The splits named in `first` come first, in that order (callers pass the train splits of
+    data/splits.yaml, `pipeline.splits.train_splits()`), then the others alphabetically.
+    """
     if (directory / MANIFEST).is_file():
         return {read_manifest(directory).split: directory}
     if not directory.is_dir():
@@ -25,4 +28,5 @@ def split_directories(directory: Path) -> dict[str, Path]:
             found[split] = child
     if not found:
         raise ShardError("no manifest.json here nor in any subdirectory: not a langbench dataset", directory)
-    return dict(sorted(found.items(), key=lambda item: (item[0] != TRAIN, item[0])))
+    rank = {name: position for position, name in enumerate(first)}
+    return dict(sorted(found.items(), key=lambda item: (rank.get(item[0], len(rank)), item[0])))

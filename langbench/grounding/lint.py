@@ -21,12 +21,10 @@ from langbench.grounding.space import pattern_key
 from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or
 from langbench.logic.expr import PLACEHOLDER
 from langbench.templates.loader import ParsedFile, parse_template_file, template_files
-from langbench.templates.schema import Refer, Template
+from langbench.templates.schema import TRAIN_DATASET, Refer, Template
 from langbench.world import Catalogue, load_catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE
 
-TRAIN = "train"
-NOVEL = "novel_objects"
 MIN_TRAIN_PHRASINGS = 11
 FIELD_TEXT = re.compile(r"\{[^}]*\}")  # a slot, left out when reading a phrasing's own words
 _GRAMMAR = (
@@ -130,7 +128,7 @@ def check_constraints(template: Template, catalogue: Catalogue, parsed: ParsedFi
     """Types that exist, starts and start_open that make sense, and a binding that satisfies them all."""
     at = lambda *path: parsed.where("templates", index, *path)  # noqa: E731
     findings = []
-    categories = catalogue.heldout_categories if template.dataset == NOVEL else catalogue.training_categories
+    categories = catalogue.training_categories
     pools = {}
     for name, placeholder in template.placeholders.items():
         if placeholder.type not in catalogue.supertypes:
@@ -244,12 +242,12 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
             findings += [Finding(parsed.where("templates", index, "goal"), p) for p in check_goal(template, catalogue)]
             findings += check_constraints(template, catalogue, parsed, index)
             findings += check_grammar(template, parsed, index)
-            if template.dataset == TRAIN:
+            if template.dataset == TRAIN_DATASET:
                 findings += check_heldout(template, catalogue, parsed, index)
                 findings += check_no_for_all(template, parsed, index)
                 if len(template.phrasings) < MIN_TRAIN_PHRASINGS:
                     findings.append(Finding(parsed.where("templates", index, "phrasings"), f"train family has {len(template.phrasings)} phrasings, needs {MIN_TRAIN_PHRASINGS}"))
-            side = "train" if template.dataset == TRAIN else "evaluation"
+            side = "train" if template.dataset == TRAIN_DATASET else "evaluation"
             other = "evaluation" if side == "train" else "train"
             for position, phrasing in enumerate(template.phrasings):
                 key = pattern_key(phrasing)
@@ -258,6 +256,6 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
                     findings.append(Finding(here, f"phrasing is shared between train and evaluation (also at {patterns[other][key]}): {phrasing!r}"))
                 patterns.setdefault(side, {}).setdefault(key, here)
     for split, (datasets, category_set) in sorted((split_categories or {}).items()):
-        if TRAIN in datasets and category_set == "all":  # 'heldout' is Novel Objects: train phrasings, only new objects
+        if TRAIN_DATASET in datasets and category_set == "all":  # 'heldout' is Novel Objects: train phrasings, only new objects
             findings.append(Finding(f"split {split}", "draws on train families with categories 'all'; held-out objects would fill train placeholders beside training ones"))
     return findings

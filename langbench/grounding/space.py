@@ -21,7 +21,7 @@ import numpy as np
 from langbench.errors import TemplateError
 from langbench.grounding.bind import candidates, partners
 from langbench.grounding.surface import sentence_case
-from langbench.templates.schema import FIELD, FORMS, Refer, Template
+from langbench.templates.schema import FIELD, FORMS, TRAIN_DATASET, Refer, Template
 from langbench.world import Catalogue
 
 _FORM_INDEX = {None: 0, **{form: i + 1 for i, form in enumerate(FORMS)}}
@@ -173,7 +173,7 @@ def library_counts(
     for split, datasets in sorted(splits.items()):
         members = [template for template in templates if template.dataset in datasets]
         by_split[split] = {"families": len(members), "phrasings": sum(len(t.phrasings) for t in members)}
-    train = [template for template in templates if template.dataset == "train"]
+    train = [template for template in templates if template.dataset == TRAIN_DATASET]
     return {
         "families": len(templates),
         "phrasings": sum(len(template.phrasings) for template in templates),

@@ -24,6 +24,7 @@ from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_f
 from langbench.errors import LangbenchError
 from langbench.logic import ground_quantifiers
 from langbench.pddl.model import GOAL_REACHED, DomainModel
+from langbench.pipeline.splits import train_splits
 from langbench.planning.task import GoalTooLarge, to_dnf
 from langbench.world import Catalogue
 
@@ -104,7 +105,7 @@ def export_dataset(directory: Path, out: Path, catalogue: Catalogue, limit: int 
     file is written to a staging directory inside `out` first and moved into place only when all
     of them were written, so a failing export (bad shard, unwritable or full disk) leaves nothing.
     """
-    splits = split_directories(directory)
+    splits = split_directories(directory, first=train_splits())
     single = (directory / MANIFEST).is_file()
     model = DomainModel(catalogue)
     created = not out.exists()

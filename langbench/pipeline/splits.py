@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import enum
+import functools
 import re
 from pathlib import Path
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from langbench.errors import LangbenchError
 from langbench.resources import data_file
@@ -17,6 +18,20 @@ class CategorySet(str, enum.Enum):
     TRAINING = "training"
     HELDOUT = "heldout"
     ALL = "all"
+
+
+class SplitRole(str, enum.Enum):
+    """What a split is for: training an agent, or measuring one."""
+
+    TRAIN = "train"
+    EVALUATION = "evaluation"
+
+
+class Aggregate(str, enum.Enum):
+    """The paper's two groups of evaluation splits (Table 5); Total is the mean over both."""
+
+    PARAPHRASTIC_ROBUSTNESS = "paraphrastic_robustness"
+    BEHAVIOR_GENERALIZATION = "behavior_generalization"
 
 
 class InstructionPolicy(str, enum.Enum):
@@ -43,6 +58,16 @@ class SplitSpec(BaseModel):
     # (task type, weight) pairs, written as a mapping; a type's families share its weight equally.
     # None: every family alike. A tuple, not a dict, so that a spec stays hashable.
     mix: tuple[tuple[str, float], ...] | None = None
+    # How a split is reported, not how it is made: left out of the settings a run records, so
+    # they never bind a directory or change a shard.
+    role: SplitRole = Field(default=SplitRole.EVALUATION, exclude=True)
+    aggregate: Aggregate | None = Field(default=None, exclude=True)
+
+    @model_validator(mode="after")
+    def _train_counts_in_no_aggregate(self) -> "SplitSpec":
+        if self.role is SplitRole.TRAIN and self.aggregate is not None:
+            raise ValueError("a train split counts in no aggregate")
+        return self
 
     @field_validator("mix", mode="before")
     @classmethod
@@ -120,6 +145,28 @@ def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
             raise LangbenchError(f"splits.{name}: expected a mapping of fields", path) from None
         except ValidationError as exc:
             error = exc.errors()[0]
-            raise LangbenchError(f"splits.{name}.{'.'.join(map(str, error['loc']))}: {error['msg']}", path) from None
+            raise LangbenchError(f"{'.'.join(['splits', name, *map(str, error['loc'])])}: {error['msg']}", path) from None
     return splits
 
+
+
+@functools.cache
+def packaged_splits() -> dict[str, SplitSpec]:
+    """The packaged data/splits.yaml, read once: what evaluate, stats and validate know of split roles and order."""
+    return load_splits()
+
+
+def train_splits() -> tuple[str, ...]:
+    """The packaged splits whose role is train, in file order."""
+    return tuple(name for name, spec in packaged_splits().items() if spec.role is SplitRole.TRAIN)
+
+
+def split_order() -> tuple[str, ...]:
+    """Every packaged split in the order reports list them: the file's order."""
+    return tuple(packaged_splits())
+
+
+def aggregate_members() -> dict[Aggregate, tuple[str, ...]]:
+    """Each aggregate with the packaged splits that count in it, in file order."""
+    splits = packaged_splits()
+    return {aggregate: tuple(name for name, spec in splits.items() if spec.aggregate is aggregate) for aggregate in Aggregate}

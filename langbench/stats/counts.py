@@ -17,6 +17,7 @@ from typing import Any
 from langbench.episodes import ShardInfo, read_manifest
 from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import listed_shards
+from langbench.pipeline.splits import train_splits
 from langbench.stats.reader import EpisodeFacts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
 from langbench.templates import load_library
@@ -169,7 +170,7 @@ def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue
     receptacles = frozenset(catalogue.receptacles)
     counters: dict[str, SplitCounter] = {}
     library_types = {template.family: template.type for template in load_library()}
-    for split, path in split_directories(directory).items():
+    for split, path in split_directories(directory, first=train_splits()).items():
         manifest = read_manifest(path)
         family_types = {**library_types, **(manifest.mix.family_types if manifest.mix else {})}
         counter = counters[split] = SplitCounter(split, family_types=family_types)

@@ -4,20 +4,17 @@ from __future__ import annotations
 
 from typing import Any
 
+from langbench.pipeline.splits import split_order
+
 SHOWN = 8  # entries of a top list printed on one line
 MIX_SHOWN = 3  # task types named in the compact table's mix column
-# The order `langbench evaluate` reports splits in (tests tie it to env/evaluate.py's aggregates).
-ORDER = (
-    "train", "new_scenes",
-    "rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text",
-    "multiple_rearrangements", "novel_objects", "multiple_objects", "conditional_instructions",
-)
 COLUMNS = (("split", "<24"), ("episodes", ">8"), ("unique", ">8"), ("words", ">6"), ("tokens", ">6"), ("plan", ">5"), ("objects", ">7"))
 
 
 def ordered(splits: dict[str, Any]) -> list[str]:
-    """Split names in evaluate's order, any others after them alphabetically."""
-    return [name for name in ORDER if name in splits] + sorted(name for name in splits if name not in ORDER)
+    """Split names in data/splits.yaml's order (evaluate's too), any others after them alphabetically."""
+    order = split_order()
+    return [name for name in order if name in splits] + sorted(name for name in splits if name not in order)
 
 
 def _one_line(value: Any) -> str:

@@ -39,6 +39,9 @@ from langbench.errors import GoalError
 
 FIELD = re.compile(r"\{([a-z][a-z0-9_]*)(?::([a-z]+))?\}")
 FORMS = ("a", "plural")
+# The template dataset of the training families (a template's `dataset:`, not a split name): lint keeps
+# its rules and its phrasings apart from every other dataset's.
+TRAIN_DATASET = "train"
 
 
 def fail(field: tuple[str | int, ...], message: str) -> NoReturn:

@@ -8,9 +8,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode, read_manifest, read_shard
-from langbench.episodes.discovery import TRAIN, split_directories
+from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
+from langbench.pipeline.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
 from langbench.validate.provenance import PROVENANCE_CHECK, check_manifest, record_problem
@@ -66,6 +67,7 @@ def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationRep
 def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,
                     hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None", audit: ReleaseAudit) -> None:
     manifest = read_manifest(directory)
+    train = train_splits()  # the packaged role: train splits' episodes are the train side of hygiene
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
         raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
@@ -95,8 +97,8 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
                 if rederiver is not None and (again is None or slot in again):
                     _record(report, REDERIVE_CHECK, episode, lambda: rederiver.problem(episode))
                 if is_imported(episode):
-                    audit.observe(episode, train=split == TRAIN)
-                elif split == TRAIN:
+                    audit.observe(episode, train=split in train)
+                elif split in train:
                     hygiene.observe_train(episode)
                 else:
                     hygiene.observe_eval(episode)
@@ -117,7 +119,7 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
     directory without any manifest is a LangbenchError.
     """
     catalogue = catalogue or load_catalogue()
-    splits = split_directories(directory)
+    splits = split_directories(directory, first=train_splits())
     report = ValidationReport()
     hygiene = SplitHygiene(catalogue, report)
     audit = ReleaseAudit(catalogue, report)

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.env.evaluate import AGGREGATES, TOTAL, EpisodeOutcome, Evaluation, SplitResult, standard_error
+from langbench.env.evaluate import TOTAL, EpisodeOutcome, Evaluation, SplitResult, aggregates, standard_error
 from langbench.episodes import Episode
 from langbench.planning.solve import MAX_STEPS
 from tests.env.helpers import renamed_copy
@@ -28,7 +28,7 @@ def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episod
         "efficiency_se": pytest.approx(standard_error(efficiencies), abs=1e-4), "episodes": len(env_episodes),
         "format_errors": 0, "prompt_tokens": 0, "completion_tokens": 0, "gave_up": 0,
     }
-    assert report["aggregate"] == {name: None for name in (*AGGREGATES, TOTAL)}
+    assert report["aggregate"] == {name: None for name in (*aggregates(), TOTAL)}
 
 
 @pytest.mark.parametrize("agent", ["random", "explorer", "langbench.env.agents:RandomAgent"])

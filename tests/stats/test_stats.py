@@ -142,10 +142,10 @@ def test_shares_per_family_and_task_type_and_plan_mean_match_a_direct_computatio
 
 
 def test_plain_stats_is_one_table_in_evaluates_order_and_detail_has_the_blocks(small_train: Path, tmp_path: Path) -> None:
-    from langbench.env.evaluate import AGGREGATES, SEPARATE
-    from langbench.stats.summary import ORDER
+    from langbench.env.evaluate import aggregates, separate_splits
+    from langbench.pipeline.splits import split_order
 
-    assert ORDER == (*SEPARATE, *AGGREGATES["paraphrastic_robustness"], *AGGREGATES["behavior_generalization"])
+    assert split_order() == (*separate_splits(), *aggregates()["paraphrastic_robustness"], *aggregates()["behavior_generalization"])
     episodes = load_episodes(small_train)
     for split, part in (("novel_objects", episodes[:3]), ("train", episodes[3:6]), ("rephrasing", episodes[6:9]), ("mine", episodes[9:])):
         write_split(tmp_path / split, split, [e.model_copy(deep=True) for e in part])
