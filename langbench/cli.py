@@ -290,7 +290,7 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--index", type=click.IntRange(min=0), default=0, show_default=True, help="Episode number within the shard, from 0.")
 @click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True, help="PNG file to write.")
 @click.option("--view", type=click.Choice(["top", "ego"]), default="top", show_default=True,
-              help="top: plan with route and caption; ego: the robot's RGB view (pybullet TinyRenderer).")
+              help="top: plan with route and caption; ego: the robot's view, the env's RGB camera at 320x240.")
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")

@@ -1,4 +1,7 @@
-"""A 128x128 RGB view of a house from pybullet's TinyRenderer: what the robot sees where it stands.
+"""The one camera of a house: pybullet's TinyRenderer view of what the robot sees where it stands.
+
+The environment's RGB observation (128x128) and `langbench render --view ego` (320x240) are both
+this camera, in the palette of scenes/palette.py, so a rendered picture is what the agent sees.
 
 Receptacles are coloured boxes (containers a hollow shell with a door while closed), objects the
 catalogue primitives in their catalogue colour. Objects keep their settled pose until the agent
@@ -17,18 +20,11 @@ from typing import Protocol
 
 import numpy as np
 
+from langbench.scenes.geometry import ShapeLibrary
+from langbench.scenes.palette import DOOR, FLOOR, WHITE_GOODS, object_colour, receptacle_colour
 from langbench.scenes.physics import _c_stdout_silenced, pybullet
 from langbench.world import Catalogue
 
-_COLOURS = {
-    "black": (0.1, 0.1, 0.1), "blue": (0.15, 0.3, 0.85), "brown": (0.45, 0.3, 0.15), "green": (0.2, 0.65, 0.25),
-    "grey": (0.5, 0.5, 0.5), "orange": (1.0, 0.55, 0.1), "pink": (1.0, 0.6, 0.7), "purple": (0.5, 0.2, 0.6),
-    "red": (0.85, 0.1, 0.1), "silver": (0.75, 0.75, 0.8), "white": (0.95, 0.95, 0.95), "yellow": (0.95, 0.85, 0.15),
-    "multicoloured": (0.9, 0.4, 0.8),
-}
-_FURNITURE = {"black_table": (0.15, 0.15, 0.15), "brown_table": (0.5, 0.33, 0.18), "sofa": (0.35, 0.4, 0.6)}
-_WOOD = (0.75, 0.65, 0.5)
-_WHITE_GOODS = (0.85, 0.87, 0.9)
 _HIDDEN = (0.0, 0.0, -10.0)
 WALL = 0.03  # thickness of container panels
 
@@ -55,11 +51,16 @@ def _quaternion(yaw: float) -> tuple[float, float, float, float]:
 
 
 class HouseCamera:
-    """One pybullet DIRECT client holding visual-only bodies of the current episode's house."""
+    """One pybullet DIRECT client holding visual-only bodies of the current episode's house.
 
-    def __init__(self, catalogue: Catalogue, size: int = 128) -> None:
+    `size` is a square side or (width, height); `shapes`, when given, draws each object as its
+    mesh (real meshes, `--meshes`) instead of its catalogue primitive.
+    """
+
+    def __init__(self, catalogue: Catalogue, size: int | tuple[int, int] = 128, shapes: ShapeLibrary | None = None) -> None:
         self.catalogue = catalogue
-        self.size = size
+        self.width, self.height = (size, size) if isinstance(size, int) else size
+        self.shapes = shapes
         with _c_stdout_silenced():
             self.client = pybullet.connect(pybullet.DIRECT)
         self._bodies: dict[str, int] = {}
@@ -71,7 +72,7 @@ class HouseCamera:
         self._receptacles: dict[str, ReceptacleLike] = {}
         self._slots: dict[str, int] = {}
         self._rest: dict[str, float] = {}
-        self._projection = pybullet.computeProjectionMatrixFOV(70.0, 1.0, 0.05, 20.0)
+        self._projection = pybullet.computeProjectionMatrixFOV(70.0, self.width / self.height, 0.05, 20.0)
 
     def close(self) -> None:
         pybullet.disconnect(self.client)
@@ -97,11 +98,11 @@ class HouseCamera:
             self._rest[obj.receptacle] = min(bottom, self._rest.get(obj.receptacle, bottom))
         for r in receptacles:
             self._rest.setdefault(r.name, r.size[2] * (0.5 if r.kind == "container" else 1.0))
-        self._box((8.0, 8.0, 0.01), (0.6, 0.55, 0.5), (3.5, 3.0, -0.01), 0.0)
+        self._box((8.0, 8.0, 0.01), FLOOR, (3.5, 3.0, -0.01), 0.0)
         for r in receptacles:
             sx, sy, sz = r.size
             if r.kind != "container":
-                self._box((sx / 2, sy / 2, sz / 2), _FURNITURE.get(r.name, _WOOD), self._local(r, 0, 0, sz / 2), r.yaw)
+                self._box((sx / 2, sy / 2, sz / 2), receptacle_colour(r.name, False), self._local(r, 0, 0, sz / 2), r.yaw)
                 continue
             shelf = min(self._rest[r.name], sz - 2 * WALL)
             for half, centre in (
@@ -111,10 +112,10 @@ class HouseCamera:
                 ((sx / 2, sy / 2, WALL), (0.0, 0.0, sz - WALL)),
                 ((sx / 2, sy / 2, WALL), (0.0, 0.0, shelf - WALL)),
             ):
-                self._box(half, _WHITE_GOODS, self._local(r, *centre), r.yaw)
+                self._box(half, WHITE_GOODS, self._local(r, *centre), r.yaw)
             pose = (self._local(r, 0.0, sy / 2 - WALL, sz / 2), _quaternion(r.yaw))
             self._door_pose[r.name] = pose
-            self._doors[r.name] = self._box((sx / 2, WALL, sz / 2), (0.7, 0.72, 0.75), pose[0], r.yaw)
+            self._doors[r.name] = self._box((sx / 2, WALL, sz / 2), DOOR, pose[0], r.yaw)
             if r.name in self._opened:
                 self._move(self._doors[r.name], _HIDDEN, (0.0, 0.0, 0.0, 1.0))
         for obj in objects:
@@ -124,9 +125,13 @@ class HouseCamera:
 
     def _object(self, obj: ObjectLike) -> int:
         spec = self.catalogue.categories[obj.category]
-        rgba = (*_COLOURS.get(spec.colour, (0.5, 0.5, 0.5)), 1.0)
+        rgba = (*object_colour(spec.colour), 1.0)
         sx, sy, sz = spec.size
-        if spec.shape == "sphere":
+        if self.shapes is not None:
+            mesh = self.shapes.shape(obj.category).mesh
+            shape = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.faces.reshape(-1).tolist(),
+                                               rgbaColor=rgba, physicsClientId=self.client)
+        elif spec.shape == "sphere":
             shape = pybullet.createVisualShape(pybullet.GEOM_SPHERE, radius=min(spec.size) / 2, rgbaColor=rgba, physicsClientId=self.client)
         elif spec.shape == "cylinder":
             shape = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=min(sx, sy) / 2, length=sz, rgbaColor=rgba, physicsClientId=self.client)
@@ -167,10 +172,10 @@ class HouseCamera:
         self._opened = set(opened)
         view = pybullet.computeViewMatrix(*self._viewpoint(location), (0.0, 0.0, 1.0))
         _, _, rgba, _, _ = pybullet.getCameraImage(
-            self.size, self.size, view, self._projection, renderer=pybullet.ER_TINY_RENDERER,
+            self.width, self.height, view, self._projection, renderer=pybullet.ER_TINY_RENDERER,
             shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK, physicsClientId=self.client
         )
-        return np.asarray(rgba, dtype=np.uint8).reshape(self.size, self.size, 4)[:, :, :3].copy()
+        return np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3].copy()
 
     def _viewpoint(self, location: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         receptacle = self._receptacles.get(location)

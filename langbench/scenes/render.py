@@ -1,7 +1,9 @@
-"""Pictures of an episode: a top-down plan (matplotlib) and the robot's RGB view (pybullet TinyRenderer).
+"""Pictures of an episode: a top-down plan (matplotlib) and the robot's RGB view (the env's camera).
 
-Both draw the house from its seeded plan (walls, furniture parts) and the objects at their stored,
-settled poses, so a picture shows exactly what the episode file says.
+The plan draws the house from its seeded plan (walls, furniture parts) and the objects at their
+stored, settled poses. The ego view is scenes/camera.py's HouseCamera, the very camera of the
+environment's RGB observation, so it shows what an agent standing there sees. Both use the one
+palette of scenes/palette.py.
 """
 
 from __future__ import annotations
@@ -15,29 +17,20 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from langbench.domain import START
 from langbench.errors import LangbenchError
 from langbench.logic import from_json
 from langbench.logic.expr import atoms
 from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
 from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, house_set
-from langbench.scenes.physics import _c_stdout_silenced, pybullet
+from langbench.scenes.camera import HouseCamera
+from langbench.scenes.palette import object_colour, receptacle_colour
 from langbench.world import Catalogue
 
 if TYPE_CHECKING:
     from langbench.episodes import Episode
 
-EGO_SIZE = (320, 240)
-EYE_HEIGHT = 1.25  # metres: the robot's head camera
-WALL_HEIGHT = 1.0  # walls drawn low enough that the ego view is never boxed in by them
-COLOURS = {
-    "black": (0.1, 0.1, 0.1), "blue": (0.15, 0.3, 0.85), "brown": (0.5, 0.32, 0.15), "green": (0.2, 0.65, 0.25),
-    "grey": (0.5, 0.5, 0.5), "orange": (1.0, 0.55, 0.1), "pink": (1.0, 0.6, 0.7), "purple": (0.5, 0.2, 0.6),
-    "red": (0.85, 0.1, 0.1), "silver": (0.75, 0.75, 0.8), "white": (0.96, 0.96, 0.96), "yellow": (0.95, 0.85, 0.15),
-    "multicoloured": (0.9, 0.4, 0.8),
-}
-FURNITURE = {"black_table": (0.2, 0.2, 0.22), "brown_table": (0.55, 0.36, 0.2), "sofa": (0.35, 0.42, 0.62),
-             "fridge": (0.86, 0.88, 0.9), "chair": (0.6, 0.45, 0.3), "tv_stand": (0.4, 0.4, 0.45)}
-CABINET = (0.78, 0.7, 0.56)
+EGO_SIZE = (320, 240)  # width, height of `render --view ego`
 ROUTE = (0.85, 0.1, 0.45)
 MARK = (0.0, 0.55, 0.95)  # the ring around objects the instruction is about
 LABEL_POINTS = 8
@@ -69,19 +62,6 @@ def route(episode: "Episode", house: House) -> list[tuple[float, float, str]]:
             ax, ay, _ = house.receptacles[step[4:-1]].approach()
             stops.append((ax, ay, step[4:-1]))
     return stops
-
-
-def robot_pose(episode: "Episode", house: House, at: str | None) -> tuple[float, float, float]:
-    """(x, y, heading): at a receptacle's approach spot facing it, or at the start facing the first destination."""
-    if at is not None:
-        if at not in house.receptacles:
-            raise LangbenchError(f"--at: {at!r} is not a receptacle of {house.house_id}; known: {', '.join(sorted(house.receptacles))}")
-        return house.receptacles[at].approach()
-    x, y, heading = house.start_pose()
-    stops = route(episode, house)
-    if len(stops) > 1:
-        heading = math.atan2(stops[1][1] - y, stops[1][0] - x)
-    return x, y, heading
 
 
 def _object_yaw(orientation: tuple[float, float, float, float]) -> float:
@@ -169,7 +149,7 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
                            facecolor=(0.95, 0.93, 0.88), edgecolor="black", linewidth=4))
     opened = {r.name for r in episode.receptacles if r.opened}
     for name, placement in house.receptacles.items():
-        colour = FURNITURE.get(name, CABINET)
+        colour = receptacle_colour(name, catalogue.receptacles[name].opens)
         for part in sorted(placement.design.parts, key=lambda p: p.centre[2] + p.half[2]):
             centre = placement.to_world(part.centre[0], part.centre[1])
             axes.add_patch(Polygon(_rectangle(*centre, part.half[0], part.half[1], placement.yaw), closed=True,
@@ -180,7 +160,7 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
                   fontweight="bold" if name in episode.binding.values() else "normal")
     for obj in episode.objects:
         half = shapes.shape(obj.category).half
-        colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
+        colour = object_colour(catalogue.categories[obj.category].colour)
         axes.add_patch(Polygon(_rectangle(obj.position[0], obj.position[1], half[0], half[1], _object_yaw(obj.orientation)),
                                closed=True, facecolor=colour, edgecolor="black", linewidth=0.4, zorder=3))
     about = instruction_objects(episode, catalogue)
@@ -207,61 +187,30 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
     pyplot.close(figure)
 
 
-def _visual_boxes(client: int, boxes: list[tuple[tuple[float, float, float], tuple[float, float, float], float]],
-                  colour: tuple[float, float, float]) -> None:
-    """Static visual-only boxes (centre, half extents, yaw) in one colour, 16 to a body (pybullet's array limit)."""
-    for start in range(0, len(boxes), 16):
-        chunk = boxes[start:start + 16]
-        shape = pybullet.createVisualShapeArray(
-            [pybullet.GEOM_BOX] * len(chunk), halfExtents=[b[1] for b in chunk], visualFramePositions=[b[0] for b in chunk],
-            visualFrameOrientations=[(0.0, 0.0, math.sin(b[2] / 2), math.cos(b[2] / 2)) for b in chunk],
-            rgbaColors=[(*colour, 1.0)] * len(chunk), physicsClientId=client,
-        )
-        pybullet.createMultiBody(0, -1, shape, physicsClientId=client)
+def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, size: tuple[int, int] = EGO_SIZE,
+               shapes: ShapeLibrary | None = None) -> np.ndarray:
+    """The environment camera's view (height x width x 3) of the episode's start state, from `at` or the start pose.
+
+    The same pixels as the env's RGB observation of that state at that size; `shapes` draws real meshes.
+    """
+    names = [r.name for r in episode.receptacles]
+    if at is not None and at not in names:
+        raise LangbenchError(f"--at: {at!r} is not a receptacle of {episode.house_id}; known: {', '.join(sorted(names))}")
+    camera = HouseCamera(catalogue, size, shapes)
+    try:
+        camera.load(episode.receptacles, episode.objects)
+        where: dict[str, str | None] = {obj.id: obj.receptacle for obj in episode.objects}
+        opened = {r.name for r in episode.receptacles if r.opened}
+        return camera.render(START if at is None else at, where, opened)
+    finally:
+        camera.close()
 
 
-def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary, at: str | None = None) -> None:
-    """The robot's RGB view from its head camera, drawn by pybullet's TinyRenderer."""
+def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary | None, at: str | None = None) -> None:
+    """The robot's RGB view as a PNG: the env's camera at EGO_SIZE."""
     from matplotlib import image
 
-    house = episode_house(episode, catalogue)
-    with _c_stdout_silenced():
-        client = pybullet.connect(pybullet.DIRECT)
-    try:
-        w, d = house.width, house.depth
-        _visual_boxes(client, [((w / 2, d / 2, -0.01), (w / 2, d / 2, 0.01), 0.0)], (0.62, 0.56, 0.48))
-        _visual_boxes(client, [((w / 2, -0.05, WALL_HEIGHT / 2), (w / 2 + 0.1, 0.05, WALL_HEIGHT / 2), 0.0),
-                               ((w / 2, d + 0.05, WALL_HEIGHT / 2), (w / 2 + 0.1, 0.05, WALL_HEIGHT / 2), 0.0),
-                               ((-0.05, d / 2, WALL_HEIGHT / 2), (0.05, d / 2, WALL_HEIGHT / 2), 0.0),
-                               ((w + 0.05, d / 2, WALL_HEIGHT / 2), (0.05, d / 2, WALL_HEIGHT / 2), 0.0)], (0.9, 0.9, 0.86))
-        closed = {r.name for r in episode.receptacles if r.kind == "container" and not r.opened}
-        for name, placement in house.receptacles.items():
-            parts = list(placement.design.parts)
-            if name in closed and placement.design.door is not None:
-                parts.append(placement.design.door)
-            _visual_boxes(client, [((*placement.to_world(p.centre[0], p.centre[1]), p.centre[2]), p.half, placement.yaw) for p in parts],
-                          FURNITURE.get(name, CABINET))
-        for obj in episode.objects:
-            mesh = shapes.shape(obj.category).mesh
-            colour = COLOURS.get(catalogue.categories[obj.category].colour, (0.5, 0.5, 0.5))
-            shape = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.faces.reshape(-1).tolist(),
-                                               rgbaColor=(*colour, 1.0), physicsClientId=client)
-            pybullet.createMultiBody(0, -1, shape, basePosition=obj.position, baseOrientation=obj.orientation, physicsClientId=client)
-        x, y, heading = robot_pose(episode, house, at)
-        target = (x + math.cos(heading), y + math.sin(heading), EYE_HEIGHT - 0.45)
-        if at is not None:  # standing at a receptacle the robot looks at the middle of its support regions
-            placement = house.receptacles[at]
-            regions = placement.regions
-            target = (placement.x, placement.y, sum(r.z for r in regions) / len(regions))
-        view = pybullet.computeViewMatrix((x, y, EYE_HEIGHT), target, (0.0, 0.0, 1.0), physicsClientId=client)
-        width, height = EGO_SIZE
-        projection = pybullet.computeProjectionMatrixFOV(75.0, width / height, 0.05, 20.0, physicsClientId=client)
-        _, _, rgba, _, _ = pybullet.getCameraImage(width, height, view, projection, renderer=pybullet.ER_TINY_RENDERER,
-                                                   physicsClientId=client)
-        pixels = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-    finally:
-        pybullet.disconnect(client)
-    image.imsave(out, pixels)
+    image.imsave(out, ego_pixels(episode, catalogue, at, EGO_SIZE, shapes))
 
 
 def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None,
@@ -272,12 +221,13 @@ def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: Vi
     if not out.parent.is_dir():
         raise LangbenchError("--out: directory does not exist", out.parent)
     shapes = ShapeLibrary(catalogue, mesh_dir)
+    ego_shapes = shapes if mesh_dir is not None else None  # without real meshes, the env's own primitives
     temporary = out.with_name(f".{out.stem}.tmp-{os.getpid()}{out.suffix}")
     try:
         if view is View.TOP:
             render_top(episode, catalogue, temporary, shapes)
         else:
-            render_ego(episode, catalogue, temporary, shapes, at)
+            render_ego(episode, catalogue, temporary, ego_shapes, at)
         os.replace(temporary, out)
     except OSError as exc:
         raise LangbenchError(f"cannot write the picture ({exc.strerror})", out) from None
