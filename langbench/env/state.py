@@ -2,9 +2,10 @@
 
 `apply_skill` rebuilds a frozenset per step; here each receptacle keeps its objects by category
 in id order, so pick(category) is a dict lookup. The fact set is updated in place alongside, so
-the goal is still checked by `logic.holds` on facts. tests/env/test_state.py replays random
-action sequences through both and requires the same validity and the same facts at every step:
-there is one semantics, this is only its fast path.
+the goal is still checked by `logic.holds` on facts. A fast path, kept for speed:
+tests/env/test_state.py replays random action sequences through both, and
+tests/domain/test_fast_paths.py random states and skills (hypothesis); both require the same
+validity and the same facts at every step. There is one semantics, this is only its fast path.
 """
 
 from __future__ import annotations

@@ -6,6 +6,8 @@ is a skill sequence the environment executes as found. Only relevant objects are
 (planning/task.py explains why the rest cannot matter). Two receptacles that no goal literal
 names, that hold no tracked object and are alike (both surfaces, or containers in the same
 state) lead to states that differ only by renaming them, so one nav stands for both.
+`SkillTask.successors` is a fast path of `domain.apply_skill` on compact states, kept for speed;
+tests/domain/test_fast_paths.py checks it against the reference on random states (hypothesis).
 """
 
 from __future__ import annotations

@@ -1,0 +1,106 @@
+"""The fast paths agree with the one reference, `domain.apply_skill`, on random states and skills.
+
+Two layers re-implement the skills for speed: the environment's indexed SkillState (env/state.py)
+and the search's compact states (planning/search.py). Hypothesis draws scenes, consistent states
+(robot anywhere, hand empty or full, doors open or shut) and skills, the absent ones included.
+"""
+
+from __future__ import annotations
+
+from hypothesis import given, settings, strategies as st
+
+from langbench.domain import HAND_EMPTY, START, SceneSymbols, apply_skill
+from langbench.env.actions import parse_action
+from langbench.env.state import SkillState
+from langbench.logic import Fact
+from langbench.planning.clauses import HELD, NOWHERE, State
+from langbench.planning.search import SkillTask
+
+CATEGORIES = ("apple", "cup", "ball")
+
+
+@st.composite
+def scenes(draw: st.DrawFn) -> tuple[frozenset[Fact], SceneSymbols]:
+    """A scene and a consistent state of it: every object rests somewhere or is the one held."""
+    surfaces = [f"table_{i}" for i in range(draw(st.integers(1, 3)))]
+    containers = [f"fridge_{i}" for i in range(draw(st.integers(0, 2)))]
+    receptacles = tuple(draw(st.permutations(surfaces + containers)))
+    categories = draw(st.lists(st.sampled_from(CATEGORIES), max_size=5))
+    objects = {f"{category}_{i}": category for i, category in enumerate(categories)}
+    held = draw(st.sampled_from([None, *objects]))
+    facts: set[Fact] = {("robot_at", draw(st.sampled_from([START, *receptacles])))}
+    facts.add(HAND_EMPTY if held is None else ("holding", held))
+    for container in containers:
+        facts.add(("opened" if draw(st.booleans()) else "closed", container))
+    for obj in objects:
+        if obj != held:
+            where = draw(st.sampled_from(receptacles))
+            facts.add(("inside" if where in containers else "on_top", obj, where))
+    return frozenset(facts), SceneSymbols(objects, frozenset(containers), receptacles)
+
+
+def skills(symbols: SceneSymbols) -> st.SearchStrategy[str]:
+    places = [*symbols.receptacles, "ghost"]
+    return st.one_of(
+        st.builds("nav({})".format, st.sampled_from(places)),
+        st.builds("pick({})".format, st.sampled_from([*CATEGORIES, "lego"])),
+        st.builds("place({})".format, st.sampled_from(places)),
+        st.builds("open({})".format, st.sampled_from(places)),
+        st.builds("close({})".format, st.sampled_from(places)),
+    )
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_the_env_state_follows_apply_skill(data: st.DataObject) -> None:
+    facts, symbols = data.draw(scenes())
+    state = SkillState(facts, symbols)
+    for skill in data.draw(st.lists(skills(symbols), min_size=1, max_size=6)):
+        expected = apply_skill(facts, skill, symbols)
+        failure = state.apply(parse_action(0, skill))
+        assert (failure is None) == (expected is not None), (skill, failure)
+        facts = expected if expected is not None else facts
+        assert frozenset(state.facts) == facts, skill
+
+
+def _facts_of(task: SkillTask, state: State, symbols: SceneSymbols) -> frozenset[Fact]:
+    """The fact state a compact state stands for (every object tracked)."""
+    robot, held, opened, positions = state
+    layout = task.layout
+    facts: set[Fact] = {("robot_at", START if robot == layout.start else layout.receptacles[robot])}
+    facts.add(HAND_EMPTY if held == NOWHERE else ("holding", task.objects[held]))
+    for index, name in enumerate(layout.receptacles):
+        bit = layout.container_bit[index]
+        if bit:
+            facts.add(("opened" if opened & bit else "closed", name))
+    for obj, place in zip(task.objects, positions):
+        if place != HELD:
+            name = layout.receptacles[place]
+            facts.add(("inside" if name in symbols.containers else "on_top", obj, name))
+    return frozenset(facts)
+
+
+@settings(max_examples=300, deadline=None)
+@given(scenes())
+def test_the_search_successors_are_apply_skill(scene: tuple[frozenset[Fact], SceneSymbols]) -> None:
+    """Each successor is apply_skill's state; each skill that changes the state is a successor, or a nav pruned as alike."""
+    facts, symbols = scene
+    task = SkillTask.build([], facts, symbols, list(symbols.object_category))
+    assert _facts_of(task, task.start, symbols) == facts
+    successors = dict(task.successors(task.start))
+    for skill, state in successors.items():
+        assert apply_skill(facts, skill, symbols) == _facts_of(task, state, symbols), skill
+    everything = [f"{verb}({r})" for r in symbols.receptacles for verb in ("nav", "place", "open", "close")]
+    everything += [f"pick({c})" for c in CATEGORIES]
+    layout = task.layout
+    robot, _, opened, positions = task.start
+    listed_kinds = {(layout.container_bit[layout.index(s[4:-1])], bool(opened & layout.container_bit[layout.index(s[4:-1])]))
+                    for s in successors if s.startswith("nav(")}
+    for skill in everything:
+        after = apply_skill(facts, skill, symbols)
+        if after is None or after == facts or skill in successors:
+            continue
+        assert skill.startswith("nav("), skill  # only navs are pruned, and only to a receptacle like one listed
+        target = layout.index(skill[4:-1])
+        bit = layout.container_bit[target]
+        assert target not in positions and target not in task.named and (bit, bool(opened & bit)) in listed_kinds, skill
