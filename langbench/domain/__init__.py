@@ -1,15 +1,16 @@
 """The household domain, defined once: the facts of a state, the predicates and their kinds, the skills.
 
-facts.py reads states; predicates.py is the predicate table; skills.py is the reference
-`apply_skill` and the fixed action space. Every layer that means "what a skill does" imports it.
+facts.py reads states; predicates.py is the predicate table; scene.py names a scene's entities and
+what its start must hold; skills.py is the reference `apply_skill` and the fixed action space. Every layer that means "what a skill does" imports it.
 """
 
 from langbench.domain.facts import HAND_EMPTY, START, fact_text, held_object, robot_location, text_fact
 from langbench.domain.predicates import LOCATION, PREDICATES, argument_kinds
-from langbench.domain.skills import STOP, SceneSymbols, accessible_objects, action_space_names, apply_skill, parse_skill
+from langbench.domain.scene import ObjectRequest, SceneSymbols
+from langbench.domain.skills import STOP, accessible_objects, action_space_names, apply_skill, parse_skill
 
 __all__ = [
-    "HAND_EMPTY", "LOCATION", "PREDICATES", "START", "STOP", "SceneSymbols", "accessible_objects",
+    "HAND_EMPTY", "LOCATION", "ObjectRequest", "PREDICATES", "START", "STOP", "SceneSymbols", "accessible_objects",
     "action_space_names", "apply_skill", "argument_kinds", "fact_text", "held_object", "parse_skill",
     "robot_location", "text_fact",
 ]

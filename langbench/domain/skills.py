@@ -11,25 +11,15 @@ in their docstrings and are tested against `apply_skill` on random states and sk
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
-from dataclasses import dataclass
 
 from langbench.domain.facts import HAND_EMPTY, START, held_object, robot_location
+from langbench.domain.scene import SceneSymbols
 from langbench.logic import Fact
 from langbench.world import Catalogue
 
 STOP = "STOP"  # the agent's explicit end of an episode (required by the harder variant)
 
 _SKILL = re.compile(r"^(nav|pick|place|open|close)\(([a-z0-9_]+)\)$")
-
-
-@dataclass(frozen=True, slots=True)
-class SceneSymbols:
-    """The entities of one episode: what each object is and what kind each receptacle is."""
-
-    object_category: Mapping[str, str]  # object id -> category
-    containers: frozenset[str]  # receptacles that open and hold objects inside
-    receptacles: tuple[str, ...]
 
 
 def parse_skill(skill: str) -> tuple[str, str]:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from langbench.domain import ObjectRequest
 from langbench.errors import Rejection
 from langbench.grounding.house_view import GroundingContext
 from langbench.grounding.referring import describe
@@ -18,7 +19,7 @@ from langbench.templates import Refer, Template
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE
 
-__all__ = ["GroundedTask", "GroundingContext", "ObjectRequest", "RejectReason", "candidates", "ground_template"]
+__all__ = ["GroundedTask", "GroundingContext", "RejectReason", "candidates", "ground_template"]
 
 
 class RejectReason(str, enum.Enum):
@@ -28,15 +29,6 @@ class RejectReason(str, enum.Enum):
     NOT_IN_HOUSE = "chosen_receptacle_not_in_house"
     NO_NEIGHBOUR = "receptacle_has_no_neighbour"
     NO_DESCRIPTION = "no_unambiguous_description"
-
-
-@dataclass(frozen=True, slots=True)
-class ObjectRequest:
-    """Instances of `category` the scene must hold, on or in `receptacle` (None: anywhere)."""
-
-    category: str
-    receptacle: str | None
-    count: int = 1
 
 
 @dataclass(frozen=True, slots=True)

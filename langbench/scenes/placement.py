@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from langbench.errors import Rejection
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.geometry import ShapeLibrary, yaw_quaternion
 from langbench.scenes.house import House, ReceptaclePlacement

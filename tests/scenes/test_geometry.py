@@ -9,7 +9,7 @@ import pytest
 import trimesh
 
 from langbench.errors import CatalogueError
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes import House, sample_scene
 from langbench.scenes.furniture import design
 from langbench.scenes.geometry import CollisionKind, ShapeLibrary

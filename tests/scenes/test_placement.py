@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from langbench.errors import Rejection
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes import House, PlacedScene, SceneReject, sample_scene
 from langbench.scenes.geometry import quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
