@@ -150,3 +150,15 @@ def test_a_train_family_that_quantifies_over_all_instances_is_reported(tmp_path:
     assert len(found) == 3
     assert any("forall" in f for f in found) and any("every instance" in f for f in found) and any("one instance" in f for f in found)
     assert findings_of(library(tmp_path, {"a.yaml": good("multiple_objects", family="ev").replace("(exists", "(forall")})) == []
+
+
+def test_goal_predicates_are_the_domains_table(tmp_path: Path) -> None:
+    """hand_empty is a predicate; on_top takes a surface, as the skills and the PDDL model say; robot_at a receptacle."""
+    fine = good().replace('goal: "(exists (?x - {object}) (on_top ?x {target}))"',
+                          'goal: "(and (exists (?x - {object}) (on_top ?x {target})) (hand_empty) (robot_at {target}))"')
+    (tmp_path / "fine").mkdir()
+    (tmp_path / "wrong").mkdir()
+    assert findings_of(library(tmp_path / "fine", {"a.yaml": fine})) == []
+    wrong = good().replace("target: {type: surface}", "target: {type: container}")
+    found = findings_of(library(tmp_path / "wrong", {"a.yaml": wrong}))
+    assert any("on_top: '{target}' is a container, expected a surface" in f for f in found), found
