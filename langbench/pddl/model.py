@@ -1,5 +1,7 @@
 """The household domain as a unified-planning model: types from the catalogue, the skills as actions.
 
+Its fluents are the predicate table of `langbench.domain.predicates`, with the same argument kinds.
+
 Concepts across layers: a catalogue category is a PDDL type under its group under
 pickable_object; a receptacle is a surface or a container under receptacle, itself under
 location (the robot's start pose is the one location that is no receptacle). The actions are
