@@ -16,8 +16,8 @@ CONTAINER = ReceptacleKind.CONTAINER.value
 
 # predicate -> (parameter name, parameter kind), in argument order
 PREDICATES: dict[str, tuple[tuple[str, str], ...]] = {
-    "on_top": (("o", PICKABLE), ("r", SURFACE)),
-    "inside": (("o", PICKABLE), ("r", CONTAINER)),
+    "on_top": (("o", PICKABLE), ("s", SURFACE)),
+    "inside": (("o", PICKABLE), ("c", CONTAINER)),
     "holding": (("o", PICKABLE),),
     "hand_empty": (),
     "robot_at": (("l", LOCATION),),

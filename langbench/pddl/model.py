@@ -98,11 +98,12 @@ class DomainModel:
         effect(nav, "robot_at", (target,), True)
         result = [nav]
         for suffix, where, kind in (("", "on_top", surface), ("_inside", "inside", container)):
-            pick = InstantaneousAction("pick" + suffix, _env=self.env, o=t[PICKABLE], r=kind)
+            params = {"o": t[PICKABLE], PREDICATES[where][1][0]: kind}  # named as the predicate names them
+            pick = InstantaneousAction("pick" + suffix, _env=self.env, **params)
             obj, at = pick.parameters
             for condition in (f["robot_at"](at), f[where](obj, at), f["hand_empty"]()):
                 pick.add_precondition(condition)
-            place = InstantaneousAction("place" + suffix, _env=self.env, o=t[PICKABLE], r=kind)
+            place = InstantaneousAction("place" + suffix, _env=self.env, **params)
             held, to = place.parameters
             place.add_precondition(f["robot_at"](to))
             place.add_precondition(f["holding"](held))
