@@ -24,7 +24,7 @@ from collections.abc import Callable
 import numpy as np
 
 from langbench.errors import Rejection
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes import House, house_set
 from langbench.scenes.geometry import yaw_quaternion
 from langbench.scenes.house import HOUSE_SETS

@@ -278,7 +278,7 @@ template_dir = click.option("--dir", "directory", type=click.Path(path_type=Path
 def templates_lint(directory: Path | None) -> None:
     """Report every template problem as file:line: message; exits 1 when there is any."""
     from langbench.pipeline.splits import load_splits
-    from langbench.templates.lint import lint_library
+    from langbench.grounding.lint import lint_library
 
     splits = {name: (spec.datasets, spec.categories.value) for name, spec in load_splits().items()}
     findings = lint_library(directory, split_categories=splits)
@@ -297,7 +297,7 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
     """Count families and phrasings per split and the distinct instructions the train families can produce."""
     from langbench.pipeline.splits import load_splits
     from langbench.templates import load_library
-    from langbench.templates.space import library_counts
+    from langbench.grounding.space import library_counts
     from langbench.world import load_catalogue
 
     splits = {name: spec.datasets for name, spec in load_splits().items()}
@@ -316,7 +316,7 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--index", type=click.IntRange(min=0), default=0, show_default=True, help="Episode number within the shard, from 0.")
 @click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True, help="PNG file to write.")
 @click.option("--view", type=click.Choice(["top", "ego"]), default="top", show_default=True,
-              help="top: plan with route and caption; ego: the robot's RGB view (pybullet TinyRenderer).")
+              help="top: plan with route and caption; ego: the robot's view, the env's RGB camera at 320x240.")
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")

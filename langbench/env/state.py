@@ -1,19 +1,20 @@
-"""An indexed, mutable copy of the skill semantics of `planning.skills`, fast enough for RL.
+"""An indexed, mutable copy of the skill semantics of `domain.skills`, fast enough for RL.
 
 `apply_skill` rebuilds a frozenset per step; here each receptacle keeps its objects by category
 in id order, so pick(category) is a dict lookup. The fact set is updated in place alongside, so
-the goal is still checked by `logic.holds` on facts. tests/env/test_state.py replays random
-action sequences through both and requires the same validity and the same facts at every step:
-there is one semantics, this is only its fast path.
+the goal is still checked by `logic.holds` on facts. A fast path, kept for speed:
+tests/env/test_state.py replays random action sequences through both, and
+tests/domain/test_fast_paths.py random states and skills (hypothesis); both require the same
+validity and the same facts at every step. There is one semantics, this is only its fast path.
 """
 
 from __future__ import annotations
 
 import enum
 
+from langbench.domain import HAND_EMPTY, START, SceneSymbols, held_object, robot_location
 from langbench.env.actions import Action, SkillKind
 from langbench.logic import Fact
-from langbench.planning.skills import HAND_EMPTY, START, SceneSymbols, held_object, robot_location
 
 
 class Failure(enum.Enum):

@@ -24,7 +24,7 @@ from langbench.episodes import Episode
 from langbench.episodes.schema import SCHEMA_VERSION
 from langbench.errors import ShardError
 from langbench.logic import And, Atom, Exists, Expr, ForAll, Not, Or, from_json, to_json
-from langbench.planning.skills import parse_skill
+from langbench.domain import parse_skill
 
 
 class GoalOp(str, Enum):

@@ -17,14 +17,15 @@ from pathlib import Path
 
 from langbench import __version__
 from langbench.episodes import read_manifest, read_shard
+from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import atomic_write, sha256_file
 from langbench.errors import ShardError
 from langbench.export.card import CARD_FILE, LICENSE_URLS, ExportedSplit, ExportMetadata, card_text, read_card
 from langbench.export.croissant import CROISSANT_FILE, check_croissant, croissant_metadata
 from langbench.export.parquet import write_parquet
+from langbench.pipeline.splits import train_splits
 from langbench.stats import dataset_stats
 from langbench.stats.summary import summary_lines
-from langbench.validate.layout import split_directories
 
 DESCRIPTION = (
     "Language Rearrangement episodes: an English instruction, a house of receptacles with objects settled by "
@@ -92,7 +93,7 @@ def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str |
             date.fromisoformat(date_published)
         except ValueError:
             raise ShardError(f"--date: {date_published!r} is not a YYYY-MM-DD date") from None
-    splits = split_directories(source)
+    splits = split_directories(source, first=train_splits())
     action_spaces = {tuple(read_manifest(path).action_space) for path in splits.values()}
     if len(action_spaces) != 1:
         raise ShardError("the splits disagree on the action space; export them one at a time", source)

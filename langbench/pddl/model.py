@@ -1,5 +1,7 @@
 """The household domain as a unified-planning model: types from the catalogue, the skills as actions.
 
+Its fluents are the predicate table of `langbench.domain.predicates`, with the same argument kinds.
+
 Concepts across layers: a catalogue category is a PDDL type under its group under
 pickable_object; a receptacle is a surface or a container under receptacle, itself under
 location (the robot's start pose is the one location that is no receptacle). The actions are
@@ -22,27 +24,14 @@ from unified_planning.environment import Environment
 from unified_planning.model import Fluent, FNode, InstantaneousAction, Object, Parameter, Problem
 from unified_planning.model.types import Type
 
+from langbench.domain import LOCATION, PREDICATES, START
 from langbench.logic import Fact
-from langbench.planning.skills import START
 from langbench.planning.task import Literal
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE, ReceptacleKind
 
-LOCATION = "location"
 GOAL_REACHED = "goal_reached"
 COMPLEMENT = "not_"
-
-# predicate -> (parameter name, parameter type), in argument order
-SIGNATURES: dict[str, tuple[tuple[str, str], ...]] = {
-    "on_top": (("o", PICKABLE), ("r", RECEPTACLE)),
-    "inside": (("o", PICKABLE), ("r", RECEPTACLE)),
-    "holding": (("o", PICKABLE),),
-    "hand_empty": (),
-    "robot_at": (("l", LOCATION),),
-    "opened": (("c", ReceptacleKind.CONTAINER.value),),
-    "closed": (("c", ReceptacleKind.CONTAINER.value),),
-}
-
 
 class ClosedWorldProblem(Problem):
     """A problem whose fluents all default to false and whose start facts are all set true.
@@ -81,14 +70,14 @@ class DomainModel:
         self.types = types
         self.fluents = {
             name: Fluent(name, None, self._params(signature, types), self.env)
-            for name, signature in SIGNATURES.items()
+            for name, signature in PREDICATES.items()
         }
 
     def _params(self, signature: tuple[tuple[str, str], ...], types: Mapping[str, Type]) -> list[Parameter]:
         return [Parameter(name, types[t], self.env) for name, t in signature]
 
     def complement(self, predicate: str) -> Fluent:
-        signature = SIGNATURES[predicate]
+        signature = PREDICATES[predicate]
         return Fluent(COMPLEMENT + predicate, None, self._params(signature, self.types), self.env)
 
     def actions(self, complemented: frozenset[str] = frozenset()) -> list[InstantaneousAction]:
@@ -109,11 +98,12 @@ class DomainModel:
         effect(nav, "robot_at", (target,), True)
         result = [nav]
         for suffix, where, kind in (("", "on_top", surface), ("_inside", "inside", container)):
-            pick = InstantaneousAction("pick" + suffix, _env=self.env, o=t[PICKABLE], r=kind)
+            params = {"o": t[PICKABLE], PREDICATES[where][1][0]: kind}  # named as the predicate names them
+            pick = InstantaneousAction("pick" + suffix, _env=self.env, **params)
             obj, at = pick.parameters
             for condition in (f["robot_at"](at), f[where](obj, at), f["hand_empty"]()):
                 pick.add_precondition(condition)
-            place = InstantaneousAction("place" + suffix, _env=self.env, o=t[PICKABLE], r=kind)
+            place = InstantaneousAction("place" + suffix, _env=self.env, **params)
             held, to = place.parameters
             place.add_precondition(f["robot_at"](to))
             place.add_precondition(f["holding"](held))
@@ -243,7 +233,7 @@ def _decided(
 
 
 def _expressible(fact: Fact, objects: Mapping[str, Object], types: Mapping[str, Type]) -> bool:
-    signature = SIGNATURES.get(fact[0])
+    signature = PREDICATES.get(fact[0])
     if signature is None or len(signature) != len(fact) - 1:
         return False
     kinds = (types[type_name] for _, type_name in signature)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from langbench.errors import Rejection
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House, ReceptaclePlacement

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from langbench.errors import Rejection
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.house import House, ReceptaclePlacement
 from langbench.scenes.physics import SETTLE_STEPS, BodySpec, PhysicsWorld, Settled

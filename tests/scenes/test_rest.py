@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from langbench.grounding import ObjectRequest
+from langbench.domain import ObjectRequest
 from langbench.scenes import House
 from langbench.scenes.physics import BodySpec, PhysicsWorld
 from langbench.scenes.placement import Proposal, propose, resting_height
