@@ -12,6 +12,7 @@ import enum
 from dataclasses import dataclass
 
 from langbench.domain import STOP, action_space_names, parse_skill
+from langbench.world import Catalogue
 
 __all__ = ["STOP", "Action", "SkillKind", "action_space_names", "parse_action"]
 

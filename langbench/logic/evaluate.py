@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Set
 
-from langbench.logic.expr import And, Atom, Exists, Expr, ForAll, Not, Or, map_terms
+from langbench.logic.expr import And, Atom, Exists, Expr, Not, Or, map_terms
 
 Fact = tuple[str, ...]
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pyperplan.task import Operator, Task
 
 from langbench.domain import HAND_EMPTY, START, SceneSymbols
-from langbench.logic import And, Atom, Expr, Fact, Not, Or, ground_quantifiers
+from langbench.logic import And, Atom, Expr, Fact, Not, ground_quantifiers
 
 GOAL_FACT = "(goal-reached)"
 MAX_DISJUNCTS = 4096

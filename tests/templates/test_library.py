@@ -11,7 +11,6 @@ from langbench.cli import cli
 from langbench.grounding.space import pattern_key
 from langbench.logic import And, Atom, Exists, ForAll, Not, Or
 from langbench.templates import load_library
-from langbench.world import load_catalogue
 
 DATASETS = {
     "train", "rephrasing", "referring_expressions", "spatial_relationships", "context", "irrelevant_text",
