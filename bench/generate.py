@@ -23,7 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from langbench.pipeline.generate import ShardJob, generate_split, make_shard, prepare_split
+from langbench.pipeline.generate import generate_split, prepare_split
+from langbench.pipeline.shard import ShardJob, make_shard
 from langbench.pipeline.splits import load_splits
 
 TARGET_SECONDS = 300.0
@@ -82,13 +83,13 @@ def profile(episodes: int) -> dict[str, float]:
 
 
 TIMED = {  # label -> (module, name it is called by): wrapped with a clock, no profiler overhead
-    "drafting (all)": ("langbench.pipeline.generate", "draft_episode"),
+    "drafting (all)": ("langbench.pipeline.shard", "draft_episode"),
     "  grounding": ("langbench.pipeline.factory", "ground_template"),
     "  object placement": ("langbench.pipeline.factory", "propose"),
-    "physics settling (all)": ("langbench.pipeline.generate", "settle_scenes"),
-    "finishing (all)": ("langbench.pipeline.generate", "finish_episode"),
+    "physics settling (all)": ("langbench.pipeline.shard", "settle_scenes"),
+    "finishing (all)": ("langbench.pipeline.shard", "finish_episode"),
     "  planning": ("langbench.pipeline.factory", "solve"),
-    "shard encoding": ("langbench.pipeline.generate", "encode_shard"),
+    "shard encoding": ("langbench.pipeline.shard", "encode_shard"),
 }
 
 

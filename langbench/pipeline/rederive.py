@@ -17,14 +17,15 @@ import numpy as np
 from langbench.episodes import Episode, Manifest
 from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.factory import draft_episode, finish_episode
-from langbench.pipeline.generate import SETTINGS, _plan, _schedule, _world
+from langbench.pipeline.directory import RUN_SETTINGS_FILE
+from langbench.pipeline.shard import process_world, split_plan, split_schedule
 from langbench.pipeline.splits import SplitSpec, load_splits
 from langbench.scenes.settling import settle_scenes
 
 
 def split_spec(directory: Path, manifest: Manifest) -> SplitSpec:
     """The split definition a directory was generated with: its run settings, else the packaged splits file."""
-    settings = directory / SETTINGS
+    settings = directory / RUN_SETTINGS_FILE
     if settings.is_file():
         try:
             return SplitSpec.model_validate(json.loads(settings.read_bytes())["split"])
@@ -32,7 +33,7 @@ def split_spec(directory: Path, manifest: Manifest) -> SplitSpec:
             raise LangbenchError("not valid run settings: cannot tell how the split was defined", settings) from None
     splits = load_splits()
     if manifest.split not in splits:
-        raise LangbenchError(f"--rederive: no {SETTINGS} here and split {manifest.split!r} is not in the packaged "
+        raise LangbenchError(f"--rederive: no {RUN_SETTINGS_FILE} here and split {manifest.split!r} is not in the packaged "
                              "splits file, so its definition is unknown", directory)
     return splits[manifest.split]
 
@@ -42,9 +43,9 @@ def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_
     if len(seed) != 5:
         return Rejection("seed record", f"{seed} is not [entropy, split key, shard, slot, try]")
     entropy, key, shard, slot, attempt = seed
-    world = _world()
-    plan = _plan(spec, manifest.seed)
-    schedule = _schedule(spec, manifest.seed, manifest.episodes)
+    world = process_world()
+    plan = split_plan(spec, manifest.seed)
+    schedule = split_schedule(spec, manifest.seed, manifest.episodes)
     choice = None
     if schedule is not None:
         if not 0 <= shard * manifest.shard_size + slot < manifest.episodes:

@@ -9,8 +9,10 @@ import pytest
 
 from langbench.episodes import read_manifest, read_shard
 from langbench.errors import LangbenchError
-from langbench.pipeline import generate
-from langbench.pipeline.generate import LOCK, directory_lock, generate_split, make_shard, shard_jobs
+from langbench.pipeline import shard
+from langbench.pipeline.directory import LOCK, directory_lock
+from langbench.pipeline.generate import generate_split, shard_jobs
+from langbench.pipeline.shard import make_shard
 from langbench.pipeline.splits import load_splits
 
 TRAIN = load_splits()["train"]
@@ -115,7 +117,7 @@ def test_real_meshes_replace_primitives_in_generation(tmp_path: Path) -> None:
 def test_round_size_does_not_change_a_shard(monkeypatch: pytest.MonkeyPatch) -> None:
     job = shard_jobs(TRAIN, 6, seed=3, shard_size=6)[0]
     whole = make_shard(job)
-    monkeypatch.setattr(generate, "ROUND", 2)  # other batches for physics, other order of tries
+    monkeypatch.setattr(shard, "ROUND", 2)  # other batches for physics, other order of tries
     assert make_shard(job).data == whole.data
 
 
