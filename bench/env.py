@@ -19,7 +19,7 @@ import numpy as np
 from gymnasium import spaces
 
 from langbench.env import LanguageRearrangementEnv
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 
 TARGET = 50_000.0
@@ -60,7 +60,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp) / "train"
-        generate_split(load_splits()["train"], directory, args.episodes, seed=1, workers=1, shard_size=args.episodes)
+        generate_split(GenerateSettings(load_splits()["train"], args.episodes, seed=1, workers=1, shard_size=args.episodes), directory)
         symbolic = LanguageRearrangementEnv(directory)
         harder = LanguageRearrangementEnv(directory, harder=True)
         made = gym.make("langbench/LanguageRearrangement-v0", data=directory)

@@ -33,7 +33,7 @@ import datasets  # noqa: E402
 
 from langbench.episodes import Episode, read_manifest, read_shard, write_manifest, write_shard  # noqa: E402
 from langbench.export.publish import export_dataset  # noqa: E402
-from langbench.pipeline.generate import generate_split  # noqa: E402
+from langbench.pipeline.generate import GenerateSettings, generate_split  # noqa: E402
 from langbench.pipeline.splits import load_splits  # noqa: E402
 
 SHARD = 500
@@ -94,7 +94,7 @@ def main() -> None:
         real, source = work / "real", work / "source"
         for spec in splits.values():
             real_episodes = args.real_train if spec.name == "train" else args.real_eval
-            generate_split(spec, real / spec.name, episodes=real_episodes, seed=0, workers=1, shard_size=SHARD)
+            generate_split(GenerateSettings(spec, episodes=real_episodes, seed=0, workers=1, shard_size=SHARD), real / spec.name)
             replicate(real / spec.name, source / spec.name, args.episodes if spec.name == "train" else EVAL_EPISODES)
         export_dataset(real, work / "real-exported")
         for label, names in (("train", ["train"]), ("evaluation splits", [n for n in splits if n != "train"])):

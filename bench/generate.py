@@ -23,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from langbench.pipeline.generate import generate_split, prepare_split
+from langbench.pipeline.generate import GenerateSettings, generate_split, prepare_split
 from langbench.pipeline.shard import ShardJob, make_shard
 from langbench.pipeline.splits import load_splits
 
@@ -60,7 +60,7 @@ def rate(workers: int, episodes: int, shard_size: int, root: Path) -> tuple[floa
     prepare_split(spec, 1, episodes)
     own, children = _cpu_seconds()
     started = time.perf_counter()
-    generate_split(spec, root / f"w{workers}", episodes, seed=1, workers=workers, shard_size=shard_size)
+    generate_split(GenerateSettings(spec, episodes, seed=1, workers=workers, shard_size=shard_size), root / f"w{workers}")
     wall = time.perf_counter() - started
     own_after, children_after = _cpu_seconds()
     return episodes / wall, 1000 * (own_after - own) / episodes, 1000 * (children_after - children) / episodes
@@ -192,7 +192,7 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as temporary:
             started = time.perf_counter()
             for spec in load_splits().values():
-                generate_split(spec, Path(temporary) / spec.name, spec.episodes, seed=0, workers=2)
+                generate_split(GenerateSettings(spec, spec.episodes, seed=0, workers=2), Path(temporary) / spec.name)
             wall = time.perf_counter() - started
         print(f"whole benchmark ({total} episodes), measured: {wall:.0f} s ({wall / TARGET_SECONDS:.2f}x the 5 min target)")
     sys.stdout.flush()

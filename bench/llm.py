@@ -23,7 +23,7 @@ from typing import Any
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.dataset import EpisodeStore
 from langbench.env.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.world import load_catalogue
 from tests.env.chat_server import ChatServer, instruction_of
@@ -78,7 +78,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp) / "train"
-        generate_split(load_splits()["train"], directory, args.episodes, seed=3, workers=1, shard_size=args.episodes)
+        generate_split(GenerateSettings(load_splits()["train"], args.episodes, seed=3, workers=1, shard_size=args.episodes), directory)
         episodes = list(EpisodeStore([directory]))
         plans = {e.instruction: e.plan for e in episodes}
         if len(plans) != len(episodes):

@@ -26,7 +26,7 @@ from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.pddl import DomainModel
 from langbench.pddl.export import dataset_episodes, domain_text, episode_problem, is_compiled, problem_texts
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.planning.solve import Verdict, solve
 from langbench.world import Catalogue, load_catalogue
@@ -74,7 +74,7 @@ def main() -> None:
         if root is None:
             root = Path(scratch) / "data"
             for name, spec in load_splits().items():
-                generate_split(spec, root / name, episodes=args.per_split, seed=1, workers=1, shard_size=args.per_split)
+                generate_split(GenerateSettings(spec, episodes=args.per_split, seed=1, workers=1, shard_size=args.per_split), root / name)
         episodes = episodes_of(root, args.per_split)
         families = collections.Counter(e.family for e in episodes)
         print(f"{len(episodes)} episodes over {len(families)} template families")

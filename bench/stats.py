@@ -27,7 +27,7 @@ import orjson
 
 from langbench.episodes import Manifest, ShardInfo, read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.stats import dataset_stats
 
@@ -95,7 +95,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as work:
         root = Path(work)
-        generate_split(load_splits()["train"], root / "seed", episodes=args.seed_episodes, seed=0, workers=1, shard_size=100)
+        generate_split(GenerateSettings(load_splits()["train"], episodes=args.seed_episodes, seed=0, workers=1, shard_size=100), root / "seed")
         replicate(root / "seed", root / "full", args.episodes)
         small = subset(root / "full", root / "small", min(BASELINE_EPISODES, args.episodes))
         tenth = subset(root / "full", root / "tenth", args.episodes // 10)

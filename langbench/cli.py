@@ -72,7 +72,7 @@ def generate(
     """
     from tqdm import tqdm
 
-    from langbench.pipeline.generate import generate_split
+    from langbench.pipeline.generate import GenerateSettings, generate_split
     from langbench.pipeline.splits import load_splits
 
     splits = load_splits(splits_file)
@@ -81,10 +81,9 @@ def generate(
     for spec in splits.values() if split == "all" else [splits[split]]:
         total = num_episodes or spec.episodes
         with tqdm(total=total, unit="ep", desc=spec.name, disable=None, dynamic_ncols=True) as bar:
-            manifest = generate_split(
-                spec, out / spec.name, total, seed, workers or os.cpu_count() or 1, shard_size, bar.update,
-                ExecutorKind(executor), ray_address, meshes,
-            )
+            settings = GenerateSettings(spec, total, seed, shard_size=shard_size, mesh_dir=meshes, workers=workers or os.cpu_count() or 1,
+                                        executor=ExecutorKind(executor), ray_address=ray_address)
+            manifest = generate_split(settings, out / spec.name, bar.update)
         rejected = sum(manifest.rejections.values())
         click.echo(f"{spec.name}: {manifest.episodes} episodes in {len(manifest.shards)} shards -> {out / spec.name} ({rejected} candidates rejected)")
 

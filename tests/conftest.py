@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 
 
@@ -14,5 +14,5 @@ from langbench.pipeline.splits import load_splits
 def small_train(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Twelve train episodes in three shards."""
     directory = tmp_path_factory.mktemp("dataset") / "train"
-    generate_split(load_splits()["train"], directory, episodes=12, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(load_splits()["train"], episodes=12, seed=7, workers=1, shard_size=4), directory)
     return directory

@@ -11,6 +11,7 @@ import time
 from collections import Counter
 from collections.abc import Callable
 from contextlib import closing
+from dataclasses import dataclass
 from pathlib import Path
 
 from langbench import __version__
@@ -30,6 +31,20 @@ from langbench.scenes.geometry import meshes_digest
 DEFAULT_SHARD_SIZE = 500
 MAX_SHARD_SIZE = 10_000  # a shard's episodes are held in memory while it is built (about 65 KB each)
 MAX_SHARDS = 100_000  # shard files are numbered with five digits
+
+
+@dataclass(frozen=True)
+class GenerateSettings:
+    """One split run as asked for: what its shards depend on (split, size, seed, meshes) and how it runs (workers, executor)."""
+
+    spec: SplitSpec
+    episodes: int
+    seed: int
+    shard_size: int = DEFAULT_SHARD_SIZE
+    mesh_dir: Path | None = None  # real meshes replacing the primitive object shapes
+    workers: int = 1
+    executor: ExecutorKind = ExecutorKind.LOCAL
+    ray_address: str | None = None  # a running Ray cluster; None starts a local one
 
 
 def check_request(spec: SplitSpec, episodes: int, seed: int, shard_size: int) -> None:
@@ -81,38 +96,29 @@ def mix_record(spec: SplitSpec, seed: int, episodes: int) -> SplitMix:
     )
 
 
-def generate_split(
-    spec: SplitSpec,
-    directory: Path,
-    episodes: int,
-    seed: int,
-    workers: int = 1,
-    shard_size: int = DEFAULT_SHARD_SIZE,
-    progress: Callable[[int], None] = lambda done: None,
-    executor: ExecutorKind = ExecutorKind.LOCAL,
-    ray_address: str | None = None,
-    mesh_dir: Path | None = None,
-) -> Manifest:
-    """Build (or finish building) every shard of a split and write its manifest last.
+def generate_split(settings: GenerateSettings, directory: Path, progress: Callable[[int], None] = lambda done: None) -> Manifest:
+    """Build (or finish building) every shard of a split in `directory` and write its manifest last.
 
     A directory keeps the settings of the run that started it; resuming with other settings
     (seed, size, version, templates, catalogue, meshes) is refused rather than mixing shards.
+    `progress` is called with the number of episodes each finished (or already complete) shard holds.
     """
+    spec, episodes, seed, shard_size = settings.spec, settings.episodes, settings.seed, settings.shard_size
     check_request(spec, episodes, seed, shard_size)
-    if executor is ExecutorKind.RAY and ray_address:
-        check_reachable(ray_address)
+    if settings.executor is ExecutorKind.RAY and settings.ray_address:
+        check_reachable(settings.ray_address)
     started = time.perf_counter()
     world = prepare_split(spec, seed, episodes)
     create_directory(directory)
-    settings = RunSettings(
+    recorded = RunSettings(
         split=spec.model_dump(mode="json"), seed=seed, episodes=episodes, shard_size=shard_size,
         langbench_version=__version__, template_digest=world.library.digest, catalogue_digest=world.catalogue_digest,
-        meshes_digest=meshes_digest(mesh_dir),
+        meshes_digest=meshes_digest(settings.mesh_dir),
     )
     with directory_lock(directory):
-        claim_directory(directory, settings)
+        claim_directory(directory, recorded)
         remove_temporaries(directory)
-        jobs = shard_jobs(spec, episodes, seed, shard_size, mesh_dir)
+        jobs = shard_jobs(spec, episodes, seed, shard_size, settings.mesh_dir)
         records: dict[int, ShardRecord] = {}
         for job in jobs:
             record = completed_record(directory, job)
@@ -120,7 +126,7 @@ def generate_split(
                 records[job.index] = record
                 progress(record.info.episodes)
         pending = [job for job in jobs if job.index not in records]
-        with closing(run_jobs(make_shard, pending, executor, workers, ray_address)) as results:
+        with closing(run_jobs(make_shard, pending, settings.executor, settings.workers, settings.ray_address)) as results:
             for job, output in results:
                 records[job.index] = save_shard(directory, job, output)
                 progress(output.episodes)
@@ -138,7 +144,7 @@ def generate_split(
             shards=[records[job.index].info for job in jobs],
             template_digest=world.library.digest,
             catalogue_digest=world.catalogue_digest,
-            meshes_digest=settings.meshes_digest,
+            meshes_digest=recorded.meshes_digest,
             action_space=action_space_names(world.catalogue),
             rejections=dict(sorted(rejections.items())),
             mix=mix_record(spec, seed, episodes),

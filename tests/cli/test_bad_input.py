@@ -335,11 +335,11 @@ def test_seed_beyond_64_bits_is_refused_and_leaves_nothing(tmp_path: Path) -> No
     assert result.exit_code == 2 and "--seed" in result.output and "Traceback" not in result.output
     assert not out.exists()
     from langbench.errors import LangbenchError
-    from langbench.pipeline.generate import generate_split
+    from langbench.pipeline.generate import GenerateSettings, generate_split
     from langbench.pipeline.splits import load_splits
 
     with pytest.raises(LangbenchError, match="--seed"):
-        generate_split(load_splits()["rephrasing"], out / "rephrasing", 1, 2**64)
+        generate_split(GenerateSettings(load_splits()["rephrasing"], 1, 2**64), out / "rephrasing")
     assert not out.exists()
 
 

@@ -15,14 +15,14 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.env.dataset import EpisodeStore
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 
 
 @pytest.fixture(scope="module")
 def split(tmp_path_factory: pytest.TempPathFactory) -> Path:
     directory = tmp_path_factory.mktemp("bad_agents") / "train"
-    generate_split(load_splits()["train"], directory, episodes=4, seed=5, workers=1, shard_size=4)
+    generate_split(GenerateSettings(load_splits()["train"], episodes=4, seed=5, workers=1, shard_size=4), directory)
     return directory
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from langbench.episodes import Episode
 from langbench.env.dataset import EpisodeStore
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 
 
@@ -16,7 +16,7 @@ from langbench.pipeline.splits import load_splits
 def env_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A dataset root holding one train split of ten episodes in two shards."""
     root = tmp_path_factory.mktemp("env_dataset")
-    generate_split(load_splits()["train"], root / "train", episodes=10, seed=11, workers=1, shard_size=5)
+    generate_split(GenerateSettings(load_splits()["train"], episodes=10, seed=11, workers=1, shard_size=5), root / "train")
     return root
 
 

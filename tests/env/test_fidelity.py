@@ -20,7 +20,7 @@ from langbench.env.dataset import EpisodeStore
 from langbench.env.explorer import ExplorerAgent
 from langbench.env.observe import Door
 from langbench.episodes import Episode
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.world import load_catalogue
 from langbench.world.layout import wall_neighbours
@@ -35,7 +35,7 @@ def splits(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     root = tmp_path_factory.mktemp("fidelity")
     specs = load_splits()
     for name in SPLITS:
-        generate_split(specs[name], root / name, episodes=EPISODES, seed=3, workers=1, shard_size=EPISODES)
+        generate_split(GenerateSettings(specs[name], episodes=EPISODES, seed=3, workers=1, shard_size=EPISODES), root / name)
     return {name: root / name for name in SPLITS}
 
 

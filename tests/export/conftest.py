@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from langbench.export.publish import export_dataset
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 
 os.environ["HF_DATASETS_OFFLINE"] = "1"
@@ -24,8 +24,8 @@ EVAL_SPLIT = "new_scenes"
 def source_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("export_source")
     splits = load_splits()
-    generate_split(splits["train"], root / "train", episodes=6, seed=5, workers=1, shard_size=3)
-    generate_split(splits[EVAL_SPLIT], root / EVAL_SPLIT, episodes=4, seed=5, workers=1, shard_size=4)
+    generate_split(GenerateSettings(splits["train"], episodes=6, seed=5, workers=1, shard_size=3), root / "train")
+    generate_split(GenerateSettings(splits[EVAL_SPLIT], episodes=4, seed=5, workers=1, shard_size=4), root / EVAL_SPLIT)
     return root
 
 

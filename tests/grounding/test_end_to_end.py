@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from langbench.episodes import read_shard
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import CategorySet, SplitSpec, load_splits
 from langbench.templates import load_library
 from langbench.validate import validate_dataset
@@ -21,9 +21,9 @@ def generated(tmp_path_factory: pytest.TempPathFactory) -> Path:
     for dataset in DATASETS:
         episodes = 8 if dataset == "conditional_instructions" else 4
         spec = SplitSpec(name=dataset, datasets=(dataset,), houses="train", categories=CategorySet.TRAINING, clutter=(8, 12))
-        generate_split(spec, root / dataset, episodes=episodes, seed=11, workers=1, shard_size=episodes)
+        generate_split(GenerateSettings(spec, episodes=episodes, seed=11, workers=1, shard_size=episodes), root / dataset)
     novel = load_splits()["novel_objects"].model_copy(update={"clutter": (8, 12)})  # train families, held-out objects
-    generate_split(novel, root / "novel_objects", episodes=4, seed=11, workers=1, shard_size=4)
+    generate_split(GenerateSettings(novel, episodes=4, seed=11, workers=1, shard_size=4), root / "novel_objects")
     return root
 
 

@@ -21,7 +21,7 @@ from langbench.logic import Atom, Expr, evaluate, parse_goal, to_json
 from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dataset, skill_of
 from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
 from langbench.pddl.model import ClosedWorldProblem
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.planning.solve import Verdict, replay, solve
 from langbench.planning.task import to_dnf
@@ -35,7 +35,7 @@ MODEL = DomainModel(CATALOGUE)
 @pytest.fixture(scope="module")
 def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     directory = tmp_path_factory.mktemp("pddl") / "train"
-    generate_split(load_splits()["train"], directory, episodes=3, seed=11, workers=1, shard_size=3)
+    generate_split(GenerateSettings(load_splits()["train"], episodes=3, seed=11, workers=1, shard_size=3), directory)
     return directory
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from langbench.pipeline.executors import ExecutorKind
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 
 TRAIN = load_splits()["train"]
@@ -24,7 +24,7 @@ def shard_bytes(directory: Path) -> dict[str, bytes]:
 
 def test_ray_tasks_write_the_same_shards_as_local_processes(small_train: Path, tmp_path: Path) -> None:
     directory = tmp_path / "ray"
-    generate_split(TRAIN, directory, episodes=12, seed=7, workers=2, shard_size=4, executor=ExecutorKind.RAY)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=2, shard_size=4, executor=ExecutorKind.RAY), directory)
     assert shard_bytes(directory) == shard_bytes(small_train)
 
 

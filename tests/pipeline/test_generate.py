@@ -11,7 +11,7 @@ from langbench.episodes import read_manifest, read_shard
 from langbench.errors import LangbenchError
 from langbench.pipeline import shard
 from langbench.pipeline.directory import LOCK, directory_lock
-from langbench.pipeline.generate import generate_split, shard_jobs
+from langbench.pipeline.generate import GenerateSettings, generate_split, shard_jobs
 from langbench.pipeline.shard import make_shard
 from langbench.pipeline.splits import load_splits
 
@@ -24,14 +24,14 @@ def shard_bytes(directory: Path) -> dict[str, bytes]:
 
 def test_one_and_two_workers_write_identical_bytes(small_train: Path, tmp_path: Path) -> None:
     parallel = tmp_path / "parallel"
-    generate_split(TRAIN, parallel, episodes=12, seed=7, workers=2, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=2, shard_size=4), parallel)
     assert shard_bytes(parallel) == shard_bytes(small_train)
     assert read_manifest(parallel).shards == read_manifest(small_train).shards
 
 
 def test_other_seed_gives_other_episodes(small_train: Path, tmp_path: Path) -> None:
     other = tmp_path / "other"
-    generate_split(TRAIN, other, episodes=4, seed=8, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=4, seed=8, workers=1, shard_size=4), other)
     first = next(read_shard(sorted(other.glob("*.jsonl.gz"))[0]))
     original = next(read_shard(sorted(small_train.glob("*.jsonl.gz"))[0]))
     assert first.objects != original.objects
@@ -45,14 +45,14 @@ def test_episodes_record_their_seed_and_are_unique(small_train: Path) -> None:
 
 def test_resume_rebuilds_only_missing_or_partial_shards(small_train: Path, tmp_path: Path) -> None:
     directory = tmp_path / "resume"
-    generate_split(TRAIN, directory, episodes=12, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=1, shard_size=4), directory)
     shards = sorted(directory.glob("*.jsonl.gz"))
     untouched = shards[0].stat().st_mtime_ns
     shards[1].write_bytes(shards[1].read_bytes()[:100])  # a partial shard, as after kill -9
     shards[2].unlink()
     (directory / "manifest.json").unlink()
     (directory / LOCK).write_text("999999999")  # stale lock of a killed run
-    generate_split(TRAIN, directory, episodes=12, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=1, shard_size=4), directory)
     assert shard_bytes(directory) == shard_bytes(small_train)
     assert shards[0].stat().st_mtime_ns == untouched
     assert not (directory / LOCK).exists()
@@ -84,12 +84,12 @@ def test_manifest_lists_the_fixed_action_space(small_train: Path) -> None:
 
 def test_resuming_with_other_settings_is_refused(tmp_path: Path) -> None:
     directory = tmp_path / "settings"
-    generate_split(TRAIN, directory, episodes=4, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=4, seed=7, workers=1, shard_size=4), directory)
     before = shard_bytes(directory)
     with pytest.raises(LangbenchError, match="seed differ"):
-        generate_split(TRAIN, directory, episodes=4, seed=8, workers=1, shard_size=4)
+        generate_split(GenerateSettings(TRAIN, episodes=4, seed=8, workers=1, shard_size=4), directory)
     with pytest.raises(LangbenchError, match="episodes differ"):
-        generate_split(TRAIN, directory, episodes=8, seed=7, workers=1, shard_size=4)
+        generate_split(GenerateSettings(TRAIN, episodes=8, seed=7, workers=1, shard_size=4), directory)
     assert shard_bytes(directory) == before  # nothing of the first run was touched
 
 
@@ -107,8 +107,8 @@ def test_real_meshes_replace_primitives_in_generation(tmp_path: Path) -> None:
     for category in ("apple", "ball", "plum", "peach", "orange", "pear", "lemon", "strawberry"):
         (meshes / f"{category}.obj").write_text(CUBE_OBJ)  # round fruit become boxes: they cannot roll
     plain, meshed = tmp_path / "plain", tmp_path / "meshed"
-    generate_split(TRAIN, plain, episodes=3, seed=7, workers=1, shard_size=3)
-    manifest = generate_split(TRAIN, meshed, episodes=3, seed=7, workers=1, shard_size=3, mesh_dir=meshes)
+    generate_split(GenerateSettings(TRAIN, episodes=3, seed=7, workers=1, shard_size=3), plain)
+    manifest = generate_split(GenerateSettings(TRAIN, episodes=3, seed=7, workers=1, shard_size=3, mesh_dir=meshes), meshed)
     assert manifest.meshes_digest and read_manifest(plain).meshes_digest is None
     poses = lambda d: [(o.id, o.position) for p in sorted(d.glob("*.jsonl.gz")) for e in read_shard(p) for o in e.objects]  # noqa: E731
     assert poses(plain) != poses(meshed)

@@ -16,7 +16,7 @@ import pytest
 from langbench.episodes import Episode, read_manifest, read_shard, write_manifest, write_shard
 from langbench.grounding.space import pattern_key
 from langbench.grounding.surface import realise
-from langbench.pipeline.generate import generate_split
+from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.templates import load_library
 from langbench.validate import validate_dataset
@@ -35,7 +35,7 @@ def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("mix")
     for split, size in SIZES.items():
         spec = SPLITS[split].model_copy(update={"clutter": (8, 12)})
-        generate_split(spec, root / split, episodes=size, seed=3, workers=1, shard_size=size // 2)
+        generate_split(GenerateSettings(spec, episodes=size, seed=3, workers=1, shard_size=size // 2), root / split)
     return root
 
 

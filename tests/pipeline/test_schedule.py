@@ -121,13 +121,13 @@ def test_distinct_train_never_repeats_and_bends_the_mix_to_what_families_offer()
 
 
 def test_asking_for_more_distinct_instructions_than_exist_is_an_error(tmp_path: Path) -> None:
-    from langbench.pipeline.generate import generate_split
+    from langbench.pipeline.generate import GenerateSettings, generate_split
 
     spec = SPLITS["new_scenes"].model_copy(update={"instructions": InstructionPolicy.DISTINCT, "mix": None})
     plan = SplitPlan.resolve(spec, WORLD, seed=0)
     available = sum(plan.schedule(1).sentences or [])
     with pytest.raises(LangbenchError, match="distinct instructions"):
-        generate_split(spec, tmp_path, available + 1, seed=0)
+        generate_split(GenerateSettings(spec, available + 1, seed=0), tmp_path)
 
 
 def test_a_mix_naming_a_type_no_family_has_is_one_line(tmp_path: Path) -> None:

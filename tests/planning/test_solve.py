@@ -195,13 +195,13 @@ def test_clutter_never_enters_the_search() -> None:
 
 def test_replan_check_flags_a_stored_plan_that_is_not_optimal(tmp_path) -> None:
     from langbench.episodes import read_manifest, read_shard
-    from langbench.pipeline.generate import generate_split
+    from langbench.pipeline.generate import GenerateSettings, generate_split
     from langbench.pipeline.splits import load_splits
     from langbench.validate.replan import replan_check
     from langbench.world import load_catalogue
 
     catalogue = load_catalogue()
-    generate_split(load_splits()["train"], tmp_path, episodes=2, seed=3, workers=1, shard_size=2)
+    generate_split(GenerateSettings(load_splits()["train"], episodes=2, seed=3, workers=1, shard_size=2), tmp_path)
     episode = next(iter(read_shard(tmp_path / read_manifest(tmp_path).shards[0].file)))
     assert replan_check(episode, catalogue) is None
     detour = episode.model_copy(update={"plan": [episode.plan[0], *episode.plan]})
