@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 from pathlib import Path
 
 
@@ -36,16 +37,39 @@ class GoalError(LangbenchError):
     """A goal expression that does not parse or names something unknown."""
 
 
+class RejectionReason(str, enum.Enum):
+    """Why an episode candidate was dropped, whichever stage dropped it; the value is the manifest's key for it."""
+
+    # grounding: binding a template's placeholders in a house
+    NO_CANDIDATES = "no_entity_fits_placeholder"
+    NOT_IN_HOUSE = "chosen_receptacle_not_in_house"
+    NO_NEIGHBOUR = "receptacle_has_no_neighbour"
+    NO_DESCRIPTION = "no_unambiguous_description"
+    # scenes: placing the objects, then settling them
+    NO_ROOM = "no_room_on_receptacle"
+    FELL = "fell_while_settling"
+    TIPPED = "tipped_while_settling"
+    MOVED = "moved_while_settling"
+    # planning: the planner's verdict on the settled scene (planning.solve.Verdict.rejection)
+    ALREADY_TRUE = "goal_true_at_start"
+    UNSOLVABLE = "unsolvable"
+    TOO_LONG = "plan_too_long"
+    GOAL_TOO_LARGE = "goal_too_large"
+    AMBIGUOUS_PLAN = "plan_not_replayable"
+    # rederivation: a stored seed record that names no candidate of its split run (never counted in a manifest)
+    BAD_SEED_RECORD = "seed record"
+
+
 class Rejection(Exception):
     """An episode candidate that cannot become an episode; `reason` is counted in the manifest.
 
     Not a LangbenchError: rejections are the normal outcome of sampling, never shown as failures.
     """
 
-    def __init__(self, reason: "object", detail: str = "") -> None:
+    def __init__(self, reason: RejectionReason, detail: str = "") -> None:
         self.reason = reason
         self.detail = detail
-        super().__init__(f"{reason}: {detail}" if detail else str(reason))
+        super().__init__(f"{reason.value}: {detail}" if detail else reason.value)
 
 
 class ModelServerError(LangbenchError):

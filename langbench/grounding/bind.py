@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from langbench.domain import ObjectRequest
-from langbench.errors import Rejection
+from langbench.errors import Rejection, RejectionReason
 from langbench.grounding.house_view import GroundingContext
 from langbench.grounding.referring import describe
 from langbench.grounding.spatial import position_phrase
@@ -19,16 +18,7 @@ from langbench.templates import Refer, Template
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE
 
-__all__ = ["GroundedTask", "GroundingContext", "RejectReason", "candidates", "ground_template"]
-
-
-class RejectReason(str, enum.Enum):
-    """Why a grounding attempt produced no episode."""
-
-    NO_CANDIDATES = "no_entity_fits_placeholder"
-    NOT_IN_HOUSE = "chosen_receptacle_not_in_house"
-    NO_NEIGHBOUR = "receptacle_has_no_neighbour"
-    NO_DESCRIPTION = "no_unambiguous_description"
+__all__ = ["GroundedTask", "GroundingContext", "candidates", "ground_template"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,7 +67,7 @@ def bind(
     binding = dict(fixed)
     for name, entity in fixed.items():
         if entity in catalogue.receptacles and entity not in context.receptacles:
-            raise Rejection(RejectReason.NOT_IN_HOUSE, f"{template.family}.{name}={entity}")
+            raise Rejection(RejectionReason.NOT_IN_HOUSE, f"{template.family}.{name}={entity}")
     for name in template.placeholders:
         if name in binding:
             continue
@@ -87,7 +77,7 @@ def bind(
             if entity not in taken and (entity in context.receptacles or entity not in catalogue.receptacles)
         ]
         if not pool:
-            raise Rejection(RejectReason.NO_CANDIDATES, f"{template.family}.{name}")
+            raise Rejection(RejectionReason.NO_CANDIDATES, f"{template.family}.{name}")
         binding[name] = pool[int(rng.integers(len(pool)))]
     return {name: binding[name] for name in template.placeholders}
 
@@ -104,13 +94,13 @@ def _referring_forms(
         if placeholder.refer is Refer.APPEARANCE:
             description = describe(entity, catalogue, rng, frozenset(objects - {entity}))
             if description is None:
-                raise Rejection(RejectReason.NO_DESCRIPTION, f"{template.family}.{name}={entity}")
+                raise Rejection(RejectionReason.NO_DESCRIPTION, f"{template.family}.{name}={entity}")
             named[name] = description.forms()
             rivals |= description.rivals
         elif placeholder.refer is Refer.POSITION:
             phrase = position_phrase(entity, catalogue, context, rng)
             if phrase is None:
-                raise Rejection(RejectReason.NO_NEIGHBOUR, f"{template.family}.{name}={entity}")
+                raise Rejection(RejectionReason.NO_NEIGHBOUR, f"{template.family}.{name}={entity}")
             named[name] = {None: phrase}
         elif placeholder.refer is Refer.USE:
             uses = catalogue.categories[entity].uses
@@ -149,7 +139,7 @@ def ground_template(
     for name, chance in template.start_open.items():
         container = binding.get(name, name)
         if container not in context.receptacles:
-            raise Rejection(RejectReason.NOT_IN_HOUSE, f"{template.family}.start_open={container}")
+            raise Rejection(RejectionReason.NOT_IN_HOUSE, f"{template.family}.start_open={container}")
         if rng.random() < chance:
             opened.add(container)
     bound_objects = {entity for entity in binding.values() if entity in catalogue.categories}

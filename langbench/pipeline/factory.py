@@ -168,7 +168,7 @@ def finish_episode(plan: SplitPlan, world: World, draft: Draft, scene: PlacedSce
     )
     result = solve(task.goal, initial_facts(episode), episode_symbols(episode), type_members(episode, catalogue))
     if result.verdict is not Verdict.SOLVED:
-        raise Rejection(result.verdict)
+        raise Rejection(result.verdict.rejection)
     episode.plan = list(result.skills)
     episode.subgoals = [[fact_text(fact) for fact in step] for step in result.subgoals]
     return episode

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from langbench.episodes import Episode, Manifest
-from langbench.errors import LangbenchError, Rejection
-from langbench.pipeline.factory import draft_episode, finish_episode
+from langbench.errors import LangbenchError, Rejection, RejectionReason
 from langbench.pipeline.directory import RUN_SETTINGS_FILE
+from langbench.pipeline.factory import draft_episode, finish_episode
 from langbench.pipeline.shard import process_world, split_plan, split_schedule
 from langbench.pipeline.splits import SplitSpec, load_splits
 from langbench.scenes.settling import settle_scenes
@@ -41,7 +41,7 @@ def split_spec(directory: Path, manifest: Manifest) -> SplitSpec:
 def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_dir: Path | None = None) -> Episode | Rejection:
     """The episode that seed record `seed` of a split run gives, or the Rejection it meets instead."""
     if len(seed) != 5:
-        return Rejection("seed record", f"{seed} is not [entropy, split key, shard, slot, try]")
+        return Rejection(RejectionReason.BAD_SEED_RECORD, f"{seed} is not [entropy, split key, shard, slot, try]")
     entropy, key, shard, slot, attempt = seed
     world = process_world()
     plan = split_plan(spec, manifest.seed)
@@ -49,14 +49,14 @@ def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_
     choice = None
     if schedule is not None:
         if not 0 <= shard * manifest.shard_size + slot < manifest.episodes:
-            return Rejection("seed record", f"shard {shard} slot {slot} lies outside the split's {manifest.episodes} episodes")
+            return Rejection(RejectionReason.BAD_SEED_RECORD, f"shard {shard} slot {slot} lies outside the split's {manifest.episodes} episodes")
         family, phrasing_index, binding = schedule.choice(shard * manifest.shard_size + slot)
         choice = (plan.templates[family], phrasing_index, binding)
     meshes = str(mesh_dir.resolve()) if mesh_dir else None
     try:
         sequence = np.random.SeedSequence(entropy=entropy, spawn_key=(key, shard, slot, attempt))
     except (ValueError, TypeError) as exc:
-        return Rejection("seed record", f"{seed} is not a seed ({exc})")
+        return Rejection(RejectionReason.BAD_SEED_RECORD, f"{seed} is not a seed ({exc})")
     try:
         draft = draft_episode(plan, world, np.random.default_rng(sequence), choice, meshes)
         (settlement,) = settle_scenes(world.catalogue, [(draft.house, draft.proposals)], world.physics(meshes))

@@ -95,7 +95,7 @@ def make_shard(job: ShardJob) -> ShardOutput:
     tries = [0] * job.episodes
 
     def rejected(rejection: Rejection) -> None:
-        rejections[getattr(rejection.reason, "value", str(rejection.reason))] += 1
+        rejections[rejection.reason.value] += 1
 
     while len(episodes) < job.episodes:
         drafts = []

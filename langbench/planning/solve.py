@@ -11,6 +11,7 @@ from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.search import astar_search
 
 from langbench.domain import SceneSymbols, apply_skill
+from langbench.errors import RejectionReason
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.logic.evaluate import holds
 from langbench.planning.search import SkillTask
@@ -30,6 +31,22 @@ class Verdict(str, enum.Enum):
     TOO_LONG = "plan_too_long"
     GOAL_TOO_LARGE = "goal_too_large"
     AMBIGUOUS_PLAN = "plan_not_replayable"
+
+    @property
+    def rejection(self) -> RejectionReason:
+        """What a candidate with this (failed) verdict is rejected for; a SOLVED verdict rejects nothing."""
+        if self is Verdict.SOLVED:
+            raise ValueError("a solved task is not a rejection")
+        return _REJECTION_OF[self]
+
+
+_REJECTION_OF = {
+    Verdict.ALREADY_TRUE: RejectionReason.ALREADY_TRUE,
+    Verdict.UNSOLVABLE: RejectionReason.UNSOLVABLE,
+    Verdict.TOO_LONG: RejectionReason.TOO_LONG,
+    Verdict.GOAL_TOO_LARGE: RejectionReason.GOAL_TOO_LARGE,
+    Verdict.AMBIGUOUS_PLAN: RejectionReason.AMBIGUOUS_PLAN,
+}
 
 
 @dataclass(frozen=True, slots=True)

@@ -2,10 +2,9 @@
 
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, Wall, house_library, house_set, receptacle_neighbours
-from langbench.scenes.placement import SceneReject
 from langbench.scenes.settling import PlacedObject, PlacedScene, sample_scene
 
 __all__ = [
-    "House", "PlacedObject", "PlacedScene", "ReceptaclePlacement", "SceneReject", "SupportRegion", "Wall",
+    "House", "PlacedObject", "PlacedScene", "ReceptaclePlacement", "SupportRegion", "Wall",
     "HOUSE_SETS", "house_library", "house_set", "receptacle_neighbours", "sample_scene",
 ]

@@ -9,7 +9,6 @@ scenes/settling.py decides whether a proposed scene still needs simulating.
 
 from __future__ import annotations
 
-import enum
 import math
 from collections import Counter
 from collections.abc import Sequence
@@ -17,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from langbench.errors import Rejection
+from langbench.errors import Rejection, RejectionReason
 from langbench.domain import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.geometry import ShapeLibrary
@@ -30,15 +29,6 @@ CLUTTER_RECEPTACLES = 3  # receptacles a clutter object tries before it is left 
 GAP = 0.01  # metres kept free between footprints
 SNUG = 1e-4  # metres added when packing one footprint beside another, so touching never counts as overlap
 HEIGHT_STEP = 1e-4  # metres: stored heights are rounded up to this, so an object never starts inside its support
-
-
-class SceneReject(str, enum.Enum):
-    """Why a scene candidate was dropped."""
-
-    NO_ROOM = "no_room_on_receptacle"
-    FELL = "fell_while_settling"
-    TIPPED = "tipped_while_settling"
-    MOVED = "moved_while_settling"
 
 
 @dataclass(frozen=True, slots=True)
@@ -218,7 +208,7 @@ def propose(
     """Requested objects first, where the instruction needs them; then clutter wherever there is room.
 
     A receptacle's requested objects go to random spots, or are packed into its corners when random
-    spots leave no room for all of them. Raises Rejection(SceneReject.NO_ROOM) when even packing
+    spots leave no room for all of them. Raises Rejection(RejectionReason.NO_ROOM) when even packing
     fails; clutter that finds no spot is left out, so the clutter count is an upper bound by design.
     """
     def receptacle(name: str) -> _Receptacle:
@@ -241,7 +231,7 @@ def propose(
             free[name] = receptacle(name)
             packed = free[name].pack(halves, rng)
             if isinstance(packed, int):
-                raise Rejection(SceneReject.NO_ROOM, f"{requested[members[packed]][0]} on {name}")
+                raise Rejection(RejectionReason.NO_ROOM, f"{requested[members[packed]][0]} on {name}")
             group = list(packed)
         found.update((i, spot) for i, spot in zip(members, group) if spot is not None)
     placed = [(category, where, poses[i], found[i]) for i, (category, where) in enumerate(requested)]

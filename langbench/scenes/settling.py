@@ -15,12 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from langbench.errors import Rejection
+from langbench.errors import Rejection, RejectionReason
 from langbench.domain import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.house import House, ReceptaclePlacement
 from langbench.scenes.physics import SETTLE_STEPS, BodySpec, PhysicsWorld, Settled
-from langbench.scenes.placement import Footprint, Proposal, SceneReject, propose, resting_height
+from langbench.scenes.placement import Footprint, Proposal, propose, resting_height
 from langbench.world import Catalogue
 
 MOVE_TOLERANCE = 0.02  # metres an object may shift while settling
@@ -58,14 +58,14 @@ class PlacedScene:
     house_id: str
     objects: tuple[PlacedObject, ...]
 
-def instability(result: Settled) -> tuple[SceneReject, str] | None:
+def instability(result: Settled) -> tuple[RejectionReason, str] | None:
     """Why a settled body is not at rest where it was put (reason and how much), or None when it is."""
     if result.drop > FALL_DEPTH:
-        return SceneReject.FELL, f"fell {result.drop:.3f} m"
+        return RejectionReason.FELL, f"fell {result.drop:.3f} m"
     if result.tilt > TILT_TOLERANCE:
-        return SceneReject.TIPPED, f"tilted {result.tilt:.0f} degrees"
+        return RejectionReason.TIPPED, f"tilted {result.tilt:.0f} degrees"
     if result.drift > MOVE_TOLERANCE or result.speed > REST_SPEED:
-        return SceneReject.MOVED, f"moved {result.drift:.3f} m, still at {result.speed:.2f} m/s"
+        return RejectionReason.MOVED, f"moved {result.drift:.3f} m, still at {result.speed:.2f} m/s"
     return None
 
 
@@ -171,6 +171,6 @@ def sample_scene(
     rng: np.random.Generator,
     physics: PhysicsWorld,
 ) -> PlacedScene:
-    """Sample a populated scene and settle it: Rejection(SceneReject.X) when no room or unstable."""
+    """Sample a populated scene and settle it: Rejection(RejectionReason.X) when no room or unstable."""
     proposals = propose(house, catalogue, requests, clutter_categories, clutter_count, rng, physics.shapes(catalogue))
     return settle(house, catalogue, proposals, physics)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from langbench.errors import Rejection
-from langbench.grounding import GroundingContext, RejectReason, ground_template
+from langbench.errors import Rejection, RejectionReason
+from langbench.grounding import GroundingContext, ground_template
 from langbench.grounding.referring import ATTRIBUTES, GROUP_HEADS, descriptions
 from langbench.grounding.spatial import position_phrases
 from langbench.templates import load_library
@@ -72,7 +72,7 @@ def test_spatial_template_rejects_a_receptacle_without_neighbours(catalogue) -> 
     lonely = GroundingContext(tuple(catalogue.receptacles), {name: (None, None) for name in catalogue.receptacles})
     with pytest.raises(Rejection) as rejection:
         ground_template(template, catalogue, np.random.default_rng(0), catalogue.training_categories, lonely)
-    assert rejection.value.reason is RejectReason.NO_NEIGHBOUR
+    assert rejection.value.reason is RejectionReason.NO_NEIGHBOUR
 
 
 def test_spatial_instruction_describes_the_bound_target(catalogue, context) -> None:  # type: ignore[no-untyped-def]

@@ -129,3 +129,11 @@ def test_manifest_counts_scenes_accepted_at_rest_and_simulated(small_train: Path
     drafted = sum(manifest.settling.values())  # every candidate that got as far as a scene, counted once
     assert manifest.episodes <= drafted <= manifest.episodes + sum(manifest.rejections.values())
     assert manifest.settling.get(AT_REST, 0) > 0
+
+
+def test_rejections_are_counted_under_their_reasons_string() -> None:
+    from langbench.errors import RejectionReason
+
+    job = shard_jobs(load_splits()["spatial_relationships"], 6, seed=1, shard_size=6)[0]
+    rejections = make_shard(job).rejections  # this split's receptacles sometimes have no neighbour to name
+    assert rejections == {"receptacle_has_no_neighbour": 2} and RejectionReason.NO_NEIGHBOUR.value in rejections

@@ -206,3 +206,12 @@ def test_replan_check_flags_a_stored_plan_that_is_not_optimal(tmp_path) -> None:
     assert replan_check(episode, catalogue) is None
     detour = episode.model_copy(update={"plan": [episode.plan[0], *episode.plan]})
     assert replan_check(detour, catalogue) == f"stored plan has {len(detour.plan)} steps, the optimal plan {len(episode.plan)}"
+
+
+def test_every_failed_verdict_rejects_under_its_own_name() -> None:
+    """The manifest counts a planning rejection under the verdict's string, as it did before reasons were one enum."""
+    failed = [verdict for verdict in Verdict if verdict is not Verdict.SOLVED]
+    assert [verdict.rejection.value for verdict in failed] == [verdict.value for verdict in failed]
+    assert len({verdict.rejection for verdict in failed}) == len(failed)
+    with pytest.raises(ValueError):
+        Verdict.SOLVED.rejection

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from langbench.errors import Rejection
+from langbench.errors import Rejection, RejectionReason
 from langbench.domain import ObjectRequest
-from langbench.scenes import House, PlacedScene, SceneReject, sample_scene
+from langbench.scenes import House, PlacedScene, sample_scene
 from langbench.scenes.geometry import quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
 from langbench.scenes.placement import Footprint, Proposal, resting_height
@@ -106,7 +106,7 @@ def test_more_than_a_receptacle_holds_is_rejected_as_no_room(houses: tuple[House
     capacity = catalogue.receptacles["chair"].capacity
     with pytest.raises(Rejection) as caught:
         sample_scene(houses[0], catalogue, [ObjectRequest("block", "chair", capacity + 1)], [], 0, np.random.default_rng(0), physics)
-    assert caught.value.reason is SceneReject.NO_ROOM
+    assert caught.value.reason is RejectionReason.NO_ROOM
     assert caught.value.detail == "block on chair"
 
 
@@ -120,16 +120,16 @@ def _over_edge(house: House, catalogue: Catalogue, physics: PhysicsWorld, catego
                     table.yaw, compose(table.yaw, rest.rotation), rest.half, rest.height)
 
 
-UNSTABLE = {SceneReject.FELL, SceneReject.TIPPED, SceneReject.MOVED}
+UNSTABLE = {RejectionReason.FELL, RejectionReason.TIPPED, RejectionReason.MOVED}
 
 
 @pytest.mark.parametrize("category, beyond, reasons", [
     ("book", 0.03, UNSTABLE),  # centre 3 cm past the edge: tips, slides or falls
     ("can", 0.01, UNSTABLE),
-    ("apple", 0.2, {SceneReject.FELL}),  # nothing under it at all
-    ("plate", 0.3, {SceneReject.FELL}),
+    ("apple", 0.2, {RejectionReason.FELL}),  # nothing under it at all
+    ("plate", 0.3, {RejectionReason.FELL}),
 ])
-def test_an_object_forced_over_an_edge_is_rejected_with_its_reason(category: str, beyond: float, reasons: set[SceneReject], houses: tuple[House, ...],
+def test_an_object_forced_over_an_edge_is_rejected_with_its_reason(category: str, beyond: float, reasons: set[RejectionReason], houses: tuple[House, ...],
                                                                     catalogue: Catalogue, physics: PhysicsWorld) -> None:
     house = houses[0]
     steady = _over_edge(house, catalogue, physics, category, -0.15)
