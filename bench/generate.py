@@ -23,9 +23,23 @@ import tempfile
 import time
 from pathlib import Path
 
-from langbench.pipeline.generate import GenerateSettings, generate_split, prepare_split
-from langbench.pipeline.shard import ShardJob, make_shard
-from langbench.pipeline.splits import load_splits
+from langbench.pipeline.splits import SplitSpec, load_splits
+
+try:  # the shard function in its own module, generate_split taking settings
+    from langbench.pipeline.generate import DEFAULT_SHARD_SIZE, GenerateSettings, generate_split, prepare_split
+    from langbench.pipeline.shard import ShardJob, make_shard
+
+    SHARD_MODULE = "langbench.pipeline.shard"
+
+    def run_split(spec: SplitSpec, directory: Path, episodes: int, seed: int, workers: int, shard_size: int = DEFAULT_SHARD_SIZE) -> None:
+        generate_split(GenerateSettings(spec, episodes, seed, shard_size=shard_size, workers=workers), directory)
+except ImportError:  # a --baseline checkout from before pipeline/generate.py was split by job
+    from langbench.pipeline.generate import DEFAULT_SHARD_SIZE, ShardJob, generate_split, make_shard, prepare_split  # type: ignore[attr-defined,no-redef]
+
+    SHARD_MODULE = "langbench.pipeline.generate"
+
+    def run_split(spec: SplitSpec, directory: Path, episodes: int, seed: int, workers: int, shard_size: int = DEFAULT_SHARD_SIZE) -> None:
+        generate_split(spec, directory, episodes, seed=seed, workers=workers, shard_size=shard_size)  # type: ignore[call-arg,arg-type]
 
 TARGET_SECONDS = 300.0
 TARGET_RSS_MIB = 500.0
@@ -60,7 +74,7 @@ def rate(workers: int, episodes: int, shard_size: int, root: Path) -> tuple[floa
     prepare_split(spec, 1, episodes)
     own, children = _cpu_seconds()
     started = time.perf_counter()
-    generate_split(GenerateSettings(spec, episodes, seed=1, workers=workers, shard_size=shard_size), root / f"w{workers}")
+    run_split(spec, root / f"w{workers}", episodes, seed=1, workers=workers, shard_size=shard_size)
     wall = time.perf_counter() - started
     own_after, children_after = _cpu_seconds()
     return episodes / wall, 1000 * (own_after - own) / episodes, 1000 * (children_after - children) / episodes
@@ -83,13 +97,13 @@ def profile(episodes: int) -> dict[str, float]:
 
 
 TIMED = {  # label -> (module, name it is called by): wrapped with a clock, no profiler overhead
-    "drafting (all)": ("langbench.pipeline.shard", "draft_episode"),
+    "drafting (all)": (SHARD_MODULE, "draft_episode"),
     "  grounding": ("langbench.pipeline.factory", "ground_template"),
     "  object placement": ("langbench.pipeline.factory", "propose"),
-    "physics settling (all)": ("langbench.pipeline.shard", "settle_scenes"),
-    "finishing (all)": ("langbench.pipeline.shard", "finish_episode"),
+    "physics settling (all)": (SHARD_MODULE, "settle_scenes"),
+    "finishing (all)": (SHARD_MODULE, "finish_episode"),
     "  planning": ("langbench.pipeline.factory", "solve"),
-    "shard encoding": ("langbench.pipeline.shard", "encode_shard"),
+    "shard encoding": (SHARD_MODULE, "encode_shard"),
 }
 
 
@@ -192,7 +206,7 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as temporary:
             started = time.perf_counter()
             for spec in load_splits().values():
-                generate_split(GenerateSettings(spec, spec.episodes, seed=0, workers=2), Path(temporary) / spec.name)
+                run_split(spec, Path(temporary) / spec.name, spec.episodes, seed=0, workers=2)
             wall = time.perf_counter() - started
         print(f"whole benchmark ({total} episodes), measured: {wall:.0f} s ({wall / TARGET_SECONDS:.2f}x the 5 min target)")
     sys.stdout.flush()
