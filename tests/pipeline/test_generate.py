@@ -9,8 +9,10 @@ import pytest
 
 from langbench.episodes import read_manifest, read_shard
 from langbench.errors import LangbenchError
-from langbench.pipeline import generate
-from langbench.pipeline.generate import LOCK, directory_lock, generate_split, make_shard, shard_jobs
+from langbench.pipeline import shard
+from langbench.pipeline.directory import LOCK, directory_lock
+from langbench.pipeline.generate import GenerateSettings, generate_split, shard_jobs
+from langbench.pipeline.shard import make_shard
 from langbench.pipeline.splits import load_splits
 
 TRAIN = load_splits()["train"]
@@ -22,14 +24,14 @@ def shard_bytes(directory: Path) -> dict[str, bytes]:
 
 def test_one_and_two_workers_write_identical_bytes(small_train: Path, tmp_path: Path) -> None:
     parallel = tmp_path / "parallel"
-    generate_split(TRAIN, parallel, episodes=12, seed=7, workers=2, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=2, shard_size=4), parallel)
     assert shard_bytes(parallel) == shard_bytes(small_train)
     assert read_manifest(parallel).shards == read_manifest(small_train).shards
 
 
 def test_other_seed_gives_other_episodes(small_train: Path, tmp_path: Path) -> None:
     other = tmp_path / "other"
-    generate_split(TRAIN, other, episodes=4, seed=8, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=4, seed=8, workers=1, shard_size=4), other)
     first = next(read_shard(sorted(other.glob("*.jsonl.gz"))[0]))
     original = next(read_shard(sorted(small_train.glob("*.jsonl.gz"))[0]))
     assert first.objects != original.objects
@@ -43,14 +45,14 @@ def test_episodes_record_their_seed_and_are_unique(small_train: Path) -> None:
 
 def test_resume_rebuilds_only_missing_or_partial_shards(small_train: Path, tmp_path: Path) -> None:
     directory = tmp_path / "resume"
-    generate_split(TRAIN, directory, episodes=12, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=1, shard_size=4), directory)
     shards = sorted(directory.glob("*.jsonl.gz"))
     untouched = shards[0].stat().st_mtime_ns
     shards[1].write_bytes(shards[1].read_bytes()[:100])  # a partial shard, as after kill -9
     shards[2].unlink()
     (directory / "manifest.json").unlink()
     (directory / LOCK).write_text("999999999")  # stale lock of a killed run
-    generate_split(TRAIN, directory, episodes=12, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=12, seed=7, workers=1, shard_size=4), directory)
     assert shard_bytes(directory) == shard_bytes(small_train)
     assert shards[0].stat().st_mtime_ns == untouched
     assert not (directory / LOCK).exists()
@@ -82,12 +84,12 @@ def test_manifest_lists_the_fixed_action_space(small_train: Path) -> None:
 
 def test_resuming_with_other_settings_is_refused(tmp_path: Path) -> None:
     directory = tmp_path / "settings"
-    generate_split(TRAIN, directory, episodes=4, seed=7, workers=1, shard_size=4)
+    generate_split(GenerateSettings(TRAIN, episodes=4, seed=7, workers=1, shard_size=4), directory)
     before = shard_bytes(directory)
     with pytest.raises(LangbenchError, match="seed differ"):
-        generate_split(TRAIN, directory, episodes=4, seed=8, workers=1, shard_size=4)
+        generate_split(GenerateSettings(TRAIN, episodes=4, seed=8, workers=1, shard_size=4), directory)
     with pytest.raises(LangbenchError, match="episodes differ"):
-        generate_split(TRAIN, directory, episodes=8, seed=7, workers=1, shard_size=4)
+        generate_split(GenerateSettings(TRAIN, episodes=8, seed=7, workers=1, shard_size=4), directory)
     assert shard_bytes(directory) == before  # nothing of the first run was touched
 
 
@@ -105,8 +107,8 @@ def test_real_meshes_replace_primitives_in_generation(tmp_path: Path) -> None:
     for category in ("apple", "ball", "plum", "peach", "orange", "pear", "lemon", "strawberry"):
         (meshes / f"{category}.obj").write_text(CUBE_OBJ)  # round fruit become boxes: they cannot roll
     plain, meshed = tmp_path / "plain", tmp_path / "meshed"
-    generate_split(TRAIN, plain, episodes=3, seed=7, workers=1, shard_size=3)
-    manifest = generate_split(TRAIN, meshed, episodes=3, seed=7, workers=1, shard_size=3, mesh_dir=meshes)
+    generate_split(GenerateSettings(TRAIN, episodes=3, seed=7, workers=1, shard_size=3), plain)
+    manifest = generate_split(GenerateSettings(TRAIN, episodes=3, seed=7, workers=1, shard_size=3, mesh_dir=meshes), meshed)
     assert manifest.meshes_digest and read_manifest(plain).meshes_digest is None
     poses = lambda d: [(o.id, o.position) for p in sorted(d.glob("*.jsonl.gz")) for e in read_shard(p) for o in e.objects]  # noqa: E731
     assert poses(plain) != poses(meshed)
@@ -115,7 +117,7 @@ def test_real_meshes_replace_primitives_in_generation(tmp_path: Path) -> None:
 def test_round_size_does_not_change_a_shard(monkeypatch: pytest.MonkeyPatch) -> None:
     job = shard_jobs(TRAIN, 6, seed=3, shard_size=6)[0]
     whole = make_shard(job)
-    monkeypatch.setattr(generate, "ROUND", 2)  # other batches for physics, other order of tries
+    monkeypatch.setattr(shard, "ROUND", 2)  # other batches for physics, other order of tries
     assert make_shard(job).data == whole.data
 
 
@@ -127,3 +129,11 @@ def test_manifest_counts_scenes_accepted_at_rest_and_simulated(small_train: Path
     drafted = sum(manifest.settling.values())  # every candidate that got as far as a scene, counted once
     assert manifest.episodes <= drafted <= manifest.episodes + sum(manifest.rejections.values())
     assert manifest.settling.get(AT_REST, 0) > 0
+
+
+def test_rejections_are_counted_under_their_reasons_string() -> None:
+    from langbench.errors import RejectionReason
+
+    job = shard_jobs(load_splits()["spatial_relationships"], 6, seed=1, shard_size=6)[0]
+    rejections = make_shard(job).rejections  # this split's receptacles sometimes have no neighbour to name
+    assert rejections == {"receptacle_has_no_neighbour": 2} and RejectionReason.NO_NEIGHBOUR.value in rejections

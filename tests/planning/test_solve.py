@@ -195,14 +195,23 @@ def test_clutter_never_enters_the_search() -> None:
 
 def test_replan_check_flags_a_stored_plan_that_is_not_optimal(tmp_path) -> None:
     from langbench.episodes import read_manifest, read_shard
-    from langbench.pipeline.generate import generate_split
+    from langbench.pipeline.generate import GenerateSettings, generate_split
     from langbench.pipeline.splits import load_splits
     from langbench.validate.replan import replan_check
     from langbench.world import load_catalogue
 
     catalogue = load_catalogue()
-    generate_split(load_splits()["train"], tmp_path, episodes=2, seed=3, workers=1, shard_size=2)
+    generate_split(GenerateSettings(load_splits()["train"], episodes=2, seed=3, workers=1, shard_size=2), tmp_path)
     episode = next(iter(read_shard(tmp_path / read_manifest(tmp_path).shards[0].file)))
     assert replan_check(episode, catalogue) is None
     detour = episode.model_copy(update={"plan": [episode.plan[0], *episode.plan]})
     assert replan_check(detour, catalogue) == f"stored plan has {len(detour.plan)} steps, the optimal plan {len(episode.plan)}"
+
+
+def test_every_failed_verdict_rejects_under_its_own_name() -> None:
+    """The manifest counts a planning rejection under the verdict's string, as it did before reasons were one enum."""
+    failed = [verdict for verdict in Verdict if verdict is not Verdict.SOLVED]
+    assert [verdict.rejection.value for verdict in failed] == [verdict.value for verdict in failed]
+    assert len({verdict.rejection for verdict in failed}) == len(failed)
+    with pytest.raises(ValueError):
+        Verdict.SOLVED.rejection
