@@ -18,6 +18,7 @@ from pydantic import BaseModel
 from langbench.episodes import ShardInfo
 from langbench.episodes.shards import atomic_write, sha256_file
 from langbench.errors import LangbenchError
+from langbench.pipeline.executors import process_alive
 from langbench.pipeline.shard import ShardJob, ShardOutput
 
 LOCK = ".langbench.lock"
@@ -86,16 +87,6 @@ def remove_temporaries(directory: Path) -> None:
         stale.unlink()
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 @contextmanager
 def directory_lock(directory: Path) -> Iterator[None]:
     """One generate per directory; a lock left by a killed process (dead pid) is taken over."""
@@ -109,7 +100,7 @@ def directory_lock(directory: Path) -> Iterator[None]:
                 holder = int(path.read_text().strip() or 0)
             except (OSError, ValueError):
                 holder = 0
-            if holder and _pid_alive(holder):
+            if holder and process_alive(holder):
                 raise LangbenchError(
                     f"another langbench generate (pid {holder}) is writing here; remove {LOCK} if it is not", directory
                 ) from None

@@ -30,7 +30,7 @@ PARENT_POLL_SECONDS = 0.5  # how often a worker checks that the process that sta
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): a signal the kernel sends when the parent dies
 
 
-def _alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
     """Whether process `pid` still exists (signal 0 checks without sending; on Windows it would send Ctrl-C)."""
     if os.name == "nt":
         return True  # there the change of parent below is the only test
@@ -45,7 +45,7 @@ def _alive(pid: int) -> bool:
 
 def _watch_parent(pid: int, parent: int) -> None:
     """Exit this process once the driver `pid` is gone, or once it is handed from `parent` to another one."""
-    while _alive(pid) and os.getppid() == parent:
+    while process_alive(pid) and os.getppid() == parent:
         time.sleep(PARENT_POLL_SECONDS)
     os._exit(1)  # the driver is gone (killed, even with -9): nothing will read this worker's result
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from langbench.episodes import Episode, Manifest
 from langbench.errors import LangbenchError
 from langbench.export.reader import PARQUET_SUFFIX
+from langbench.pipeline.directory import RUN_SETTINGS_FILE as RUN_SETTINGS
 from langbench.pipeline.seeds import split_key
 from langbench.resources import data_file
 from langbench.validate.report import ValidationReport
@@ -23,7 +24,6 @@ from langbench.validate.report import ValidationReport
 SHARD_SUFFIX = ".jsonl.gz"
 SHARD_SUFFIXES = (SHARD_SUFFIX, PARQUET_SUFFIX)  # generated shards; an export's Parquet files
 IMPORTED = "llarp-release:"  # template_digest prefix of a split converted from the official release: no seeds
-RUN_SETTINGS = ".langbench-run.json"
 MANIFEST_CHECK = "manifest"
 PROVENANCE_CHECK = "seed_record"
 
