@@ -98,11 +98,14 @@ def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str |
     if len(action_spaces) != 1:
         raise ShardError("the splits disagree on the action space; export them one at a time", source)
     _check_destination(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     name = name or out.resolve().name
     staging = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir()
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(staging, ignore_errors=True)
+        staging.mkdir()
+    except OSError as exc:
+        raise ShardError(f"cannot write the export here ({exc.strerror})", exc.filename or out) from None
     try:
         exported = {split: _export_split(path, staging / split, progress) for split, path in splits.items()}
         metadata = ExportMetadata(exported_by=__version__, action_space=list(action_spaces.pop()), splits=exported)
@@ -115,6 +118,8 @@ def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str |
         atomic_write(staging / CROISSANT_FILE, json.dumps(croissant, indent=2).encode() + b"\n")
         check_croissant(staging / CROISSANT_FILE)
         _replace(staging, out)
+    except OSError as exc:
+        raise ShardError(f"cannot write the export ({exc.strerror})", exc.filename or out) from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     files = [info for entry in exported.values() for info in entry.files]

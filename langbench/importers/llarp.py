@@ -228,9 +228,12 @@ def _write_split(directory: Path, split: str, episodes: list[Episode], source: P
                  details: list[dict[str, Any]], catalogue_path: Path) -> None:
     """Write shards, manifest and report into a temporary sibling, then rename it: never a half-written split."""
     temporary = directory.with_name(f".{directory.name}.tmp-{os.getpid()}")
-    if temporary.exists():
-        shutil.rmtree(temporary)
-    temporary.mkdir(parents=True)
+    try:
+        if temporary.exists():
+            shutil.rmtree(temporary)
+        temporary.mkdir(parents=True)
+    except OSError as exc:
+        raise LangbenchError(f"cannot write the split here ({exc.strerror})", exc.filename or temporary) from None
     try:
         shards = [write_shard(temporary / f"{split}-{start // SHARD_SIZE:05d}.jsonl.gz", episodes[start:start + SHARD_SIZE])
                   for start in range(0, len(episodes), SHARD_SIZE)]
@@ -243,17 +246,23 @@ def _write_split(directory: Path, split: str, episodes: list[Episode], source: P
                   "conventions": [" ".join(item.split()) for item in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
         (temporary / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
         temporary.rename(directory)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(temporary, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise LangbenchError(f"cannot write the split ({exc.strerror})", exc.filename or directory) from None
         raise
 
 
 def _convert_file(path: Path, catalogue: Catalogue) -> list[tuple[Episode, dict[str, Any]]]:
     data = read_release(path)
-    names = {int(key): str(value) for key, value in data["idx_to_name"].items()}
-    transforms = np.asarray(data["all_transforms"])
+    try:
+        names = {int(key): str(value) for key, value in data["idx_to_name"].items()}
+        transforms = np.asarray(data["all_transforms"])
+        raw_episodes = list(data["all_eps"])
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise ReleaseFormatError(f"not the release's format ({type(exc).__name__}: {exc})", path) from None
     converted = []
-    for index, raw in enumerate(data["all_eps"]):
+    for index, raw in enumerate(raw_episodes):
         try:
             converted.append(convert_episode(raw, names, transforms, catalogue, index))
         except ReleaseFormatError as exc:

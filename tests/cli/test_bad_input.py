@@ -13,6 +13,7 @@ import errno
 import gzip
 import json
 import os
+import pickle
 import shutil
 import subprocess
 import sys
@@ -27,6 +28,7 @@ from click.testing import CliRunner, Result
 from langbench.cli import cli
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file
+from tests.importers.release_format import BLACK_TABLE, SINK, ReleaseBuilder, move
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -362,6 +364,23 @@ def test_read_only_output_for_generate_export_and_render(split: Path, tmp_path: 
                           str(locked), "cannot")
     assert_one_line_error(run("export-pddl", str(split), "--out", str(locked)), str(locked), "cannot write")
     assert_one_line_error(run("render", str(shard_path(split, 0)), "--out", str(locked / "x.png")), "x.png", "cannot write")
+    assert_one_line_error(run("export", str(split), "--format", "parquet", "--out", str(locked / "pq")), "cannot write")
+    release = release_file(tmp_path / "new_scenes.pickle")
+    assert_one_line_error(run("import-llarp", str(release), "--out", str(locked / "imported")), str(locked), "cannot write")
+
+
+def release_file(path: Path) -> Path:
+    """A one-episode file in the official release's format."""
+    builder = ReleaseBuilder()
+    move(builder, "024_bowl.object_config.json", "024_bowl_:0000", "bowl", BLACK_TABLE, SINK)
+    return builder.write(path)
+
+
+def test_release_file_of_the_wrong_shape_is_one_line(tmp_path: Path) -> None:
+    path = tmp_path / "new_scenes.pickle"
+    path.write_bytes(pickle.dumps({"all_eps": [], "idx_to_name": [1, 2], "all_transforms": []}))
+    result = run("import-llarp", str(path), "--out", str(tmp_path / "o"))
+    assert_one_line_error(result, "new_scenes.pickle", "not the release's format")
 
 
 def test_full_disk_during_generate_names_the_file_removes_the_tmp_and_releases_the_lock(
