@@ -137,7 +137,8 @@ def check_constraints(template: Template, catalogue: Catalogue, parsed: ParsedFi
         for entity in placeholder.exclude:
             if entity not in catalogue.categories and entity not in catalogue.receptacles:
                 findings.append(Finding(at("placeholders", name, "exclude"), f"placeholder {name!r}: excludes unknown {entity!r}"))
-        pools[name] = candidates(template, name, catalogue, categories)
+        pool = catalogue.heldout_categories if placeholder.heldout else categories  # a heldout slot draws only held-out objects
+        pools[name] = candidates(template, name, catalogue, pool)
         if not pools[name]:
             findings.append(Finding(at("placeholders", name), f"placeholder {name!r}: no entity can fill it (unsatisfiable)"))
         is_object = catalogue.is_a(placeholder.type, PICKABLE)
@@ -181,7 +182,7 @@ def check_heldout(template: Template, catalogue: Catalogue, parsed: ParsedFile, 
                 findings.append(Finding(at("goal"), f"train goal names held-out category {term!r}"))
     nouns = {catalogue.categories[c].noun.lower() for c in heldout}
     for position, phrasing in enumerate(template.phrasings):
-        words = " ".join(re.findall(r"[a-z']+", re.sub(r"\{[^}]*\}", " ", phrasing.lower())))
+        words = " ".join(re.findall(r"[a-z']+", FIELD_TEXT.sub(" ", phrasing.lower())))
         for noun in sorted(nouns):
             if re.search(rf"\b{re.escape(noun)}\b", words):
                 findings.append(Finding(at("phrasings", position), f"train phrasing mentions held-out {noun!r}"))

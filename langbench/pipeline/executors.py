@@ -105,9 +105,7 @@ def run_ray(
         import ray
     except ImportError:
         raise LangbenchError("--executor ray needs Ray: pip install 'langbench[ray]'") from None
-    started_here = not ray.is_initialized()
-    if started_here and address:
-        check_reachable(address)
+    started_here = not ray.is_initialized()  # generate_split has already probed `address` (check_reachable)
     if started_here:
         options = {"address": address} if address else {"num_cpus": workers}
         ray.init(**options, include_dashboard=False, log_to_driver=False, logging_level="ERROR")

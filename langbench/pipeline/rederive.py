@@ -46,12 +46,10 @@ def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_
     world = process_world()
     plan = split_plan(spec, manifest.seed)
     schedule = split_schedule(spec, manifest.seed, manifest.episodes)
-    choice = None
-    if schedule is not None:
-        if not 0 <= shard * manifest.shard_size + slot < manifest.episodes:
-            return Rejection(RejectionReason.BAD_SEED_RECORD, f"shard {shard} slot {slot} lies outside the split's {manifest.episodes} episodes")
-        family, phrasing_index, binding = schedule.choice(shard * manifest.shard_size + slot)
-        choice = (plan.templates[family], phrasing_index, binding)
+    if not 0 <= shard * manifest.shard_size + slot < manifest.episodes:
+        return Rejection(RejectionReason.BAD_SEED_RECORD, f"shard {shard} slot {slot} lies outside the split's {manifest.episodes} episodes")
+    family, phrasing_index, binding = schedule.choice(shard * manifest.shard_size + slot)
+    choice = (plan.templates[family], phrasing_index, binding)
     meshes = str(mesh_dir.resolve()) if mesh_dir else None
     try:
         sequence = np.random.SeedSequence(entropy=entropy, spawn_key=(key, shard, slot, attempt))

@@ -26,27 +26,19 @@ class Verdict(str, enum.Enum):
     """Why a planning attempt did or did not give a usable episode."""
 
     SOLVED = "solved"
-    ALREADY_TRUE = "goal_true_at_start"
-    UNSOLVABLE = "unsolvable"
-    TOO_LONG = "plan_too_long"
-    GOAL_TOO_LARGE = "goal_too_large"
-    AMBIGUOUS_PLAN = "plan_not_replayable"
+    # each failed verdict is the rejection reason of the same name (the manifest's key)
+    ALREADY_TRUE = RejectionReason.ALREADY_TRUE.value
+    UNSOLVABLE = RejectionReason.UNSOLVABLE.value
+    TOO_LONG = RejectionReason.TOO_LONG.value
+    GOAL_TOO_LARGE = RejectionReason.GOAL_TOO_LARGE.value
+    AMBIGUOUS_PLAN = RejectionReason.AMBIGUOUS_PLAN.value
 
     @property
     def rejection(self) -> RejectionReason:
         """What a candidate with this (failed) verdict is rejected for; a SOLVED verdict rejects nothing."""
         if self is Verdict.SOLVED:
             raise ValueError("a solved task is not a rejection")
-        return _REJECTION_OF[self]
-
-
-_REJECTION_OF = {
-    Verdict.ALREADY_TRUE: RejectionReason.ALREADY_TRUE,
-    Verdict.UNSOLVABLE: RejectionReason.UNSOLVABLE,
-    Verdict.TOO_LONG: RejectionReason.TOO_LONG,
-    Verdict.GOAL_TOO_LARGE: RejectionReason.GOAL_TOO_LARGE,
-    Verdict.AMBIGUOUS_PLAN: RejectionReason.AMBIGUOUS_PLAN,
-}
+        return RejectionReason(self.value)
 
 
 @dataclass(frozen=True, slots=True)

@@ -70,7 +70,7 @@ def instability(result: Settled) -> tuple[RejectionReason, str] | None:
 
 
 def _rests_on_region(region: SupportRegion | None, where: ReceptaclePlacement, proposal: Proposal, footprint: Footprint) -> bool:
-    """Whether the proposal's footprint (grown by CONTACT_MARGIN) lies within its region and its height is that of resting on it."""
+    """Whether the proposal's footprint lies within its region and its height is that of resting on it."""
     if region is None or proposal.position[2] != resting_height(region.z, proposal.height):
         return False
     cos, sin = math.cos(where.yaw), math.sin(where.yaw)
@@ -99,17 +99,16 @@ def needs_settling(house: House, proposals: Sequence[Proposal]) -> tuple[SettleR
         if not p.margin:
             no_margin.add(i)
         by_region.setdefault((p.receptacle, p.region), []).append((i, footprint))
-    if off_region:
-        return SettleReason.OFF_REGION, frozenset(off_region)
-    if no_margin:
-        return SettleReason.NO_MARGIN_POSE, frozenset(no_margin)
-    moving: set[int] = set()
+    touching: set[int] = set()
     for members in by_region.values():
         for k, (i, a) in enumerate(members):
             for j, b in members[k + 1:]:
                 if a.overlaps(b):
-                    moving.update((i, j))
-    return (SettleReason.CONTACT if moving else None), frozenset(moving)
+                    touching.update((i, j))
+    # every object at risk moves, whichever reason names the scene: the others stay static bodies
+    groups = ((SettleReason.OFF_REGION, off_region), (SettleReason.NO_MARGIN_POSE, no_margin), (SettleReason.CONTACT, touching))
+    reason = next((why for why, members in groups if members), None)
+    return reason, frozenset(off_region | no_margin | touching)
 
 
 @dataclass(frozen=True, slots=True)

@@ -48,6 +48,12 @@ def test_a_good_library_is_clean(tmp_path: Path) -> None:
     assert findings_of(library(tmp_path, {"a.yaml": good()})) == []
 
 
+def test_a_heldout_placeholder_is_filled_from_the_heldout_categories(tmp_path: Path) -> None:
+    text = good(dataset="rephrasing").replace("object: {type: pickable_object}", "object: {type: pickable_object, heldout: true}")
+    assert "heldout: true" in text
+    assert findings_of(library(tmp_path, {"a.yaml": text})) == []
+
+
 def test_unknown_placeholder_is_reported_at_its_line(tmp_path: Path) -> None:
     text = good().replace('"Put {object:a} on the {target} now 3."', '"Put {object:a} on the {targte} now 3."')
     found = findings_of(library(tmp_path, {"a.yaml": text}))

@@ -75,6 +75,16 @@ def test_objects_that_may_touch_are_simulated_alone_and_the_rest_kept_as_placed(
     assert all(abs(o.position[2] - p.position[2]) < 0.002 for o, p in zip(objects, (book, block, far))) and CONTACT_MARGIN > gap / 2
 
 
+def test_every_object_at_risk_moves_whatever_reason_names_the_scene(houses: tuple[House, ...], catalogue: Catalogue,
+                                                                      physics: PhysicsWorld) -> None:
+    house = houses[0]
+    book = _on_table(house, catalogue, physics, "book", 0.0)
+    block = _on_table(house, catalogue, physics, "block", book.half[0] + 0.003 + rest_poses(physics.shapes(catalogue).shape("block")).poses[0].half[0])
+    far = _on_table(house, catalogue, physics, "apple", -0.4)
+    lifted = dataclasses.replace(far, position=(far.position[0], far.position[1], far.position[2] + 0.05))
+    assert needs_settling(house, [book, block, lifted]) == (SettleReason.OFF_REGION, frozenset({0, 1, 2}))
+
+
 def test_settle_all_simulates_every_scene(houses: tuple[House, ...], catalogue: Catalogue, physics: PhysicsWorld) -> None:
     scene = propose(houses[1], catalogue, [], catalogue.training_categories, 10, np.random.default_rng(0), physics.shapes(catalogue))
     settlement = settle_scenes(catalogue, [(houses[1], scene)], physics, settle_all=True)[0]
