@@ -94,12 +94,8 @@ def is_privileged(factory: AgentFactory) -> bool:
 
 
 def _import_from_cwd(module_name: str) -> Any:
+    """Import as `python -m` would: the current directory stays on the path, so the agent's own lazy imports work too."""
     cwd = os.getcwd()
-    added = cwd not in sys.path and "" not in sys.path
-    if added:
+    if cwd not in sys.path and "" not in sys.path:
         sys.path.insert(0, cwd)
-    try:
-        return importlib.import_module(module_name)
-    finally:
-        if added:
-            sys.path.remove(cwd)
+    return importlib.import_module(module_name)

@@ -104,13 +104,18 @@ class SplitResult:
     def count(self, name: str) -> int:
         return sum(getattr(o, name) for o in self.outcomes)
 
+    @property
+    def gave_up(self) -> int:
+        """Episodes abandoned because the model server kept failing."""
+        return sum(o.gave_up is not None for o in self.outcomes)
+
     def to_json(self) -> dict[str, Any]:
         return {
             "success_rate": round(self.success_rate, 4), "success_rate_se": round(self.success_se, 4),
             "efficiency": round(self.efficiency, 4), "efficiency_se": round(self.efficiency_se, 4),
             "episodes": self.episodes, "format_errors": self.count("format_errors"),
             "prompt_tokens": self.count("prompt_tokens"), "completion_tokens": self.count("completion_tokens"),
-            "gave_up": sum(o.gave_up is not None for o in self.outcomes),
+            "gave_up": self.gave_up,
         }
 
 
@@ -149,15 +154,16 @@ class Evaluation:
 
     def table(self) -> str:
         """Train and New Scenes, then each aggregate over its splits, then Total, any other split and a legend."""
-        model = any(r.count("prompt_tokens") or r.count("format_errors") for r in self.splits.values())
-        extra = f"{'format errors':>15}{'tokens':>11}" if model else ""
+        model = any(r.count("prompt_tokens") or r.count("format_errors") or r.gave_up for r in self.splits.values())
+        extra = f"{'format errors':>15}{'tokens':>11}{'gave up':>9}" if model else ""
         rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'efficiency':>12}{'se':>7}{'episodes':>10}{extra}"]
 
         def row(label: str, summary: dict[str, Any], episodes: str, result: SplitResult | None = None) -> None:
             line = (f"{label:<30}{100 * summary['success_rate']:>8.1f}%{100 * summary['success_rate_se']:>6.1f}"
                     f"{summary['efficiency']:>12.3f}{summary['efficiency_se']:>7.3f}{episodes:>10}")
             if model and result is not None:
-                line += f"{result.count('format_errors'):>15}{result.count('prompt_tokens') + result.count('completion_tokens'):>11}"
+                line += (f"{result.count('format_errors'):>15}{result.count('prompt_tokens') + result.count('completion_tokens'):>11}"
+                         f"{result.gave_up:>9}")
             rows.append(line)
 
         for name in separate_splits():

@@ -23,6 +23,8 @@ from click.testing import CliRunner
 from langbench.cli import cli
 from langbench.env.llm.prompt import INSTRUCTION
 from langbench.episodes import Episode
+from langbench.pipeline.generate import GenerateSettings, generate_split
+from langbench.pipeline.splits import load_splits
 from langbench.world import load_catalogue
 from tests.env.chat_server import Answer, ChatServer, error, instruction_of
 
@@ -206,6 +208,28 @@ def test_500_and_429_are_retried_and_a_dead_episode_counts_as_failed(env_root: P
     dead = records[env_episodes[1].episode_id]
     assert not dead["success"] and "HTTP 503" in dead["gave_up"] and "3 tries" in dead["gave_up"]
     assert records[env_episodes[0].episode_id]["retries"] == 2 and records[env_episodes[0].episode_id]["success"]
+    with ChatServer(lambda body: "\n".join(plans[instruction_of(body)])) as server:  # the outage is over
+        again = report_of(evaluate(server, env_root, "--json", "--concurrency", "1", "--log-dir", str(tmp_path / "log")))
+        asked = {instruction_of(body) for body in server.bodies}
+    assert asked == {doomed} and again["splits"]["train"]["success_rate"] == 1.0  # only the abandoned episode is asked again
+
+
+def test_a_request_the_server_refuses_from_the_start_stops_the_run_in_one_line(env_root: Path) -> None:
+    with ChatServer(lambda body: error(400, "temperature is not supported with this model")) as server:
+        result = evaluate(server, env_root, "--max-tries", "2")
+    assert result.exit_code == 2 and "refused the first request (HTTP 400" in result.output
+    assert len(result.output.strip().splitlines()) == 1 and "Traceback" not in result.output
+
+
+def test_a_log_of_another_dataset_is_refused(env_root: Path, env_episodes: list[Episode], tmp_path: Path) -> None:
+    other = tmp_path / "other"
+    generate_split(GenerateSettings(load_splits()["train"], episodes=2, seed=12, workers=1, shard_size=2), other / "train")
+    log = tmp_path / "log"
+    plans = stored_plans(env_episodes)
+    with ChatServer(lambda body: "\n".join(plans.get(instruction_of(body), ["STOP"]))) as server:
+        report_of(evaluate(server, env_root, "--json", "--log-dir", str(log), "--max-episodes", "2"))
+        result = evaluate(server, other, "--log-dir", str(log))
+    assert result.exit_code == 2 and "written for another dataset" in result.output
 
 
 @pytest.mark.parametrize(("status", "says"), [(401, "refused the credentials"), (404, "model 'scripted'")])

@@ -106,6 +106,9 @@ class ChatClient:
                 reason, unreachable = self._reason(exc), isinstance(exc, openai.APIConnectionError) and not isinstance(exc, openai.APITimeoutError)
                 wait = _retry_after(exc)
             except openai.APIStatusError as exc:  # other 4xx: this request is wrong, retrying will not help
+                if not self._answered:  # before any answer it is the run's settings the server refuses, for every episode
+                    raise ModelServerError(f"the server refused the first request ({self._reason(exc)}); check --model, "
+                                           "--temperature and --seed against what it accepts", self.base_url) from None
                 raise GaveUp(self._reason(exc), attempt) from None
             except openai.APIError as exc:  # a reply that is not a chat completion
                 raise GaveUp(self._reason(exc), attempt) from None

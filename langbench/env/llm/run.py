@@ -23,6 +23,7 @@ from langbench.env.llm.log import RunLog
 from langbench.env.llm.parser import SkillParser
 from langbench.env.llm.prompt import Prompt
 from langbench.env.llm.protocols import Protocol, outcome, play_episode
+from langbench.errors import LangbenchError
 from langbench.world import Catalogue, load_catalogue
 
 
@@ -81,7 +82,12 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
     for index in range(count):
         if log is not None and log.finished:
             episode = store[index]
-            records[index] = log.finished.get((episode.split, episode.episode_id))
+            record = log.finished.get((episode.split, episode.episode_id))
+            if record is not None and record["instruction"] != episode.instruction:
+                raise LangbenchError(f"the log holds {episode.episode_id} with another instruction: it was written for another "
+                                     "dataset; use another --log-dir", log.directory)
+            if record is not None and record.get("gave_up") is None:  # an abandoned episode is asked again
+                records[index] = record
         if records[index] is None:
             pending.append(index)
         elif on_episode is not None:
