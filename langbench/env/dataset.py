@@ -21,13 +21,11 @@ from pydantic import ValidationError
 from langbench.domain import SceneSymbols, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
-from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import check_episode_count, listed_shards, verified_bytes
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import ShardError
-from langbench.export.reader import PARQUET_SUFFIX, episode_lines, exported_manifest, exported_splits
+from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, episode_lines, exported_manifest
 from langbench.logic import Expr, Fact, ground_quantifiers
-from langbench.pipeline.splits import train_splits
 from langbench.world import Catalogue
 from langbench.world.layout import Neighbours, wall_neighbours
 
@@ -121,8 +119,7 @@ def load_episodes(data: Path | str | Sequence[Episode], verify: bool = True) -> 
     Shards read from disk are checked against their manifests (an export's card) unless `verify` is False.
     """
     if isinstance(data, (str, Path)):
-        directories = exported_splits(Path(data)) or split_directories(Path(data), first=train_splits())
-        episodes: Sequence[Episode] = EpisodeStore(list(directories.values()), verify)
+        episodes: Sequence[Episode] = EpisodeStore(list(dataset_splits(Path(data)).values()), verify)
     else:
         episodes = data
     if not episodes:

@@ -23,10 +23,9 @@ import numpy as np
 from langbench.env.agents import Agent, AgentFactory, is_privileged
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
-from langbench.episodes.discovery import split_directories
 from langbench.errors import LangbenchError
-from langbench.export.reader import exported_splits
-from langbench.pipeline.splits import Aggregate, aggregate_members, split_order, train_splits
+from langbench.export.reader import dataset_splits
+from langbench.pipeline.splits import Aggregate, aggregate_members, split_order
 from langbench.planning.solve import MAX_STEPS
 from langbench.world import Catalogue, load_catalogue
 
@@ -189,7 +188,7 @@ class Evaluation:
 
 def select_splits(data: Path, names: Sequence[str] = ()) -> dict[str, Path]:
     """The split directories of a dataset root, an export or one split directory, restricted to `names` if given."""
-    directories = exported_splits(data) or split_directories(data, first=train_splits())
+    directories = dataset_splits(data)
     unknown = [name for name in names if name not in directories]
     if unknown:
         raise LangbenchError(f"no split {', '.join(map(repr, unknown))} here; it holds {', '.join(directories)}", data)

@@ -9,6 +9,8 @@ from pydantic import BaseModel, ConfigDict, Field
 SCHEMA_VERSION = 1
 
 
+IMPORTED_DIGEST_PREFIX = "llarp-release:"  # template_digest of a split converted from the official release (no seeds)
+
 class ObjectState(BaseModel):
     """One object: its category, the receptacle it rests on or in, its settled pose."""
 

@@ -18,6 +18,7 @@ from langbench.episodes.schema import Episode, Manifest, ShardInfo
 from langbench.errors import LangbenchError, ShardError
 
 MANIFEST = "manifest.json"
+SHARD_SUFFIX = ".jsonl.gz"  # <split>-NNNNN.jsonl.gz
 
 
 def atomic_write(path: Path, data: bytes) -> None:
@@ -39,12 +40,17 @@ def atomic_write(path: Path, data: bytes) -> None:
         raise LangbenchError(f"cannot write this file ({exc.strerror or exc})", path) from None
 
 
+def episode_line(episode: Episode) -> bytes:
+    """The line a shard stores for an episode: its JSON with sorted keys (what --rederive compares byte for byte)."""
+    return orjson.dumps(episode.model_dump(mode="json"), option=orjson.OPT_SORT_KEYS)
+
+
 def encode_shard(episodes: Iterable[Episode]) -> bytes:
     """Gzip of one sorted-key JSON object per line; no timestamp or name, so bytes depend on content only."""
     buffer = io.BytesIO()
     with gzip.GzipFile(filename="", mode="wb", fileobj=buffer, mtime=0, compresslevel=6) as stream:
         for episode in episodes:
-            stream.write(orjson.dumps(episode.model_dump(mode="json"), option=orjson.OPT_SORT_KEYS) + b"\n")
+            stream.write(episode_line(episode) + b"\n")
     return buffer.getvalue()
 
 

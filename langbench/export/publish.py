@@ -18,7 +18,7 @@ from pathlib import Path
 from langbench import __version__
 from langbench.episodes import read_manifest, read_shard
 from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import atomic_write, sha256_file
+from langbench.episodes.shards import SHARD_SUFFIX, atomic_write, sha256_file
 from langbench.errors import ShardError
 from langbench.export.card import CARD_FILE, LICENSE_URLS, ExportedSplit, ExportMetadata, card_text, read_card
 from langbench.export.croissant import CROISSANT_FILE, check_croissant, croissant_metadata
@@ -61,7 +61,7 @@ def _export_split(source: Path, target: Path, progress: Callable[[int], None]) -
         episodes = list(read_shard(path))
         if len(episodes) != shard.episodes:
             raise ShardError(f"{len(episodes)} episodes, manifest says {shard.episodes}", path)
-        files.append(write_parquet(target / (shard.file.removesuffix(".jsonl.gz") + ".parquet"), episodes))
+        files.append(write_parquet(target / (shard.file.removesuffix(SHARD_SUFFIX) + ".parquet"), episodes))
         progress(len(episodes))
     return ExportedSplit(
         episodes=manifest.episodes, langbench_version=manifest.langbench_version, seed=manifest.seed,

@@ -10,10 +10,11 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 
-import orjson
-
 from langbench.episodes import Episode, Manifest, read_shard
+from langbench.episodes.discovery import split_directories
+from langbench.episodes.shards import episode_line
 from langbench.export.card import read_card
+from langbench.pipeline.splits import train_splits
 
 PARQUET_SUFFIX = ".parquet"
 
@@ -27,6 +28,11 @@ def exported_splits(directory: Path) -> dict[str, Path] | None:
     if metadata is not None and directory.name in metadata.splits:
         return {directory.name: directory}
     return None
+
+
+def dataset_splits(directory: Path) -> dict[str, Path]:
+    """Split -> directory of an export, a dataset root (train splits first) or one split directory."""
+    return exported_splits(directory) or split_directories(directory, first=train_splits())
 
 
 def exported_manifest(directory: Path) -> Manifest | None:
@@ -51,4 +57,4 @@ def episode_lines(path: Path) -> Iterator[bytes]:
     from langbench.export.parquet import read_parquet
 
     for episode in read_parquet(path):
-        yield orjson.dumps(episode.model_dump(mode="json"), option=orjson.OPT_SORT_KEYS)
+        yield episode_line(episode)

@@ -40,6 +40,8 @@ import orjson
 from langbench import __version__
 from langbench.domain import fact_text
 from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
+from langbench.episodes.schema import IMPORTED_DIGEST_PREFIX
+from langbench.episodes.shards import SHARD_SUFFIX
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.importers.llarp_goal import GoalConverter, parse_call
@@ -235,12 +237,12 @@ def _write_split(directory: Path, split: str, episodes: list[Episode], source: P
     except OSError as exc:
         raise LangbenchError(f"cannot write the split here ({exc.strerror})", exc.filename or temporary) from None
     try:
-        shards = [write_shard(temporary / f"{split}-{start // SHARD_SIZE:05d}.jsonl.gz", episodes[start:start + SHARD_SIZE])
+        shards = [write_shard(temporary / f"{split}-{start // SHARD_SIZE:05d}{SHARD_SUFFIX}", episodes[start:start + SHARD_SIZE])
                   for start in range(0, len(episodes), SHARD_SIZE)]
         digest = hashlib.sha256(source.read_bytes()).hexdigest()
         write_manifest(temporary, Manifest(
             langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=SHARD_SIZE, shards=shards,
-            template_digest=f"llarp-release:{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
+            template_digest=f"{IMPORTED_DIGEST_PREFIX}{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
         ))
         report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
                   "conventions": [" ".join(item.split()) for item in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}

@@ -16,7 +16,7 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from langbench.episodes import ShardInfo
-from langbench.episodes.shards import atomic_write, sha256_file
+from langbench.episodes.shards import SHARD_SUFFIX, atomic_write, sha256_file
 from langbench.errors import LangbenchError
 from langbench.pipeline.executors import process_alive
 from langbench.pipeline.shard import ShardJob, ShardOutput
@@ -125,7 +125,7 @@ def directory_lock(directory: Path) -> Iterator[None]:
 
 def holds_shards(directory: Path) -> bool:
     """Whether any shard or shard record of a run is in the directory."""
-    return any(directory.glob("*.jsonl.gz")) or any(directory.glob(".*.done.json"))
+    return any(directory.glob(f"*{SHARD_SUFFIX}")) or any(directory.glob(".*.done.json"))
 
 
 def claim_directory(directory: Path, settings: RunSettings) -> None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from langbench.episodes import Episode
-from langbench.episodes.shards import encode_shard
+from langbench.episodes.shards import SHARD_SUFFIX, encode_shard
 from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.factory import SplitPlan, World, draft_episode, finish_episode
 from langbench.pipeline.schedule import InstructionSchedule
@@ -39,7 +39,7 @@ class ShardJob:
 
     @property
     def file_name(self) -> str:
-        return f"{self.spec.name}-{self.index:05d}.jsonl.gz"
+        return f"{self.spec.name}-{self.index:05d}{SHARD_SUFFIX}"
 
 
 @dataclass(frozen=True)

@@ -8,10 +8,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode, read_manifest
-from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
-from langbench.export.reader import exported_manifest, exported_splits, read_episodes
+from langbench.export.reader import dataset_splits, exported_manifest, read_episodes
 from langbench.pipeline.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
@@ -120,7 +119,7 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
     directory without any manifest is a LangbenchError.
     """
     catalogue = catalogue or load_catalogue()
-    splits = exported_splits(directory) or split_directories(directory, first=train_splits())
+    splits = dataset_splits(directory)
     report = ValidationReport()
     hygiene = SplitHygiene(catalogue, report)
     audit = ReleaseAudit(catalogue, report)

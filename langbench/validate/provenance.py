@@ -14,6 +14,8 @@ import json
 from pathlib import Path
 
 from langbench.episodes import Episode, Manifest
+from langbench.episodes.schema import IMPORTED_DIGEST_PREFIX
+from langbench.episodes.shards import SHARD_SUFFIX
 from langbench.errors import LangbenchError
 from langbench.export.reader import PARQUET_SUFFIX
 from langbench.pipeline.directory import RUN_SETTINGS_FILE as RUN_SETTINGS
@@ -21,15 +23,13 @@ from langbench.pipeline.seeds import split_key
 from langbench.resources import data_file
 from langbench.validate.report import ValidationReport
 
-SHARD_SUFFIX = ".jsonl.gz"
 SHARD_SUFFIXES = (SHARD_SUFFIX, PARQUET_SUFFIX)  # generated shards; an export's Parquet files
-IMPORTED = "llarp-release:"  # template_digest prefix of a split converted from the official release: no seeds
 MANIFEST_CHECK = "manifest"
 PROVENANCE_CHECK = "seed_record"
 
 
 def is_imported(manifest: Manifest) -> bool:
-    return manifest.template_digest.startswith(IMPORTED)
+    return manifest.template_digest.startswith(IMPORTED_DIGEST_PREFIX)
 
 
 @functools.lru_cache(maxsize=1)

@@ -6,20 +6,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import orjson
 
 from langbench.episodes import Episode, Manifest
+from langbench.episodes.shards import episode_line
 from langbench.errors import LangbenchError, Rejection
 from langbench.scenes.geometry import meshes_digest
 from langbench.validate.provenance import is_imported
 
 REDERIVE_CHECK = "rederived"
 SAMPLE_KEY = 0x5EED  # the sample of slots is seeded, so the same command checks the same episodes
-
-
-def episode_bytes(episode: Episode) -> bytes:
-    """The line a shard stores for an episode (sorted keys, as encode_shard writes it)."""
-    return orjson.dumps(episode.model_dump(mode="json"), option=orjson.OPT_SORT_KEYS)
 
 
 def sampled_slots(shard_index: int, episodes: int, sample: int | None) -> frozenset[int] | None:
@@ -57,7 +52,7 @@ class Rederiver:
         again = rederive_episode(self.spec, self.manifest, episode.seed, self.mesh_dir)
         if isinstance(again, Rejection):
             return f"its seed record gives no episode ({again})"
-        if episode_bytes(again) == episode_bytes(episode):
+        if episode_line(again) == episode_line(episode):
             return None
         stored, fresh = episode.model_dump(mode="json"), again.model_dump(mode="json")
         differ = sorted(name for name in stored if stored[name] != fresh.get(name))
