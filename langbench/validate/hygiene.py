@@ -12,13 +12,15 @@ from __future__ import annotations
 import hashlib
 from collections import Counter
 
+from collections.abc import Callable
+
 from langbench.episodes import Episode, Manifest
 from langbench.episodes.symbolic import episode_goal, type_members
 from langbench.errors import LangbenchError
 from langbench.logic import And, Exists, Expr, ForAll, Not, Or
 from langbench.logic.expr import atoms
 from langbench.validate.checks import quantifier_types
-from langbench.validate.report import ValidationReport
+from langbench.validate.report import CheckTally, DefectTally, ValidationReport
 from langbench.world import Catalogue
 
 HELDOUT = "heldout_not_train_target"
@@ -28,6 +30,8 @@ UNIQUE = "episodes_unique"
 SPREAD = "instructions_spread"
 MIX = "mix_as_scheduled"
 TRAIN_NO_FOR_ALL = "train_no_for_all"
+HOUSES_UNSEEN = "eval_houses_unseen"
+INSTRUCTIONS_UNSEEN = "eval_instructions_unseen"
 SENTENCE_POLICIES = ("spread", "disjoint_from_train")
 
 
@@ -38,8 +42,6 @@ def layout_key(episode: Episode) -> bytes:
     for obj in sorted(episode.objects, key=lambda o: o.id):
         digest.update(f"{obj.category}|{obj.receptacle}|{obj.position}|{obj.orientation}\0".encode())
     return digest.digest()
-HOUSES_UNSEEN = "eval_houses_unseen"
-INSTRUCTIONS_UNSEEN = "eval_instructions_unseen"
 
 
 def has_for_all(expr: Expr) -> bool:
@@ -69,6 +71,51 @@ def heldout_targets(episode: Episode, catalogue: Catalogue) -> set[str]:
     return found
 
 
+class TrainMemory:
+    """What the train split holds that evaluation must not reuse, and the checks that use it.
+
+    Generated data records them as checks (`report.tally`), an imported release as its own defects
+    (`report.defect`, names prefixed `release_`): one memory, two sinks.
+    """
+
+    def __init__(self, catalogue: Catalogue, sink: Callable[[str], CheckTally | DefectTally], prefix: str = "") -> None:
+        self.catalogue, self.sink, self.prefix = catalogue, sink, prefix
+        self.instructions: set[str] = set()
+        self.houses: set[str] = set()
+        self.seen = False
+
+    def record(self, name: str, episode: Episode, check: Callable[[], str | None]) -> None:
+        try:
+            problem = check()
+        except (LangbenchError, KeyError, ValueError) as exc:
+            problem = f"cannot check: {type(exc).__name__}: {exc}"
+        self.sink(self.prefix + name).record(problem is None, f"{episode.episode_id}: {problem}")
+
+    def train(self, episode: Episode, distinct: bool) -> None:
+        """No held-out target; with `distinct`, no instruction seen before in train."""
+        self.seen = True
+        self.record(HELDOUT, episode, lambda: _heldout_problem(episode, self.catalogue))
+        if distinct:
+            repeated = episode.instruction in self.instructions
+            self.record(TRAIN_DISTINCT, episode, lambda: f"repeats {episode.instruction!r}" if repeated else None)
+        self.instructions.add(episode.instruction)
+        self.houses.add(episode.house_id)
+
+    def evaluation(self, episode: Episode) -> None:
+        """An evaluation episode's house and instruction must both be unseen in train (once train was read)."""
+        if not self.seen:
+            return
+        house = episode.house_id in self.houses
+        self.record(HOUSES_UNSEEN, episode, lambda: f"house {episode.house_id} is a train house" if house else None)
+        seen = episode.instruction in self.instructions
+        self.record(INSTRUCTIONS_UNSEEN, episode, lambda: f"train instruction {episode.instruction!r}" if seen else None)
+
+
+def _heldout_problem(episode: Episode, catalogue: Catalogue) -> str | None:
+    targets = heldout_targets(episode, catalogue)
+    return f"held-out target {', '.join(sorted(targets))}" if targets else None
+
+
 class SplitHygiene:
     """Feed each split (train first) between `begin_split` and `end_split`; each episode adds to the tallies.
 
@@ -77,11 +124,8 @@ class SplitHygiene:
     """
 
     def __init__(self, catalogue: Catalogue, report: ValidationReport) -> None:
-        self.catalogue = catalogue
         self.report = report
-        self.train_instructions: set[str] = set()
-        self.train_houses: set[str] = set()
-        self.saw_train = False
+        self.train = TrainMemory(catalogue, report.tally)
         self._split = ""
         self._manifest: Manifest | None = None
         self._episodes: set[bytes] = set()
@@ -127,31 +171,12 @@ class SplitHygiene:
             )
 
     def observe_train(self, episode: Episode) -> None:
-        self.saw_train = True
         self._observe(episode)
-        try:
-            targets = heldout_targets(episode, self.catalogue)
-            problem = f"held-out target {', '.join(sorted(targets))}" if targets else None
-        except (LangbenchError, KeyError) as exc:
-            problem = f"cannot check: {type(exc).__name__}: {exc}"
-        self.report.tally(HELDOUT).record(problem is None, f"{episode.episode_id}: {problem}")
-        try:
-            problem = "the goal quantifies over all instances (forall)" if has_for_all(episode_goal(episode)) else None
-        except LangbenchError as exc:
-            problem = f"cannot check: {exc}"
-        self.report.tally(TRAIN_NO_FOR_ALL).record(problem is None, f"{episode.episode_id}: {problem}")
-        if self._manifest is None or self._manifest.mix is None:
-            repeated = episode.instruction in self.train_instructions
-            self.report.tally(TRAIN_DISTINCT).record(not repeated, f"{episode.episode_id}: repeats {episode.instruction!r}")
-        self.train_instructions.add(episode.instruction)
-        self.train_houses.add(episode.house_id)
+        self.train.train(episode, distinct=self._manifest is None or self._manifest.mix is None)
+        self.train.record(TRAIN_NO_FOR_ALL, episode,
+                          lambda: "the goal quantifies over all instances (forall)" if has_for_all(episode_goal(episode)) else None)
 
     def observe_eval(self, episode: Episode) -> None:
         """An evaluation episode's house and instruction must both be unseen in train."""
         self._observe(episode)
-        if not self.saw_train:
-            return
-        seen_house = episode.house_id in self.train_houses
-        self.report.tally(HOUSES_UNSEEN).record(not seen_house, f"{episode.episode_id}: house {episode.house_id} is a train house")
-        seen = episode.instruction in self.train_instructions
-        self.report.tally(INSTRUCTIONS_UNSEEN).record(not seen, f"{episode.episode_id}: train instruction {episode.instruction!r}")
+        self.train.evaluation(episode)

@@ -15,25 +15,25 @@ release did wrong is reported here under its own check names, with every episode
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
-from langbench.errors import LangbenchError
 from langbench.importers.llarp_plan import optimal_plan, release_replay
 from langbench.logic import evaluate
 from langbench.planning.solve import replay
+from langbench.validate import hygiene
 from langbench.validate.checks import EPISODE_CHECKS, EpisodeCheck, check_plan
-from langbench.validate.hygiene import heldout_targets
+from langbench.validate.hygiene import TrainMemory
 from langbench.validate.report import ValidationReport
 from langbench.world import Catalogue
 
-GOAL_FALSE_AT_START = "release_goal_false_at_start"
-PLAN_REACHES_GOAL = "release_plan_reaches_goal"
-HELDOUT = "release_heldout_not_train_target"
-TRAIN_DISTINCT = "release_train_instructions_distinct"
-INSTRUCTIONS_UNSEEN = "release_eval_instructions_unseen"
-HOUSES_UNSEEN = "release_eval_houses_unseen"
+RELEASE = "release_"  # the prefix of every release check: the same names as langbench's own hygiene checks
+START, PLAN = "goal_false_at_start", "plan_reaches_goal"
+GOAL_FALSE_AT_START = RELEASE + START
+PLAN_REACHES_GOAL = RELEASE + PLAN
+HELDOUT = RELEASE + hygiene.HELDOUT
+TRAIN_DISTINCT = RELEASE + hygiene.TRAIN_DISTINCT
+INSTRUCTIONS_UNSEEN = RELEASE + hygiene.INSTRUCTIONS_UNSEEN
+HOUSES_UNSEEN = RELEASE + hygiene.HOUSES_UNSEEN
 
 
 def is_imported(episode: Episode) -> bool:
@@ -72,40 +72,18 @@ class ReleaseAudit:
 
     def __init__(self, catalogue: Catalogue, report: ValidationReport) -> None:
         self.catalogue = catalogue
-        self.report = report
-        self.train_instructions: set[str] = set()
-        self.train_houses: set[str] = set()
-        self.saw_train = False
-
-    def _record(self, name: str, episode: Episode, check: Callable[[], "str | None"]) -> None:
-        try:
-            problem = check()
-        except (LangbenchError, KeyError, ValueError) as exc:
-            problem = f"cannot check: {type(exc).__name__}: {exc}"
-        self.report.defect(name).record(problem is None, f"{episode.episode_id}: {problem}")
+        self.memory = TrainMemory(catalogue, report.defect, RELEASE)
 
     def observe(self, episode: Episode, train: bool) -> None:
-        self._record(GOAL_FALSE_AT_START, episode, lambda: self._start_problem(episode))
-        self._record(PLAN_REACHES_GOAL, episode, lambda: self._plan_problem(episode))
+        self.memory.record(START, episode, lambda: self._start_problem(episode))
+        self.memory.record(PLAN, episode, lambda: self._plan_problem(episode))
         if train:
-            self._record(HELDOUT, episode, lambda: self._heldout_problem(episode))
-            self.saw_train = True
-            repeated = episode.instruction in self.train_instructions
-            self._record(TRAIN_DISTINCT, episode, lambda: f"repeats {episode.instruction!r}" if repeated else None)
-            self.train_instructions.add(episode.instruction)
-            self.train_houses.add(episode.house_id)
-        elif self.saw_train:
-            seen = episode.instruction in self.train_instructions
-            self._record(INSTRUCTIONS_UNSEEN, episode, lambda: f"train instruction {episode.instruction!r}" if seen else None)
-            house = episode.house_id in self.train_houses
-            self._record(HOUSES_UNSEEN, episode, lambda: f"house {episode.house_id} is a train house" if house else None)
+            self.memory.train(episode, distinct=True)
+        else:
+            self.memory.evaluation(episode)
 
     def _start_problem(self, episode: Episode) -> str | None:
         return "goal already true at the start" if _goal_true_at_start(episode, self.catalogue) else None
-
-    def _heldout_problem(self, episode: Episode) -> str | None:
-        targets = heldout_targets(episode, self.catalogue)
-        return f"held-out target {', '.join(sorted(targets))}" if targets else None
 
     def _plan_problem(self, episode: Episode) -> str | None:
         replayed = release_replay(episode.release_plan or [], initial_facts(episode), episode_symbols(episode))
