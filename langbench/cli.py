@@ -186,14 +186,21 @@ def schema() -> None:
 @click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="--agent llm: tries per request on timeouts, connection errors, 429 and 5xx before the episode counts as failed.")
 @click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="--agent llm: seconds before the first retry; doubles each time, with jitter.")
 @click.option("--timeout", type=click.FloatRange(min=0.1), default=120.0, show_default=True, help="--agent llm: seconds to wait for one reply.")
+@click.option("--max-tokens", type=click.IntRange(min=1), default=None, help="--agent llm: the most tokens one reply may have [default: the server's].")
 @no_verify_option
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
              model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
-             log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, no_verify: bool,
-             as_json: bool) -> None:
+             log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, max_tokens: int | None,
+             no_verify: bool, as_json: bool) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
+    context = click.get_current_context()
+    if agent != "llm":
+        given = [p.opts[0] for p in context.command.params if p.help and p.help.startswith("--agent llm:")
+                 and context.get_parameter_source(p.name) is not click.core.ParameterSource.DEFAULT]
+        if given:
+            raise UserError(f"{given[0]} goes with --agent llm only")
     if agent == "llm":
         from tqdm import tqdm
 
@@ -202,7 +209,8 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         if not model:
             raise UserError("--agent llm needs --model NAME")
         settings = ClientSettings(model=model, base_url=base_url, api_key_env=api_key_env, temperature=temperature, seed=seed,
-                                  timeout=timeout, max_tries=max_tries, retry_delay=retry_delay)
+                                  timeout=timeout, max_tries=max_tries, retry_delay=retry_delay,
+                                  max_tokens=max_tokens)
         run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes, not no_verify)
         with tqdm(unit="ep", desc=model, disable=None, dynamic_ncols=True) as bar:
             result = evaluate_llm(data, run, splits, log_dir, on_episode=bar.update)

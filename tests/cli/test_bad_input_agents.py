@@ -86,6 +86,28 @@ def test_an_agent_that_cannot_be_built(split: Path, tmp_path: Path, monkeypatch:
     assert_one_line(*run(split, f"{module}:Agent"), "cannot build agent", "Agent(action_names, rng)")
 
 
+@pytest.mark.parametrize("option", [["--model", "gpt-4o-mini"], ["--log-dir", "runs"], ["--protocol", "plan"], ["--max-tokens", "9"]])
+def test_a_language_model_option_with_another_agent_is_refused(split: Path, option: list[str]) -> None:
+    assert_one_line(*run(split, "explorer", *option), option[0], "--agent llm only")
+
+
+def test_an_agent_module_can_import_its_neighbours_later(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """As with python -m: the current directory stays importable while the agent runs, not only while it loads."""
+    monkeypatch.chdir(tmp_path)
+    agent_module(tmp_path, "lazy_helper", "STOP = 'STOP'\n")
+    module = agent_module(tmp_path, "lazy_agent", """
+        class LazyAgent:
+            def __init__(self, action_names, rng):
+                self.names = list(action_names)
+            def reset(self, observation, info):
+                import lazy_helper
+                self.stop = self.names.index(lazy_helper.STOP)
+            def act(self, observation): return self.stop
+    """)
+    code, output = run(split, f"{module}:LazyAgent", "--json")
+    assert code == 0, output
+
+
 def test_a_module_in_the_current_directory_is_found(split: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     module = agent_module(tmp_path, "my_stop_agent", """

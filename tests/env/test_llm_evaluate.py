@@ -214,6 +214,13 @@ def test_500_and_429_are_retried_and_a_dead_episode_counts_as_failed(env_root: P
     assert asked == {doomed} and again["splits"]["train"]["success_rate"] == 1.0  # only the abandoned episode is asked again
 
 
+def test_max_tokens_reaches_the_server(env_root: Path, env_episodes: list[Episode]) -> None:
+    plans = stored_plans(env_episodes)
+    with ChatServer(lambda body: "\n".join(plans[instruction_of(body)])) as server:
+        report_of(evaluate(server, env_root, "--json", "--max-episodes", "1", "--max-tokens", "64"))
+        assert server.bodies and all(body["max_tokens"] == 64 for body in server.bodies)
+
+
 def test_a_request_the_server_refuses_from_the_start_stops_the_run_in_one_line(env_root: Path) -> None:
     with ChatServer(lambda body: error(400, "temperature is not supported with this model")) as server:
         result = evaluate(server, env_root, "--max-tries", "2")

@@ -79,7 +79,6 @@ class RunLog:
     def append(self, record: dict[str, Any]) -> None:
         self._stream.write(json.dumps(record, sort_keys=True) + "\n")
         self._stream.flush()
-        self.finished[(record["split"], record["episode_id"])] = record
 
     def close(self) -> None:
         self._stream.close()

@@ -17,7 +17,7 @@ from langbench import __version__
 from langbench.env.actions import action_space_names
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
-from langbench.env.evaluate import Evaluation, SplitResult, select_splits
+from langbench.env.evaluate import EpisodeOutcome, Evaluation, SplitResult, select_splits
 from langbench.env.llm.client import ChatClient, ClientSettings
 from langbench.env.llm.log import RunLog
 from langbench.env.llm.parser import SkillParser
@@ -77,7 +77,7 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
                      log: RunLog | None, on_episode: Callable[[], None] | None) -> SplitResult:
     store = load_episodes(directory, run.verify)
     count = min(len(store), run.max_episodes or len(store))
-    records: list[dict[str, Any] | None] = [None] * count
+    outcomes: list[EpisodeOutcome | None] = [None] * count  # the whole records go to the log, not to memory
     pending = []
     for index in range(count):
         if log is not None and log.finished:
@@ -87,8 +87,8 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
                 raise LangbenchError(f"the log holds {episode.episode_id} with another instruction: it was written for another "
                                      "dataset; use another --log-dir", log.directory)
             if record is not None and record.get("gave_up") is None:  # an abandoned episode is asked again
-                records[index] = record
-        if records[index] is None:
+                outcomes[index] = outcome(record)
+        if outcomes[index] is None:
             pending.append(index)
         elif on_episode is not None:
             on_episode()
@@ -103,7 +103,7 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
             record = await play_episode(env, index, run.protocol, client, run.prompt, parser)
         finally:
             envs.put_nowait(env)
-        records[index] = record
+        outcomes[index] = outcome(record)
         if log is not None:
             log.append(record)
         if on_episode is not None:
@@ -118,4 +118,4 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
         for task in tasks:
             if task.done() and not task.cancelled() and task.exception() is not None:
                 raise task.exception()  # type: ignore[misc]
-    return SplitResult([outcome(record) for record in records if record is not None])
+    return SplitResult([o for o in outcomes if o is not None])
