@@ -1,32 +1,41 @@
 """The one camera of a house: pybullet's TinyRenderer view of what the robot sees where it stands.
 
-The environment's RGB observation (128x128) and `langbench render --view ego` (320x240) are both
-this camera, in the palette of scenes/palette.py, so a rendered picture is what the agent sees.
+The environment's RGB observation (`rgb_size`, 336 px by default) and `langbench render --view ego`
+are both this camera, in the palette of scenes/palette.py, so a rendered picture is what the agent sees.
 
-Receptacles are coloured boxes (containers a hollow shell with a door while closed), objects the
-catalogue primitives in their catalogue colour. Objects keep their settled pose until the agent
-moves them; a placed object goes to the next free slot of its receptacle, a held one out of view.
-Where objects rest is read off the episode's settled poses, so any furniture model fits.
-The camera stands in front of the robot's receptacle looking at it; at the start it overlooks the room
-from above its middle. A container's door is drawn open only while the robot stands at that container:
-from anywhere else every door looks shut, so the image never tells an open container from afar.
+Furniture is drawn as built (scenes/furniture.py: the sink's basin, the fridge's shelves, the
+drawer's tray, legs, backrests); objects are their category models (scenes/models.py), in their
+settled poses until the agent moves them. A placed object goes to a free spot of its receptacle's
+support, a held one out of view. At a receptacle the camera frames it and every object on or in it
+(scenes/framing.py): the objects come out large, nothing the symbolic view lists is left out. At
+the start it overlooks the room from above. A container's door is drawn open only while the robot
+stands at that container, so the image never tells an open container from afar; open, its front
+panels are left out and the camera looks in under its roof. Diffuse light, no shadows.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence, Set
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
 
-from langbench.scenes.geometry import ShapeLibrary
-from langbench.scenes.palette import DOOR, FLOOR, WHITE_GOODS, object_colour, receptacle_colour
+from langbench.domain import START
+from langbench.scenes.framing import BASIN_PITCH, CONTAINER_PITCH, FIELD_OF_VIEW, SURFACE_PITCH, Shot, box_corners, frame
+from langbench.scenes.furniture import Design, Part, SupportRegion, design
+from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
+from langbench.scenes.models import visual_model
+from langbench.scenes.palette import DOOR, FLOOR, object_colour, receptacle_colour
 from langbench.scenes.physics import _c_stdout_silenced, pybullet
 from langbench.world import Catalogue
 
+DEFAULT_SIZE = 336  # the frame side the vision-language protocol sends; learned policies may ask for 128
 _HIDDEN = (0.0, 0.0, -10.0)
-WALL = 0.03  # thickness of container panels
+_UPRIGHT = (0.0, 0.0, 0.0, 1.0)
+SPACING = 0.02  # metres kept free around an object the agent places
+LIGHT = {"lightAmbientCoeff": 0.65, "lightDiffuseCoeff": 0.45, "lightSpecularCoeff": 0.02}
 
 
 class ReceptacleLike(Protocol):
@@ -46,144 +55,230 @@ class ObjectLike(Protocol):
     orientation: tuple[float, float, float, float]
 
 
+@dataclass(frozen=True, slots=True)
+class Frame:
+    """One rendered view: the picture and, when asked for, which object each pixel shows."""
+
+    rgb: np.ndarray  # height x width x 3, uint8
+    objects: tuple[str, ...] = ()  # object ids, indexed by `labels`
+    labels: np.ndarray | None = None  # height x width: index into `objects`, -1 where no object is drawn (segment=True)
+
+    def pixels(self) -> dict[str, int]:
+        """Object id -> how many pixels it covers (objects drawn nowhere are left out)."""
+        if self.labels is None:
+            return {}
+        counts = np.bincount(self.labels[self.labels >= 0].ravel(), minlength=len(self.objects))
+        return {obj: int(n) for obj, n in zip(self.objects, counts) if n}
+
+    def mask(self, obj: str) -> np.ndarray:
+        """Where `obj` is drawn (height x width booleans)."""
+        assert self.labels is not None, "render with segment=True"
+        return self.labels == self.objects.index(obj)
+
+
 def _quaternion(yaw: float) -> tuple[float, float, float, float]:
     return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def _front_panel(part: Part, door: Part) -> bool:
+    """A part lying in the door's plane (a drawer's front wall): left out while the container is open."""
+    front, back = door.centre[1] + door.half[1], door.centre[1] - door.half[1]
+    return part.centre[1] - part.half[1] >= back - 0.05 and part.centre[1] + part.half[1] <= front + 1e-9
 
 
 class HouseCamera:
     """One pybullet DIRECT client holding visual-only bodies of the current episode's house.
 
-    `size` is a square side or (width, height); `shapes`, when given, draws each object as its
-    mesh (real meshes, `--meshes`) instead of its catalogue primitive.
+    `size` is a square side or (width, height); `shapes`, when given, draws a category that has a
+    real mesh file (`--meshes`) as that mesh in its catalogue colour instead of its model.
     """
 
-    def __init__(self, catalogue: Catalogue, size: int | tuple[int, int] = 128, shapes: ShapeLibrary | None = None) -> None:
+    def __init__(self, catalogue: Catalogue, size: int | tuple[int, int] = DEFAULT_SIZE, shapes: ShapeLibrary | None = None) -> None:
         self.catalogue = catalogue
         self.width, self.height = (size, size) if isinstance(size, int) else size
         self.shapes = shapes
         with _c_stdout_silenced():
             self.client = pybullet.connect(pybullet.DIRECT)
-        self._bodies: dict[str, int] = {}
+        self._visual: dict[tuple[str, int], int] = {}  # (category, part) -> visual shape, reused across episodes
+        self._bodies: dict[str, list[int]] = {}
+        self._owner: dict[int, str] = {}  # body -> object id
         self._where: dict[str, str | None] = {}
+        self._pose: dict[str, tuple[tuple[float, float, float], tuple[float, float, float, float]]] = {}
         self._category: dict[str, str] = {}
-        self._doors: dict[str, int] = {}
-        self._door_pose: dict[str, tuple[tuple[float, float, float], tuple[float, float, float, float]]] = {}
+        self._doors: dict[str, list[int]] = {}  # container -> the bodies drawn only while it is closed
         self._opened: set[str] = set()
         self._receptacles: dict[str, ReceptacleLike] = {}
-        self._slots: dict[str, int] = {}
-        self._rest: dict[str, float] = {}
-        self._projection = pybullet.computeProjectionMatrixFOV(70.0, self.width / self.height, 0.05, 20.0)
+        self._designs: dict[str, Design] = {}
+        self._projection = pybullet.computeProjectionMatrixFOV(FIELD_OF_VIEW, self.width / self.height, 0.05, 20.0)
 
     def close(self) -> None:
         pybullet.disconnect(self.client)
+
+    def _local(self, receptacle: ReceptacleLike, x: float, y: float, z: float) -> tuple[float, float, float]:
+        cos, sin = math.cos(receptacle.yaw), math.sin(receptacle.yaw)
+        px, py, pz = receptacle.position
+        return (px + cos * x - sin * y, py + sin * x + cos * y, pz + z)
 
     def _box(self, half: tuple[float, float, float], rgb: tuple[float, float, float], position: tuple[float, float, float], yaw: float) -> int:
         shape = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=(*rgb, 1.0), physicsClientId=self.client)
         return pybullet.createMultiBody(0, -1, shape, basePosition=position, baseOrientation=_quaternion(yaw), physicsClientId=self.client)
 
-    def _local(self, receptacle: ReceptacleLike, x: float, y: float, z: float) -> tuple[float, float, float]:
-        cos, sin = math.cos(receptacle.yaw), math.sin(receptacle.yaw)
-        px, py, _ = receptacle.position
-        return (px + cos * x - sin * y, py + sin * x + cos * y, z)
+    def _part(self, r: ReceptacleLike, part: Part, rgb: tuple[float, float, float]) -> int:
+        return self._box(part.half, rgb, self._local(r, *part.centre), r.yaw)
 
     def load(self, receptacles: Sequence[ReceptacleLike], objects: Sequence[ObjectLike]) -> None:
         """Rebuild the scene for a new episode."""
-        client = self.client
-        pybullet.resetSimulation(physicsClientId=client)
-        self._bodies.clear(), self._where.clear(), self._category.clear(), self._doors.clear(), self._door_pose.clear(), self._slots.clear(), self._rest.clear()
+        pybullet.resetSimulation(physicsClientId=self.client)
+        for table in (self._visual, self._bodies, self._owner, self._where, self._pose, self._category, self._doors):
+            table.clear()
         self._receptacles = {r.name: r for r in receptacles}
+        self._designs = {r.name: design(self.catalogue.receptacles[r.name]) for r in receptacles}
         self._opened = {r.name for r in receptacles if r.opened}
-        for obj in objects:
-            bottom = obj.position[2] - self.catalogue.categories[obj.category].size[2] / 2
-            self._rest[obj.receptacle] = min(bottom, self._rest.get(obj.receptacle, bottom))
+        self._box((20.0, 20.0, 0.01), FLOOR, (3.5, 3.0, -0.01), 0.0)
         for r in receptacles:
-            self._rest.setdefault(r.name, r.size[2] * (0.5 if r.kind == "container" else 1.0))
-        self._box((8.0, 8.0, 0.01), FLOOR, (3.5, 3.0, -0.01), 0.0)
-        for r in receptacles:
-            sx, sy, sz = r.size
-            if r.kind != "container":
-                self._box((sx / 2, sy / 2, sz / 2), receptacle_colour(r.name, False), self._local(r, 0, 0, sz / 2), r.yaw)
-                continue
-            shelf = min(self._rest[r.name], sz - 2 * WALL)
-            for half, centre in (
-                ((sx / 2, WALL, sz / 2), (0.0, -sy / 2 + WALL, sz / 2)),
-                ((WALL, sy / 2, sz / 2), (-sx / 2 + WALL, 0.0, sz / 2)),
-                ((WALL, sy / 2, sz / 2), (sx / 2 - WALL, 0.0, sz / 2)),
-                ((sx / 2, sy / 2, WALL), (0.0, 0.0, sz - WALL)),
-                ((sx / 2, sy / 2, WALL), (0.0, 0.0, shelf - WALL)),
-            ):
-                self._box(half, WHITE_GOODS, self._local(r, *centre), r.yaw)
-            pose = (self._local(r, 0.0, sy / 2 - WALL, sz / 2), _quaternion(r.yaw))
-            self._door_pose[r.name] = pose
-            self._doors[r.name] = self._box((sx / 2, WALL, sz / 2), DOOR, pose[0], r.yaw)
+            plan, container = self._designs[r.name], r.kind == "container"
+            colour = receptacle_colour(r.name, container)
+            door = plan.door
+            panels: list[int] = []
+            for part in plan.parts:
+                body = self._part(r, part, colour)
+                if container and door is not None and _front_panel(part, door):
+                    panels.append(body)
+            if container and door is not None:
+                panels.append(self._part(r, door, DOOR))
+            self._doors[r.name] = panels
             if r.name in self._opened:
-                self._move(self._doors[r.name], _HIDDEN, (0.0, 0.0, 0.0, 1.0))
+                for body in panels:
+                    self._move(body, _HIDDEN, _UPRIGHT)
         for obj in objects:
-            self._bodies[obj.id] = self._object(obj)
-            self._where[obj.id] = obj.receptacle
             self._category[obj.id] = obj.category
+            self._bodies[obj.id] = self._object(obj)
+            for body in self._bodies[obj.id]:
+                self._owner[body] = obj.id
+            self._where[obj.id] = obj.receptacle
+            self._pose[obj.id] = (obj.position, obj.orientation)
 
-    def _object(self, obj: ObjectLike) -> int:
+    def _object(self, obj: ObjectLike) -> list[int]:
+        """The bodies drawing an object, one per coloured part, all at the object's pose."""
         spec = self.catalogue.categories[obj.category]
-        rgba = (*object_colour(spec.colour), 1.0)
-        sx, sy, sz = spec.size
-        if self.shapes is not None:
-            mesh = self.shapes.shape(obj.category).mesh
-            shape = pybullet.createVisualShape(pybullet.GEOM_MESH, vertices=mesh.vertices.tolist(), indices=mesh.faces.reshape(-1).tolist(),
-                                               rgbaColor=rgba, physicsClientId=self.client)
-        elif spec.shape == "sphere":
-            shape = pybullet.createVisualShape(pybullet.GEOM_SPHERE, radius=min(spec.size) / 2, rgbaColor=rgba, physicsClientId=self.client)
-        elif spec.shape == "cylinder":
-            shape = pybullet.createVisualShape(pybullet.GEOM_CYLINDER, radius=min(sx, sy) / 2, length=sz, rgbaColor=rgba, physicsClientId=self.client)
+        if self.shapes is not None and self.shapes.shape(obj.category).source != "primitive":
+            parts = [(self.shapes.shape(obj.category).mesh, object_colour(spec.colour))]
         else:
-            shape = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=(sx / 2, sy / 2, sz / 2), rgbaColor=rgba, physicsClientId=self.client)
-        return pybullet.createMultiBody(0, -1, shape, basePosition=obj.position, baseOrientation=obj.orientation, physicsClientId=self.client)
+            parts = [(part.mesh, part.colour) for part in visual_model(spec)]
+        bodies = []
+        for index, (mesh, colour) in enumerate(parts):
+            key = (obj.category, index)
+            if key not in self._visual:
+                shaded = mesh.smooth_shaded
+                self._visual[key] = pybullet.createVisualShape(
+                    pybullet.GEOM_MESH, vertices=shaded.vertices.tolist(), indices=shaded.faces.reshape(-1).tolist(),
+                    normals=shaded.vertex_normals.tolist(), rgbaColor=(*colour, 1.0), physicsClientId=self.client)
+            bodies.append(pybullet.createMultiBody(0, -1, self._visual[key], basePosition=obj.position,
+                                                   baseOrientation=obj.orientation, physicsClientId=self.client))
+        return bodies
 
     def _move(self, body: int, position: tuple[float, float, float], orientation: tuple[float, float, float, float]) -> None:
         pybullet.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
 
-    def _slot(self, category: str, receptacle: str) -> tuple[float, float, float]:
-        """Where an object the agent placed rests: slots in a 4 x 2 grid over the support region, then stacked."""
-        r = self._receptacles[receptacle]
-        k = self._slots.get(receptacle, 0)
-        self._slots[receptacle] = k + 1
-        column, row, layer = k % 4, (k // 4) % 2, k // 8
-        half_x, half_y = r.size[0] / 2 - 0.1, r.size[1] / 2 - 0.1
-        half_z = self.catalogue.categories[category].size[2] / 2
-        return self._local(r, (column - 1.5) * half_x / 2, (row - 0.5) * half_y, self._rest[receptacle] + half_z + 0.1 * layer)
+    def _support(self, receptacle: str) -> SupportRegion:
+        """Where objects the agent places go: the receptacle's largest support region."""
+        return max(self._designs[receptacle].regions, key=lambda region: region.area)
+
+    def _place(self, obj: str, receptacle: str) -> tuple[float, float, float]:
+        """A free spot for a placed object: the grid point of the support nearest its centre clear of the others, else the centre."""
+        r, region = self._receptacles[receptacle], self._support(receptacle)
+        sx, sy, sz = self.catalogue.categories[self._category[obj]].size
+        reach = math.hypot(sx, sy) / 2
+        others = [(self._pose[o][0], math.hypot(*self.catalogue.categories[self._category[o]].size[:2]) / 2)
+                  for o, at in self._where.items() if at == receptacle and o != obj]
+        step = 0.05
+        columns, rows = int(max(0.0, region.half_x - sx / 2) / step), int(max(0.0, region.half_y - sy / 2) / step)
+        grid = sorted(((i * step, j * step) for i in range(-columns, columns + 1) for j in range(-rows, rows + 1)), key=lambda p: (abs(p[0]) + abs(p[1]), p))
+        for dx, dy in grid:
+            x, y, _ = self._local(r, region.cx + dx, region.cy + dy, 0.0)
+            if all(math.hypot(x - p[0], y - p[1]) >= reach + radius + SPACING for p, radius in others):
+                return (x, y, r.position[2] + region.z + sz / 2)
+        return self._local(r, region.cx, region.cy, region.z + sz / 2)
 
     def render(self, location: str, where: Mapping[str, str | None], opened: Set[str]) -> np.ndarray:
         """The view from `location` after moving bodies to `where` (object -> receptacle, None when held).
 
         Of `opened`, only the container at `location` shows open (see the module docstring).
         """
+        return self.frame(location, where, opened).rgb
+
+    def frame(self, location: str, where: Mapping[str, str | None], opened: Set[str], segment: bool = False) -> Frame:
+        """Like `render`; with `segment`, also the pixels and box each object covers (pybullet's segmentation mask)."""
         opened = opened & {location}
         for obj, receptacle in where.items():
             if self._where.get(obj) == receptacle:
                 continue
             self._where[obj] = receptacle
-            position = _HIDDEN if receptacle is None else self._slot(self._category[obj], receptacle)
-            self._move(self._bodies[obj], position, (0.0, 0.0, 0.0, 1.0))
-        for name, door in self._doors.items():
-            if name in opened and name not in self._opened:
-                self._move(door, _HIDDEN, (0.0, 0.0, 0.0, 1.0))
-            elif name not in opened and name in self._opened:
-                self._move(door, *self._door_pose[name])
+            self._pose[obj] = (_HIDDEN if receptacle is None else self._place(obj, receptacle), _UPRIGHT)
+            for body in self._bodies[obj]:
+                self._move(body, *self._pose[obj])
+        for name in self._opened ^ opened:
+            self._show_door(name, name not in opened)
         self._opened = set(opened)
-        view = pybullet.computeViewMatrix(*self._viewpoint(location), (0.0, 0.0, 1.0))
-        _, _, rgba, _, _ = pybullet.getCameraImage(
-            self.width, self.height, view, self._projection, renderer=pybullet.ER_TINY_RENDERER,
-            shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK, physicsClientId=self.client
-        )
-        return np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3].copy()
+        shot = self._shot(location)
+        view = pybullet.computeViewMatrix(shot.eye, shot.target, (0.0, 0.0, 1.0))
+        flags = 0 if segment else pybullet.ER_NO_SEGMENTATION_MASK
+        light = tuple(e - t for e, t in zip(shot.eye, shot.target))
+        _, _, rgba, _, mask = pybullet.getCameraImage(
+            self.width, self.height, view, self._projection, renderer=pybullet.ER_TINY_RENDERER, shadow=0,
+            lightDirection=(light[0], light[1], light[2] + 1.0), flags=flags, physicsClientId=self.client, **LIGHT)
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3].copy()
+        if not segment:
+            return Frame(rgb)
+        objects = tuple(self._bodies)
+        index = {obj: i for i, obj in enumerate(objects)}
+        lookup = np.full(max(self._owner, default=0) + 2, -1, dtype=np.int32)
+        for body, obj in self._owner.items():
+            lookup[body] = index[obj]
+        bodies = np.asarray(mask, dtype=np.int64).reshape(self.height, self.width)
+        labels = np.where((bodies >= 0) & (bodies < len(lookup)), lookup[np.clip(bodies, 0, len(lookup) - 1)], -1)
+        return Frame(rgb, objects, labels)
 
-    def _viewpoint(self, location: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    def _show_door(self, name: str, shut: bool) -> None:
+        r, plan = self._receptacles[name], self._designs[name]
+        parts = [p for p in plan.parts if plan.door is not None and _front_panel(p, plan.door)]
+        if plan.door is not None:
+            parts.append(plan.door)
+        for body, part in zip(self._doors.get(name, ()), parts):
+            if shut:
+                self._move(body, self._local(r, *part.centre), _quaternion(r.yaw))
+            else:
+                self._move(body, _HIDDEN, _UPRIGHT)
+
+    def _shot(self, location: str) -> Shot:
         receptacle = self._receptacles.get(location)
-        if receptacle is None:  # at the start: overlook the room from above its middle
+        if receptacle is None or location == START:  # at the start: overlook the room from above its middle
             xs = [r.position[0] for r in self._receptacles.values()]
             ys = [r.position[1] for r in self._receptacles.values()]
             cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
-            return (cx, cy - 1.5, 2.6), (cx, cy, 0.5)
-        sy = receptacle.size[1]
-        look = self._rest[location]
-        return self._local(receptacle, 0.0, sy / 2 + 0.8, look + 0.7), self._local(receptacle, 0.0, 0.0, look)
+            return Shot((cx, cy - 3.2, 4.2), (cx, cy, 0.3))
+        plan = self._designs[location]
+        shown = [o for o, at in self._where.items() if at == location]
+        if shown:
+            points = np.vstack([self._corners(o) for o in shown])
+        else:  # nothing to see: the support regions, or a closed container's front
+            regions = plan.regions if plan.door is None or location in self._opened else ()
+            points = np.array([self._local(receptacle, region.cx + a * region.half_x, region.cy + b * region.half_y, region.z)
+                               for region in regions for a in (-1, 1) for b in (-1, 1)]
+                              or [self._local(receptacle, a * receptacle.size[0] / 2, receptacle.size[1] / 2, z)
+                                  for a in (-1, 1) for z in (0.0, receptacle.size[2])])
+        front = (-math.sin(receptacle.yaw), math.cos(receptacle.yaw))
+        return frame(points, front, self._pitch(receptacle, plan))
+
+    def _pitch(self, receptacle: ReceptacleLike, plan: Design) -> float:
+        """Into a container under its roof; steeply over a rim in front of an open support (a basin); else 45 degrees."""
+        if receptacle.kind == "container":
+            return CONTAINER_PITCH
+        rimmed = any(part.centre[1] - part.half[1] >= region.cy + region.half_y and part.centre[2] + part.half[2] > region.z + 0.1
+                     for region in plan.regions if region.clearance is None for part in plan.parts)
+        return BASIN_PITCH if rimmed else SURFACE_PITCH
+
+    def _corners(self, obj: str) -> np.ndarray:
+        position, orientation = self._pose[obj]
+        half = np.asarray(self.catalogue.categories[self._category[obj]].size) / 2
+        return box_corners(np.asarray(position), quaternion_matrix(orientation), half)

@@ -16,11 +16,15 @@ OBJECT_COLOURS: dict[str, Colour] = {
     "multicoloured": (0.9, 0.4, 0.8),
 }
 UNKNOWN: Colour = (0.5, 0.5, 0.5)
-FURNITURE: dict[str, Colour] = {"black_table": (0.15, 0.15, 0.15), "brown_table": (0.5, 0.33, 0.18), "sofa": (0.35, 0.4, 0.6)}
+# Furniture keeps clear of the object colours it holds: no white shelves under white plates, no steel basin under knives.
+FURNITURE: dict[str, Colour] = {
+    "black_table": (0.22, 0.22, 0.24), "brown_table": (0.5, 0.33, 0.18), "sofa": (0.35, 0.4, 0.6), "sink": (0.4, 0.45, 0.52),
+    "left_drawer": (0.58, 0.44, 0.3), "right_drawer": (0.58, 0.44, 0.3),
+}
 WOOD: Colour = (0.75, 0.65, 0.5)
-WHITE_GOODS: Colour = (0.85, 0.87, 0.9)
-DOOR: Colour = (0.7, 0.72, 0.75)
-FLOOR: Colour = (0.6, 0.55, 0.5)
+WHITE_GOODS: Colour = (0.6, 0.68, 0.74)
+DOOR: Colour = (0.5, 0.56, 0.62)
+FLOOR: Colour = (0.62, 0.58, 0.52)
 
 
 def object_colour(colour: str) -> Colour:
@@ -29,5 +33,5 @@ def object_colour(colour: str) -> Colour:
 
 
 def receptacle_colour(name: str, is_container: bool) -> Colour:
-    """A receptacle's colour: white goods for a container, its own for named furniture, wood otherwise."""
-    return WHITE_GOODS if is_container else FURNITURE.get(name, WOOD)
+    """A receptacle's colour: its own for named furniture, else white goods for a container and wood otherwise."""
+    return FURNITURE.get(name, WHITE_GOODS if is_container else WOOD)
