@@ -32,7 +32,8 @@ SUCCESS_REWARD = 10.0
 SUBGOAL_REWARD = 5.0
 INVALID_PENALTY = 0.1
 STEP_PENALTY = 0.01
-IMAGE_SIZE = 128
+IMAGE_SIZE = 336  # default rgb_size: the frame side the vision-language protocol sends (learned policies may ask for 128)
+MIN_IMAGE_SIZE = 16
 COMPILED_CACHE = 1024  # compiled episodes kept (about 80 KB each); an evaluation split fits whole
 
 Observation = dict[str, Any]
@@ -46,6 +47,9 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
     Every info carries the feedback line and the reset info the action names (`skills`), so an agent
     needs no private knowledge of the action space. Only with `privileged=True` (oracles, imitation
     learning) does the reset info also carry the solution: the stored `plan`, `goal` and `subgoals`.
+    With `rgb=True` the observation holds the robot's camera frame, `rgb_size` pixels square (336 by
+    default, what a vision-language model is sent; 128 suits a learned policy); `list_objects=False`
+    leaves the objects seen out of the feedback line, so they must be found in the frame.
     """
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 2}
@@ -59,10 +63,16 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         render_mode: str | None = None,
         catalogue: Catalogue | None = None,
         privileged: bool = False,
+        rgb_size: int = IMAGE_SIZE,
+        list_objects: bool = True,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise LangbenchError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
+        if not isinstance(rgb_size, int) or rgb_size < MIN_IMAGE_SIZE:
+            raise LangbenchError(f"rgb_size must be an integer of at least {MIN_IMAGE_SIZE} pixels, not {rgb_size!r}")
         self.catalogue = catalogue or load_catalogue()
+        self.rgb_size = rgb_size
+        self.list_objects = list_objects
         self.episodes = load_episodes(data)
         self.harder = harder
         self.privileged = privileged
@@ -74,7 +84,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self.observer = Observer(self.catalogue)
         observation = self.observer.space()
         if rgb:
-            observation["rgb"] = spaces.Box(0, 255, (IMAGE_SIZE, IMAGE_SIZE, 3), np.uint8)
+            observation["rgb"] = spaces.Box(0, 255, (rgb_size, rgb_size, 3), np.uint8)
         self.observation_space = spaces.Dict(observation)
         self._compiled: OrderedDict[int, CompiledEpisode] = OrderedDict()
         self.cache_size = COMPILED_CACHE
@@ -112,7 +122,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._state = current.start.clone()
         self._steps = 0
         self._progress = 0
-        self._feedback = self.observer.describe(self._state, current.layout)
+        self._feedback = self.observer.describe(self._state, current.layout, self.list_objects)
         self._image = None
         if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
             self._load_camera(current.episode)
@@ -153,7 +163,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if success:
             reward += SUCCESS_REWARD
         truncated = not terminated and self._steps >= MAX_STEPS
-        feedback = self.observer.describe(state, current.layout)
+        feedback = self.observer.describe(state, current.layout, self.list_objects)
         if failure is not None:
             feedback = f"{feedback} {self.observer.failure(act, failure, state)}"
         self._feedback = feedback
@@ -182,7 +192,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         from langbench.scenes.camera import HouseCamera
 
         if self._camera is None:
-            self._camera = HouseCamera(self.catalogue, IMAGE_SIZE)
+            self._camera = HouseCamera(self.catalogue, self.rgb_size)
         self._camera.load(episode.receptacles, episode.objects)
 
     def _frame(self) -> np.ndarray:

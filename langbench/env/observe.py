@@ -111,8 +111,12 @@ class Observer:
             "right": 0 if right is None else self.receptacle_index[right],
         }
 
-    def describe(self, state: SkillState, layout: Layout) -> str:
-        """'You are at the sink. The fridge stands to its left and nothing to its right. You see an apple.'"""
+    def describe(self, state: SkillState, layout: Layout, objects: bool = True) -> str:
+        """'You are at the sink. The fridge stands to its left and nothing to its right. You see an apple.'
+
+        Without `objects` the line leaves out what the robot sees there: an agent given the camera's
+        frame must find the objects in the picture.
+        """
         here = state.location
         place = self.place_noun[here]
         parts = [f"You are at {place}."]
@@ -120,7 +124,7 @@ class Observer:
             parts.append(self._beside(*layout.get(here, (None, None))))
         if here in state.containers:
             parts.append(f"{place.capitalize()} is {'open' if here in state.opened else 'closed'}.")
-        if here != START and (here not in state.containers or here in state.opened):
+        if objects and here != START and (here not in state.containers or here in state.opened):
             seen = state.visible()
             things = [self.one[c] if len(ids) == 1 else f"{self._count(len(ids))} {self.many[c]}" for c, ids in sorted(seen.items())]
             parts.append(f"You see {listing(things)}." if things else "You see nothing here.")

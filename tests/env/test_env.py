@@ -142,7 +142,7 @@ def test_closed_containers_hide_their_contents(env_split: Path) -> None:
 def test_rgb_observation(env_split: Path) -> None:
     env = LanguageRearrangementEnv(env_split, rgb=True)
     first, _ = env.reset(seed=0)
-    assert first["rgb"].shape == (128, 128, 3) and first["rgb"].dtype == np.uint8
+    assert first["rgb"].shape == (336, 336, 3) and first["rgb"].dtype == np.uint8  # the vision-language default
     frames = [env.step(env.action_names.index(f"nav({name})"))[0]["rgb"] for name in ("sink", "sofa")]
     assert env.observation_space.contains(env.step(0)[0])
     assert not np.array_equal(frames[0], frames[1]) and frames[0].std() > 5
@@ -152,6 +152,17 @@ def test_rgb_observation(env_split: Path) -> None:
         env._image = None  # drop the cached frame: a fresh render must match what the step returned
         assert np.array_equal(observation["rgb"], env._frame()), skill
     env.close()
+
+
+def test_rgb_size_reaches_the_frame_through_gym_make(env_split: Path) -> None:
+    env = gym.make(ENV_IDS[0], data=env_split, rgb=True, rgb_size=128)  # the size learned policies train on
+    observation, _ = env.reset(seed=0)
+    assert observation["rgb"].shape == (128, 128, 3) and env.observation_space["rgb"].shape == (128, 128, 3)
+    assert env.observation_space.contains(env.step(0)[0])
+    env.close()
+    for bad in (8, 12.5):
+        with pytest.raises(LangbenchError, match="rgb_size"):
+            LanguageRearrangementEnv(env_split, rgb=True, rgb_size=bad)  # type: ignore[arg-type]
 
 
 def test_missing_dataset_is_a_langbench_error(tmp_path: Path) -> None:
