@@ -323,13 +323,14 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--index", type=click.IntRange(min=0), default=0, show_default=True, help="Episode number within the shard, from 0.")
 @click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True, help="PNG file to write.")
 @click.option("--view", type=click.Choice(["top", "ego"]), default="top", show_default=True,
-              help="top: plan with route and caption; ego: the robot's view, the env's RGB camera at 320x240.")
+              help="top: plan with route and caption; ego: the robot's view, the env's RGB camera (what the agent sees).")
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
+@click.option("--size", type=click.IntRange(min=16, max=4096), default=None, help="ego only: side of the square frame in pixels, like the env's rgb_size [default: 336].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")
 @no_verify_option
 @user_errors
-def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes: Path | None, no_verify: bool) -> None:
+def render(shard: Path, index: int, out: Path, view: str, at: str | None, size: int | None, meshes: Path | None, no_verify: bool) -> None:
     """Draw one episode of a shard as a PNG: a top-down plan or the robot's egocentric view."""
     from itertools import islice
 
@@ -341,7 +342,7 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None, meshes
     episode = next(islice(read_shard(shard, None if no_verify else shard_entry(shard)), index, None), None)
     if episode is None:
         raise UserError(f"{shard}: --index {index} is past the last episode")
-    render_episode(episode, load_catalogue(), out, View(view), at, meshes)
+    render_episode(episode, load_catalogue(), out, View(view), at, meshes, size)
     click.echo(f"{episode.episode_id} -> {out}")
 
 

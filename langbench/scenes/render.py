@@ -30,7 +30,7 @@ from langbench.world import Catalogue
 if TYPE_CHECKING:
     from langbench.episodes import Episode
 
-EGO_SIZE = (320, 240)  # width, height of `render --view ego`
+EGO_SIZE = 336  # side of `render --view ego` by default: the env's own frame (rgb_size)
 ROUTE = (0.85, 0.1, 0.45)
 MARK = (0.0, 0.55, 0.95)  # the ring around objects the instruction is about
 LABEL_POINTS = 8
@@ -190,7 +190,7 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
     pyplot.close(figure)
 
 
-def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, size: tuple[int, int] = EGO_SIZE,
+def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, size: int | tuple[int, int] = EGO_SIZE,
                shapes: ShapeLibrary | None = None) -> np.ndarray:
     """The environment camera's view (height x width x 3) of the episode's start state, from `at` or the start pose.
 
@@ -209,18 +209,24 @@ def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, 
         camera.close()
 
 
-def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary | None, at: str | None = None) -> None:
-    """The robot's RGB view as a PNG: the env's camera at EGO_SIZE."""
+def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary | None, at: str | None = None,
+               size: int = EGO_SIZE) -> None:
+    """The robot's RGB view as a PNG: the env's camera, `size` pixels square."""
     from matplotlib import image
 
-    image.imsave(out, ego_pixels(episode, catalogue, at, EGO_SIZE, shapes))
+    image.imsave(out, ego_pixels(episode, catalogue, at, size, shapes))
 
 
 def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None,
-                   mesh_dir: Path | None = None) -> None:
-    """Write one picture of an episode to `out` (PNG); `mesh_dir` draws the real meshes the episode was made with."""
+                   mesh_dir: Path | None = None, size: int | None = None) -> None:
+    """Write one picture of an episode to `out` (PNG); `mesh_dir` draws the real meshes the episode was made with.
+
+    `size` (ego only) is the side of the square frame, EGO_SIZE by default.
+    """
     if view is View.TOP and at is not None:
         raise LangbenchError("--at only applies to --view ego")
+    if view is View.TOP and size is not None:
+        raise LangbenchError("--size only applies to --view ego")
     if not out.parent.is_dir():
         raise LangbenchError("--out: directory does not exist", out.parent)
     shapes = ShapeLibrary(catalogue, mesh_dir)
@@ -230,7 +236,7 @@ def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: Vi
         if view is View.TOP:
             render_top(episode, catalogue, temporary, shapes)
         else:
-            render_ego(episode, catalogue, temporary, ego_shapes, at)
+            render_ego(episode, catalogue, temporary, ego_shapes, at, size or EGO_SIZE)
         os.replace(temporary, out)
     except OSError as exc:
         raise LangbenchError(f"cannot write the picture ({exc.strerror})", out) from None

@@ -22,7 +22,7 @@ def _shard(small_train: Path) -> str:
 def test_render_top_and_ego_write_pictures(small_train: Path, tmp_path: Path) -> None:
     shard = _shard(small_train)
     runner = CliRunner()
-    for view, extra in (("top", []), ("ego", []), ("ego", ["--at", "fridge"])):
+    for view, extra in (("top", []), ("ego", []), ("ego", ["--at", "fridge", "--size", "96"])):
         out = tmp_path / f"{view}{len(extra)}.png"
         result = runner.invoke(cli, ["render", shard, "--index", "1", "--out", str(out), "--view", view, *extra], catch_exceptions=False)
         assert result.exit_code == 0, result.output
@@ -30,7 +30,8 @@ def test_render_top_and_ego_write_pictures(small_train: Path, tmp_path: Path) ->
         assert out.read_bytes().startswith(PNG)
         pixels = image.imread(out)
         assert pixels.std() > 0.02  # a picture, not a blank canvas
-    assert image.imread(tmp_path / "ego0.png").shape[:2] == (240, 320)
+    assert image.imread(tmp_path / "ego0.png").shape[:2] == (336, 336)  # the env's default frame
+    assert image.imread(tmp_path / "ego4.png").shape[:2] == (96, 96)  # --size: the frame a smaller rgb_size gives
 
 
 def test_render_draws_real_meshes_when_given(small_train: Path, tmp_path: Path, catalogue: Catalogue) -> None:
@@ -59,6 +60,7 @@ def test_render_user_errors_are_one_line_exit_2(small_train: Path, tmp_path: Pat
         (["--index", "999"], "past the last episode"),
         (["--view", "ego", "--at", "bathtub"], "'bathtub' is not a receptacle"),
         (["--at", "sink"], "--at only applies to --view ego"),
+        (["--size", "64"], "--size only applies to --view ego"),
     ):
         result = runner.invoke(cli, ["render", shard, "--out", out, *args], catch_exceptions=False)
         assert result.exit_code == 2, result.output
