@@ -187,13 +187,17 @@ def schema() -> None:
 @click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="--agent llm: seconds before the first retry; doubles each time, with jitter.")
 @click.option("--timeout", type=click.FloatRange(min=0.1), default=120.0, show_default=True, help="--agent llm: seconds to wait for one reply.")
 @click.option("--max-tokens", type=click.IntRange(min=1), default=None, help="--agent llm: the most tokens one reply may have [default: the server's].")
+@click.option("--observation", type=click.Choice(["text", "image", "both"]), default="text", show_default=True,
+              help="--agent llm: text = the feedback line; image = the robot's camera frame (base64 PNG image_url part) with every feedback message, the objects seen left out of the line, as for a vision-language model; both = line and frame.")
+@click.option("--image-history", type=click.IntRange(min=1), default=1, show_default=True, help="--agent llm: camera frames kept in the conversation (--observation image|both).")
+@click.option("--image-size", type=click.IntRange(min=16, max=1024), default=336, show_default=True, help="--agent llm: side of the frames sent, in pixels (--observation image|both).")
 @no_verify_option
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
              model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
              log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, max_tokens: int | None,
-             no_verify: bool, as_json: bool) -> None:
+             observation: str, image_history: int, image_size: int, no_verify: bool, as_json: bool) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
     context = click.get_current_context()
     if agent != "llm":
@@ -204,14 +208,15 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
     if agent == "llm":
         from tqdm import tqdm
 
-        from langbench.env.llm import ClientSettings, LLMRun, Prompt, Protocol, evaluate_llm
+        from langbench.env.llm import ClientSettings, LLMRun, Observation, Prompt, Protocol, evaluate_llm
 
         if not model:
             raise UserError("--agent llm needs --model NAME")
         settings = ClientSettings(model=model, base_url=base_url, api_key_env=api_key_env, temperature=temperature, seed=seed,
                                   timeout=timeout, max_tries=max_tries, retry_delay=retry_delay,
                                   max_tokens=max_tokens)
-        run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes, not no_verify)
+        run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes, not no_verify,
+                     Observation(observation), image_history, image_size)
         with tqdm(unit="ep", desc=model, disable=None, dynamic_ncols=True) as bar:
             result = evaluate_llm(data, run, splits, log_dir, on_episode=bar.update)
     else:

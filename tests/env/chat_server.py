@@ -92,4 +92,6 @@ class ChatServer:
 def instruction_of(body: dict[str, Any]) -> str:
     """The episode's instruction, from the first user message."""
     first = next(m["content"] for m in body["messages"] if m["role"] == "user")
+    if isinstance(first, list):  # text and image parts (--observation image|both)
+        first = next(part["text"] for part in first if part["type"] == "text")
     return first.removeprefix("Instruction: ")

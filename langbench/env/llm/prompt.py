@@ -62,6 +62,12 @@ INSTRUCTION = "Instruction: {instruction}"
 AFTER_FAILURE = "{feedback} Give a new plan from here."
 AFTER_PLAN = "{feedback} The plan has ended but the instruction is not done yet. Give a new plan from here."
 AFTER_FORMAT_ERROR = "I could not read a skill in your answer. Write one skill per line, such as navigate(sofa) or pick(apple). {feedback}"
+CAMERA_NOTE = (
+    "\n\nWith the instruction and with every message after it you get a picture from the robot's camera. At a receptacle it "
+    "shows that receptacle and the objects on it or in it (inside a container only while the container is open); at the "
+    "start it shows the room from above."
+)
+FIND_IN_PICTURE = " The messages do not list the objects the robot sees: find them in the picture."
 
 
 @dataclass(frozen=True)
@@ -97,8 +103,8 @@ class Prompt:
         fixed = "\n".join((self.template, INSTRUCTION, AFTER_FAILURE, AFTER_PLAN, AFTER_FORMAT_ERROR))
         return hashlib.sha256(fixed.encode()).hexdigest()
 
-    def messages(self, episode: Episode, catalogue: Catalogue) -> list[dict[str, str]]:
-        """The system prompt rendered for this episode's house, then the instruction."""
+    def messages(self, episode: Episode, catalogue: Catalogue, camera: str = "") -> list[dict[str, str]]:
+        """The system prompt rendered for this episode's house, then the instruction; `camera` is appended to the system prompt."""
         receptacles = [catalogue.receptacles[r.name] for r in episode.receptacles]
         containers = [r.noun for r in receptacles if r.opens]
         actions = [
@@ -115,5 +121,5 @@ class Prompt:
             "objects": ", ".join(c.noun for c in catalogue.categories.values()),
             "actions": "\n".join(f"- {line}" for line in actions),
         }
-        system = string.Template(self.template).safe_substitute(values)
+        system = string.Template(self.template).safe_substitute(values) + camera
         return [{"role": "system", "content": system}, {"role": "user", "content": INSTRUCTION.format(instruction=episode.instruction)}]

@@ -15,6 +15,7 @@ from typing import Any
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.evaluate import EpisodeOutcome
 from langbench.env.llm.client import ChatClient, GaveUp
+from langbench.env.llm.frames import CAMERA_NOTE_FOR, Observation, digest, outgoing, png, user_message
 from langbench.env.llm.parser import SkillParser
 from langbench.env.llm.prompt import AFTER_FAILURE, AFTER_FORMAT_ERROR, AFTER_PLAN, Prompt
 from langbench.planning.solve import MAX_STEPS
@@ -26,24 +27,40 @@ class Protocol(enum.Enum):
 
 
 async def play_episode(
-    env: LanguageRearrangementEnv, index: int, protocol: Protocol, client: ChatClient, prompt: Prompt, parser: SkillParser
+    env: LanguageRearrangementEnv, index: int, protocol: Protocol, client: ChatClient, prompt: Prompt, parser: SkillParser,
+    seeing: Observation = Observation.TEXT, image_history: int = 1, frames: dict[str, bytes] | None = None,
 ) -> dict[str, Any]:
     """Play episode `index` of `env` and return its trajectory record (see `outcome` for the score).
 
     `messages` is the whole conversation; request i sent its first `requests[i]["sent"]` messages.
+    With `seeing` image or both (`env` made with rgb=True), the instruction and every feedback message
+    carry the current frame; the record names frames by digest (`requests[i]["frames"]`, sent with
+    request i) and `frames`, when given, receives their PNGs by digest.
     """
     observation, info = env.reset(options={"episode_index": index})
     episode = env.episode
     action_index = {name: i for i, name in enumerate(env.action_names)}
-    messages = prompt.messages(episode, env.catalogue)
+    pictures: dict[str, bytes] = {} if frames is None else frames
+
+    def frame_of(current: dict[str, Any]) -> str | None:
+        if not seeing.sends_frames:
+            return None
+        data = png(current["rgb"])
+        name = digest(data)
+        pictures.setdefault(name, data)
+        return name
+
+    messages = prompt.messages(episode, env.catalogue, CAMERA_NOTE_FOR[seeing])
+    messages[-1] = user_message(messages[-1]["content"], frame_of(observation))
     requests: list[dict[str, Any]] = []
     steps: list[dict[str, Any]] = []
     format_errors = retries = 0
     success, done, gave_up = False, False, None
     max_requests = 1 if protocol is Protocol.PLAN else MAX_STEPS
     while not done and len(requests) < max_requests:
+        sent, carried = outgoing(messages, pictures, image_history)
         try:
-            reply = await client.chat(messages)
+            reply = await client.chat(sent)
         except GaveUp as exc:
             gave_up, retries = exc.reason, retries + exc.retries
             break
@@ -53,6 +70,7 @@ async def play_episode(
             "sent": len(messages), "reply": reply.text, "skills": list(parsed.skills), "unknown": list(parsed.unknown),
             "prompt_tokens": reply.prompt_tokens, "completion_tokens": reply.completion_tokens,
             "latency": round(reply.latency, 4), "retries": reply.retries,
+            **({"frames": carried} if seeing.sends_frames else {}),
         })
         messages = [*messages, {"role": "assistant", "content": reply.text}]
         follow = AFTER_FORMAT_ERROR if parsed.format_error else AFTER_PLAN
@@ -67,13 +85,14 @@ async def play_episode(
                 follow = AFTER_FAILURE
                 break
         if not done and protocol is Protocol.REPLAN:
-            messages.append({"role": "user", "content": follow.format(feedback=observation["feedback"])})
+            messages.append(user_message(follow.format(feedback=observation["feedback"]), frame_of(observation)))
     return {
         "episode_id": episode.episode_id, "split": episode.split, "instruction": episode.instruction,
         "messages": messages, "requests": requests, "steps": steps,
         "success": success, "steps_taken": len(steps) if success else MAX_STEPS, "format_errors": format_errors, "retries": retries,
         "prompt_tokens": sum(r["prompt_tokens"] for r in requests), "completion_tokens": sum(r["completion_tokens"] for r in requests),
         "latency": round(sum(r["latency"] for r in requests), 4), "gave_up": gave_up,
+        **({"frames": list(pictures)} if seeing.sends_frames else {}),
     }
 
 

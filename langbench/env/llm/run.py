@@ -19,6 +19,7 @@ from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.evaluate import EpisodeOutcome, Evaluation, SplitResult, select_splits
 from langbench.env.llm.client import ChatClient, ClientSettings
+from langbench.env.llm.frames import Observation, save_frames
 from langbench.env.llm.log import RunLog
 from langbench.env.llm.parser import SkillParser
 from langbench.env.llm.prompt import Prompt
@@ -38,6 +39,9 @@ class LLMRun:
     concurrency: int = 8
     max_episodes: int | None = None
     verify: bool = True
+    observation: Observation = Observation.TEXT
+    image_history: int = 1  # frames kept in the conversation
+    image_size: int = 336  # side of the frames sent, in pixels
 
     def log_settings(self, base_url: str) -> dict[str, Any]:
         """What run.json records; the API key is not a setting and never written."""
@@ -46,6 +50,8 @@ class LLMRun:
             "model": client["model"], "base_url": base_url, "protocol": self.protocol.value,
             "prompt_digest": self.prompt.digest, "prompt": self.prompt.source, "temperature": client["temperature"],
             "seed": client["seed"], "harder": self.harder, "langbench_version": __version__,
+            **({"observation": self.observation.value, "image_history": self.image_history, "image_size": self.image_size}
+               if self.observation.sends_frames else {}),
         }
 
 
@@ -94,17 +100,20 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
             on_episode()
     envs: asyncio.Queue[LanguageRearrangementEnv] = asyncio.Queue()
     for _ in range(min(run.concurrency, len(pending))):
-        envs.put_nowait(LanguageRearrangementEnv(store, harder=run.harder, catalogue=catalogue))
+        envs.put_nowait(LanguageRearrangementEnv(store, harder=run.harder, catalogue=catalogue, rgb=run.observation.sends_frames,
+                                                 rgb_size=run.image_size, list_objects=run.observation.lists_objects))
     parser = SkillParser(catalogue, action_space_names(catalogue))
 
     async def play(index: int) -> None:
         env = await envs.get()
+        frames: dict[str, bytes] = {}
         try:
-            record = await play_episode(env, index, run.protocol, client, run.prompt, parser)
+            record = await play_episode(env, index, run.protocol, client, run.prompt, parser, run.observation, run.image_history, frames)
         finally:
             envs.put_nowait(env)
         outcomes[index] = outcome(record)
         if log is not None:
+            save_frames(log.directory, record["split"], record["episode_id"], frames)
             log.append(record)
         if on_episode is not None:
             on_episode()
