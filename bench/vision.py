@@ -1,0 +1,145 @@
+"""How legible the robot's camera is, and what a frame costs: coverage, hidden share, a simple classifier, render time.
+
+Generates --episodes episodes (two thirds train, one third novel_objects, so the held-out
+categories appear too; seed --seed), stands the camera at every receptacle of each start state that
+holds objects (containers opened) at 336 px, and prints from pybullet's segmentation mask, per
+receptacle and per category: objects, the share hidden (no pixel drawn), the share under 150
+pixels and the median pixels. A nearest-neighbour classifier on each crop's colour histogram and
+shape moments (scenes/legibility.py) is trained on the first half of the episodes and scored on
+the other half. Render cost: milliseconds per frame at 128 and 336 px over --frames views of the
+same episodes; with --baseline DIR (a checkout of the code before, e.g. the commit before the
+camera changed) the same timing runs under DIR's code in a child process, so both come from one run.
+
+    python bench/vision.py --baseline /path/to/old/checkout
+    python bench/vision.py --episodes 60 --frames 30
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+SIZES = (128, 336)
+
+
+def generate(root: Path, episodes: int, seed: int) -> list[Path]:
+    from langbench.pipeline.generate import GenerateSettings, generate_split
+    from langbench.pipeline.splits import load_splits
+
+    splits = load_splits()
+    counts = {"train": episodes - episodes // 3, "novel_objects": episodes // 3}
+    for name, count in counts.items():
+        generate_split(GenerateSettings(splits[name], episodes=count, seed=seed, workers=1, shard_size=count), root / name)
+    return [root / name for name in counts]
+
+
+def interleaved(directories: list[Path]) -> list[Any]:
+    """The episodes of the splits taken in turn, so each half holds some of every split."""
+    from langbench.env.dataset import load_episodes
+
+    stores = [load_episodes(d) for d in directories]
+    episodes = []
+    for index in range(max(len(s) for s in stores)):
+        episodes += [s[index] for s in stores if index < len(s)]
+    return episodes
+
+
+def time_frames(directories: list[Path], frames: int) -> dict[str, float]:
+    """Milliseconds per frame at each size: the camera at every receptacle of the first episodes, `frames` views per size.
+
+    Uses only HouseCamera(catalogue, size), load() and render(), which the old camera has too.
+    """
+    from langbench.scenes.camera import HouseCamera
+    from langbench.world import load_catalogue
+
+    catalogue = load_catalogue()
+    episodes = interleaved(directories)
+    result = {}
+    for size in SIZES:
+        camera = HouseCamera(catalogue, size)
+        rendered, spent, index = 0, 0.0, 0
+        while rendered < frames:
+            episode = episodes[index % len(episodes)]
+            index += 1
+            camera.load(episode.receptacles, episode.objects)
+            where = {o.id: o.receptacle for o in episode.objects}
+            camera.render(episode.receptacles[0].name, where, set())  # warm: the first frame builds shapes
+            for receptacle in episode.receptacles:
+                if rendered == frames:
+                    break
+                started = time.perf_counter()
+                camera.render(receptacle.name, where, {receptacle.name})
+                spent += time.perf_counter() - started
+                rendered += 1
+        camera.close()
+        result[str(size)] = 1000 * spent / rendered
+    return result
+
+
+def legibility(directories: list[Path]) -> dict[str, Any]:
+    from langbench.scenes.legibility import MIN_PIXELS, held_out_accuracy, survey
+    from langbench.world import load_catalogue
+
+    episodes = interleaved(directories)
+    result = survey(episodes, load_catalogue(), 336)
+    accuracy, per_category, tested = held_out_accuracy(result)
+    return {
+        "episodes": len(episodes), "objects": len(result.sightings), "min_pixels": MIN_PIXELS,
+        "hidden_share": result.hidden_share, "under_min_share": result.small_share,
+        "by_receptacle": result.table("receptacle"), "by_category": result.table("category"),
+        "accuracy": accuracy, "accuracy_by_category": per_category, "test_crops": tested,
+    }
+
+
+def print_tables(figures: dict[str, Any], timing: dict[str, dict[str, float]]) -> None:
+    print(f"{figures['episodes']} episodes, {figures['objects']} listed objects at 336 px: "
+          f"hidden {figures['hidden_share']:.2%}, under {figures['min_pixels']} px {figures['under_min_share']:.2%}")
+    for key in ("by_receptacle", "by_category"):
+        print(f"\n{key[3:]:<14} {'objects':>7} {'hidden':>7} {'<150px':>7} {'median px':>9} {'classified':>10}")
+        for name, (count, hidden, small, median) in figures[key].items():
+            right = figures["accuracy_by_category"].get(name) if key == "by_category" else None
+            shown = f"{right:.0%}" if right is not None else ""
+            print(f"{name:<14} {count:>7} {hidden:>7.1%} {small:>7.1%} {median:>9} {shown:>10}")
+    print(f"\nheld-out classifier accuracy {figures['accuracy']:.1%} over {figures['test_crops']} crops")
+    print(f"\n{'camera':<10}" + "".join(f"{size:>4} px ms/frame" for size in SIZES))
+    for name, row in timing.items():
+        print(f"{name:<10}" + "".join(f"{row[str(size)]:>16.1f}" for size in SIZES))
+    if "baseline" in timing:
+        print("ratio     " + "".join(f"{timing['current'][str(s)] / timing['baseline'][str(s)]:>16.2f}" for s in SIZES))
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=300)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--frames", type=int, default=60, help="views timed per frame size")
+    parser.add_argument("--baseline", type=Path, default=None, help="checkout whose camera is timed as the baseline")
+    parser.add_argument("--timing-only", nargs="+", type=Path, default=None, help=argparse.SUPPRESS)  # the child run
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    if args.timing_only:
+        print(json.dumps(time_frames(args.timing_only, args.frames)))
+        return
+    with tempfile.TemporaryDirectory() as temporary:
+        directories = generate(Path(temporary), args.episodes, args.seed)
+        timing = {"current": time_frames(directories, args.frames)}
+        if args.baseline is not None:
+            child = subprocess.run([sys.executable, __file__, "--frames", str(args.frames), "--timing-only", *map(str, directories)],
+                                   env={**os.environ, "PYTHONPATH": str(args.baseline)}, capture_output=True, text=True, check=True)
+            timing["baseline"] = json.loads(child.stdout.strip().splitlines()[-1])
+        figures = legibility(directories)
+    if args.json:
+        print(json.dumps({**figures, "ms_per_frame": timing}, indent=2))
+    else:
+        print_tables(figures, timing)
+
+
+if __name__ == "__main__":
+    main()
