@@ -99,7 +99,7 @@ class HouseCamera:
         self.shapes = shapes
         with _c_stdout_silenced():
             self.client = pybullet.connect(pybullet.DIRECT)
-        self._visual: dict[tuple[str, int], int] = {}  # (category, part) -> visual shape, reused across episodes
+        self._visual: dict[tuple[str, int], int] = {}  # (category, part) -> visual shape, shared by an episode's objects of that category
         self._bodies: dict[str, list[int]] = {}
         self._owner: dict[int, str] = {}  # body -> object id
         self._where: dict[str, str | None] = {}

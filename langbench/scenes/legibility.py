@@ -13,11 +13,15 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from langbench.scenes.camera import HouseCamera
 from langbench.world import Catalogue
+
+if TYPE_CHECKING:
+    from langbench.episodes import Episode
 
 MIN_PIXELS = 150  # every listed object should cover at least this many pixels at 336 px
 HISTOGRAM_LEVELS = 4  # per colour channel: 64 bins
@@ -83,16 +87,16 @@ def crop_features(rgb: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return np.concatenate([histogram * 4.0, np.asarray([*shape, elongation, fill])])
 
 
-def survey(episodes: Iterable[object], catalogue: Catalogue, size: int = 336) -> Survey:
+def survey(episodes: Iterable["Episode"], catalogue: Catalogue, size: int = 336) -> Survey:
     """Sightings of every object at every occupied receptacle of each episode's start, containers opened."""
     camera = HouseCamera(catalogue, size)
     result = Survey()
     try:
         for number, episode in enumerate(episodes):
-            camera.load(episode.receptacles, episode.objects)  # type: ignore[attr-defined]
-            where = {obj.id: obj.receptacle for obj in episode.objects}  # type: ignore[attr-defined]
-            for receptacle in episode.receptacles:  # type: ignore[attr-defined]
-                listed = [obj for obj in episode.objects if obj.receptacle == receptacle.name]  # type: ignore[attr-defined]
+            camera.load(episode.receptacles, episode.objects)
+            where: dict[str, str | None] = {obj.id: obj.receptacle for obj in episode.objects}
+            for receptacle in episode.receptacles:
+                listed = [obj for obj in episode.objects if obj.receptacle == receptacle.name]
                 if not listed:
                     continue
                 frame = camera.frame(receptacle.name, where, {receptacle.name}, segment=True)

@@ -82,7 +82,7 @@ class ChatClient:
         """`text` with the API key replaced, so that no log or message can carry it."""
         return text.replace(self._key, "***") if len(self._key) >= 4 else text
 
-    async def chat(self, messages: list[dict[str, str]]) -> Reply:
+    async def chat(self, messages: list[dict[str, Any]]) -> Reply:
         """The model's answer to `messages`; raises GaveUp after the bounded retries, ModelServerError on refusal."""
         openai, settings = self._errors, self.settings
         started = time.perf_counter()

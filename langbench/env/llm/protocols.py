@@ -50,7 +50,7 @@ async def play_episode(
         pictures.setdefault(name, data)
         return name
 
-    messages = prompt.messages(episode, env.catalogue, CAMERA_NOTE_FOR[seeing])
+    messages: list[dict[str, Any]] = list(prompt.messages(episode, env.catalogue, CAMERA_NOTE_FOR[seeing]))
     messages[-1] = user_message(messages[-1]["content"], frame_of(observation))
     requests: list[dict[str, Any]] = []
     steps: list[dict[str, Any]] = []
