@@ -6,8 +6,8 @@ holds objects (containers opened) at 336 px, and prints from pybullet's segmenta
 receptacle and per category: objects, the share hidden (no pixel drawn), the share under 150
 pixels and the median pixels. A nearest-neighbour classifier on each crop's colour histogram and
 shape moments (scenes/legibility.py) is trained on the first half of the episodes and scored on
-the other half. Render cost: milliseconds per frame at 128 and 336 px over --frames views of the
-same episodes; with --baseline DIR (a checkout of the code before, e.g. the commit before the
+the other half. Render cost: CPU milliseconds per frame (TinyRenderer draws on one core in this
+process) at 128 and 336 px over --frames views of the same episodes; with --baseline DIR (a checkout of the code before, e.g. the commit before the
 camera changed) the same timing runs under DIR's code in a child process, so both come from one run.
 
     python bench/vision.py --baseline /path/to/old/checkout
@@ -74,9 +74,9 @@ def time_frames(directories: list[Path], frames: int) -> dict[str, float]:
             for receptacle in episode.receptacles:
                 if rendered == frames:
                     break
-                started = time.perf_counter()
+                started = time.process_time()  # CPU time of this process: a shared, busy machine barely moves it
                 camera.render(receptacle.name, where, {receptacle.name})
-                spent += time.perf_counter() - started
+                spent += time.process_time() - started
                 rendered += 1
         camera.close()
         result[str(size)] = 1000 * spent / rendered
@@ -108,11 +108,11 @@ def print_tables(figures: dict[str, Any], timing: dict[str, dict[str, float]]) -
             shown = f"{right:.0%}" if right is not None else ""
             print(f"{name:<14} {count:>7} {hidden:>7.1%} {small:>7.1%} {median:>9} {shown:>10}")
     print(f"\nheld-out classifier accuracy {figures['accuracy']:.1%} over {figures['test_crops']} crops")
-    print(f"\n{'camera':<10}" + "".join(f"{size:>4} px ms/frame" for size in SIZES))
+    print(f"\n{'camera':<10}" + "".join(f"{size:>4} px CPU ms/frame" for size in SIZES))
     for name, row in timing.items():
-        print(f"{name:<10}" + "".join(f"{row[str(size)]:>16.1f}" for size in SIZES))
+        print(f"{name:<10}" + "".join(f"{row[str(size)]:>20.1f}" for size in SIZES))
     if "baseline" in timing:
-        print("ratio     " + "".join(f"{timing['current'][str(s)] / timing['baseline'][str(s)]:>16.2f}" for s in SIZES))
+        print("ratio     " + "".join(f"{timing['current'][str(s)] / timing['baseline'][str(s)]:>20.2f}" for s in SIZES))
 
 
 def main(argv: list[str] | None = None) -> None:
