@@ -181,7 +181,7 @@ def schema() -> None:
 @click.option("--protocol", type=click.Choice(["plan", "replan"]), default="replan", show_default=True, help="--agent llm: plan = one whole plan per episode (ZS-LLaMA); replan = new plans after feedback (ZS-ChatGPT).")
 @click.option("--temperature", type=click.FloatRange(min=0.0), default=0.0, show_default=True, help="--agent llm: sampling temperature.")
 @click.option("--concurrency", type=click.IntRange(min=1), default=8, show_default=True, help="--agent llm: episodes in flight at once; the results do not depend on it.")
-@click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent llm: write run.json and trajectories.jsonl here; rerunning with the same directory resumes.")
+@click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Write run.json and one trajectory record per episode (trajectories.jsonl) here, for any agent; rerunning with the same directory resumes.")
 @click.option("--prompt", "prompt_file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="--agent llm: your own prompt template ($receptacles, $containers, $objects, $actions) [default: the built-in one].")
 @click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="--agent llm: tries per request on timeouts, connection errors, 429 and 5xx before the episode counts as failed.")
 @click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="--agent llm: seconds before the first retry; doubles each time, with jitter.")
@@ -224,7 +224,7 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         from langbench.env.evaluate import evaluate_dataset
 
         result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
-                                  agent_name=agent, verify=not no_verify)
+                                  agent_name=agent, verify=not no_verify, log_dir=log_dir)
     if as_json:
         emit_json(result.to_json())
     else:

@@ -20,9 +20,13 @@ from typing import Any
 
 import numpy as np
 
+from langbench import __version__
 from langbench.env.agents import Agent, AgentFactory, is_privileged
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
+from langbench.env.recording import EpisodeRecorder
+from langbench.env.runlog import DATASET, RunLog, split_digest
+from langbench.env.trajectory import FailureLabel, TrajectoryRecord
 from langbench.errors import LangbenchError
 from langbench.export.reader import dataset_splits
 from langbench.pipeline.splits import Aggregate, aggregate_members, split_order
@@ -70,6 +74,13 @@ class EpisodeOutcome:
     prompt_tokens: int = 0
     completion_tokens: int = 0
     gave_up: str | None = None  # why the episode was abandoned (e.g. the server failed K times), else None
+    label: FailureLabel | None = None  # why it failed (env/failures.py); None for a success
+
+    @classmethod
+    def of(cls, record: TrajectoryRecord) -> EpisodeOutcome:
+        """The score of one trajectory record (fresh or read back from a log)."""
+        return cls(record.episode_id, record.success, record.steps_taken, record.format_errors, record.prompt_tokens,
+                   record.completion_tokens, record.gave_up, record.label)
 
     @property
     def efficiency(self) -> float:
@@ -108,13 +119,21 @@ class SplitResult:
         """Episodes abandoned because the model server kept failing."""
         return sum(o.gave_up is not None for o in self.outcomes)
 
+    def failures(self) -> dict[str, int]:
+        """Failed episodes per failure label, in the labels' order; labels no episode got are left out."""
+        counts = {label: 0 for label in FailureLabel}
+        for o in self.outcomes:
+            if o.label is not None:
+                counts[o.label] += 1
+        return {label.value: count for label, count in counts.items() if count}
+
     def to_json(self) -> dict[str, Any]:
         return {
             "success_rate": round(self.success_rate, 4), "success_rate_se": round(self.success_se, 4),
             "efficiency": round(self.efficiency, 4), "efficiency_se": round(self.efficiency_se, 4),
             "episodes": self.episodes, "format_errors": self.count("format_errors"),
             "prompt_tokens": self.count("prompt_tokens"), "completion_tokens": self.count("completion_tokens"),
-            "gave_up": self.gave_up,
+            "gave_up": self.gave_up, "failures": self.failures(),
         }
 
 
@@ -183,7 +202,22 @@ class Evaluation:
                 row(name, result.to_json(), str(result.episodes), result)
         if self.privileged:
             rows.append("privileged: the agent was handed the stored plan, goal and subgoals.")
-        return "\n".join([*rows, "", LEGEND])
+        return "\n".join([*rows, "", LEGEND, *self.failure_table()])
+
+    def failure_table(self) -> list[str]:
+        """Per split, the share of its episodes that failed with each label (only labels some episode got)."""
+        counts = {name: result.failures() for name, result in self.splits.items()}
+        labels = [label.value for label in FailureLabel if any(label.value in c for c in counts.values())]
+        if not labels:
+            return []
+        width = max(len(label) for label in labels) + 2
+        rows = ["", "why episodes failed, in % of the split's episodes (langbench report shows each one):",
+                f"{'dataset':<30}" + "".join(f"{label:>{width}}" for label in labels)]
+        order = {split: i for i, split in enumerate(split_order())}
+        for name in sorted(self.splits, key=lambda split: order.get(split, len(order))):
+            shares = [100 * counts[name].get(label, 0) / max(self.splits[name].episodes, 1) for label in labels]
+            rows.append(f"{name:<30}" + "".join(f"{share:>{width - 1}.1f}%" if share else f"{'-':>{width}}" for share in shares))
+        return rows
 
 
 def select_splits(data: Path, names: Sequence[str] = ()) -> dict[str, Path]:
@@ -203,21 +237,33 @@ def check_action(value: Any, actions: int, agent: str, episode_id: str, step: in
                          f"act() must return an action index 0..{actions - 1} (the position of the skill in action_names)")
 
 
-def run_split(env: LanguageRearrangementEnv, agent: Agent, name: str, indices: Sequence[int], rng: np.random.Generator) -> SplitResult:
-    """The given episodes of the env once, in order; the agent is reset per episode."""
+def run_split(env: LanguageRearrangementEnv, agent: Agent, name: str, indices: Sequence[int], rng: np.random.Generator,
+              log: RunLog | None = None) -> SplitResult:
+    """The given episodes of the env once, in order; the agent is reset per episode.
+
+    With a `log`, each record is appended to it, and an episode it already holds is read back, not played.
+    """
     result = SplitResult()
     actions = len(env.action_names)
     for index in indices:
-        observation, info = env.reset(seed=int(rng.integers(2**31)), options={"episode_index": index})
+        episode_seed = int(rng.integers(2**31))
+        done = log.finished.get((env.episodes[index].split, env.episodes[index].episode_id, 0)) if log is not None and log.finished else None
+        if done is not None:
+            result.outcomes.append(EpisodeOutcome.of(done))
+            continue
+        observation, info = env.reset(seed=episode_seed, options={"episode_index": index})
         agent.reset(observation, info)
-        success, steps = False, MAX_STEPS
+        recorder = EpisodeRecorder(env)
         for step in range(1, MAX_STEPS + 1):
             action = check_action(agent.act(observation), actions, name, info["episode_id"], step)
-            observation, _, terminated, truncated, step_info = env.step(action)
+            observation, reward, terminated, truncated, step_info = env.step(action)
+            recorder.step(env.action_names[action], reward, terminated, truncated, step_info)
             if terminated or truncated:
-                success, steps = step_info["success"], step_info["steps"]
                 break
-        result.outcomes.append(EpisodeOutcome(info["episode_id"], success, steps))
+        record = recorder.finish()
+        if log is not None:
+            log.append(record)
+        result.outcomes.append(EpisodeOutcome.of(record))
     return result
 
 
@@ -231,22 +277,37 @@ def evaluate_dataset(
     max_episodes: int | None = None,
     agent_name: str = "agent",
     verify: bool = True,
+    log_dir: Path | None = None,
 ) -> Evaluation:
     """Evaluate on a dataset root (each split subdirectory, or those named in `splits`) or one split directory.
 
-    `verify` checks every shard against its manifest first (sha256, episode count).
+    `verify` checks every shard against its manifest first (sha256, episode count). `log_dir` writes
+    run.json and one trajectory record per episode there, and resumes a run it holds.
     """
     catalogue = catalogue or load_catalogue()
     privileged = is_privileged(factory)
     evaluation = Evaluation(privileged=privileged)
-    for name, directory in select_splits(data, splits).items():
-        env = LanguageRearrangementEnv(load_episodes(directory, verify), harder=harder, catalogue=catalogue, privileged=privileged)
-        rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
-        try:
-            agent = factory(env.action_names, rng)
-        except TypeError as exc:
-            raise LangbenchError(f"cannot build agent {agent_name!r} as Agent(action_names, rng): {exc}") from None
-        indices = range(min(len(env.episodes), max_episodes or len(env.episodes)))
-        evaluation.splits[name] = run_split(env, agent, agent_name, indices, rng)
-        env.close()
+    directories = select_splits(data, splits)
+    settings = {"agent": agent_name, "harder": harder, "seed": seed, "privileged": privileged, "max_episodes": max_episodes}
+    log = RunLog(log_dir, run_settings(data, directories, settings)) if log_dir is not None else None
+    try:
+        for name, directory in directories.items():
+            env = LanguageRearrangementEnv(load_episodes(directory, verify), harder=harder, catalogue=catalogue, privileged=privileged)
+            rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
+            try:
+                agent = factory(env.action_names, rng)
+            except TypeError as exc:
+                raise LangbenchError(f"cannot build agent {agent_name!r} as Agent(action_names, rng): {exc}") from None
+            indices = range(min(len(env.episodes), max_episodes or len(env.episodes)))
+            evaluation.splits[name] = run_split(env, agent, agent_name, indices, rng, log)
+            env.close()
+    finally:
+        if log is not None:
+            log.close()
     return evaluation
+
+
+def run_settings(data: Path, directories: dict[str, Path], settings: dict[str, Any]) -> dict[str, Any]:
+    """What run.json records: the agent's settings, where the data is, each split's digest, the version."""
+    return {**settings, "data": str(data.resolve()), DATASET: {name: split_digest(path) for name, path in directories.items()},
+            "langbench_version": __version__}

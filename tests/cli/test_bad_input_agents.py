@@ -86,7 +86,7 @@ def test_an_agent_that_cannot_be_built(split: Path, tmp_path: Path, monkeypatch:
     assert_one_line(*run(split, f"{module}:Agent"), "cannot build agent", "Agent(action_names, rng)")
 
 
-@pytest.mark.parametrize("option", [["--model", "gpt-4o-mini"], ["--log-dir", "runs"], ["--protocol", "plan"], ["--max-tokens", "9"]])
+@pytest.mark.parametrize("option", [["--model", "gpt-4o-mini"], ["--protocol", "plan"], ["--max-tokens", "9"]])
 def test_a_language_model_option_with_another_agent_is_refused(split: Path, option: list[str]) -> None:
     assert_one_line(*run(split, "explorer", *option), option[0], "--agent llm only")
 

@@ -21,7 +21,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.env.llm.prompt import INSTRUCTION
+from langbench.env.llm.prompt import INSTRUCTION, Prompt
 from langbench.episodes import Episode
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
@@ -98,6 +98,7 @@ def test_a_reply_without_a_skill_is_a_format_error_and_the_run_goes_on(env_root:
     assert train["success_rate"] == 0.0 and train["episodes"] == 2
     assert train["format_errors"] == (2 if protocol == "plan" else 2 * 32)  # replan asks again until the budget of requests
     assert len(server.bodies) == train["format_errors"]
+    assert train["failures"] == {"format_error": 2}
 
 
 def scripted_chat(plans: dict[str, list[str]]) -> Callable[[dict[str, Any]], Answer]:
@@ -127,11 +128,12 @@ def test_replan_feeds_back_failures_and_format_errors(env_root: Path, env_episod
         record = records[episode.episode_id]
         assert record["success"] and len(record["requests"]) == (1 if kind == 0 else 2)
         if kind == 2:
-            follow = record["messages"][3]["content"]
-            assert record["messages"][3]["role"] == "user" and "pick(apple) failed" in follow and follow.endswith("Give a new plan from here.")
-            assert record["steps"][0] == {**record["steps"][0], "skill": "pick(apple)", "invalid": True}
+            follow = record["messages"][2]["content"]  # the system prompt is in run.json, not in the record
+            assert record["messages"][2]["role"] == "user" and "pick(apple) failed" in follow and follow.endswith("Give a new plan from here.")
+            assert record["steps"][0] == {**record["steps"][0], "skill": "pick(apple)", "valid": False, "failure": "at_start"}
         if kind == 1:
-            assert record["messages"][3]["content"].startswith("I could not read a skill") and record["format_errors"] == 1
+            assert record["messages"][2]["content"].startswith("I could not read a skill") and record["format_errors"] == 1
+            assert record["requests"][0]["format_error"] and not record["requests"][1]["format_error"]
 
 
 def test_plan_asks_once_and_counts_what_fails(env_root: Path, env_episodes: list[Episode]) -> None:
@@ -153,7 +155,7 @@ def executed_skills(record: dict[str, Any]) -> list[str]:
             if step is None:
                 return executed
             executed.append(skill)
-            if step["invalid"]:
+            if not step["valid"]:
                 break
     return executed
 
@@ -174,11 +176,16 @@ def test_the_log_holds_every_request_and_the_settings(env_root: Path, env_episod
         bodies = iter([body for body in sent if instruction_of(body) == record["instruction"]])
         episode = next(e for e in env_episodes if e.episode_id == record["episode_id"])
         assert record["split"] == "train" and record["instruction"] == episode.instruction
-        assert record["messages"][1]["content"] == INSTRUCTION.format(instruction=episode.instruction)
+        assert record["messages"][0]["content"] == INSTRUCTION.format(instruction=episode.instruction)
+        assert record["house_id"] == episode.house_id and record["goal_pddl"] == episode.goal_pddl and record["reference_steps"] == len(episode.plan)
+        assert record["steps_taken"] == len(record["steps"]) and record["end"] == ("success" if record["success"] else record["end"])
+        assert record["started"] <= record["finished"]
         for request in record["requests"]:
             body = next(bodies)
-            assert body["messages"] == record["messages"][:request["sent"]] and body["seed"] == 3 and body["model"] == "scripted"
+            system = Prompt(run["prompt_template"]).messages(episode, load_catalogue())[0]
+            assert body["messages"] == [system, *record["messages"][:request["sent"] - 1]] and body["seed"] == 3 and body["model"] == "scripted"
             assert request["prompt_tokens"] == 7 and request["completion_tokens"] == 3 and request["latency"] > 0
+            assert request["finish_reason"] == "stop"
         assert [s["skill"] for s in record["steps"]] == executed_skills(record)
         assert all(isinstance(s["feedback"], str) and "reward" in s for s in record["steps"])
     everything = "".join(p.read_text() for p in (tmp_path / "log").iterdir())
@@ -207,6 +214,7 @@ def test_500_and_429_are_retried_and_a_dead_episode_counts_as_failed(env_root: P
     records = {r["episode_id"]: r for r in map(json.loads, (tmp_path / "log" / "trajectories.jsonl").read_text().splitlines())}
     dead = records[env_episodes[1].episode_id]
     assert not dead["success"] and "HTTP 503" in dead["gave_up"] and "3 tries" in dead["gave_up"]
+    assert dead["end"] == "gave_up" and dead["label"] == "gave_up" and train["failures"] == {"gave_up": 1}
     assert records[env_episodes[0].episode_id]["retries"] == 2 and records[env_episodes[0].episode_id]["success"]
     with ChatServer(lambda body: "\n".join(plans[instruction_of(body)])) as server:  # the outage is over
         again = report_of(evaluate(server, env_root, "--json", "--concurrency", "1", "--log-dir", str(tmp_path / "log")))
@@ -236,7 +244,7 @@ def test_a_log_of_another_dataset_is_refused(env_root: Path, env_episodes: list[
     with ChatServer(lambda body: "\n".join(plans.get(instruction_of(body), ["STOP"]))) as server:
         report_of(evaluate(server, env_root, "--json", "--log-dir", str(log), "--max-episodes", "2"))
         result = evaluate(server, other, "--log-dir", str(log))
-    assert result.exit_code == 2 and "written for another dataset" in result.output
+    assert result.exit_code == 2 and "holds a run over another 'train' split" in result.output
 
 
 @pytest.mark.parametrize(("status", "says"), [(401, "refused the credentials"), (404, "model 'scripted'")])
@@ -258,7 +266,7 @@ def test_results_do_not_depend_on_the_concurrency(env_root: Path, env_episodes: 
             outputs.append(report_of(evaluate(server, env_root, "--json", "--concurrency", concurrency, "--log-dir", str(log))))
         records = [json.loads(line) for line in (log / "trajectories.jsonl").read_text().splitlines()]
         for record in records:
-            record.pop("latency")
+            record.pop("started"), record.pop("finished")
             for request in record["requests"]:
                 request.pop("latency")
         logs.append(sorted(records, key=lambda r: r["episode_id"]))

@@ -45,6 +45,7 @@ class Reply:
     completion_tokens: int
     latency: float  # seconds, retries included
     retries: int
+    finish_reason: str | None = None  # the server's: stop, length, content_filter, ...
 
 
 class GaveUp(Exception):
@@ -122,6 +123,7 @@ class ChatClient:
                     completion_tokens=usage.completion_tokens if usage else 0,
                     latency=time.perf_counter() - started,
                     retries=attempt,
+                    finish_reason=choice.finish_reason if choice else None,
                 )
             if attempt + 1 < settings.max_tries:
                 await asyncio.sleep(max(wait, self._backoff(attempt)))

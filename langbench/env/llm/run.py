@@ -13,18 +13,16 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from langbench import __version__
 from langbench.env.actions import action_space_names
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
-from langbench.env.evaluate import EpisodeOutcome, Evaluation, SplitResult, select_splits
+from langbench.env.evaluate import EpisodeOutcome, Evaluation, SplitResult, run_settings, select_splits
 from langbench.env.llm.client import ChatClient, ClientSettings
 from langbench.env.llm.frames import Observation, save_frames
-from langbench.env.llm.log import RunLog
 from langbench.env.llm.parser import SkillParser
 from langbench.env.llm.prompt import Prompt
-from langbench.env.llm.protocols import Protocol, outcome, play_episode
-from langbench.errors import LangbenchError
+from langbench.env.llm.protocols import Protocol, play_episode
+from langbench.env.runlog import RunLog
 from langbench.world import Catalogue, load_catalogue
 
 
@@ -44,12 +42,12 @@ class LLMRun:
     image_size: int = 336  # side of the frames sent, in pixels
 
     def log_settings(self, base_url: str) -> dict[str, Any]:
-        """What run.json records; the API key is not a setting and never written."""
+        """What run.json records (the system prompt once, as its template); the API key is not a setting and never written."""
         client = asdict(self.client)
         return {
-            "model": client["model"], "base_url": base_url, "protocol": self.protocol.value,
-            "prompt_digest": self.prompt.digest, "prompt": self.prompt.source, "temperature": client["temperature"],
-            "seed": client["seed"], "harder": self.harder, "langbench_version": __version__,
+            "agent": "llm", "model": client["model"], "base_url": base_url, "protocol": self.protocol.value,
+            "prompt_digest": self.prompt.digest, "prompt": self.prompt.source, "prompt_template": self.prompt.template,
+            "temperature": client["temperature"], "seed": client["seed"], "harder": self.harder, "max_episodes": self.max_episodes,
             **({"observation": self.observation.value, "image_history": self.image_history, "image_size": self.image_size}
                if self.observation.sends_frames else {}),
         }
@@ -67,7 +65,7 @@ async def _evaluate(data: Path, run: LLMRun, splits: Sequence[str], log_dir: Pat
                     catalogue: Catalogue, on_episode: Callable[[], None] | None) -> Evaluation:
     directories = select_splits(data, splits)
     client = ChatClient(run.client)
-    log = RunLog(log_dir, run.log_settings(client.base_url)) if log_dir is not None else None
+    log = RunLog(log_dir, run_settings(data, directories, run.log_settings(client.base_url))) if log_dir is not None else None
     evaluation = Evaluation()
     try:
         for name, directory in directories.items():
@@ -88,12 +86,9 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
     for index in range(count):
         if log is not None and log.finished:
             episode = store[index]
-            record = log.finished.get((episode.split, episode.episode_id))
-            if record is not None and record["instruction"] != episode.instruction:
-                raise LangbenchError(f"the log holds {episode.episode_id} with another instruction: it was written for another "
-                                     "dataset; use another --log-dir", log.directory)
-            if record is not None and record.get("gave_up") is None:  # an abandoned episode is asked again
-                outcomes[index] = outcome(record)
+            record = log.finished.get((episode.split, episode.episode_id, 0))
+            if record is not None and record.gave_up is None:  # an abandoned episode is asked again
+                outcomes[index] = EpisodeOutcome.of(record)
         if outcomes[index] is None:
             pending.append(index)
         elif on_episode is not None:
@@ -111,9 +106,9 @@ async def _run_split(directory: Path, run: LLMRun, client: ChatClient, catalogue
             record = await play_episode(env, index, run.protocol, client, run.prompt, parser, run.observation, run.image_history, frames)
         finally:
             envs.put_nowait(env)
-        outcomes[index] = outcome(record)
+        outcomes[index] = EpisodeOutcome.of(record)
         if log is not None:
-            save_frames(log.directory, record["split"], record["episode_id"], frames)
+            save_frames(log.directory, record.split, record.episode_id, frames)
             log.append(record)
         if on_episode is not None:
             on_episode()

@@ -1,0 +1,127 @@
+"""The log of an evaluation, any agent's: `run.json` (its settings) and `trajectories.jsonl` (one record per episode).
+
+One JSON line per finished episode (env/trajectory.py), appended and flushed as each ends, so a killed
+run loses only the episodes in flight; a torn last line is cut off when the log is reopened. Reopening
+a directory with the same settings resumes (finished episodes are read back, not played again);
+different settings (agent, options, model, prompt text, variant, version) are refused, so one
+directory never mixes two runs, and so is another dataset: `run.json` keeps a digest per split, and a
+split evaluated before must have the same one (a split not evaluated before is added). What only
+describes the run (where the data or the server is, the episode limit) may change on resume.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO, Any
+
+from pydantic import ValidationError
+
+from langbench.env.trajectory import TrajectoryRecord
+from langbench.episodes.shards import read_manifest
+from langbench.errors import LangbenchError
+from langbench.export.reader import exported_manifest
+
+RUN_FILE = "run.json"
+TRAJECTORIES = "trajectories.jsonl"
+DATASET = "dataset"  # split -> digest of its shards
+RECORDED_ONLY = frozenset({"base_url", "prompt", "data", "max_episodes", DATASET})  # may change on resume
+
+Key = tuple[str, str, int]
+
+
+def split_digest(directory: Path) -> str:
+    """sha256 over a split's manifest identity: its name, seed, version and every shard's sha256."""
+    manifest = exported_manifest(directory) or read_manifest(directory)
+    text = "\n".join([manifest.split, str(manifest.seed), manifest.langbench_version, *(s.sha256 for s in manifest.shards)])
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+class RunLog:
+    """Finished episodes by (split, episode id, repeat), and an append-only stream for the new ones."""
+
+    def __init__(self, directory: Path, settings: dict[str, Any]) -> None:
+        self.directory = directory
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise LangbenchError(f"cannot create the log directory ({exc.strerror})", directory) from None
+        self._check_settings(directory / RUN_FILE, settings)
+        self.finished = {record.key: record for record in _read(directory / TRAJECTORIES, truncate=True)}
+        self._stream: IO[str] = (directory / TRAJECTORIES).open("a", encoding="utf-8")
+
+    @staticmethod
+    def _check_settings(path: Path, settings: dict[str, Any]) -> None:
+        if path.exists():
+            recorded = read_settings(path.parent)
+            changed = sorted(key for key in settings.keys() | recorded.keys() if key not in RECORDED_ONLY and settings.get(key) != recorded.get(key))
+            if changed:
+                key = changed[0]
+                raise LangbenchError(f"this log directory holds a run with {key}={recorded.get(key)!r}, not {settings.get(key)!r}; "
+                                     "use another --log-dir to evaluate other settings", path.parent)
+            before, now = recorded.get(DATASET, {}), settings.get(DATASET, {})
+            other = next((split for split in now if split in before and before[split] != now[split]), None)
+            if other is not None:
+                raise LangbenchError(f"this log directory holds a run over another {other!r} split (its shards differ); "
+                                     "use another --log-dir", path.parent)
+            settings = {**recorded, **settings, DATASET: {**before, **now}}
+        _write_json(path, settings)
+
+    def append(self, record: TrajectoryRecord) -> None:
+        self._stream.write(record.line() + "\n")
+        self._stream.flush()
+
+    def close(self) -> None:
+        self._stream.close()
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    temporary = path.with_suffix(".json.tmp")
+    temporary.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    os.replace(temporary, path)
+
+
+def read_settings(directory: Path) -> dict[str, Any]:
+    """A run directory's run.json; one line naming the file when it is missing or not a run file."""
+    path = directory / RUN_FILE
+    try:
+        recorded = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise LangbenchError("no run.json: not a run directory written by evaluate --log-dir", directory) from None
+    except (OSError, ValueError):
+        raise LangbenchError("not a langbench run file; use another --log-dir", path) from None
+    if not isinstance(recorded, dict):
+        raise LangbenchError("not a langbench run file; use another --log-dir", path)
+    return recorded
+
+
+def read_records(directory: Path) -> list[TrajectoryRecord]:
+    """Every finished record of a run directory (a torn last line is left out)."""
+    return list(_read(directory / TRAJECTORIES, truncate=False))
+
+
+def _read(path: Path, truncate: bool) -> Iterator[TrajectoryRecord]:
+    """The records of a log; a bad line is one error naming file:line, except a torn last line, which is dropped."""
+    if not path.exists():
+        return
+    good = 0
+    with path.open("rb") as stream:
+        for number, line in enumerate(stream, start=1):
+            record = None
+            if line.endswith(b"\n"):
+                try:
+                    record = TrajectoryRecord.model_validate_json(line)
+                except ValidationError:
+                    record = None
+            if record is None:
+                if stream.read(1):
+                    raise LangbenchError("not a trajectory record; use another --log-dir", f"{path}:{number}")
+                break  # the torn last line of a killed run
+            good += len(line)
+            yield record
+    if truncate:
+        with path.open("r+b") as stream:
+            stream.truncate(good)
