@@ -231,6 +231,47 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         click.echo(result.table())
 
 
+@cli.command()
+@click.argument("runs", nargs=-1, required=True, type=click.Path(path_type=Path, file_okay=False, exists=True))
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory of the site (replaced only if empty or a previous report).")
+@click.option("--data", type=click.Path(path_type=Path, file_okay=False, exists=True), default=None, help="The dataset the runs played [default: the one each run.json names].")
+@user_errors
+def report(runs: tuple[Path, ...], out: Path, data: Path | None) -> None:
+    """Write a static site over evaluate --log-dir runs: leaderboard, charts, failure shares, one page per episode.
+
+    Open OUT/index.html in a browser; no server is needed.
+    """
+    from tqdm import tqdm
+
+    from langbench.report.site import write_report
+
+    with tqdm(unit="ep", desc="report", disable=None, dynamic_ncols=True) as bar:
+        site = write_report(list(runs), out, data, bar.update)
+    click.echo(f"{site.episodes} episodes of {site.runs} runs in {site.files} files -> {out / 'index.html'}")
+
+
+@cli.command()
+@click.argument("run_a", type=click.Path(path_type=Path, file_okay=False, exists=True))
+@click.argument("run_b", type=click.Path(path_type=Path, file_okay=False, exists=True))
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the bootstrap resampling.")
+@json_option
+@user_errors
+def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
+    """Compare two evaluate --log-dir runs over the same episodes, per split and in total.
+
+    Both success rates, A - B with a paired bootstrap 95% interval, McNemar's exact p-value, and the
+    episodes exactly one of them solved. Runs over different episodes are refused.
+    """
+    from langbench.report.compare import compare_runs
+    from langbench.report.runs import load_run
+
+    comparison = compare_runs(load_run(run_a), load_run(run_b), seed)
+    if as_json:
+        emit_json(comparison.to_json())
+    else:
+        click.echo(comparison.table())
+
+
 @cli.command("export-pddl")
 @dataset_dir
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory for domain.pddl and the problem files.")

@@ -112,6 +112,15 @@ class EpisodeStore(Sequence[Episode]):
     def __iter__(self) -> Iterator[Episode]:
         return (self[i] for i in range(len(self)))
 
+    def find(self, episode_ids: set[str]) -> dict[str, Episode]:
+        """The episodes with these ids, parsing only those (the others' ids are read off their JSON)."""
+        found = {}
+        for index, line in enumerate(self._lines):
+            if orjson.loads(zlib.decompress(line)).get("episode_id") in episode_ids:
+                episode = self[index]
+                found[episode.episode_id] = episode
+        return found
+
 
 def load_episodes(data: Path | str | Sequence[Episode], verify: bool = True) -> Sequence[Episode]:
     """Episodes from a split directory, a dataset root (all its splits), an export, or an in-memory sequence.

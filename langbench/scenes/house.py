@@ -213,6 +213,14 @@ def house_library(catalogue: Catalogue) -> tuple[House, ...]:
     return _LIBRARIES[key]
 
 
+def house_by_id(house_id: str, catalogue: Catalogue) -> House | None:
+    """One house of the library by its id (house_NNN), built alone; None for an id the library does not hold."""
+    number = house_id.removeprefix("house_")
+    if not number.isdigit() or house_id != f"house_{int(number):03d}" or int(number) >= HOUSE_COUNT:
+        return None
+    return generate_house(catalogue, int(number))
+
+
 def house_set(name: str, catalogue: Catalogue) -> list[House]:
     """The houses of a set: train, val and test are disjoint slices of the library (63 / 21 / 21)."""
     if name not in SPLIT_SIZES:

@@ -28,6 +28,8 @@ from langbench.scenes.palette import object_colour, receptacle_colour
 from langbench.world import Catalogue
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
     from langbench.episodes import Episode
 
 EGO_SIZE = 336  # side of `render --view ego` by default: the env's own frame (rgb_size)
@@ -55,17 +57,22 @@ def episode_house(episode: "Episode", catalogue: Catalogue) -> House:
 
 def route(episode: "Episode", house: House) -> list[tuple[float, float, str]]:
     """The robot's stops along the stored plan: the start, then where it stands at each nav target."""
+    return skill_route(episode.plan, house)
+
+
+def skill_route(skills: list[str], house: House) -> list[tuple[float, float, str]]:
+    """The robot's stops along any skill sequence (an agent's, or the plan): the start, then each nav target in the house."""
     x, y, _ = house.start_pose()
     stops = [(x, y, "start")]
-    for step in episode.plan:
+    for step in skills:
         if step.startswith("nav(") and step[4:-1] in house.receptacles:
             ax, ay, _ = house.receptacles[step[4:-1]].approach()
             stops.append((ax, ay, step[4:-1]))
     return stops
 
 
-def _outline(vertices: tuple[tuple[float, float, float], ...], position: tuple[float, float, float],
-             orientation: tuple[float, float, float, float]) -> np.ndarray:
+def object_outline(vertices: tuple[tuple[float, float, float], ...], position: tuple[float, float, float],
+                   orientation: tuple[float, float, float, float]) -> np.ndarray:
     """An object's convex hull seen from above, at its pose (upright or lying on its side)."""
     from scipy.spatial import ConvexHull
 
@@ -139,6 +146,48 @@ def stop_labels(stops: list[tuple[float, float, str]], metres_per_point: float) 
     return labels
 
 
+def _draw_house(axes: "Axes", house: House, catalogue: Catalogue, opened: set[str], named: set[str], wall: float) -> None:
+    """Walls, furniture parts and receptacle names (those in `opened` marked open, those in `named` in bold)."""
+    from matplotlib.patches import Polygon
+
+    axes.add_patch(Polygon([(0, 0), (house.width, 0), (house.width, house.depth), (0, house.depth)], closed=True,
+                           facecolor=(0.95, 0.93, 0.88), edgecolor="black", linewidth=wall))
+    for name, placement in house.receptacles.items():
+        colour = receptacle_colour(name, catalogue.receptacles[name].opens)
+        for part in sorted(placement.design.parts, key=lambda p: p.centre[2] + p.half[2]):
+            centre = placement.to_world(part.centre[0], part.centre[1])
+            axes.add_patch(Polygon(_rectangle(*centre, part.half[0], part.half[1], placement.yaw), closed=True,
+                                   facecolor=colour, edgecolor=(0.3, 0.3, 0.3), linewidth=0.5, alpha=0.9))
+        text = catalogue.receptacles[name].display + (" (open)" if name in opened else "")
+        axes.text(*_label_spot(house, placement, len(text)), text, ha="center", va="center", fontsize=7,
+                  rotation=(math.degrees(placement.yaw) + 90) % 180 - 90, fontweight="bold" if name in named else "normal")
+
+
+PLAN_MARGIN = 0.2  # metres of floor drawn around the house on the top plan
+
+
+def render_house(house: House, catalogue: Catalogue, out: Path, pixels_per_metre: int = 60) -> None:
+    """The house alone from above (walls, furniture, receptacle names) filling the picture edge to edge.
+
+    The picture spans [-PLAN_MARGIN, width + PLAN_MARGIN] x [-PLAN_MARGIN, depth + PLAN_MARGIN] metres,
+    north up, so a page can draw an episode's objects and routes over it in those coordinates.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+
+    span = (house.width + 2 * PLAN_MARGIN, house.depth + 2 * PLAN_MARGIN)
+    figure = pyplot.figure(figsize=(span[0] * pixels_per_metre / 100, span[1] * pixels_per_metre / 100), dpi=100)
+    axes = figure.add_axes((0, 0, 1, 1))
+    _draw_house(axes, house, catalogue, set(), set(), 3)
+    axes.set_xlim(-PLAN_MARGIN, house.width + PLAN_MARGIN)
+    axes.set_ylim(-PLAN_MARGIN, house.depth + PLAN_MARGIN)
+    axes.set_axis_off()
+    figure.savefig(out, dpi=100)
+    pyplot.close(figure)
+
+
 def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary) -> None:
     """A top-down plan: walls, furniture parts, objects in their colours, the plan's route, the instruction."""
     import matplotlib
@@ -149,22 +198,10 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
 
     house = episode_house(episode, catalogue)
     figure, axes = pyplot.subplots(figsize=(8, 8 * house.depth / house.width + 1.2))
-    axes.add_patch(Polygon([(0, 0), (house.width, 0), (house.width, house.depth), (0, house.depth)], closed=True,
-                           facecolor=(0.95, 0.93, 0.88), edgecolor="black", linewidth=4))
-    opened = {r.name for r in episode.receptacles if r.opened}
-    for name, placement in house.receptacles.items():
-        colour = receptacle_colour(name, catalogue.receptacles[name].opens)
-        for part in sorted(placement.design.parts, key=lambda p: p.centre[2] + p.half[2]):
-            centre = placement.to_world(part.centre[0], part.centre[1])
-            axes.add_patch(Polygon(_rectangle(*centre, part.half[0], part.half[1], placement.yaw), closed=True,
-                                   facecolor=colour, edgecolor=(0.3, 0.3, 0.3), linewidth=0.5, alpha=0.9))
-        text = catalogue.receptacles[name].display + (" (open)" if name in opened else "")
-        axes.text(*_label_spot(house, placement, len(text)), text, ha="center", va="center", fontsize=7,
-                  rotation=(math.degrees(placement.yaw) + 90) % 180 - 90,
-                  fontweight="bold" if name in episode.binding.values() else "normal")
+    _draw_house(axes, house, catalogue, {r.name for r in episode.receptacles if r.opened}, set(episode.binding.values()), 4)
     for obj in episode.objects:
         colour = object_colour(catalogue.categories[obj.category].colour)
-        axes.add_patch(Polygon(_outline(shapes.shape(obj.category).hull_vertices, obj.position, obj.orientation),
+        axes.add_patch(Polygon(object_outline(shapes.shape(obj.category).hull_vertices, obj.position, obj.orientation),
                                closed=True, facecolor=colour, edgecolor="black", linewidth=0.4, zorder=3))
     about = instruction_objects(episode, catalogue)
     for obj in episode.objects:

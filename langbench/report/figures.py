@@ -1,0 +1,84 @@
+"""The report's pictures: a success bar chart per split (as the paper's Figure 3), and an episode's routes over its house.
+
+The house is drawn once per house by the project's top-plan renderer (scenes/render.py, matplotlib);
+each episode page lays its objects and the two routes, the stored optimal plan's and the agent's, over
+that picture as inline SVG in the same metre coordinates, so a thousand episodes cost a few dozen
+matplotlib pictures rather than a thousand.
+"""
+
+from __future__ import annotations
+
+from html import escape
+from pathlib import Path
+
+from langbench.episodes import Episode
+from langbench.report.paper import PAPER_ROWS, COLUMNS
+from langbench.scenes.geometry import ShapeLibrary
+from langbench.scenes.house import House
+from langbench.scenes.palette import object_colour
+from langbench.scenes.render import PLAN_MARGIN, instruction_objects, object_outline, skill_route
+from langbench.world import Catalogue
+
+OURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+PLAN_COLOUR, AGENT_COLOUR = "#2b8a3e", "#d6336c"
+
+
+def split_chart(split: str, runs: list[tuple[str, float, float]], out: Path) -> None:
+    """Success % of each run on one split with its standard error, and the paper's methods in grey beside them."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot
+
+    paper = [(row.method, row.success_of(split)) for row in PAPER_ROWS] if split in COLUMNS else []
+    names = [name for name, _, _ in runs] + [f"paper: {method}" for method, _ in paper]
+    values = [100 * rate for _, rate, _ in runs] + [value for _, value in paper]
+    errors = [100 * se for _, _, se in runs] + [0.0] * len(paper)
+    colours = [OURS[i % len(OURS)] for i in range(len(runs))] + ["#b0b0b0"] * len(paper)
+    figure, axes = pyplot.subplots(figsize=(4.2, 0.22 * len(names) + 0.8))
+    positions = list(range(len(names)))[::-1]
+    axes.barh(positions, values, xerr=errors, color=colours, capsize=2)
+    axes.set_yticks(positions, names, fontsize=6)
+    axes.set_xlim(0, 100)
+    axes.set_xlabel("success (%)", fontsize=7, labelpad=1)
+    axes.set_title(split.replace("_", " "), fontsize=9)
+    axes.tick_params(axis="x", labelsize=7)
+    figure.subplots_adjust(left=0.42, right=0.97, top=1 - 0.3 / (0.22 * len(names) + 0.8), bottom=0.45 / (0.22 * len(names) + 0.8))
+    figure.savefig(out, dpi=80)
+    pyplot.close(figure)
+
+
+def _points(points: list[tuple[float, float]]) -> str:
+    return " ".join(f"{x:.3f},{-y:.3f}" for x, y in points)
+
+
+def objects_svg(episode: Episode, catalogue: Catalogue, shapes: ShapeLibrary) -> str:
+    """The episode's objects at their start poses as SVG shapes in metres (y negated), those the instruction is about ringed."""
+    parts = []
+    about = instruction_objects(episode, catalogue)
+    for obj in episode.objects:
+        shape = shapes.shape(obj.category)
+        outline = [(float(x), float(y)) for x, y in object_outline(shape.hull_vertices, obj.position, obj.orientation)]
+        fill = "#%02x%02x%02x" % tuple(int(255 * c) for c in object_colour(catalogue.categories[obj.category].colour)[:3])
+        parts.append(f'<polygon points="{_points(outline)}" fill="{fill}" stroke="black" stroke-width="0.01"><title>{escape(obj.id)}</title></polygon>')
+        if obj.id in about:
+            radius = max(shape.half[:2]) + 0.08
+            parts.append(f'<circle cx="{obj.position[0]:.3f}" cy="{-obj.position[1]:.3f}" r="{radius:.3f}" fill="none" stroke="#008ce0" stroke-width="0.03"/>')
+    return "".join(parts)
+
+
+def route_svg(house: House, background: str, objects: str, skills: list[str], title: str, colour: str) -> str:
+    """One panel: the house picture, the objects (objects_svg) and the route of `skills` with numbered stops, north up."""
+    width, depth = house.width + 2 * PLAN_MARGIN, house.depth + 2 * PLAN_MARGIN
+    parts = [f'<svg class="plan" viewBox="{-PLAN_MARGIN} {-house.depth - PLAN_MARGIN} {width:.3f} {depth:.3f}" '
+             f'role="img" aria-label="{escape(title)}">',
+             f'<image href="{escape(background)}" x="{-PLAN_MARGIN}" y="{-house.depth - PLAN_MARGIN}" width="{width:.3f}" height="{depth:.3f}"/>',
+             objects]
+    stops = skill_route(skills, house)
+    parts.append(f'<polyline points="{_points([(x, y) for x, y, _ in stops])}" fill="none" stroke="{colour}" stroke-width="0.05" '
+                 'stroke-linejoin="round" opacity="0.85"/>')
+    for number, (x, y, name) in enumerate(stops):
+        parts.append(f'<circle cx="{x:.3f}" cy="{-y:.3f}" r="0.09" fill="{colour}"><title>{number}: {escape(name)}</title></circle>')
+        parts.append(f'<text x="{x + 0.1:.3f}" y="{-y - 0.1:.3f}" font-size="0.22" fill="{colour}" font-weight="bold">{number}</text>')
+    parts.append("</svg>")
+    return f'<figure><figcaption style="color:{colour}">{escape(title)}</figcaption>{"".join(parts)}</figure>'

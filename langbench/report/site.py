@@ -1,0 +1,174 @@
+"""`langbench report`: a static site over evaluation runs, written aside and renamed into place.
+
+SITE/index.html holds the leaderboard, a chart per split, the failure shares and the filterable
+episode list; SITE/episodes/rK/<split>/<episode>.html one page per episode of run K; SITE/houses and
+SITE/charts the pictures; SITE/report.json lists every file the report wrote. An existing SITE is
+replaced only when it is empty or holds exactly the files a previous report listed there, so nothing
+the report did not write is ever deleted.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from html import escape
+from pathlib import Path
+
+from langbench import __version__
+from langbench.env.dataset import EpisodeStore
+from langbench.env.evaluate import evaluation_splits, separate_splits
+from langbench.env.llm.prompt import Prompt
+from langbench.episodes import Episode
+from langbench.errors import LangbenchError
+from langbench.export.reader import dataset_splits
+from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
+from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, leaderboard, page
+from langbench.report.runs import Run, load_run
+from langbench.scenes.geometry import ShapeLibrary
+from langbench.scenes.house import House, house_by_id
+from langbench.scenes.render import render_house
+from langbench.world import Catalogue, load_catalogue
+
+MANIFEST = "report.json"
+
+
+@dataclass(frozen=True)
+class Site:
+    """What a report wrote."""
+
+    directory: Path
+    runs: int
+    episodes: int
+    files: int
+
+
+def write_report(run_dirs: Sequence[Path], out: Path, data: Path | None = None, on_episode: Callable[[], None] | None = None) -> Site:
+    """Write the site for these runs to `out`; `data` overrides the dataset each run.json names."""
+    runs = [load_run(directory) for directory in run_dirs]
+    _check_replaceable(out)
+    catalogue = load_catalogue()
+    episodes = _episodes(runs, data)
+    temporary = out.parent / f".{out.name}.tmp-{os.getpid()}"
+    shutil.rmtree(temporary, ignore_errors=True)
+    try:
+        files = _build(temporary, runs, episodes, catalogue, on_episode)
+        (temporary / MANIFEST).write_text(json.dumps({"langbench_report": __version__, "files": sorted(files)}, indent=1) + "\n")
+        _swap(temporary, out)
+    except OSError as exc:
+        raise LangbenchError(f"cannot write the report ({exc.strerror})", out) from None
+    finally:
+        shutil.rmtree(temporary, ignore_errors=True)
+    return Site(out, len(runs), sum(len(run.records) for run in runs), len(files) + 1)
+
+
+def _check_replaceable(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise LangbenchError("--out is a file, not a directory", out)
+    if not out.is_dir() or not any(out.iterdir()):
+        return
+    try:
+        listed = set(json.loads((out / MANIFEST).read_text())["files"]) | {MANIFEST}
+    except (OSError, ValueError, KeyError, TypeError):
+        raise LangbenchError("--out holds files a report did not write; give an empty or new directory", out) from None
+    present = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
+    if not present <= listed:
+        raise LangbenchError(f"--out holds {sorted(present - listed)[0]}, which the report did not write; "
+                             "move it away or give another directory", out)
+
+
+def _swap(temporary: Path, out: Path) -> None:
+    """Rename the new site into place; a previous report (checked to hold only its own files) goes away after."""
+    if out.is_dir():
+        old = out.parent / f".{out.name}.old-{os.getpid()}"
+        os.replace(out, old)
+        os.replace(temporary, out)
+        shutil.rmtree(old)
+    else:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(temporary, out)
+
+
+def _episodes(runs: list[Run], data: Path | None) -> dict[tuple[str, str], Episode]:
+    """The episodes the runs played, read from the dataset each run names (or `data`)."""
+    wanted: dict[Path, dict[str, set[str]]] = {}
+    for run in runs:
+        root = data or Path(run.settings.get("data", ""))
+        if not root.is_dir():
+            raise LangbenchError(f"the dataset of this run is not at {root}: give --data DIR", run.directory)
+        for record in run.records:
+            wanted.setdefault(root, {}).setdefault(record.split, set()).add(record.episode_id)
+    found: dict[tuple[str, str], Episode] = {}
+    for root, splits in wanted.items():
+        directories = dataset_splits(root)
+        for split, ids in splits.items():
+            if split not in directories:
+                raise LangbenchError(f"the dataset holds no split {split!r}: give --data DIR", root)
+            episodes = EpisodeStore([directories[split]]).find(ids)
+            missing = sorted(ids - episodes.keys())
+            if missing:
+                raise LangbenchError(f"split {split!r} holds no episode {missing[0]}: the run was made over other data; give --data DIR", root)
+            found.update({(split, episode_id): episode for episode_id, episode in episodes.items()})
+    return found
+
+
+def _houses(house_ids: set[str], catalogue: Catalogue, site: Path) -> dict[str, House]:
+    """The houses the episodes were made in, each built alone and drawn once into SITE/houses."""
+    houses = {}
+    for house_id in sorted(house_ids):
+        house = house_by_id(house_id, catalogue)
+        if house is None:
+            raise LangbenchError(f"house {house_id!r} is not in the house library")
+        render_house(house, catalogue, site / "houses" / f"{house_id}.png")
+        houses[house_id] = house
+    return houses
+
+
+def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode], catalogue: Catalogue,
+           on_episode: Callable[[], None] | None) -> list[str]:
+    """Every file of the site under `site`; returns their paths relative to it."""
+    files: list[str] = []
+    for folder in ("houses", "charts", "episodes"):
+        (site / folder).mkdir(parents=True)
+    evaluations = [(run.name, run.evaluation()) for run in runs]
+    present = {split for _, evaluation in evaluations for split in evaluation.splits}
+    order = [*separate_splits(), *evaluation_splits()]
+    splits = [s for s in order if s in present] + sorted(present - set(order))
+    for split in splits:
+        rates = [(name, e.splits[split].success_rate, e.splits[split].success_se) for name, e in evaluations if split in e.splits]
+        split_chart(split, rates, site / "charts" / f"{split}.png")
+        files.append(f"charts/{split}.png")
+    houses = _houses({episode.house_id for episode in episodes.values()}, catalogue, site)
+    files += [f"houses/{house_id}.png" for house_id in sorted(houses)]
+    shapes = ShapeLibrary(catalogue)
+    rows = []
+    for number, run in enumerate(runs, start=1):
+        template = run.settings.get("prompt_template")
+        for record in run.records:
+            episode = episodes[(record.split, record.episode_id)]
+            house = houses[episode.house_id]
+            link = f"episodes/r{number}/{record.split}/{record.episode_id}.html"
+            background = f"../../../houses/{house.house_id}.png"
+            objects = objects_svg(episode, catalogue, shapes)
+            panels = (route_svg(house, background, objects, episode.plan, "the optimal plan", PLAN_COLOUR)
+                      + route_svg(house, background, objects, [s.skill for s in record.steps if s.valid], "the agent's route", AGENT_COLOUR))
+            system = Prompt(template).messages(episode, catalogue)[0]["content"] if template and record.messages is not None else None
+            (site / link).parent.mkdir(parents=True, exist_ok=True)
+            (site / link).write_text(episode_page(run.name, record, panels, system, "../../../index.html"), encoding="utf-8")
+            files.append(link)
+            rows.append((run.name, link, record))
+            if on_episode is not None:
+                on_episode()
+    charts = "".join(f'<img src="charts/{escape(s)}.png" alt="success on {escape(s)}">' for s in splits)
+    body = ("<h1>langbench report</h1>"
+            f"<p>{len(runs)} run(s): " + ", ".join(f"{escape(name)}" for name, _ in evaluations) + "</p>"
+            f"<h2>Leaderboard</h2>{leaderboard(evaluations, splits)}"
+            f"<h2>Success per split</h2><div class='charts'>{charts}</div>"
+            f"<h2>Why episodes failed</h2><p>Share of each split's episodes that failed with each label "
+            "(computed from the goal and the domain; see each episode's page for the sentence).</p>"
+            f"{failure_shares(evaluations, splits)}<h2>Episodes</h2>{episode_index(rows)}")
+    (site / "index.html").write_text(page("langbench report", body, FILTER), encoding="utf-8")
+    files.append("index.html")
+    return files
