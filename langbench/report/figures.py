@@ -16,7 +16,9 @@ from langbench.report.paper import PAPER_ROWS, COLUMNS
 from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House
 from langbench.scenes.palette import object_colour
-from langbench.scenes.render import PLAN_MARGIN, instruction_objects, object_outline, skill_route
+from langbench.scenes.render import (
+    LABEL_POINTS, PLAN_MARGIN, instruction_objects, metres_per_point, object_outline, skill_route, stop_groups, stop_labels,
+)
 from langbench.world import Catalogue
 
 OURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
@@ -78,7 +80,12 @@ def route_svg(house: House, background: str, objects: str, skills: list[str], ti
     parts.append(f'<polyline points="{_points([(x, y) for x, y, _ in stops])}" fill="none" stroke="{colour}" stroke-width="0.05" '
                  'stroke-linejoin="round" opacity="0.85"/>')
     for number, (x, y, name) in enumerate(stops):
-        parts.append(f'<circle cx="{x:.3f}" cy="{-y:.3f}" r="0.09" fill="{colour}"><title>{number}: {escape(name)}</title></circle>')
-        parts.append(f'<text x="{x + 0.1:.3f}" y="{-y - 0.1:.3f}" font-size="0.22" fill="{colour}" font-weight="bold">{number}</text>')
+        parts.append(f'<circle cx="{x:.3f}" cy="{-y:.3f}" r="0.07" fill="{colour}"><title>{number}: {escape(name)}</title></circle>')
+    scale = 2 * metres_per_point(house)  # labels twice the top plan's size: a panel is drawn at about half its width
+    size = LABEL_POINTS * scale
+    for (x, y, _), (lx, ly, text) in zip(stop_groups(stops), stop_labels(stops, scale)):
+        parts.append(f'<line x1="{x:.3f}" y1="{-y:.3f}" x2="{lx:.3f}" y2="{-ly:.3f}" stroke="{colour}" stroke-width="0.01"/>'
+                     f'<text x="{lx:.3f}" y="{-ly:.3f}" font-size="{size:.3f}" fill="{colour}" font-weight="bold" '
+                     f'text-anchor="middle" dominant-baseline="central">{text}</text>')
     parts.append("</svg>")
     return f'<figure><figcaption style="color:{colour}">{escape(title)}</figcaption>{"".join(parts)}</figure>'

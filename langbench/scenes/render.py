@@ -102,12 +102,12 @@ def instruction_objects(episode: "Episode", catalogue: Catalogue) -> set[str]:
     return named
 
 
-def _metres_per_point(house: House) -> float:
+def metres_per_point(house: House) -> float:
     """How many metres one typographic point covers on the top plan (8 inches wide for the house plus margins)."""
     return (house.width + 0.4) / (8 * 72)
 
 
-def _stop_groups(stops: list[tuple[float, float, str]]) -> list[tuple[float, float, list[int]]]:
+def stop_groups(stops: list[tuple[float, float, str]]) -> list[tuple[float, float, list[int]]]:
     """Stops closer than MERGE_STOPS share one label ("1,3"), so a revisited place never gets two numbers on top of each other."""
     groups: list[tuple[float, float, list[int]]] = []
     for number, (x, y, _) in enumerate(stops):
@@ -133,7 +133,7 @@ def stop_labels(stops: list[tuple[float, float, str]], metres_per_point: float) 
         return all(abs(x - px) >= hw + pw or abs(y - py) >= hh + ph for px, py, pw, ph in placed)
 
     labels = []
-    for x, y, numbers in _stop_groups(stops):
+    for x, y, numbers in stop_groups(stops):
         text = ",".join(map(str, numbers))
         hw, hh = _label_half(text, metres_per_point)
         spots = [(x + r * math.cos(a), y + r * math.sin(a)) for r in np.arange(1, 41) * 2 * hh
@@ -210,7 +210,7 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
             axes.add_patch(Circle(obj.position[:2], radius, fill=False, edgecolor=MARK, linewidth=1.6, zorder=4))
     stops = route(episode, house)
     axes.plot([s[0] for s in stops], [s[1] for s in stops], "-o", color=ROUTE, linewidth=1.5, markersize=4, zorder=4)
-    for (x, y), (lx, ly, text) in zip(((s[0], s[1]) for s in _stop_groups(stops)), stop_labels(stops, _metres_per_point(house))):
+    for (x, y), (lx, ly, text) in zip(((s[0], s[1]) for s in stop_groups(stops)), stop_labels(stops, metres_per_point(house))):
         axes.annotate(text, (x, y), xytext=(lx, ly), textcoords="data", ha="center", va="center", fontsize=LABEL_POINTS,
                       color=ROUTE, zorder=5, arrowprops={"arrowstyle": "-", "color": ROUTE, "linewidth": 0.5})
     axes.set_xlim(-0.2, house.width + 0.2)

@@ -1,10 +1,12 @@
 """The report opened in headless Chromium from the file system: each page renders a picture that is not blank.
 
-Skipped where no Chromium is installed (CI installs Debian's chromium package).
+Skipped where no Chromium is installed, except under CI (CI=true), which installs Debian's chromium package
+and must run it.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import tempfile
@@ -32,7 +34,7 @@ def screenshot(page: Path, out: Path, size: str = "1280,1600") -> np.ndarray:
     return image.imread(out)
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="no chromium on this machine (apt-get install chromium)")
+@pytest.mark.skipif(CHROMIUM is None and not os.environ.get("CI"), reason="no chromium on this machine (apt-get install chromium)")
 def test_the_site_opens_in_chromium(runs: dict[str, Path], tmp_path: Path) -> None:
     site = tmp_path / "site"
     assert CliRunner().invoke(cli, ["report", *map(str, runs.values()), "--out", str(site)]).exit_code == 0
