@@ -24,6 +24,7 @@ from langbench.env.observe import CHARSET, TEXT_LENGTH, Observer
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
+from langbench.logic import Fact
 from langbench.logic.evaluate import holds
 from langbench.planning.solve import MAX_STEPS
 from langbench.world import Catalogue, load_catalogue
@@ -138,6 +139,19 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if self._current is None:
             raise LangbenchError("call reset() before reading the episode")
         return self._current.episode
+
+    @property
+    def compiled(self) -> CompiledEpisode:
+        """The episode being played with its grounded goal, start facts and symbols (after reset)."""
+        if self._current is None:
+            raise LangbenchError("call reset() before reading the episode")
+        return self._current
+
+    def facts(self) -> frozenset[Fact]:
+        """The facts that hold now (a copy; after reset)."""
+        if self._state is None:
+            raise LangbenchError("call reset() before reading the state")
+        return frozenset(self._state.facts)
 
     def step(self, action: np.int64 | int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
         state, current = self._state, self._current

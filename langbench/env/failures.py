@@ -22,16 +22,15 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from langbench.domain import HAND_EMPTY, accessible_objects, apply_skill, fact_text, robot_location
+from langbench.domain import HAND_EMPTY, SceneSymbols, accessible_objects, apply_skill, fact_text, robot_location
 from langbench.domain.skills import STOP
-from langbench.episodes import Episode
-from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
+from langbench.env.dataset import CompiledEpisode
+from langbench.episodes.symbolic import episode_goal
 from langbench.env.trajectory import EndReason, FailureLabel, GoalFact, StepRecord
-from langbench.logic import And, Atom, Expr, Fact, Not, Or, ground_quantifiers
+from langbench.logic import And, Atom, Expr, Fact, Not, Or
 from langbench.logic.evaluate import holds
 from langbench.logic.expr import atoms
 from langbench.planning.solve import MAX_STEPS
-from langbench.world import Catalogue
 
 PLACING = ("on_top", "inside")
 PRECONDITIONS = {  # env.state.Failure values in words
@@ -59,10 +58,9 @@ def moved_objects(before: frozenset[Fact], after: frozenset[Fact]) -> set[str]:
     return {fact[1] for fact in places(before) ^ places(after)}
 
 
-def replay(episode: Episode, skills: Sequence[str]) -> list[frozenset[Fact]]:
+def replay(initial: frozenset[Fact], symbols: SceneSymbols, skills: Sequence[str]) -> list[frozenset[Fact]]:
     """The state before the first skill and after each one (an invalid skill or STOP changes nothing)."""
-    symbols = episode_symbols(episode)
-    states = [initial_facts(episode)]
+    states = [initial]
     for skill in skills:
         after = apply_skill(states[-1], skill, symbols) if skill != STOP else None
         states.append(after if after is not None else states[-1])
@@ -124,13 +122,13 @@ def _branches(written: tuple[Expr, ...], ground: tuple[Expr, ...]) -> list[tuple
 class _Episode:
     """The replayed states of one episode against its grounded goal."""
 
-    def __init__(self, episode: Episode, catalogue: Catalogue, skills: Sequence[str]) -> None:
-        self.objects = {obj.id for obj in episode.objects}
-        self.goal = ground_quantifiers(episode_goal(episode), type_members(episode, catalogue))
-        self.states = replay(episode, skills)
+    def __init__(self, compiled: CompiledEpisode, skills: Sequence[str]) -> None:
+        self.objects = set(compiled.symbols.object_category)
+        self.goal = compiled.goal
+        self.states = replay(compiled.initial, compiled.symbols, skills)
         self.skills = skills
-        self.symbols = episode_symbols(episode)
-        self.branches = _branches(_parts(episode_goal(episode)), _parts(self.goal))
+        self.symbols = compiled.symbols
+        self.branches = _branches(_parts(episode_goal(compiled.episode)), _parts(self.goal))
         self.active = max(range(len(self.branches)), key=lambda b: all(holds(p, self.start) for p in self.branches[b] if not self.mentions_object(p)))
 
     @property
@@ -174,6 +172,10 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
     if format_errors and (not steps or last_reply_unread):
         return FailureLabel.FORMAT_ERROR, (f"{format_errors} of {replies} replies held no skill the parser could read"
                                            f"{', the last one included' if last_reply_unread else ''}.")
+    if holds(d.goal, d.end):  # the harder variant: the goal held, but no STOP said so
+        if end is EndReason.BUDGET:
+            return FailureLabel.BUDGET, f"The goal held, but all {MAX_STEPS} skills ran out without the STOP the harder variant needs."
+        return FailureLabel.STOPPED_EARLY, "The goal held, but the model's plan ended without the STOP the harder variant needs."
     if end is EndReason.INVALID and invalid:
         i, step = invalid[-1]
         return FailureLabel.INVALID_SKILL, f"{d.step_text(i)} was invalid ({_precondition(step)}), which ends a harder episode."
@@ -208,7 +210,7 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
             return FailureLabel.WRONG_OBJECT, f"{d.step_text(i)} moved {stray[0]}, which the goal does not name."
     parts = d.object_parts(d.active)
     held_parts = [p for p in parts if holds(p, d.end)]
-    if len(parts) > 1 and held_parts:
+    if len(parts) > 1 and 0 < len(held_parts) < len(parts):
         missing = next(p for p in parts if not holds(p, d.end))
         return FailureLabel.PARTIAL, f"{len(held_parts)} of {len(parts)} goal parts held at the end; missing: {_part_text(missing)}."
     if invalid and 2 * len(invalid) >= len(steps):
@@ -231,14 +233,14 @@ def _precondition(step: StepRecord) -> str:
 
 
 def diagnose(
-    episode: Episode, catalogue: Catalogue, steps: Sequence[StepRecord], end: EndReason, success: bool,
+    compiled: CompiledEpisode, end_facts: frozenset[Fact], steps: Sequence[StepRecord], end: EndReason, success: bool,
     format_errors: int = 0, replies: int = 0, last_reply_unread: bool = False, gave_up: str | None = None,
 ) -> Diagnosis:
-    """The goal facts at start and end of a played episode and, if it failed, why."""
-    d = _Episode(episode, catalogue, [step.skill for step in steps])
-    facts = sorted({(atom.predicate, *atom.args) for atom in atoms(d.goal)})
-    goal_facts = [GoalFact(fact=fact_text(f), start=f in d.start, end=f in d.end) for f in facts]
+    """The goal facts at the start and the end (`end_facts`) of a played episode and, if it failed, why."""
+    facts = sorted({(atom.predicate, *atom.args) for atom in atoms(compiled.goal)})
+    goal_facts = [GoalFact(fact=fact_text(f), start=f in compiled.initial, end=f in end_facts) for f in facts]
     if success:
         return Diagnosis(goal_facts, None, None)
-    label, explanation = _first(d, steps, end, format_errors, replies, last_reply_unread, gave_up)
+    label, explanation = _first(_Episode(compiled, [step.skill for step in steps]), steps, end, format_errors, replies,
+                                last_reply_unread, gave_up)
     return Diagnosis(goal_facts, label, explanation)

@@ -52,7 +52,7 @@ class EpisodeRecorder:
         episode = self.env.episode
         end = self.end_reason(gave_up is not None)
         requests = model.get("requests") or []
-        diagnosis = diagnose(episode, self.env.catalogue, self.steps, end, self.success, model.get("format_errors", 0),
+        diagnosis = diagnose(self.env.compiled, self.env.facts(), self.steps, end, self.success, model.get("format_errors", 0),
                              len(requests), bool(requests) and requests[-1].format_error, gave_up)
         return TrajectoryRecord(
             split=episode.split, episode_id=episode.episode_id, repeat=self.repeat, instruction=episode.instruction,

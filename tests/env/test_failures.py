@@ -157,6 +157,12 @@ def test_disturbed(small_train: Path, tmp_path: Path) -> None:
     assert record.explanation == "The goal part \u2018peach_1 on the tv stand\u2019 held after step 4 (place(tv_stand)) but not at the end."
 
 
+def test_a_harder_episode_without_stop_runs_out_of_budget(small_train: Path, tmp_path: Path) -> None:
+    record = play(small_train, "swap_objects", lambda e: [*e.plan, *[e.plan[-2]] * 40], tmp_path, harder=True)
+    assert record.label is FailureLabel.BUDGET and all(fact.end for fact in record.goal_facts if "on_top" in fact.fact)
+    assert record.explanation == "The goal held, but all 32 skills ran out without the STOP the harder variant needs."
+
+
 def test_wrong_branch(conditional: Path, tmp_path: Path) -> None:
     def other_branch(episode: Episode) -> list[str]:  # the door is open, so the spoon must stay; move it instead
         return carry(episode, instance(episode, "spoon"), "right_counter")
@@ -189,7 +195,7 @@ def test_replay_matches_the_env(small_train: Path) -> None:
         env.reset(options={"episode_index": index})
         for skill in episode.plan:
             env.step(env.action_names.index(skill))
-        assert replay(episode, episode.plan)[-1] == frozenset(env._state.facts)  # type: ignore[union-attr]
+        assert replay(env.compiled.initial, env.compiled.symbols, episode.plan)[-1] == env.facts()
 
 
 def test_explorer_labels_agree_with_a_reading_of_its_trajectories(tmp_path_factory: pytest.TempPathFactory, tmp_path: Path) -> None:

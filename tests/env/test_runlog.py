@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import sys
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -10,7 +12,7 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.env.runlog import read_records, read_settings
-from langbench.env.trajectory import EndReason, TrajectoryRecord
+from langbench.env.trajectory import EndReason, FailureLabel, TrajectoryRecord
 from langbench.episodes import Episode
 
 
@@ -49,8 +51,6 @@ def test_steps_taken_counts_the_skills_that_ran(env_split: Path, tmp_path: Path)
     (tmp_path / "stopper.py").write_text(
         "class Stop:\n    def __init__(self, names, rng): self.stop = names.index('STOP')\n"
         "    def reset(self, observation, info): pass\n    def act(self, observation): return self.stop\n")
-    import sys
-
     sys.path.insert(0, str(tmp_path))
     try:
         evaluate(env_split, "stopper:Stop", tmp_path / "log")
@@ -58,6 +58,17 @@ def test_steps_taken_counts_the_skills_that_ran(env_split: Path, tmp_path: Path)
         sys.path.remove(str(tmp_path))
     records = read_records(tmp_path / "log")
     assert all(r.steps_taken == 1 and r.end is EndReason.STOP and r.steps[0].skill == "STOP" for r in records)
+    sys.path.insert(0, str(tmp_path))
+    try:
+        table = CliRunner().invoke(cli, ["evaluate", "--agent", "stopper:Stop", "--data", str(env_split)], catch_exceptions=False).output
+    finally:
+        sys.path.remove(str(tmp_path))
+    lines = table.splitlines()
+    start = lines.index("why episodes failed, in % of the split's episodes (langbench report shows each one):")
+    header, row = lines[start + 1].split(), lines[start + 2].split()
+    labels = Counter(r.label.value for r in records if r.label is not None)
+    assert header == ["dataset", *[label.value for label in FailureLabel if label.value in labels]] and row[0] == "train"
+    assert [float(share.rstrip("%")) for share in row[1:]] == [round(100 * labels[name] / len(records), 1) for name in header[1:]]
 
 
 def test_a_killed_run_resumes_to_the_same_records(env_root: Path, tmp_path: Path) -> None:
