@@ -134,6 +134,7 @@ class SplitResult:
             "episodes": self.episodes, "format_errors": self.count("format_errors"),
             "prompt_tokens": self.count("prompt_tokens"), "completion_tokens": self.count("completion_tokens"),
             "gave_up": self.gave_up, "failures": self.failures(),
+            "failure_shares": {label: round(count / self.episodes, 4) for label, count in self.failures().items()},
         }
 
 

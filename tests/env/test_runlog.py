@@ -45,6 +45,9 @@ def test_every_agent_writes_run_json_and_one_record_per_episode(env_root: Path, 
         assert record.messages is None and record.requests is None
     assert report["splits"]["train"]["success_rate"] == pytest.approx(sum(r.success for r in records) / len(records), abs=1e-4)
     assert sum(report["splits"]["train"]["failures"].values()) == sum(not r.success for r in records)
+    for label, count in report["splits"]["train"]["failures"].items():
+        assert count == sum(r.label is not None and r.label.value == label for r in records)
+        assert report["splits"]["train"]["failure_shares"][label] == round(count / len(records), 4)
 
 
 def test_steps_taken_counts_the_skills_that_ran(env_split: Path, tmp_path: Path) -> None:
