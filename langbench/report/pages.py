@@ -164,5 +164,5 @@ def _conversation(record: TrajectoryRecord, system_prompt: str | None) -> str:
             if request is not None:
                 extra = (f"\n<small>parsed: {escape(', '.join(request.skills) or 'no skill')}; finish_reason {escape(str(request.finish_reason))}; "
                          f"{request.prompt_tokens}+{request.completion_tokens} tokens; {request.latency:.2f} s</small>")
-        messages.append(f'<div class="message {escape(message.role)}"><b>{escape(message.role)}</b>\n{escape(message.content)}{extra}</div>')
+        messages.append(f'<div class="message {escape(message.role)}"><b>{escape(message.role)}</b>\n{escape(message.text())}{extra}</div>')
     return f"<h2>Conversation</h2>{''.join(messages)}"

@@ -20,6 +20,7 @@ from pathlib import Path
 from langbench import __version__
 from langbench.env.dataset import EpisodeStore
 from langbench.env.evaluate import evaluation_splits, separate_splits
+from langbench.env.llm.frames import CAMERA_NOTE_FOR, Observation
 from langbench.env.llm.prompt import Prompt
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
@@ -146,6 +147,7 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
     rows = []
     for number, run in enumerate(runs, start=1):
         template = run.settings.get("prompt_template")
+        camera = CAMERA_NOTE_FOR[Observation(run.settings.get("observation", Observation.TEXT.value))]
         for record in run.records:
             episode = episodes[(record.split, record.episode_id)]
             house = houses[episode.house_id]
@@ -154,7 +156,8 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
             objects = objects_svg(episode, catalogue, shapes)
             panels = (route_svg(house, background, objects, episode.plan, "the optimal plan", PLAN_COLOUR)
                       + route_svg(house, background, objects, [s.skill for s in record.steps if s.valid], "the agent's route", AGENT_COLOUR))
-            system = Prompt(template).messages(episode, catalogue)[0]["content"] if template and record.messages is not None else None
+            system = (Prompt(template).messages(episode, catalogue, camera)[0]["content"]
+                      if template and record.messages is not None else None)
             (site / link).parent.mkdir(parents=True, exist_ok=True)
             (site / link).write_text(episode_page(run.name, record, panels, system, "../../../index.html"), encoding="utf-8")
             files.append(link)
