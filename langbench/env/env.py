@@ -5,10 +5,16 @@ states along the stored optimal plan and are reached in order: step i of the pla
 subgoal i true, and each pays once, the first time it holds after all earlier ones did.
 The standard variant ends on success; invalid skills are no-ops. The harder variant ends on the
 first invalid skill and succeeds only on STOP with the goal true. Both truncate after 32 steps.
+
+After the end (terminated or truncated) the episode is absorbing: step() changes nothing, pays 0.0,
+keeps `steps` where it ended (never past 32) and returns the same terminated and truncated flags,
+until reset(). An action outside Discrete(N), render() before reset() and any call after close()
+raise LangbenchError.
 """
 
 from __future__ import annotations
 
+import numbers
 from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
@@ -96,6 +102,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._progress = 0
         self._feedback = ""
         self._image: np.ndarray | None = None  # the last frame; None when the state changed since
+        self._ended: tuple[bool, bool, dict[str, Any]] | None = None  # (terminated, truncated, info) once the episode is over
+        self._closed = False
 
     def _episode(self, index: int) -> CompiledEpisode:
         compiled = self._compiled.get(index)
@@ -111,6 +119,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         return compiled
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Observation, dict[str, Any]]:
+        self._check_open("reset()")
         super().reset(seed=seed)
         options = options or {}
         if "episode_index" in options:
@@ -123,6 +132,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._state = current.start.clone()
         self._steps = 0
         self._progress = 0
+        self._ended = None
         self._feedback = self.observer.describe(self._state, current.layout, self.list_objects)
         self._image = None
         if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
@@ -154,10 +164,14 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         return frozenset(self._state.facts)
 
     def step(self, action: np.int64 | int) -> tuple[Observation, float, bool, bool, dict[str, Any]]:
+        self._check_open("step()")
         state, current = self._state, self._current
         if state is None or current is None:
             raise LangbenchError("call reset() before step()")
-        act = self.actions[int(action)]
+        act = self.actions[self.action_index(action)]
+        if self._ended is not None:
+            terminated, truncated, info = self._ended
+            return self._observe(), 0.0, terminated, truncated, dict(info)
         self._steps += 1
         reward = -STEP_PENALTY
         failure = None
@@ -184,7 +198,20 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if failure is None and act.kind is not SkillKind.STOP:
             self._image = None
         info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress, "feedback": feedback}
+        if terminated or truncated:
+            self._ended = (terminated, truncated, {**info, "invalid": False, "failure": None})
         return self._observe(), reward, terminated, truncated, info
+
+    def action_index(self, action: Any) -> int:
+        """The index of an action of Discrete(N): an integer 0..N-1 (a Python or numpy integer, or a 0-d integer array)."""
+        value = action.item() if isinstance(action, np.ndarray) and action.shape == () else action
+        if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)) and 0 <= int(value) < len(self.actions):
+            return int(value)
+        raise LangbenchError(f"action {action!r} is not in the action space: an integer 0..{len(self.actions) - 1} (Discrete({len(self.actions)}))")
+
+    def _check_open(self, call: str) -> None:
+        if self._closed:
+            raise LangbenchError(f"{call} after close(): the environment is closed; make a new one")
 
     def _advance(self, current: CompiledEpisode, state: SkillState) -> int:
         """Count the subgoals newly reached, in plan order."""
@@ -222,6 +249,9 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         return self._image.copy()
 
     def render(self) -> str | np.ndarray | None:
+        self._check_open("render()")
+        if self._current is None and self.render_mode is not None:
+            raise LangbenchError("call reset() before render()")
         if self.render_mode == "ansi":
             return self._feedback + "\n"
         if self.render_mode == "rgb_array":
@@ -232,4 +262,5 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if self._camera is not None:
             self._camera.close()
             self._camera = None
+        self._closed = True
         super().close()
