@@ -29,6 +29,10 @@ def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
         try:
             return command(*args, **kwargs)
         except LangbenchError as exc:
+            agent_traceback = getattr(exc, "agent_traceback", "")
+            if agent_traceback:
+                click.echo("The agent's own traceback (its code, not langbench's):", err=True)
+                click.echo("  " + agent_traceback.rstrip().replace("\n", "\n  "), err=True)
             raise UserError(str(exc)) from None
 
     return wrapper
@@ -191,13 +195,15 @@ def schema() -> None:
               help="--agent llm: text = the feedback line; image = the robot's camera frame (base64 PNG image_url part) with every feedback message, the objects seen left out of the line, as for a vision-language model; both = line and frame.")
 @click.option("--image-history", type=click.IntRange(min=1), default=1, show_default=True, help="--agent llm: camera frames kept in the conversation (--observation image|both).")
 @click.option("--image-size", type=click.IntRange(min=16, max=1024), default=336, show_default=True, help="--agent llm: side of the frames sent, in pixels (--observation image|both).")
+@click.option("--step-timeout", type=click.FloatRange(min=0.0, min_open=True), default=60.0, show_default=True,
+              help="Seconds a module:Class agent (run in its own process) may take for one reset() or act().")
 @no_verify_option
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
              model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
              log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, max_tokens: int | None,
-             observation: str, image_history: int, image_size: int, no_verify: bool, as_json: bool) -> None:
+             observation: str, image_history: int, image_size: int, step_timeout: float, no_verify: bool, as_json: bool) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
     context = click.get_current_context()
     if agent != "llm":
@@ -223,7 +229,7 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset
 
-        result = evaluate_dataset(data, agent_factory(agent), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
+        result = evaluate_dataset(data, agent_factory(agent, step_timeout), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
                                   agent_name=agent, verify=not no_verify, log_dir=log_dir)
     if as_json:
         emit_json(result.to_json())

@@ -72,5 +72,13 @@ class Rejection(Exception):
         super().__init__(f"{reason.value}: {detail}" if detail else reason.value)
 
 
+class AgentError(LangbenchError):
+    """An agent under evaluation that failed: raised, exited, timed out or died; `agent_traceback` is its own code's traceback."""
+
+    def __init__(self, message: str, agent_traceback: str = "") -> None:
+        super().__init__(message)
+        self.agent_traceback = agent_traceback
+
+
 class ModelServerError(LangbenchError):
     """A language-model server that ends the whole run: bad credentials, an unknown model or endpoint, no server at all."""

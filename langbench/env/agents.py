@@ -4,6 +4,7 @@ An agent is any class built as `Agent(action_names, rng)` with `reset(observatio
 at the start of each episode and `act(observation) -> int` (an action index) once per step. Agents
 see what any policy sees; only a class that sets `privileged = True` (the oracle) is handed the
 stored plan, goal and subgoals in the reset info, and a run with one is marked privileged.
+A user's class runs in its own process (env/sandbox.py), so it cannot read the evaluator's memory.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 
 from langbench.env.actions import STOP
 from langbench.env.explorer import ExplorerAgent
+from langbench.env.sandbox import DEFAULT_STEP_TIMEOUT, AgentProcess, SandboxedFactory
 from langbench.errors import LangbenchError
 
 Observation = dict[str, Any]
@@ -67,25 +69,37 @@ class OracleAgent:
 BASELINES: dict[str, AgentFactory] = {"random": RandomAgent, "oracle": OracleAgent, "explorer": ExplorerAgent}
 
 
-def agent_factory(spec: str) -> AgentFactory:
+def agent_factory(spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT) -> AgentFactory:
     """A baseline by name, or any importable "module:Class" built as Class(action_names, rng).
 
-    The module is looked up in the current directory first, as `python -m` would.
+    The module is looked up in the current directory first, as `python -m` would. A class outside
+    langbench that does not declare `privileged = True` is loaded and run in its own process
+    (env/sandbox.py), each reset() and act() within `step_timeout` seconds (None: no bound).
     """
     if spec in BASELINES:
         return BASELINES[spec]
     module_name, _, class_name = spec.partition(":")
     if not module_name or not class_name:
         raise LangbenchError(f"unknown agent {spec!r}: use {', '.join(BASELINES)}, llm or module:Class")
+    if module_name.partition(".")[0] != "langbench":
+        sandboxed = SandboxedFactory(AgentProcess(spec, step_timeout))
+        if not sandboxed.process.privileged:
+            return sandboxed
+        sandboxed.close()  # it declares that it reads the solution: nothing to keep from it
     try:
-        factory = getattr(_import_from_cwd(module_name), class_name)
+        factory = getattr(import_from_cwd(module_name), class_name)
     except (ImportError, AttributeError) as exc:
         raise LangbenchError(f"cannot load agent {spec!r}: {exc}") from None
+    return check_agent_class(spec, factory)
+
+
+def check_agent_class(spec: str, factory: Any) -> AgentFactory:
+    """`factory` if it is a class with reset() and act(), else a one-line LangbenchError saying what it is."""
     missing = [method for method in ("reset", "act") if not callable(getattr(factory, method, None))]
     if not inspect.isclass(factory) or missing:
         what = f"a class without {' and '.join(m + '()' for m in missing)}" if inspect.isclass(factory) else f"not a class ({type(factory).__name__})"
         raise LangbenchError(f"agent {spec!r} is {what}: an agent is a class Agent(action_names, rng) with reset(observation, info) and act(observation) -> int")
-    return factory
+    return factory  # type: ignore[no-any-return]
 
 
 def is_privileged(factory: AgentFactory) -> bool:
@@ -93,7 +107,7 @@ def is_privileged(factory: AgentFactory) -> bool:
     return getattr(factory, "privileged", False) is True
 
 
-def _import_from_cwd(module_name: str) -> Any:
+def import_from_cwd(module_name: str) -> Any:
     """Import as `python -m` would: the current directory stays on the path, so the agent's own lazy imports work too."""
     cwd = os.getcwd()
     if cwd not in sys.path and "" not in sys.path:

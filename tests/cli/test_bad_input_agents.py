@@ -126,12 +126,13 @@ def test_a_user_agent_gets_no_solution_but_skills_and_feedback(split: Path, tmp_
     """The cheat of issue 15: replaying info["plan"]. It gets no plan; it does get the action names and feedback."""
     monkeypatch.chdir(tmp_path)
     module = agent_module(tmp_path, "cheat_agent", """
-        SEEN = []
+        import json
         class Cheat:
             def __init__(self, action_names, rng):
                 self.index = {name: i for i, name in enumerate(action_names)}
             def reset(self, observation, info):
-                SEEN.append(sorted(info))
+                with open("seen.json", "w") as record:  # the agent runs in its own process: it tells us through a file
+                    json.dump(sorted(info), record)
                 assert list(info["skills"]) == list(self.index) and info["feedback"] == observation["feedback"]
                 self.queue = [self.index[s] for s in (*info.get("plan", ()), "STOP")][::-1]
             def act(self, observation):
@@ -143,9 +144,7 @@ def test_a_user_agent_gets_no_solution_but_skills_and_feedback(split: Path, tmp_
     assert code == 0, output
     report = json.loads(output)
     assert report["splits"]["train"]["success_rate"] == 0.0 and report["privileged"] is False
-    import cheat_agent  # type: ignore[import-not-found]  # the module evaluate loaded from the current directory
-
-    assert cheat_agent.SEEN[0] == ["episode_id", "feedback", "skills", "split"]
+    assert json.loads((tmp_path / "seen.json").read_text()) == ["episode_id", "feedback", "skills", "split"]
     code, output = run(split, f"{module}:DeclaredCheat", "--json")
     report = json.loads(output)
     assert report["splits"]["train"]["success_rate"] == 1.0 and report["privileged"] is True

@@ -1,0 +1,61 @@
+"""The cost of running an agent in its own process: the explorer stepped through evaluate in our process
+(the baseline) against the same explorer behind the sandbox's pipe, one message per reset() and act().
+
+    python bench/sandbox.py [--episodes 40] [--repeats 5]
+
+Both runs play the same episodes with the same evaluate loop; the ratio is per environment step,
+agent and env included, and the difference is what one round trip to the agent's process costs.
+The process's start (a fresh interpreter) is paid once per evaluation and reported apart.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+from langbench.env.agents import ExplorerAgent
+from langbench.env.evaluate import evaluate_dataset
+from langbench.env.sandbox import AgentProcess, SandboxedFactory
+from langbench.pipeline.generate import GenerateSettings, generate_split
+from langbench.pipeline.splits import load_splits
+
+EXPLORER = "langbench.env.explorer:ExplorerAgent"
+
+
+def seconds_per_step(directory: Path, factory: object, repeats: int) -> tuple[float, int]:
+    """Mean wall time per env step over `repeats` evaluations of the split, and the steps of one."""
+    steps, started = 0, time.perf_counter()
+    for _ in range(repeats):
+        result = evaluate_dataset(directory, factory)  # type: ignore[arg-type]
+        steps += sum(outcome.steps for outcome in result.splits["train"].outcomes)
+    return (time.perf_counter() - started) / steps, steps // repeats
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=40)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        directory = Path(tmp) / "train"
+        generate_split(GenerateSettings(load_splits()["train"], args.episodes, seed=1, workers=1, shard_size=args.episodes), directory)
+        seconds_per_step(directory, ExplorerAgent, 1)  # warm: shards read, caches filled
+        started = time.perf_counter()
+        process = AgentProcess(EXPLORER)
+        start_cost = time.perf_counter() - started
+        sandboxed = SandboxedFactory(process)
+        seconds_per_step(directory, sandboxed, 1)
+        base, steps = seconds_per_step(directory, ExplorerAgent, args.repeats)
+        child, _ = seconds_per_step(directory, sandboxed, args.repeats)
+        process.close()
+    print(f"{args.episodes} episodes, {steps} steps per evaluation, {args.repeats} evaluations each")
+    print(f"{'explorer':<36}{'us/step':>10}{'x baseline':>12}")
+    print(f"{'in our process (baseline)':<36}{base * 1e6:>10.1f}{1.0:>12.2f}")
+    print(f"{'in its own process (sandbox)':<36}{child * 1e6:>10.1f}{child / base:>12.2f}")
+    print(f"one round trip costs {(child - base) * 1e6:.1f} us per step; starting the agent's process {start_cost:.2f} s once")
+
+
+if __name__ == "__main__":
+    main()
