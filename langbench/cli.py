@@ -300,7 +300,7 @@ def export_pddl(directory: Path, out: Path, limit: int | None, no_verify: bool) 
 @cli.command()
 @dataset_dir
 @click.option("--format", "output_format", type=click.Choice(["parquet"]), default="parquet", show_default=True, help="File format of the exported episodes.")
-@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory to write (replaced only if it is empty or a previous export).")
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory to write: empty, new, or an earlier export (only its files are replaced; .git and your files stay).")
 @click.option("--license", "license_id", default="mit", show_default=True, help="License declared in the card and croissant.json: mit, apache-2.0, cc-by-4.0, cc-by-sa-4.0, cc-by-nc-4.0, cc0-1.0.")
 @click.option("--name", default=None, help="Dataset name in the card and Croissant [default: the name of OUT].")
 @click.option("--date", "date_published", default=None, help="Publication date YYYY-MM-DD for croissant.json [default: none, so the export depends on its input alone].")

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import gzip
 import hashlib
 import io
-import os
 import zlib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -16,28 +14,10 @@ from pydantic import ValidationError
 
 from langbench.episodes.schema import Episode, Manifest, ShardInfo
 from langbench.errors import LangbenchError, ShardError
+from langbench.files import atomic_write
 
 MANIFEST = "manifest.json"
 SHARD_SUFFIX = ".jsonl.gz"  # <split>-NNNNN.jsonl.gz
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write to a temporary sibling, flush to disk, then rename: readers never see half a file.
-
-    A failed write (full disk, read-only directory) removes the temporary file and raises a
-    LangbenchError naming the file that could not be written.
-    """
-    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with open(temporary, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            temporary.unlink(missing_ok=True)
-        raise LangbenchError(f"cannot write this file ({exc.strerror or exc})", path) from None
 
 
 def episode_line(episode: Episode) -> bytes:

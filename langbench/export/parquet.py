@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 from pydantic import ValidationError
 
 from langbench.episodes import Episode, ShardInfo
-from langbench.episodes.shards import atomic_write
+from langbench.files import atomic_write
 from langbench.errors import LangbenchError, ShardError
 from langbench.export.arrow import EPISODE_SCHEMA, episodes_table, row_episode
 

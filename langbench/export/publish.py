@@ -1,15 +1,13 @@
 """Export a generated dataset for publishing: Parquet per split, a dataset card, Croissant metadata.
 
-Everything is written into a hidden sibling of OUT first, the Croissant file is checked by
-mlcroissant there, and only then does the staging directory replace OUT, so OUT is either
-the previous export or the complete new one, never a mix.
+Everything is written into a staging directory beside OUT first and the Croissant file is checked
+by mlcroissant there; only then are the files moved into OUT (`files.output_directory`): those of a
+previous export are replaced, anything else there (.git, .gitattributes, a user's files) is kept.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import date
@@ -18,11 +16,12 @@ from pathlib import Path
 from langbench import __version__
 from langbench.episodes import read_manifest, read_shard
 from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import SHARD_SUFFIX, atomic_write, sha256_file
+from langbench.episodes.shards import SHARD_SUFFIX, sha256_file
 from langbench.errors import ShardError
-from langbench.export.card import CARD_FILE, LICENSE_URLS, ExportedSplit, ExportMetadata, card_text, read_card
+from langbench.export.card import CARD_FILE, LICENSE_URLS, ExportedSplit, ExportMetadata, card_text
 from langbench.export.croissant import CROISSANT_FILE, check_croissant, croissant_metadata
 from langbench.export.parquet import write_parquet
+from langbench.files import atomic_write, output_directory
 from langbench.pipeline.splits import train_splits
 from langbench.stats import dataset_stats
 from langbench.stats.summary import summary_lines
@@ -42,12 +41,6 @@ class ExportResult:
     episodes: dict[str, int]  # split -> episodes
     files: int
     bytes: int
-
-
-def _check_destination(out: Path) -> None:
-    """OUT may be absent, empty, or a previous export; anything else is someone's data and is left alone."""
-    if out.exists() and (not out.is_dir() or (any(out.iterdir()) and read_card(out) is None)):
-        raise ShardError("exists and is not a langbench export; choose another --out", out)
 
 
 def _export_split(source: Path, target: Path, progress: Callable[[int], None]) -> ExportedSplit:
@@ -71,15 +64,6 @@ def _export_split(source: Path, target: Path, progress: Callable[[int], None]) -
     )
 
 
-def _replace(staging: Path, out: Path) -> None:
-    """Swap the finished staging directory in for OUT (two renames; the old export is then removed)."""
-    old = out.with_name(f".{out.name}.old-{os.getpid()}")
-    if out.exists():
-        os.replace(out, old)
-    os.replace(staging, out)
-    shutil.rmtree(old, ignore_errors=True)
-
-
 def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str | None = None,
                    progress: Callable[[int], None] = lambda _: None, date_published: str | None = None) -> ExportResult:
     """Export every split under SOURCE (or the one split SOURCE is) to OUT as Parquet + README.md + croissant.json.
@@ -97,16 +81,8 @@ def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str |
     action_spaces = {tuple(read_manifest(path).action_space) for path in splits.values()}
     if len(action_spaces) != 1:
         raise ShardError("the splits disagree on the action space; export them one at a time", source)
-    _check_destination(out)
     name = name or out.resolve().name
-    staging = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        shutil.rmtree(staging, ignore_errors=True)
-        staging.mkdir()
-    except OSError as exc:
-        raise ShardError(f"cannot write the export here ({exc.strerror})", exc.filename or out) from None
-    try:
+    with output_directory(out, "export") as staging:
         exported = {split: _export_split(path, staging / split, progress) for split, path in splits.items()}
         metadata = ExportMetadata(exported_by=__version__, action_space=list(action_spaces.pop()), splits=exported)
         stats = dataset_stats(source).to_json()
@@ -117,11 +93,6 @@ def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str |
                                        {split: entry.episodes for split, entry in exported.items()}, date_published)
         atomic_write(staging / CROISSANT_FILE, json.dumps(croissant, indent=2).encode() + b"\n")
         check_croissant(staging / CROISSANT_FILE)
-        _replace(staging, out)
-    except OSError as exc:
-        raise ShardError(f"cannot write the export ({exc.strerror})", exc.filename or out) from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
     files = [info for entry in exported.values() for info in entry.files]
     return ExportResult(out, {split: entry.episodes for split, entry in exported.items()}, len(files),
                         sum(info.bytes for info in files))

@@ -27,8 +27,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import shutil
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,12 +42,14 @@ from langbench.episodes.schema import IMPORTED_DIGEST_PREFIX
 from langbench.episodes.shards import SHARD_SUFFIX
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
+from langbench.files import earlier_output, output_directory
 from langbench.importers.llarp_goal import GoalConverter, parse_call
 from langbench.importers.llarp_names import ReleaseFormatError, asset_stem, config_category, receptacle, type_name
 from langbench.importers.llarp_plan import optimal_plan, release_replay, release_skills
 from langbench.importers.unpickle import safe_load
 from langbench.logic import And, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
 from langbench.logic.expr import atoms
+from langbench.pipeline.splits import check_split_name
 from langbench.resources import data_file
 from langbench.world import Catalogue, load_catalogue
 
@@ -228,31 +228,21 @@ def classify(path: Path, goals: list[Expr]) -> tuple[str, str]:
 
 def _write_split(directory: Path, split: str, episodes: list[Episode], source: Path, mapped_by: str,
                  details: list[dict[str, Any]], catalogue_path: Path) -> None:
-    """Write shards, manifest and report into a temporary sibling, then rename it: never a half-written split."""
-    temporary = directory.with_name(f".{directory.name}.tmp-{os.getpid()}")
-    try:
-        if temporary.exists():
-            shutil.rmtree(temporary)
-        temporary.mkdir(parents=True)
-    except OSError as exc:
-        raise LangbenchError(f"cannot write the split here ({exc.strerror})", exc.filename or temporary) from None
-    try:
-        shards = [write_shard(temporary / f"{split}-{start // SHARD_SIZE:05d}{SHARD_SUFFIX}", episodes[start:start + SHARD_SIZE])
+    """Write shards, manifest and report aside, then move them into `directory` (files.output_directory).
+
+    Never a half-written split; an earlier import's files are replaced, nothing else is touched.
+    """
+    with output_directory(directory, "import-llarp") as staging:
+        shards = [write_shard(staging / f"{split}-{start // SHARD_SIZE:05d}{SHARD_SUFFIX}", episodes[start:start + SHARD_SIZE])
                   for start in range(0, len(episodes), SHARD_SIZE)]
         digest = hashlib.sha256(source.read_bytes()).hexdigest()
-        write_manifest(temporary, Manifest(
+        write_manifest(staging, Manifest(
             langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=SHARD_SIZE, shards=shards,
             template_digest=f"{IMPORTED_DIGEST_PREFIX}{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
         ))
         report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
                   "conventions": [" ".join(item.split()) for item in (__doc__ or "").split("\n- ")[1:]], "episode_details": details}
-        (temporary / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
-        temporary.rename(directory)
-    except BaseException as exc:
-        shutil.rmtree(temporary, ignore_errors=True)
-        if isinstance(exc, OSError):
-            raise LangbenchError(f"cannot write the split ({exc.strerror})", exc.filename or directory) from None
-        raise
+        (staging / REPORT).write_bytes(orjson.dumps(report, option=orjson.OPT_INDENT_2) + b"\n")
 
 
 def _convert_file(path: Path, catalogue: Catalogue) -> list[tuple[Episode, dict[str, Any]]]:
@@ -279,8 +269,7 @@ def import_file(path: Path, out: Path, catalogue: Catalogue, catalogue_path: Pat
     converted = _convert_file(path, catalogue)
     name, how = (split, "--split") if split else classify(path, [episode_goal(e) for e, _ in converted])
     directory = out / name
-    if directory.exists():
-        raise ReleaseFormatError("already exists; remove it or choose another --out", directory)
+    earlier_output(directory, "import-llarp")  # refuse someone's directory before converting anything more
     episodes, details = [], []
     for episode, detail in converted:
         episode.split, episode.episode_id = name, f"llarp-{name}-{episode.episode_id}"
@@ -296,6 +285,8 @@ def import_llarp(files: list[Path], out: Path, split: str | None = None) -> tupl
     """Import each release file on its own: the good ones are written, every failure is returned with its error."""
     if split is not None and len(files) != 1:
         raise ReleaseFormatError("--split names the dataset of one file; give one file with it")
+    if split is not None:
+        check_split_name(split, "--split")
     catalogue_path = data_file("catalogue.yaml")
     catalogue = load_catalogue(catalogue_path)
     imported: list[ImportedSplit] = []

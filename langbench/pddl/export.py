@@ -7,9 +7,6 @@ comes with its own `<episode_id>.domain.pddl`, the shared domain plus the compil
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +19,7 @@ from langbench.episodes.discovery import split_directories
 from langbench.episodes.shards import MANIFEST, listed_shards
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
+from langbench.files import output_directory
 from langbench.logic import ground_quantifiers
 from langbench.pddl.model import GOAL_REACHED, DomainModel
 from langbench.pipeline.splits import train_splits
@@ -102,37 +100,19 @@ def export_dataset(directory: Path, out: Path, catalogue: Catalogue, limit: int 
     """Write domain.pddl and every episode's problem (at most `limit` per split) into `out`.
 
     A split directory exports into `out`; a dataset root into `out/<split>` for each split. Every
-    file is written to a staging directory inside `out` first and moved into place only when all
-    of them were written, so a failing export (bad shard, unwritable or full disk) leaves nothing.
+    file is built aside first and moved into place only when all of them were written
+    (`files.output_directory`), so a failing export (bad shard, unwritable or full disk) leaves
+    nothing; a rerun replaces the problems of the earlier export, stale ones included, and keeps
+    any other file.
     """
     splits = split_directories(directory, first=train_splits())
     single = (directory / MANIFEST).is_file()
     model = DomainModel(catalogue)
-    created = not out.exists()
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".export-pddl-", dir=out))
-    except OSError as exc:
-        raise LangbenchError(f"cannot write the export here ({exc.strerror})", out) from None
-    try:
-        exported: list[ExportedProblem] = []
+    exported: list[ExportedProblem] = []
+    with output_directory(out, "export-pddl") as staging:
         for split, split_dir in splits.items():
             target = out if single else out / split
             written = _export_split(split_dir, staging if single else staging / split, model, catalogue, limit, verify)
             exported.extend(ExportedProblem(item.episode_id, target / item.domain, target / item.problem, item.compiled)
                             for item in written)
-        for source in sorted(staging.rglob("*")):
-            destination = out / source.relative_to(staging)
-            if source.is_dir():
-                destination.mkdir(exist_ok=True)
-            else:
-                os.replace(source, destination)
-    except BaseException as exc:
-        shutil.rmtree(staging, ignore_errors=True)
-        if created:
-            shutil.rmtree(out, ignore_errors=True)
-        if isinstance(exc, OSError):
-            raise LangbenchError(f"cannot write the export ({exc.strerror})", exc.filename or out) from None
-        raise
-    shutil.rmtree(staging, ignore_errors=True)
     return exported

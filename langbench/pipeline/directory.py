@@ -16,7 +16,8 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from langbench.episodes import ShardInfo
-from langbench.episodes.shards import SHARD_SUFFIX, atomic_write, sha256_file
+from langbench.episodes.shards import SHARD_SUFFIX, sha256_file
+from langbench.files import atomic_write
 from langbench.errors import LangbenchError
 from langbench.pipeline.executors import process_alive
 from langbench.pipeline.shard import ShardJob, ShardOutput

@@ -93,6 +93,7 @@ class SplitSpec(BaseModel):
 
 
 SPLIT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+ALL_SPLITS = "all"  # generate --split all
 
 
 def check_clutter_range(value: tuple[int, int]) -> tuple[int, int]:
@@ -103,10 +104,17 @@ def check_clutter_range(value: tuple[int, int]) -> tuple[int, int]:
     return value
 
 
-def check_split_name(name: object, path: Path) -> str:
-    """Split names become directory names under --out, so they must be identifiers (no '/', '..', spaces)."""
+def check_split_name(name: object, where: Path | str) -> str:
+    """The one rule for a split's name, wherever it is given (a splits file, --split of import-llarp).
+
+    Split names become directory names under --out, so they must be identifiers (no '/', '..', spaces);
+    `all` stands for every split on the command line, so no split may be named so.
+    """
+    field = "splits: split name" if isinstance(where, Path) else "split name"
     if not isinstance(name, str) or not SPLIT_NAME.fullmatch(name):
-        raise LangbenchError(f"splits: split name {name!r} is not an identifier (letters, digits and _ only)", path)
+        raise LangbenchError(f"{field} {name!r} is not an identifier (letters, digits and _ only)", where)
+    if name == ALL_SPLITS:
+        raise LangbenchError(f"{field} {name!r} is reserved: --split {ALL_SPLITS} means every split of the file", where)
     return name
 
 

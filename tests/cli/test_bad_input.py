@@ -362,7 +362,7 @@ def test_read_only_output_for_generate_export_and_render(split: Path, tmp_path: 
     locked = unwritable_directory(tmp_path)
     assert_one_line_error(run("generate", "--split", "rephrasing", "--num-episodes", "1", "--out", str(locked)),
                           str(locked), "cannot")
-    assert_one_line_error(run("export-pddl", str(split), "--out", str(locked)), str(locked), "cannot write")
+    assert_one_line_error(run("export-pddl", str(split), "--out", str(locked / "pddl")), str(locked), "cannot write")
     assert_one_line_error(run("render", str(shard_path(split, 0)), "--out", str(locked / "x.png")), "x.png", "cannot write")
     assert_one_line_error(run("export", str(split), "--format", "parquet", "--out", str(locked / "pq")), "cannot write")
     release = release_file(tmp_path / "new_scenes.pickle")

@@ -37,7 +37,7 @@ def test_cli_export_writes_parquet_card_and_croissant(source_root: Path, tmp_pat
     assert result.exit_code == 0, result.output
     assert result.output.strip().endswith(f"10 episodes of 2 splits in 3 Parquet files ({sum(p.stat().st_size for p in out.glob('*/*.parquet')):,} bytes) -> {out}, with README.md and croissant.json")
     assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()) == [
-        "README.md", "croissant.json", f"{EVAL_SPLIT}/{EVAL_SPLIT}-00000.parquet", "train/train-00000.parquet", "train/train-00001.parquet"]
+        ".langbench-output.json", "README.md", "croissant.json", f"{EVAL_SPLIT}/{EVAL_SPLIT}-00000.parquet", "train/train-00000.parquet", "train/train-00001.parquet"]
     assert not list(tmp_path.glob(".out*")), "staging directory left behind"
 
 
@@ -141,7 +141,7 @@ def test_someone_elses_directory_is_never_overwritten(source_root: Path, tmp_pat
     out.mkdir()
     (out / "mine.txt").write_text("keep me")
     result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(out)], catch_exceptions=False)
-    assert result.exit_code == 2 and "is not a langbench export" in result.output
+    assert result.exit_code == 2 and "not an earlier output" in result.output
     assert [p.name for p in out.iterdir()] == ["mine.txt"]
 
 

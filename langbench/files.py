@@ -1,0 +1,125 @@
+"""Writing outputs safely: one file written aside then renamed, and whole output directories replaced the same way.
+
+`atomic_write` is the file-level protocol: a temporary sibling, flushed, renamed over the target.
+`output_directory` is the directory-level one, for every command whose output is a directory
+(export, export-pddl, import-llarp, report): the command builds its files in a staging directory
+beside OUT; only when all of them are written are they moved into OUT, one rename each. OUT keeps a
+record of the files the command wrote (`.langbench-output.json`), so a rerun replaces exactly those,
+removes those of its earlier run it no longer writes, and leaves everything else alone (`.git`,
+`.gitattributes`, a user's own files). A non-empty OUT that holds no record of the same command (VCS
+metadata such as `.git` does not count) is refused in one line: it is someone's data.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+from collections.abc import Iterator
+from pathlib import Path, PurePosixPath
+
+import orjson
+
+from langbench.errors import LangbenchError
+
+OUTPUT_RECORD = ".langbench-output.json"
+NOT_CONTENT = frozenset({".git", ".gitattributes", ".gitignore", ".hg", ".hgignore", ".svn"})  # a fresh clone's metadata
+
+
+def atomic_write(path: Path, data: bytes) -> None:
+    """Write to a temporary sibling, flush to disk, then rename: readers never see half a file.
+
+    A failed write (full disk, read-only directory) removes the temporary file and raises a
+    LangbenchError naming the file that could not be written.
+    """
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        with open(temporary, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temporary, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            temporary.unlink(missing_ok=True)
+        raise LangbenchError(f"cannot write this file ({exc.strerror or exc})", path) from None
+
+
+def earlier_output(out: Path, command: str) -> frozenset[str]:
+    """The files an earlier `command` wrote into OUT (relative POSIX paths); empty for an absent or empty OUT.
+
+    LangbenchError when OUT is not a directory, or holds content and no record of `command`.
+    """
+    if not out.exists():
+        return frozenset()
+    if not out.is_dir():
+        raise LangbenchError(f"exists and is not a directory; choose another output for {command}", out)
+    try:
+        record = orjson.loads((out / OUTPUT_RECORD).read_bytes())
+    except FileNotFoundError:
+        record = None
+    except (OSError, orjson.JSONDecodeError) as exc:
+        raise LangbenchError(f"{OUTPUT_RECORD} is unreadable ({exc}); remove it or choose another output", out) from None
+    if isinstance(record, dict) and record.get("command") == command and isinstance(record.get("files"), list):
+        names = [PurePosixPath(str(name)) for name in record["files"]]
+        return frozenset(str(name) for name in names if name.parts and not name.is_absolute() and ".." not in name.parts)
+    content = sorted(entry.name for entry in out.iterdir() if entry.name not in NOT_CONTENT)
+    if content:
+        other = f"written by langbench {record['command']}" if isinstance(record, dict) and "command" in record else "not an earlier output of it"
+        raise LangbenchError(f"holds files ({content[0]}, ...) {other}; {command} replaces only its own earlier output: "
+                             "choose another directory or empty it", out)
+    return frozenset()
+
+
+def _written(staging: Path) -> list[str]:
+    return sorted(path.relative_to(staging).as_posix() for path in staging.rglob("*") if not path.is_dir())
+
+
+def _install(staging: Path, out: Path, command: str, earlier: frozenset[str]) -> None:
+    """Move the staged files into OUT, then drop the earlier run's files not written again; the record covers every step."""
+    written = _written(staging)
+    for name in written:
+        if name not in earlier and (out / name).exists():
+            raise LangbenchError(f"{name} is there and an earlier {command} did not write it; it is left alone: "
+                                 "move it away or choose another directory", out)
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"command": command, "files": sorted(earlier.union(written))}
+    atomic_write(out / OUTPUT_RECORD, orjson.dumps(record, option=orjson.OPT_INDENT_2) + b"\n")
+    for name in written:
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        os.replace(staging / name, out / name)
+    for name in sorted(earlier.difference(written)):
+        (out / name).unlink(missing_ok=True)
+        for parent in (out / name).parents:
+            if parent == out or not parent.is_relative_to(out):
+                break
+            with contextlib.suppress(OSError):
+                parent.rmdir()  # only when empty: a user's file keeps its folder
+    record["files"] = written
+    atomic_write(out / OUTPUT_RECORD, orjson.dumps(record, option=orjson.OPT_INDENT_2) + b"\n")
+
+
+@contextlib.contextmanager
+def output_directory(out: Path, command: str) -> Iterator[Path]:
+    """Yield an empty staging directory to build `command`'s output in; on success its files replace those of OUT.
+
+    Refuses (LangbenchError, before anything is built) an OUT that is a file or that holds content and no
+    record of an earlier `command`. When the body raises, OUT is untouched and the staging directory removed.
+    Use it as `with output_directory(out, "report") as staging: write files under staging`.
+    """
+    out = Path(os.path.abspath(out))
+    earlier = earlier_output(out, command)
+    staging = out.with_name(f".{out.name}.{command}-tmp-{os.getpid()}")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(staging, ignore_errors=True)
+        staging.mkdir()
+    except OSError as exc:
+        raise LangbenchError(f"cannot write the output here ({exc.strerror})", exc.filename or out) from None
+    try:
+        yield staging
+        _install(staging, out, command, earlier)
+    except OSError as exc:
+        raise LangbenchError(f"cannot write the output ({exc.strerror})", exc.filename or out) from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
