@@ -1,4 +1,7 @@
-"""Writing outputs safely: one file written aside then renamed, and whole output directories replaced the same way.
+"""Reading inputs with bounds, writing outputs safely: regular files only, one file or a whole directory written aside then renamed.
+
+`open_regular` and `read_regular` read only regular files: a FIFO, a device (a symlink to /dev/zero)
+or a socket is refused from its stat, before it is opened, so no reader hangs or reads forever.
 
 `atomic_write` is the file-level protocol: a temporary sibling, flushed, renamed over the target.
 `output_directory` is the directory-level one, for every command whose output is a directory
@@ -15,7 +18,9 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import stat
 from collections.abc import Iterator
+from typing import BinaryIO
 from pathlib import Path, PurePosixPath
 
 import orjson
@@ -24,6 +29,38 @@ from langbench.errors import LangbenchError
 
 OUTPUT_RECORD = ".langbench-output.json"
 NOT_CONTENT = frozenset({".git", ".gitattributes", ".gitignore", ".hg", ".hgignore", ".svn"})  # a fresh clone's metadata
+
+
+_KINDS = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+          (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory"))
+
+
+def _kind(mode: int) -> str:
+    return next((name for test, name in _KINDS if test(mode)), "not a regular file")
+
+
+def open_regular(path: Path) -> BinaryIO:
+    """Open a regular file for binary reading; anything else is refused before it is opened (LangbenchError).
+
+    FileNotFoundError passes through, for callers that say "missing" in their own words.
+    """
+    mode = os.stat(path).st_mode  # follows symlinks: a link to /dev/zero is a character device
+    if not stat.S_ISREG(mode):
+        raise LangbenchError(f"is {_kind(mode)}, not a regular file; only regular files are read", path)
+    descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK)  # never blocks, should it have become a FIFO since
+    if not stat.S_ISREG(os.fstat(descriptor).st_mode):
+        os.close(descriptor)
+        raise LangbenchError("is not a regular file; only regular files are read", path)
+    return os.fdopen(descriptor, "rb")
+
+
+def read_regular(path: Path, limit: int) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes; LangbenchError for a larger or irregular one."""
+    with open_regular(path) as handle:
+        data = handle.read(limit + 1)
+    if len(data) > limit:
+        raise LangbenchError(f"larger than {limit:,} bytes: not a file this reader expects", path)
+    return data
 
 
 def atomic_write(path: Path, data: bytes) -> None:

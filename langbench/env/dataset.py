@@ -7,8 +7,6 @@ is reset, which costs a few milliseconds the env's bounded compiled cache then s
 
 from __future__ import annotations
 
-import gzip
-import io
 import zlib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -21,7 +19,7 @@ from pydantic import ValidationError
 from langbench.domain import SceneSymbols, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
-from langbench.episodes.shards import check_episode_count, listed_shards, verified_bytes
+from langbench.episodes.shards import check_episode_count, listed_shards, shard_lines, verified_bytes
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import ShardError
 from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, episode_lines, exported_manifest
@@ -75,18 +73,9 @@ class EpisodeStore(Sequence[Episode]):
                     if expected is not None:
                         check_episode_count(path, count, expected)
                     continue
-                try:
-                    source = io.BytesIO(verified_bytes(path, expected)) if expected is not None else path
-                    with gzip.open(source, "rb") as stream:
-                        for count, line in enumerate(stream, start=1):
-                            self._lines.append(zlib.compress(line, 1))
-                            self._where.append((path, count))
-                except FileNotFoundError:
-                    raise ShardError("shard file not found", path) from None
-                except (OSError, EOFError, zlib.error) as exc:
-                    raise ShardError(f"corrupt gzip data ({exc})", path) from None
-                if expected is not None:
-                    check_episode_count(path, count, expected)
+                for count, line in enumerate(shard_lines(path, expected), start=1):
+                    self._lines.append(zlib.compress(line, 1))
+                    self._where.append((path, count))
 
     def __len__(self) -> int:
         return len(self._lines)

@@ -26,9 +26,10 @@ from gymnasium import spaces
 
 from langbench.env.actions import SkillKind, build_actions
 from langbench.env.dataset import CompiledEpisode, compile_episode, load_episodes
-from langbench.env.observe import CHARSET, TEXT_LENGTH, Observer
+from langbench.env.observe import TEXT_LENGTH, Observer
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
+from langbench.episodes.schema import instruction_problem
 from langbench.errors import LangbenchError
 from langbench.logic import Fact
 from langbench.logic.evaluate import holds
@@ -111,8 +112,9 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
             self._compiled.move_to_end(index)
             return compiled
         episode = self.episodes[index]
-        if len(episode.instruction) > TEXT_LENGTH or not CHARSET.issuperset(episode.instruction):
-            raise LangbenchError(f"instruction does not fit the Text observation ({TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
+        problem = instruction_problem(episode.instruction)
+        if problem is not None:
+            raise LangbenchError(f"{problem} (the Text observation holds {TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
         compiled = self._compiled[index] = compile_episode(episode, self.catalogue)
         if len(self._compiled) > self.cache_size:
             self._compiled.popitem(last=False)

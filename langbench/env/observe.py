@@ -12,7 +12,6 @@ whether a container is open and to learn the layout.
 from __future__ import annotations
 
 import enum
-import string
 from collections.abc import Mapping
 from typing import Any
 
@@ -22,10 +21,11 @@ from gymnasium import spaces
 from langbench.domain import START
 from langbench.env.actions import Action
 from langbench.env.state import Failure, SkillState
+from langbench.episodes.schema import INSTRUCTION_CHARSET, INSTRUCTION_MAX_LENGTH
 from langbench.world import Catalogue
 
-TEXT_LENGTH = 1024
-CHARSET = frozenset(string.ascii_letters + string.digits + string.punctuation + " ")
+TEXT_LENGTH = INSTRUCTION_MAX_LENGTH  # the one rule for instructions lives with the episode format
+CHARSET = INSTRUCTION_CHARSET
 _REASONS = {
     Failure.NOT_IN_SCENE: "there is no {name} in this house",
     Failure.AT_START: "walk to a receptacle first",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import string
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -10,6 +11,22 @@ SCHEMA_VERSION = 1
 
 
 IMPORTED_DIGEST_PREFIX = "llarp-release:"  # template_digest of a split converted from the official release (no seeds)
+# What an instruction may be, the one rule validate checks and the env's Text observation holds.
+INSTRUCTION_MAX_LENGTH = 1024
+INSTRUCTION_CHARSET = frozenset(string.ascii_letters + string.digits + string.punctuation + " ")
+
+
+def instruction_problem(text: str) -> str | None:
+    """None when `text` is an instruction the env can observe (1..1024 printable ASCII characters); else what is wrong."""
+    if not text.strip():
+        return "instruction is empty"
+    if len(text) > INSTRUCTION_MAX_LENGTH:
+        return f"instruction has {len(text):,} characters, more than {INSTRUCTION_MAX_LENGTH:,}"
+    outside = sorted(set(text) - INSTRUCTION_CHARSET)
+    if outside:
+        return f"instruction holds {outside[0]!r}: only printable ASCII letters, digits, punctuation and spaces"
+    return None
+
 
 class ObjectState(BaseModel):
     """One object: its category, the receptacle it rests on or in, its settled pose."""

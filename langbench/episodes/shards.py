@@ -8,16 +8,20 @@ import io
 import zlib
 from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import Any
 
 import orjson
+from isal import igzip, isal_zlib
 from pydantic import ValidationError
 
 from langbench.episodes.schema import Episode, Manifest, ShardInfo
 from langbench.errors import LangbenchError, ShardError
-from langbench.files import atomic_write
+from langbench.files import atomic_write, open_regular, read_regular
 
 MANIFEST = "manifest.json"
 SHARD_SUFFIX = ".jsonl.gz"  # <split>-NNNNN.jsonl.gz
+MAX_LINE_BYTES = 1 << 20  # one episode line; generated ones are under 10 KB
+MAX_MANIFEST_BYTES = 64 << 20  # a manifest lists a few hundred shards in a few KB each
 
 
 def episode_line(episode: Episode) -> bytes:
@@ -41,8 +45,9 @@ def write_shard(path: Path, episodes: list[Episode]) -> ShardInfo:
 
 
 def sha256_file(path: Path) -> str:
+    """The sha256 of a regular file (a FIFO or device is refused, so hashing ends)."""
     digest = hashlib.sha256()
-    with open(path, "rb") as handle:
+    with open_regular(path) as handle:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
@@ -54,11 +59,14 @@ def verified_bytes(path: Path, expected: ShardInfo) -> bytes:
     Hashing costs a fraction of the decompression every reader does anyway, so readers check by default.
     """
     try:
-        data = path.read_bytes()
+        data = read_regular(path, expected.bytes)
     except FileNotFoundError:
         raise ShardError("shard file not found (listed in manifest.json)", path) from None
     except OSError as exc:
         raise ShardError(f"cannot read the shard ({exc.strerror})", path) from None
+    except LangbenchError as exc:
+        raise ShardError(f"{exc.message.removesuffix(': not a file this reader expects')} (manifest.json lists "
+                         f"{expected.bytes:,}): the shard is damaged or was replaced", path) from None
     if len(data) != expected.bytes or hashlib.sha256(data).hexdigest() != expected.sha256:
         raise ShardError("sha256 differs from manifest.json: the shard is damaged or was edited"
                          " (--no-verify reads it anyway)", path)
@@ -80,31 +88,46 @@ def check_manifest_total(directory: Path, manifest: Manifest) -> None:
                          "(--no-verify reads it anyway)", directory / MANIFEST)
 
 
+def shard_lines(path: Path, expected: ShardInfo | None = None, limit: int | None = None) -> Iterator[bytes]:
+    """Stream the raw lines of a regular gzip shard, each at most `limit` bytes (MAX_LINE_BYTES); ShardError naming shard:line.
+
+    With `expected` (its manifest entry) the bytes are checked first and the episode count at the end.
+    Memory stays bounded by the compressed shard and one line, whatever the shard inflates to.
+    """
+    limit = limit or MAX_LINE_BYTES
+    count = 0
+    try:
+        source: Any = io.BytesIO(verified_bytes(path, expected)) if expected is not None else open_regular(path)
+        with source, igzip.open(source, "rb") as stream:
+            while line := stream.readline(limit + 1):
+                count += 1
+                if len(line) > limit:
+                    raise ShardError(f"a line longer than {limit:,} bytes: not an episode", f"{path}:{count}")
+                yield line
+    except FileNotFoundError:
+        raise ShardError("shard file not found", path) from None
+    except (OSError, EOFError, zlib.error, isal_zlib.error) as exc:
+        raise ShardError(f"corrupt gzip data ({exc})", path) from None
+    except LangbenchError as exc:
+        raise ShardError(exc.message, exc.where) from None
+    if expected is not None:
+        check_episode_count(path, count, expected)
+
+
 def read_shard(path: Path, expected: ShardInfo | None = None) -> Iterator[Episode]:
     """Stream the episodes of a shard; a corrupt or invalid line raises ShardError naming shard:line.
 
     With `expected` (its manifest entry) the bytes are checked first and the episode count at the end.
     """
-    count = 0
-    try:
-        source = io.BytesIO(verified_bytes(path, expected)) if expected is not None else path
-        with gzip.open(source, "rb") as stream:
-            for number, line in enumerate(stream, start=1):
-                count = number
-                try:
-                    yield Episode.model_validate(orjson.loads(line))
-                except orjson.JSONDecodeError as exc:
-                    raise ShardError(f"not valid JSON ({exc})", f"{path}:{number}") from None
-                except ValidationError as exc:
-                    error = exc.errors()[0]
-                    field = ".".join(str(part) for part in error["loc"])
-                    raise ShardError(f"{field}: {error['msg']}", f"{path}:{number}") from None
-    except FileNotFoundError:
-        raise ShardError("shard file not found", path) from None
-    except (OSError, EOFError, zlib.error) as exc:
-        raise ShardError(f"corrupt gzip data ({exc})", path) from None
-    if expected is not None:
-        check_episode_count(path, count, expected)
+    for number, line in enumerate(shard_lines(path, expected), start=1):
+        try:
+            yield Episode.model_validate(orjson.loads(line))
+        except orjson.JSONDecodeError as exc:
+            raise ShardError(f"not valid JSON ({exc})", f"{path}:{number}") from None
+        except ValidationError as exc:
+            error = exc.errors()[0]
+            field = ".".join(str(part) for part in error["loc"])
+            raise ShardError(f"{field}: {error['msg']}", f"{path}:{number}") from None
 
 
 def write_manifest(directory: Path, manifest: Manifest) -> None:
@@ -114,9 +137,13 @@ def write_manifest(directory: Path, manifest: Manifest) -> None:
 def read_manifest(directory: Path) -> Manifest:
     path = directory / MANIFEST
     try:
-        return Manifest.model_validate_json(path.read_bytes())
+        return Manifest.model_validate_json(read_regular(path, MAX_MANIFEST_BYTES))
     except FileNotFoundError:
         raise ShardError("no manifest.json: not a langbench dataset directory", directory) from None
+    except OSError as exc:
+        raise ShardError(f"cannot read ({exc.strerror})", path) from None
+    except LangbenchError as exc:
+        raise ShardError(exc.message, path) from None
     except ValidationError as exc:
         error = exc.errors()[0]
         field = ".".join(str(part) for part in error["loc"])

@@ -5,26 +5,23 @@ is object poses, so it slices them out of the raw bytes: shards are written with
 (`encode_shard`), so the fields come in a known order. Any line that does not look like that is
 parsed whole with orjson instead, so the scan is never the only way to read a line. Both paths
 give the same facts as the pydantic model (tests/stats), and bench/stats.py measures all three.
-Shards are inflated with ISA-L (`isal`), about four times faster than zlib on the same bytes.
+Shards are inflated with ISA-L (`isal`, in episodes.shards), about four times faster than zlib on the same bytes.
 """
 
 from __future__ import annotations
 
 import re
-import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import orjson
-from isal import isal_zlib
 
 from langbench.episodes import ShardInfo, read_shard
-from langbench.episodes.shards import check_episode_count, verified_bytes
+from langbench.episodes.shards import shard_lines
 from langbench.errors import ShardError
 
-_GZIP = 31  # wbits: a gzip header and trailer around the deflate stream
 _RECEPTACLE = re.compile(rb'"receptacle":"([^"\\]*)"')
 
 
@@ -93,22 +90,12 @@ def scan_facts(line: bytes) -> EpisodeFacts | None:
 
 
 def fast_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[EpisodeFacts]:
-    """One inflation of the whole shard (memory bounded by the shard size), then a scan or orjson per line.
+    """Stream the shard's lines (ISA-L inflate, memory bounded by one line), then a scan or orjson per line.
 
     With `expected` (the shard's manifest entry) its sha256 is checked first and its episode count after.
     """
-    try:
-        raw = verified_bytes(path, expected) if expected is not None else path.read_bytes()
-        data = isal_zlib.decompress(raw, wbits=_GZIP)
-    except FileNotFoundError:
-        raise ShardError("shard file not found", path) from None
-    except (OSError, isal_zlib.error, zlib.error) as exc:
-        raise ShardError(f"corrupt gzip data ({exc})", path) from None
-    lines = data.splitlines()
-    if expected is not None:
-        check_episode_count(path, len(lines), expected)
-    for number, line in enumerate(lines, start=1):
-        facts = scan_facts(line)
+    for number, line in enumerate(shard_lines(path, expected), start=1):
+        facts = scan_facts(line.rstrip(b"\n"))
         if facts is not None:
             yield facts
             continue

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from langbench.episodes import Episode
+from langbench.episodes.schema import instruction_problem
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import GoalError
 from langbench.logic import And, Exists, Expr, ForAll, Not, Or, evaluate
@@ -79,5 +80,10 @@ def check_optimal(episode: Episode, catalogue: Catalogue) -> str | None:
 
 
 EpisodeCheck = Callable[[Episode, Catalogue], "str | None"]
-EPISODE_CHECKS: dict[str, EpisodeCheck] = {"plan_replay": check_plan, "entities": check_entities}
+def check_instruction(episode: Episode, catalogue: Catalogue) -> str | None:
+    """None when the instruction is one the env can observe: the rule evaluate applies (episodes.schema)."""
+    return instruction_problem(episode.instruction)
+
+
+EPISODE_CHECKS: dict[str, EpisodeCheck] = {"plan_replay": check_plan, "entities": check_entities, "instruction": check_instruction}
 REPLAN_CHECK = "optimal_plan"

@@ -8,9 +8,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode, read_manifest
-from langbench.episodes.shards import sha256_file
+from langbench.episodes.shards import MANIFEST, sha256_file
 from langbench.errors import LangbenchError, ShardError
 from langbench.export.reader import dataset_splits, exported_manifest, read_episodes
+from langbench.pipeline.directory import holds_shards
 from langbench.pipeline.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene
@@ -24,6 +25,15 @@ if TYPE_CHECKING:
     from langbench.scenes.recheck import PoseRecheck
 
 PHYSICS_CHECK = "physics"
+SPLIT_DIRECTORY_CHECK = "split_directory"
+
+
+def unlisted_split_directories(root: Path) -> list[Path]:
+    """Subdirectories of a dataset root that hold shards (or shard records) but no manifest.json: unfinished splits."""
+    if (root / MANIFEST).is_file() or not root.is_dir():
+        return []
+    return [child for child in sorted(root.iterdir())
+            if child.is_dir() and not (child / MANIFEST).exists() and holds_shards(child)]
 
 
 @dataclass(frozen=True)
@@ -81,7 +91,16 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
         if not path.exists():
             checksum.record(False, f"{split}/{shard.file}: missing")
             continue
-        if sha256_file(path) != shard.sha256:
+        try:
+            size = path.stat().st_size
+            digest = sha256_file(path) if size == shard.bytes else None  # a file of another size is not hashed at all
+        except (LangbenchError, OSError) as exc:
+            checksum.record(False, f"{split}/{shard.file}: {getattr(exc, 'message', None) or exc}")
+            continue
+        if digest is None:
+            checksum.record(False, f"{split}/{shard.file}: {size:,} bytes, the manifest says {shard.bytes:,}")
+            continue
+        if digest != shard.sha256:
             checksum.record(False, f"{split}/{shard.file}: sha256 differs from the manifest")
             continue
         checksum.record(True, shard.file)
@@ -128,8 +147,12 @@ def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
         from langbench.scenes.recheck import PoseRecheck
 
         recheck = PoseRecheck(catalogue, options.mesh_dir)
+    orphans = report.tally(SPLIT_DIRECTORY_CHECK)
+    for orphan in unlisted_split_directories(directory):
+        orphans.record(False, f"{orphan.name}: holds shards but no manifest.json (an interrupted generate? rerun it to finish)")
     try:
         for split, path in splits.items():
+            orphans.record(True, split)
             _validate_split(split, path, catalogue, report, hygiene, options, recheck, audit)
     finally:
         if recheck is not None:

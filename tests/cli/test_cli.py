@@ -97,7 +97,7 @@ def test_corrupt_shard_line_names_shard_and_line(small_train: Path, tmp_path: Pa
     lines = gzip.decompress(shard.read_bytes()).splitlines(keepends=True)
     lines[1] = b'{"episode_id": 5}\n'
     shard.write_bytes(gzip.compress(b"".join(lines)))
-    manifest.shards[0].sha256 = sha256_file(shard)
+    manifest.shards[0].sha256, manifest.shards[0].bytes = sha256_file(shard), shard.stat().st_size
     write_manifest(copy, manifest)
     report = json.loads(CliRunner().invoke(cli, ["validate", str(copy), "--json"], catch_exceptions=False).output)
     assert not report["ok"]
