@@ -39,14 +39,20 @@ def _kind(mode: int) -> str:
     return next((name for test, name in _KINDS if test(mode)), "not a regular file")
 
 
-def open_regular(path: Path) -> BinaryIO:
-    """Open a regular file for binary reading; anything else is refused before it is opened (LangbenchError).
+def regular_size(path: Path) -> int:
+    """The size of a regular file, from its stat alone; LangbenchError for a FIFO, device, socket or directory.
 
     FileNotFoundError passes through, for callers that say "missing" in their own words.
     """
-    mode = os.stat(path).st_mode  # follows symlinks: a link to /dev/zero is a character device
-    if not stat.S_ISREG(mode):
-        raise LangbenchError(f"is {_kind(mode)}, not a regular file; only regular files are read", path)
+    status = os.stat(path)  # follows symlinks: a link to /dev/zero is a character device
+    if not stat.S_ISREG(status.st_mode):
+        raise LangbenchError(f"is {_kind(status.st_mode)}, not a regular file; only regular files are read", path)
+    return status.st_size
+
+
+def open_regular(path: Path) -> BinaryIO:
+    """Open a regular file for binary reading; anything else is refused before it is opened (LangbenchError)."""
+    regular_size(path)
     descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK)  # never blocks, should it have become a FIFO since
     if not stat.S_ISREG(os.fstat(descriptor).st_mode):
         os.close(descriptor)

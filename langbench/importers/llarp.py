@@ -92,6 +92,10 @@ def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
 
 def _pose(transform: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
     matrix = np.asarray(transform, dtype=float)
+    if matrix.shape != (4, 4):
+        raise ReleaseFormatError(f"a transform of shape {matrix.shape}, not 4x4")
+    if not np.isfinite(matrix).all():
+        raise ReleaseFormatError("a transform holds NaN or infinity: no pose to give the object")
     position = _HABITAT_TO_LANGBENCH @ matrix[:3, 3]
     rotation = _HABITAT_TO_LANGBENCH @ matrix[:3, :3] @ _HABITAT_TO_LANGBENCH.T
     return tuple(round(float(v), 4) + 0.0 for v in position), _quaternion(rotation)  # type: ignore[return-value]
@@ -187,10 +191,13 @@ def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.n
     receptacles = _receptacles(catalogue, start)
     containers = frozenset(r.name for r in receptacles if r.kind == "container")
     goal = GoalConverter(ids, containers, frozenset(catalogue.supertypes)).convert(raw["goal_preds"])
-    scene = Path(str(raw["scene_id"])).name.removesuffix(".scene_instance.json")
+    for field in ("instruction", "scene_id"):
+        if not isinstance(raw[field], str):
+            raise ReleaseFormatError(f"{field} is {type(raw[field]).__name__}, not a string")
+    scene = Path(raw["scene_id"]).name.removesuffix(".scene_instance.json")
     episode = Episode(
         episode_id=f"{index:05d}", split="", family=family(goal), phrasing_index=-1,
-        instruction=str(raw["instruction"]), binding=_binding(dict(raw.get("sampled_entities") or {}), catalogue),
+        instruction=raw["instruction"], binding=_binding(dict(raw.get("sampled_entities") or {}), catalogue),
         goal=to_json(goal), goal_pddl=to_pddl(goal), house_id=f"replicacad/{scene}",
         receptacles=receptacles, objects=objects, plan=[], subgoals=[], seed=[],
     )
@@ -259,8 +266,10 @@ def _convert_file(path: Path, catalogue: Catalogue) -> list[tuple[Episode, dict[
             converted.append(convert_episode(raw, names, transforms, catalogue, index))
         except ReleaseFormatError as exc:
             raise ReleaseFormatError(exc.message, f"{path} episode {index}") from None
-        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
-            raise ReleaseFormatError(f"malformed episode ({type(exc).__name__}: {exc})", f"{path} episode {index}") from None
+        except RecursionError:
+            raise ReleaseFormatError("malformed episode (nested too deep to convert)", f"{path} episode {index}") from None
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
+            raise ReleaseFormatError(f"malformed episode ({type(exc).__name__}: {str(exc)[:200]})", f"{path} episode {index}") from None
     return converted
 
 

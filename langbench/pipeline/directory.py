@@ -130,11 +130,14 @@ def holds_shards(directory: Path) -> bool:
 
 
 def claim_directory(directory: Path, settings: RunSettings) -> None:
-    """Record the run's settings, or refuse a directory whose shards were made with others.
+    """Record the run's settings, or refuse a directory whose shards were made with others (or with unknown ones).
 
     Settings left by a run that failed before its first shard bind nothing, so they are replaced.
     """
     path = directory / RUN_SETTINGS_FILE
+    if not path.exists() and holds_shards(directory):
+        raise LangbenchError(f"holds shards but no {RUN_SETTINGS_FILE}, so nothing says which settings made them; "
+                             "use another --out, or remove the shards to start afresh", directory)
     if path.exists() and holds_shards(directory):
         try:
             existing = RunSettings.model_validate_json(path.read_bytes())

@@ -12,6 +12,7 @@ import threading
 import time
 from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from typing import TypeVar
 
 from langbench.errors import LangbenchError
@@ -76,7 +77,12 @@ def run_local(function: Callable[[Job], Result], jobs: Sequence[Job], workers: i
         futures = {pool.submit(function, job): job for job in jobs}
         try:
             for future in as_completed(futures):
-                yield futures[future], future.result()
+                try:
+                    result = future.result()
+                except BrokenProcessPool:
+                    raise LangbenchError("a worker process died (killed by a signal: the out-of-memory killer, kill -9?); "
+                                         "the finished shards are kept, rerun the same command to resume") from None
+                yield futures[future], result
         finally:  # the caller failed (say, a full disk) or stopped early: start no further job
             for future in futures:
                 future.cancel()

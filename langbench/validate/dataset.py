@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 from langbench.episodes import Episode, read_manifest
 from langbench.episodes.shards import MANIFEST, sha256_file
 from langbench.errors import LangbenchError, ShardError
+from langbench.files import regular_size
 from langbench.export.reader import dataset_splits, exported_manifest, read_episodes
 from langbench.pipeline.directory import holds_shards
 from langbench.pipeline.splits import train_splits
@@ -92,7 +93,7 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
             checksum.record(False, f"{split}/{shard.file}: missing")
             continue
         try:
-            size = path.stat().st_size
+            size = regular_size(path)
             digest = sha256_file(path) if size == shard.bytes else None  # a file of another size is not hashed at all
         except (LangbenchError, OSError) as exc:
             checksum.record(False, f"{split}/{shard.file}: {getattr(exc, 'message', None) or exc}")
