@@ -1,5 +1,6 @@
-# Referring Expressions: single-object rearrangements whose object is named only by its appearance;
-# look-alikes are kept out of the scene.
+# Referring Expressions: single-object rearrangements whose object is named only by its appearance,
+# never by where it lies: the source is hidden, so the description alone picks the object out.
+# Look-alikes (every other category the description fits) are kept out of the scene.
 templates:
   - family: refer_move_hidden_source
     dataset: referring_expressions
@@ -22,26 +23,11 @@ templates:
       - "Look for the {object} and set it down on the {target}."
       - "I want the {object} on the {target}."
       - "Carry the {object} over to the {target}."
-
-  - family: refer_move_named_source
-    dataset: referring_expressions
-    type: move_from_to
-    description: Move an object described by appearance from a named surface to another.
-    placeholders:
-      object: {type: pickable_object, refer: appearance}
-      source: {type: surface}
-      target: {type: surface}
-    distinct: [[source, target]]
-    starts:
-      - {object: object, at: source}
-    goal: "(exists (?x - {object}) (on_top ?x {target}))"
-    phrasings:
-      - "Move the {object} over from the {source} to the {target}."
-      - "There is {object:a} on the {source}; put it on the {target}."
-      - "Take the {object} off the {source} and place it on the {target}."
-      - "Bring the {object} that is on the {source} to the {target}."
-      - "Pick up the {object} on the {source} and leave it on the {target}."
-      - "The {object} on the {source} belongs on the {target}."
-      - "Carry {object:a} from the {source} to the {target}."
-      - "Get the {object} from the {source} and set it on the {target}."
-
+      - "Fetch the {object} and leave it on the {target}."
+      - "The {object} belongs on the {target}."
+      - "Locate {object:a} and put it on the {target}."
+      - "Get the {object} and place it on the {target}."
+      - "Please set the {object} on the {target}."
+      - "Take {object:a} over to the {target}."
+      - "Search the house for the {object}, then put it on the {target}."
+      - "The {target} needs the {object}; bring it there."

@@ -85,7 +85,8 @@ def bind(
 def _referring_forms(
     template: Template, binding: dict[str, str], catalogue: Catalogue, rng: np.random.Generator, context: GroundingContext
 ) -> tuple[dict[str, Forms], set[str]]:
-    """Forms of the placeholders not named by their noun, and the look-alike categories to keep out."""
+    """Forms of the placeholders not named by their noun, and the categories to keep out: look-alikes, and
+    categories that would serve the same situation."""
     named: dict[str, Forms] = {}
     rivals: set[str] = set()
     objects = {binding[n] for n, p in template.placeholders.items() if binding[n] in catalogue.categories}
@@ -103,8 +104,9 @@ def _referring_forms(
                 raise Rejection(RejectionReason.NO_NEIGHBOUR, f"{template.family}.{name}={entity}")
             named[name] = {None: phrase}
         elif placeholder.refer is Refer.USE:
-            uses = catalogue.categories[entity].uses
-            named[name] = {None: uses[int(rng.integers(len(uses)))]}
+            category = catalogue.categories[entity]
+            named[name] = {None: category.uses[int(rng.integers(len(category.uses)))]}
+            rivals |= {other.replace(" ", "_") for other in category.shares_uses_with}
     return named, rivals
 
 

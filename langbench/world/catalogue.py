@@ -37,6 +37,7 @@ class Category(BaseModel):
     form: str
     material: str
     uses: tuple[str, ...]
+    shares_uses_with: tuple[str, ...] = ()  # categories that could serve the same situations (kept out of a context scene)
     heldout: bool = False
     display: str = ""
     article: str | None = Field(default=None, pattern="^(a|an)$")
@@ -159,4 +160,7 @@ def load_catalogue(path: Path | None = None) -> Catalogue:
     for category in categories.values():
         if category.group not in groups:
             raise CatalogueError(f"category {category.name!r} names unknown group {category.group!r}", path)
+        unknown = [other for other in category.shares_uses_with if _snake(other) not in categories]
+        if unknown:
+            raise CatalogueError(f"categories.{category.name}.shares_uses_with: unknown category {unknown[0]!r}", path)
     return Catalogue(groups=groups, categories=categories, receptacles=receptacles)

@@ -3,7 +3,7 @@
 Conditional: a container's door is unknown to the agent until it stands at that container (symbolic
 view, feedback and camera). Spatial: the target receptacle is named only by its relation, the
 relation picks exactly one receptacle of that house, and the robot reads the same neighbours off
-the observation. Referring expressions and context: single-object rearrangements.
+the observation. Referring expressions and context: single-object rearrangements that never say where the object lies.
 """
 
 from __future__ import annotations
@@ -171,6 +171,19 @@ def test_referring_and_context_episodes_are_single_object_rearrangements(splits:
         assert [parse_skill(s) for s in episode.plan][1:] == [("pick", obj), ("nav", target), ("place", target)]
         assert episode.goal_pddl == f"(exists (?x - {obj}) (on_top ?x {target}))"
         assert not re.search(rf"\b{re.escape(catalogue.categories[obj].noun)}\b", episode.instruction, re.IGNORECASE)
+
+
+@pytest.mark.parametrize("split", ["referring_expressions", "context"])
+def test_referring_and_context_instructions_never_name_where_the_object_lies(splits: dict[str, Path], split: str) -> None:
+    """No receptacle holding a goal object at the start is named, in any phrasing; the target is the only one named."""
+    catalogue = load_catalogue()
+    for episode in episodes(splits[split]):
+        obj, target = episode.binding["object"], episode.binding["target"]
+        sources = {o.receptacle for o in episode.objects if o.category == obj}
+        named = {r for r, receptacle in catalogue.receptacles.items()
+                 if re.search(rf"\b{re.escape(receptacle.noun)}\b", episode.instruction, re.IGNORECASE)}
+        assert sources and not named & sources, (episode.instruction, sources)
+        assert named == {target}, (episode.instruction, named)
 
 
 def test_nothing_away_from_the_container_tells_open_from_closed(splits: dict[str, Path]) -> None:

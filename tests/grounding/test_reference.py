@@ -101,3 +101,28 @@ def test_no_use_names_any_object(catalogue) -> None:  # type: ignore[no-untyped-
     for category in catalogue.categories.values():
         for use in category.uses:
             assert not [n for n in nouns if re.search(rf"\b{re.escape(n)}\b", use.lower())], (category.name, use)
+
+
+@pytest.mark.parametrize("template", [*LIBRARY.for_dataset("referring_expressions"), *LIBRARY.for_dataset("context")],
+                         ids=lambda t: t.family)
+def test_every_referring_and_context_phrasing_names_only_the_target(template, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    """The words never say where the object lies: in every phrasing the one receptacle named is the target."""
+    import re
+
+    rng = np.random.default_rng(22)
+    for phrasing in range(len(template.phrasings)):
+        for _ in range(6):
+            task = ground_template(template, catalogue, rng, catalogue.training_categories, context, phrasing_index=phrasing)
+            binding = dict(task.binding)
+            named = {r for r, receptacle in catalogue.receptacles.items()
+                     if re.search(rf"\b{re.escape(receptacle.noun)}\b", task.instruction, re.IGNORECASE)}
+            assert named == {binding["target"]}, task.instruction
+            assert [request.receptacle for request in task.requests] == [binding["source"]] != [binding["target"]]
+
+
+def test_a_context_scene_holds_no_other_category_that_serves_the_situation(catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    template = LIBRARY.by_family()["context_bring"]
+    for obj, other in (("sponge", "cleanser"), ("block", "lego"), ("screwdriver", "drill")):
+        task = ground_template(template, catalogue, np.random.default_rng(0), catalogue.training_categories, context,
+                               choice=(0, {"object": obj, "target": "sofa"}))
+        assert other in task.avoid_in_clutter and obj in task.avoid_in_clutter
