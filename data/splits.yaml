@@ -11,8 +11,12 @@
 # `role`: train or evaluation (the default); `aggregate`: the paper's group an evaluation split
 # counts in (paraphrastic_robustness or behavior_generalization; Total is both), or none. evaluate,
 # stats and validate read roles, aggregates and the order of this file.
+# `held_back_salt` salts the digests of sentence words that choose the tenth of each family's
+# sentences held back from train for New Scenes: the choice depends on the words alone, never on
+# the seed or the number of episodes (a file without it uses the packaged salt).
 # Add a split by adding an entry, in this file or in your own file passed with
 # `langbench generate --splits-file FILE`.
+held_back_salt: langbench-held-back-1
 splits:
   train:
     role: train

@@ -101,19 +101,23 @@ def generate(
               help="With --physics or --rederive: the real meshes the data was generated with (checked against the manifest's digest).")
 @click.option("--rederive", is_flag=True, help="Also regenerate episodes from their seed records and compare them byte for byte (slow).")
 @click.option("--sample", type=click.IntRange(min=1), default=None, help="With --rederive: episodes per shard to regenerate [default: all].")
+@click.option("--against", type=click.Path(path_type=Path, file_okay=False, exists=True), default=None,
+              help="Another dataset root (say made with another seed): no evaluation instruction or house here may be in its train split.")
 @user_errors
 def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes: Path | None, rederive: bool,
-             sample: int | None) -> None:
+             sample: int | None, against: Path | None) -> None:
     """Check a split directory, or every split under a dataset root: checksums, schema, plans, entities, split hygiene.
 
     Exits 1 when any check fails. Episodes imported from the LLaRP release also get the release's own
     defects, reported apart under release_* names with every episode id; those do not fail validation.
+    With --against TRAIN_ROOT, no evaluation instruction or house may be in that root's train split
+    (against_* checks): the evaluation splits stay unseen for an agent trained on another seed's train.
     """
     from langbench.validate import ValidateOptions, validate_dataset
 
     if sample is not None and not rederive:
         raise UserError("--sample: only applies with --rederive")
-    options = ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes, rederive=rederive, sample=sample)
+    options = ValidateOptions(physics=physics, replan=replan, mesh_dir=meshes, rederive=rederive, sample=sample, against=against)
     report = validate_dataset(directory, options=options)
     if as_json:
         emit_json(report.to_json())

@@ -21,6 +21,7 @@ from langbench.errors import LangbenchError, Rejection
 from langbench.grounding import GroundedTask, GroundingContext, ground_template
 from langbench.grounding.space import LibrarySpace, library_space
 from langbench.logic import to_json, to_pddl
+from langbench.pipeline.held_back import held_back
 from langbench.pipeline.schedule import InstructionSchedule, family_weights
 from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec, check_clutter_fits
 from langbench.planning.solve import Verdict, solve
@@ -90,6 +91,11 @@ class SplitPlan:
         """Every distinct instruction string the split's families can produce, per family, in a fixed order."""
         return library_space(self.templates, self.catalogue, self.categories)
 
+    @cached_property
+    def held_back(self) -> tuple[np.ndarray, ...]:
+        """Per family, the indices of its sentences held back from train (by their words, the same for every seed)."""
+        return tuple(held_back(space, self.catalogue, self.spec.held_back_salt) for space in self.space.families)
+
     def schedule(self, total: int) -> InstructionSchedule:
         """The family of each episode by the split's mix, and its sentence unless the split draws sentences freely."""
         policy = self.spec.instructions
@@ -98,8 +104,9 @@ class SplitPlan:
             weights = family_weights(self.templates, self.spec.weights)
         except LangbenchError as exc:
             raise LangbenchError(f"split {self.spec.name!r}: {exc}") from None
-        spaces = None if policy is InstructionPolicy.ANY else self.space.families
-        return InstructionSchedule(self.templates, tuple(weights), policy, self.seed, pool, total, spaces)
+        if policy is InstructionPolicy.ANY:
+            return InstructionSchedule(self.templates, tuple(weights), policy, self.seed, pool, total)
+        return InstructionSchedule(self.templates, tuple(weights), policy, self.seed, pool, total, self.space.families, self.held_back)
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,9 @@ before any repeats, and repeats are spread evenly (no sentence is used twice mor
 `distinct` splits never wrap: a family that runs out of sentences gives the rest of its share to the
 others (water-filling), and the manifest records how the mix moved.
 
-The last tenth of every family's permutation is held back from train: a split disjoint from train
-(New Scenes) draws only from it, so the two never share a sentence, whatever their sizes.
+A tenth of every family's sentences, chosen by their words alone (pipeline/held_back.py), is held
+back from train: a split disjoint from train (New Scenes) draws only from it, so the two never share a
+sentence, whatever their sizes and whatever seed made each of them.
 """
 
 from __future__ import annotations
@@ -27,7 +28,6 @@ from langbench.grounding.space import FamilySpace
 from langbench.pipeline.splits import InstructionPolicy
 from langbench.templates import Template
 
-HOLD_BACK = 0.1  # share of each family's sentences kept for the split disjoint from train
 MAX_EPISODES = 10_000_000  # per split run: the schedule holds a few bytes per episode
 ORDER_KEY = zlib.crc32(b"instruction-order")
 SEQUENCE_KEY = zlib.crc32(b"family-sequence")
@@ -89,20 +89,20 @@ class InstructionSchedule:
     pool: int  # identifies the families shared with other splits (same order for train and new scenes)
     total: int
     spaces: tuple[FamilySpace, ...] | None = None  # the families' distinct sentences; None for `any`
+    held_back: tuple[np.ndarray, ...] | None = None  # per family, the indices of its held-back sentences (with spaces)
 
-    @staticmethod
-    def hold_back(size: int) -> int:
-        return math.ceil(HOLD_BACK * size) if size > 1 else 0
+    def __post_init__(self) -> None:
+        if self.spaces is not None and (self.held_back is None or len(self.held_back) != len(self.spaces)):
+            raise ValueError("a sentence schedule needs each family's held-back sentences")
 
     @cached_property
     def sentences(self) -> list[int] | None:
-        """Sentences each family offers this split: the held-back tail, or everything before it; None for `any`."""
-        if self.spaces is None:
+        """Sentences each family offers this split: the held-back ones, or all the others; None for `any`."""
+        if self.spaces is None or self.held_back is None:
             return None
-        sizes = [len(space) for space in self.spaces]
         if self.policy is InstructionPolicy.DISJOINT_FROM_TRAIN:
-            return [self.hold_back(n) for n in sizes]
-        return [n - self.hold_back(n) for n in sizes]
+            return [len(held) for held in self.held_back]
+        return [len(space) - len(held) for space, held in zip(self.spaces, self.held_back)]
 
     @cached_property
     def quotas(self) -> list[int]:
@@ -136,9 +136,17 @@ class InstructionSchedule:
         return families, ranks
 
     def _order(self, family: int) -> np.ndarray:
-        assert self.spaces is not None
+        """A seeded permutation of the sentences the family offers this split (held back, or not held back)."""
+        assert self.spaces is not None and self.held_back is not None
+        held = self.held_back[family]
+        if self.policy is InstructionPolicy.DISJOINT_FROM_TRAIN:
+            offered = held
+        else:
+            keep = np.ones(len(self.spaces[family]), dtype=bool)
+            keep[held] = False
+            offered = np.flatnonzero(keep)
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(ORDER_KEY, self.pool, family)))
-        return rng.permutation(len(self.spaces[family]))
+        return rng.permutation(offered)
 
     @cached_property
     def _orders(self) -> dict[int, np.ndarray]:
@@ -157,9 +165,7 @@ class InstructionSchedule:
         if family not in self._orders:
             self._orders[family] = self._order(family)
         order = self._orders[family]
-        offered = self.sentences[family]
-        position = len(order) - 1 - rank % offered if self.policy is InstructionPolicy.DISJOINT_FROM_TRAIN else rank % offered
-        phrasing_index, binding = self.spaces[family][int(order[position])]
+        phrasing_index, binding = self.spaces[family][int(order[rank % len(order)])]
         return family, phrasing_index, binding
 
     def declared_shares(self) -> dict[str, float]:

@@ -58,6 +58,9 @@ class SplitSpec(BaseModel):
     # (task type, weight) pairs, written as a mapping; a type's families share its weight equally.
     # None: every family alike. A tuple, not a dict, so that a spec stays hashable.
     mix: tuple[tuple[str, float], ...] | None = None
+    # Salts the digests that choose each family's held-back sentences (pipeline/held_back.py); the
+    # file's top-level `held_back_salt`, the packaged file's when a file has none.
+    held_back_salt: str = Field(default_factory=lambda: packaged_salt(), min_length=1)
     # How a split is reported, not how it is made: left out of the settings a run records, so
     # they never bind a directory or change a shard.
     role: SplitRole = Field(default=SplitRole.EVALUATION, exclude=True)
@@ -131,24 +134,48 @@ def _yaml_where(path: Path, exc: yaml.YAMLError) -> str:
     return f"{path}:{mark.line + 1}" if mark is not None else str(path)
 
 
-def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
-    path = path or data_file("splits.yaml")
-    """Read split definitions (the packaged file by default); errors name the file and the field."""
+def _read_yaml(path: Path) -> object:
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
-        entries = dict(raw["splits"])
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise LangbenchError("split definitions not found", path) from None
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or type(exc).__name__
         raise LangbenchError(f"not valid YAML: {problem}", _yaml_where(path, exc)) from None
+
+
+@functools.cache
+def packaged_salt() -> str:
+    """The packaged data/splits.yaml's `held_back_salt`: the same held-back sentences for every seed."""
+    path = data_file("splits.yaml")
+    raw = _read_yaml(path)
+    salt = raw.get("held_back_salt") if isinstance(raw, dict) else None
+    if not isinstance(salt, str) or not salt:
+        raise LangbenchError("held_back_salt: expected a non-empty string", path)
+    return salt
+
+
+def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
+    """Read split definitions (the packaged file by default); errors name the file and the field."""
+    path = path or data_file("splits.yaml")
+    raw = _read_yaml(path)
+    try:
+        entries = dict(raw["splits"])  # type: ignore[index]
+        salt = raw.get("held_back_salt", None)  # type: ignore[union-attr]
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise LangbenchError(f"expected a mapping with a 'splits' section ({type(exc).__name__})", path) from None
+    if salt is not None and (not isinstance(salt, str) or not salt):
+        raise LangbenchError("held_back_salt: expected a non-empty string", path)
     splits = {}
     for name, value in entries.items():
         check_split_name(name, path)
         try:
-            splits[name] = SplitSpec(name=name, **(value or {}))
+            fields = {**(value or {})}
+            if "held_back_salt" in fields:
+                raise LangbenchError(f"splits.{name}.held_back_salt: set it once, at the top of the file (train and new scenes must share it)", path)
+            if salt is not None:
+                fields["held_back_salt"] = salt
+            splits[name] = SplitSpec(name=name, **fields)
         except TypeError:
             raise LangbenchError(f"splits.{name}: expected a mapping of fields", path) from None
         except ValidationError as exc:

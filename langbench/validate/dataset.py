@@ -15,7 +15,7 @@ from langbench.export.reader import dataset_splits, exported_manifest, read_epis
 from langbench.pipeline.directory import holds_shards
 from langbench.pipeline.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
-from langbench.validate.hygiene import SplitHygiene
+from langbench.validate.hygiene import SplitHygiene, TrainMemory
 from langbench.validate.provenance import PROVENANCE_CHECK, check_manifest, record_problem
 from langbench.validate.rederive import REDERIVE_CHECK, Rederiver, sampled_slots
 from langbench.validate.release import IMPORT_CHECKS, ReleaseAudit, check_imported_optimal, is_imported
@@ -46,6 +46,7 @@ class ValidateOptions:
     mesh_dir: Path | None = None
     rederive: bool = False  # regenerate episodes from their seed records and compare the bytes
     sample: int | None = None  # with rederive: episodes per shard (None: all)
+    against: Path | None = None  # another dataset root whose train split the evaluation splits must not overlap
 
 
 def check_physics(episode: Episode, recheck: "PoseRecheck") -> str | None:
@@ -131,17 +132,45 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
     hygiene.end_split()
 
 
+AGAINST_PREFIX = "against_"
+
+
+def remember_train(root: Path, memory: TrainMemory) -> int:
+    """Keep every instruction and house of the train splits under `root`, each shard checked against its manifest."""
+    train = set(train_splits())
+    found = 0
+    for split, directory in dataset_splits(root).items():
+        if split not in train:
+            continue
+        manifest = exported_manifest(directory) or read_manifest(directory)
+        for shard in manifest.shards:
+            path = directory / shard.file
+            if not path.exists() or sha256_file(path) != shard.sha256:
+                raise ShardError("--against: shard missing or its sha256 differs from the manifest", path)
+            for episode in read_episodes(path):
+                memory.remember(episode)
+                found += 1
+    if not found:
+        raise LangbenchError(f"--against: no train split ({', '.join(sorted(train))}) with episodes here", root)
+    return found
+
+
 def validate_dataset(directory: Path, catalogue: Catalogue | None = None,
                      options: ValidateOptions = ValidateOptions()) -> ValidationReport:
     """Run every check over every shard of a split directory or of every split under a dataset root.
 
-    Split hygiene compares the train split with the others found under the same root; a
-    directory without any manifest is a LangbenchError.
+    Split hygiene compares the train split with the others found under the same root, and with
+    `options.against` the train split of another root too; a directory without any manifest is a
+    LangbenchError.
     """
     catalogue = catalogue or load_catalogue()
     splits = dataset_splits(directory)
     report = ValidationReport()
-    hygiene = SplitHygiene(catalogue, report)
+    against = None
+    if options.against is not None:
+        against = TrainMemory(catalogue, report.tally, prefix=AGAINST_PREFIX)
+        remember_train(options.against, against)
+    hygiene = SplitHygiene(catalogue, report, against)
     audit = ReleaseAudit(catalogue, report)
     recheck = None
     if options.physics:

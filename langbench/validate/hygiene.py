@@ -1,5 +1,9 @@
 """Split hygiene across a dataset root: what the train split holds constrains the evaluation splits.
 
+With `validate EVAL_ROOT --against TRAIN_ROOT` the evaluation splits are also checked against the train
+split of another root (say one generated with another seed): no evaluation instruction or house may be
+one that train holds (checks named `against_` + the same names).
+
 Within a split, the instruction policy its manifest declares is checked: no episode repeats another's
 (instruction, house, object layout); `distinct` splits never repeat a sentence; `spread` (and
 `disjoint_from_train`) splits use every sentence a family offers before any repeats, evenly; and
@@ -91,15 +95,19 @@ class TrainMemory:
             problem = f"cannot check: {type(exc).__name__}: {exc}"
         self.sink(self.prefix + name).record(problem is None, f"{episode.episode_id}: {problem}")
 
+    def remember(self, episode: Episode) -> None:
+        """Keep a train episode's instruction and house, unchecked (train under another root, `validate --against`)."""
+        self.seen = True
+        self.instructions.add(episode.instruction)
+        self.houses.add(episode.house_id)
+
     def train(self, episode: Episode, distinct: bool) -> None:
         """No held-out target; with `distinct`, no instruction seen before in train."""
-        self.seen = True
         self.record(HELDOUT, episode, lambda: _heldout_problem(episode, self.catalogue))
         if distinct:
             repeated = episode.instruction in self.instructions
             self.record(TRAIN_DISTINCT, episode, lambda: f"repeats {episode.instruction!r}" if repeated else None)
-        self.instructions.add(episode.instruction)
-        self.houses.add(episode.house_id)
+        self.remember(episode)
 
     def evaluation(self, episode: Episode) -> None:
         """An evaluation episode's house and instruction must both be unseen in train (once train was read)."""
@@ -123,9 +131,10 @@ class SplitHygiene:
     and per split one 16-byte digest per episode and one count per (family, sentence).
     """
 
-    def __init__(self, catalogue: Catalogue, report: ValidationReport) -> None:
+    def __init__(self, catalogue: Catalogue, report: ValidationReport, against: TrainMemory | None = None) -> None:
         self.report = report
         self.train = TrainMemory(catalogue, report.tally)
+        self.against = against  # the train split of another dataset root, when validating against one
         self._split = ""
         self._manifest: Manifest | None = None
         self._episodes: set[bytes] = set()
@@ -177,6 +186,8 @@ class SplitHygiene:
                           lambda: "the goal quantifies over all instances (forall)" if has_for_all(episode_goal(episode)) else None)
 
     def observe_eval(self, episode: Episode) -> None:
-        """An evaluation episode's house and instruction must both be unseen in train."""
+        """An evaluation episode's house and instruction must both be unseen in train (and in the other root's train)."""
         self._observe(episode)
         self.train.evaluation(episode)
+        if self.against is not None:
+            self.against.evaluation(episode)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 from hypothesis import given, strategies as st
@@ -89,13 +90,74 @@ def test_new_scenes_never_repeats_a_train_sentence_even_at_full_size() -> None:
     plan = SplitPlan.resolve(SPLITS["new_scenes"], WORLD, seed=0)
     held = plan.schedule(100)
     assert held.sentences is not None and FULL.sentences is not None
-    # Both walk the same per-family permutations; train stays before the held-back tail.
+    # Train draws from everything but the held-back sentences, new scenes only from them.
     for family, (head, tail) in enumerate(zip(FULL.sentences, held.sentences)):
         assert head + tail == len(plan.space.families[family])
     train_choices = {(f, p, tuple(sorted(b.items()))) for f, p, b in map(FULL.choice, range(0, 150_000, 7))}  # type: ignore[union-attr]
     held_choices = {(f, p, tuple(sorted(b.items()))) for f, p, b in map(held.choice, range(100))}  # type: ignore[union-attr]
     assert not train_choices & held_choices
     assert held.declared_shares() == FULL.declared_shares()
+
+
+def space_index(plan: SplitPlan, family: int, phrasing: int, binding: dict[str, str]) -> int:
+    """Where a scheduled sentence sits in its family's instruction space."""
+    space = plan.space.families[family]
+    wanted = np.array([space.entities.index(binding[name]) for name in space.template.shown])
+    rows = space.rows[space.kept[phrasing]]
+    match = np.flatnonzero((rows == wanted).all(axis=1)) if len(wanted) else np.zeros(1, dtype=int)
+    assert len(match) == 1
+    return int(space.offsets[phrasing]) + int(match[0])
+
+
+def test_held_back_sentences_are_the_same_for_every_seed_and_size() -> None:
+    """Seeds 0, 1 and 2 hold back the same sentences of every family, and each seed's new scenes draw only from them."""
+    plans = [SplitPlan.resolve(SPLITS["new_scenes"], WORLD, seed=seed) for seed in (0, 1, 2)]
+    for family, space in enumerate(plans[0].space.families):
+        held = [plan.held_back[family] for plan in plans]
+        assert len(held[0]) > 0 and all(np.array_equal(held[0], other) for other in held[1:]), space.template.family
+        sample = [space[int(i)] for i in held[0][:: max(1, len(held[0]) // 20)]]
+        for plan in plans[1:]:  # the same indices are the same words in every seed's space
+            twin = plan.space.families[family]
+            assert [twin[int(i)] for i in held[0][:: max(1, len(held[0]) // 20)]] == sample
+    held_sets = [set(map(int, held)) for held in plans[0].held_back]
+    for plan in plans:
+        for total in (100, 250):
+            schedule = plan.schedule(total)
+            for number in range(total):
+                family, phrasing, binding = schedule.choice(number)
+                assert space_index(plan, family, phrasing, binding) in held_sets[family]  # type: ignore[arg-type]
+    train_seed_1 = SplitPlan.resolve(SPLITS["train"], WORLD, seed=1)
+    schedule = train_seed_1.schedule(150_000)
+    for number in range(0, 150_000, 149):
+        family, phrasing, binding = schedule.choice(number)
+        assert space_index(train_seed_1, family, phrasing, binding) not in held_sets[family]  # type: ignore[arg-type]
+
+
+def test_the_salt_not_the_seed_chooses_what_is_held_back() -> None:
+    salted = SplitPlan.resolve(SPLITS["new_scenes"].model_copy(update={"held_back_salt": "another salt"}), WORLD, seed=0)
+    plain = SplitPlan.resolve(SPLITS["new_scenes"], WORLD, seed=0)
+    assert [len(h) for h in salted.held_back] == [len(h) for h in plain.held_back]
+    assert not np.array_equal(salted.held_back[-1], plain.held_back[-1])
+
+
+def test_a_sentence_digest_is_a_function_of_its_words() -> None:
+    """Entries that read the same get the same digest: the digest of a sentence rebuilt from its realised words."""
+    from langbench.grounding.space import pattern_key
+    from langbench.grounding.surface import noun_forms
+    from langbench.pipeline.held_back import _GOLDEN, _mix, sentence_digests, words_hash
+
+    salt = SPLITS["train"].held_back_salt
+    for space in TRAIN.space.families[:6]:
+        digests = sentence_digests(space, WORLD.catalogue, salt)
+        for index in range(0, len(space), max(1, len(space) // 25)):
+            phrasing, binding = space[index]
+            template = space.template
+            digest = np.array([words_hash(salt, pattern_key(template.phrasings[phrasing]))], dtype=np.uint64)
+            for name, form in template.slots(phrasing):
+                words = noun_forms(binding[name], WORLD.catalogue)[form]
+                assert words.lower() in realise(template.phrasings[phrasing], binding, WORLD.catalogue).lower()
+                digest = _mix(digest * _GOLDEN + np.array([words_hash(salt, words)], dtype=np.uint64))
+            assert digest[0] == digests[index]
 
 
 def sentences_of(spec_name: str, total: int, **changes: object) -> tuple[SplitPlan, list[str]]:

@@ -162,3 +162,39 @@ def test_physics_recheck_fails_an_object_stored_off_its_rest_pose(episodes: list
     assert code == 1
     example = report["checks"]["physics"]["examples"][0]
     assert example.startswith(f"{chosen[0].episode_id}: {target.id} ") and ("tilted" in example or "moved" in example or "fell" in example)
+
+
+@pytest.fixture(scope="module")
+def two_seeds(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """A train split made with seed 1 and a new scenes split made with seed 2, under two roots."""
+    from langbench.pipeline.generate import GenerateSettings, generate_split
+    from langbench.pipeline.splits import load_splits
+
+    train_root, eval_root = tmp_path_factory.mktemp("seed1"), tmp_path_factory.mktemp("seed2")
+    specs = load_splits()
+    generate_split(GenerateSettings(specs["train"], episodes=24, seed=1, workers=1, shard_size=24), train_root / "train")
+    generate_split(GenerateSettings(specs["new_scenes"], episodes=12, seed=2, workers=1, shard_size=12), eval_root / "new_scenes")
+    return train_root, eval_root
+
+
+def test_validate_against_another_seeds_train_passes_and_fails_on_a_crafted_leak(two_seeds: tuple[Path, Path], tmp_path: Path) -> None:
+    train_root, eval_root = two_seeds
+    code, report = run(str(eval_root), "--against", str(train_root))
+    assert code == 0, report
+    assert report["checks"]["against_eval_instructions_unseen"] == {"passed": 12, "failed": 0, "examples": []}
+    assert report["checks"]["against_eval_houses_unseen"]["failed"] == 0
+    evaluation = load_episodes(eval_root / "new_scenes")
+    leaked = [e.model_copy(deep=True) for e in load_episodes(train_root / "train")]
+    leaked[3].instruction = evaluation[5].instruction  # one new scenes sentence in the other root's train
+    write_split(tmp_path / "train", "train", leaked)
+    code, report = run(str(eval_root), "--against", str(tmp_path))
+    assert code == 1 and not report["ok"]
+    assert report["checks"]["against_eval_instructions_unseen"]["failed"] == 1
+    assert report["checks"]["against_eval_instructions_unseen"]["examples"] == [
+        f"{evaluation[5].episode_id}: train instruction {evaluation[5].instruction!r}"]
+
+
+def test_validate_against_a_root_without_train_is_one_line(two_seeds: tuple[Path, Path]) -> None:
+    _, eval_root = two_seeds
+    result = CliRunner().invoke(cli, ["validate", str(eval_root), "--against", str(eval_root)], catch_exceptions=False)
+    assert result.exit_code == 2 and "--against: no train split" in result.output and len(result.output.strip().splitlines()) == 1
