@@ -16,7 +16,7 @@ from typing import overload
 import orjson
 from pydantic import ValidationError
 
-from langbench.domain import SceneSymbols, text_fact
+from langbench.domain import SceneSymbols, goal_objects, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
 from langbench.episodes.shards import check_episode_count, listed_shards, shard_lines, verified_bytes
@@ -39,18 +39,21 @@ class CompiledEpisode:
     subgoals: tuple[frozenset[Fact], ...]
     start: SkillState  # pristine: clone it, never step it
     layout: Neighbours  # receptacle -> (left, right) as seen facing it, from the stored poses
+    named: frozenset[str]  # what the grounded goal mentions: moving any other object disturbs it
 
 
 def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
     initial, symbols = initial_facts(episode), episode_symbols(episode)
+    goal = ground_quantifiers(episode_goal(episode), type_members(episode, catalogue))
     return CompiledEpisode(
         episode=episode,
-        goal=ground_quantifiers(episode_goal(episode), type_members(episode, catalogue)),
+        goal=goal,
         initial=initial,
         symbols=symbols,
         subgoals=tuple(frozenset(text_fact(text) for text in step) for step in episode.subgoals),
         start=SkillState(initial, symbols),
         layout=wall_neighbours({r.name: (r.position[0], r.position[1], r.yaw) for r in episode.receptacles}),
+        named=goal_objects(goal),
     )
 
 

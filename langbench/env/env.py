@@ -4,7 +4,9 @@ reward = 10 * success + 5 * (new subgoals) - 0.1 * invalid - 0.01 per step. Subg
 states along the stored optimal plan and are reached in order: step i of the plan makes
 subgoal i true, and each pays once, the first time it holds after all earlier ones did.
 The standard variant ends on success; invalid skills are no-ops. The harder variant ends on the
-first invalid skill and succeeds only on STOP with the goal true. Both truncate after 32 steps.
+first invalid skill and succeeds only on STOP with the goal true and nothing disturbed: no object the
+goal does not name may be left off the receptacle it started on (`domain.disturbed_objects`; every
+step's info lists them under "disturbed"). Both truncate after 32 steps.
 
 After the end (terminated or truncated) the episode is absorbing: step() changes nothing, pays 0.0,
 keeps `steps` where it ended (never past 32) and returns the same terminated and truncated flags,
@@ -24,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from langbench.domain import disturbed_objects
 from langbench.env.actions import SkillKind, build_actions
 from langbench.env.dataset import CompiledEpisode, compile_episode, load_episodes
 from langbench.env.observe import TEXT_LENGTH, Observer
@@ -180,7 +183,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         success = terminated = False
         if act.kind is SkillKind.STOP:
             terminated = True
-            success = self.harder and holds(current.goal, state.facts)
+            success = self.harder and holds(current.goal, state.facts) and not disturbed_objects(current.initial, state.facts, current.named)
         else:
             failure = state.apply(act)
             if failure is not None:
@@ -199,7 +202,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._feedback = feedback
         if failure is None and act.kind is not SkillKind.STOP:
             self._image = None
-        info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress, "feedback": feedback}
+        info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress, "feedback": feedback,
+                "disturbed": disturbed_objects(current.initial, state.facts, current.named)}
         if terminated or truncated:
             self._ended = (terminated, truncated, {**info, "invalid": False, "failure": None})
         return self._observe(), reward, terminated, truncated, info

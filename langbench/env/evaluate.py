@@ -38,7 +38,9 @@ TITLES = {Aggregate.PARAPHRASTIC_ROBUSTNESS.value: "Paraphrastic Robustness", Ag
 LEGEND = (
     "success: episodes whose goal held, in %; se: the standard error over episodes of the column before.\n"
     f"efficiency: the paper's 1 - steps/{MAX_STEPS} for a success, 0 for a failure, averaged over episodes.\n"
-    "k/n sets: the aggregate is the mean over the k of its n datasets present in --data."
+    "k/n sets: the aggregate is the mean over the k of its n datasets present in --data.\n"
+    "N instances: \"all the X\" episodes whose goal covers N objects; with one, the standard variant ends as soon as\n"
+    "it is moved, so only --harder (success needs STOP) tests \"all\" whole."
 )
 
 
@@ -75,12 +77,14 @@ class EpisodeOutcome:
     completion_tokens: int = 0
     gave_up: str | None = None  # why the episode was abandoned (e.g. the server failed K times), else None
     label: FailureLabel | None = None  # why it failed (env/failures.py); None for a success
+    disturbed: bool = False  # it ended with an object the goal does not name off its starting receptacle
+    instances: int | None = None  # "all the X" episodes: how many X the goal covers (the episode's goal_instances)
 
     @classmethod
     def of(cls, record: TrajectoryRecord) -> EpisodeOutcome:
         """The score of one trajectory record (fresh or read back from a log)."""
         return cls(record.episode_id, record.success, record.steps_taken, record.format_errors, record.prompt_tokens,
-                   record.completion_tokens, record.gave_up, record.label)
+                   record.completion_tokens, record.gave_up, record.label, bool(record.disturbed), record.goal_instances)
 
     @property
     def efficiency(self) -> float:
@@ -127,6 +131,19 @@ class SplitResult:
                 counts[o.label] += 1
         return {label.value: count for label, count in counts.items() if count}
 
+    @property
+    def disturbed(self) -> int:
+        """Episodes that ended with an object the goal does not name moved off its receptacle (they fail --harder)."""
+        return sum(o.disturbed for o in self.outcomes)
+
+    def by_instances(self) -> dict[int, "SplitResult"]:
+        """The outcomes of "all the X" episodes by how many X the goal covers, in count order (empty for other splits)."""
+        groups: dict[int, SplitResult] = {}
+        for outcome in self.outcomes:
+            if outcome.instances is not None:
+                groups.setdefault(outcome.instances, SplitResult()).outcomes.append(outcome)
+        return dict(sorted(groups.items()))
+
     def to_json(self) -> dict[str, Any]:
         return {
             "success_rate": round(self.success_rate, 4), "success_rate_se": round(self.success_se, 4),
@@ -135,6 +152,9 @@ class SplitResult:
             "prompt_tokens": self.count("prompt_tokens"), "completion_tokens": self.count("completion_tokens"),
             "gave_up": self.gave_up, "failures": self.failures(),
             "failure_shares": {label: round(count / self.episodes, 4) for label, count in self.failures().items()},
+            "disturbed": self.disturbed,
+            **({"by_instances": {str(count): {"success_rate": round(group.success_rate, 4), "success_rate_se": round(group.success_se, 4),
+                                              "episodes": group.episodes} for count, group in groups.items()}} if (groups := self.by_instances()) else {}),
         }
 
 
@@ -197,10 +217,16 @@ class Evaluation:
             for split in summary["splits"] if name != TOTAL else ():
                 result = self.splits[split]
                 row(f"  {split}", result.to_json(), str(result.episodes), result)
+                for count, group in result.by_instances().items():
+                    row(f"    {count} instance{'s' if count != 1 else ''}", group.to_json(), str(group.episodes))
         grouped = set(separate_splits()).union(evaluation_splits())
         for name, result in self.splits.items():
             if name not in grouped:
                 row(name, result.to_json(), str(result.episodes), result)
+        disturbed = {name: result.disturbed for name, result in self.splits.items() if result.disturbed}
+        if disturbed:
+            rows.append("disturbed (ended with an object the goal does not name moved; fails --harder): "
+                        + ", ".join(f"{name} {count}" for name, count in disturbed.items()))
         if self.privileged:
             rows.append("privileged: the agent was handed the stored plan, goal and subgoals.")
         return "\n".join([*rows, "", LEGEND, *self.failure_table()])

@@ -26,6 +26,7 @@ class EpisodeRecorder:
         self.steps: list[StepRecord] = []
         self.success = False
         self.stopped = self.invalid_end = False
+        self.disturbed: list[str] = []
 
     def step(self, skill: str, reward: float, terminated: bool, truncated: bool, info: dict[str, Any]) -> None:
         failure = info["failure"]
@@ -34,6 +35,7 @@ class EpisodeRecorder:
         self.success = info["success"]
         self.stopped = skill == "STOP"
         self.invalid_end = terminated and failure is not None
+        self.disturbed = list(info["disturbed"])
 
     def end_reason(self, gave_up: bool = False) -> EndReason:
         """Why the episode ended, from its last step (a model whose plan ran out ends with none of these)."""
@@ -59,5 +61,6 @@ class EpisodeRecorder:
             house_id=episode.house_id, goal_pddl=episode.goal_pddl, reference_steps=len(episode.plan), subgoals=len(episode.subgoals),
             steps=self.steps, steps_taken=len(self.steps), success=self.success, end=end,
             subgoals_reached=self.steps[-1].subgoals_reached if self.steps else 0, goal_facts=diagnosis.goal_facts,
-            label=diagnosis.label, explanation=diagnosis.explanation, started=self.started, finished=now(), gave_up=gave_up, **model,
+            label=diagnosis.label, explanation=diagnosis.explanation, disturbed=self.disturbed, goal_instances=episode.goal_instances,
+            started=self.started, finished=now(), gave_up=gave_up, **model,
         )

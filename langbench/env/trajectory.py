@@ -127,6 +127,8 @@ class TrajectoryRecord(BaseModel):
     goal_facts: list[GoalFact]
     label: FailureLabel | None = None
     explanation: str | None = None
+    disturbed: list[str] = Field(default_factory=list, description="objects the goal does not name left off their receptacle at the end")
+    goal_instances: int | None = Field(default=None, description="\"all the X\" episodes: how many X the goal covers")
     started: datetime
     finished: datetime
     # language-model runs only

@@ -73,6 +73,10 @@ class Episode(BaseModel):
     plan: list[str] = Field(description="optimal skill sequence, e.g. nav(sink), pick(apple)")
     subgoals: list[list[str]] = Field(description="per plan step, the facts it makes true")
     seed: list[int] = Field(description="SeedSequence entropy and spawn key this episode was drawn from")
+    goal_instances: int | None = Field(
+        default=None, exclude_if=lambda count: count is None, ge=0,
+        description="goals over every instance of a type (\"all the apples\", multiple objects): how many objects the scene holds of it",
+    )
     release_plan: list[str] | None = Field(
         default=None, exclude_if=lambda plan: plan is None,
         description="imported episodes only: the source release's own plan as skills, one per release step (not replayable as is)",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from langbench.domain import HAND_EMPTY, START, SceneSymbols
 from langbench.episodes.schema import Episode
-from langbench.logic import Expr, Fact, from_json
+from langbench.logic import Expr, Fact, ForAll, from_json
 from langbench.world import Catalogue
 
 
@@ -42,3 +42,8 @@ def type_members(episode: Episode, catalogue: Catalogue) -> dict[str, tuple[str,
 
 def episode_goal(episode: Episode) -> Expr:
     return from_json(episode.goal)
+
+
+def goal_instances(goal: Expr, members: dict[str, tuple[str, ...]]) -> int | None:
+    """How many entities a goal over every instance of a type ("all the apples") covers; None for any other goal."""
+    return len(members.get(goal.type, ())) if isinstance(goal, ForAll) else None

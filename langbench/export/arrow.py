@@ -82,6 +82,7 @@ EPISODE_SCHEMA = pa.schema(
         pa.field("plan", pa.list_(PLAN_STEP), nullable=False),
         pa.field("subgoals", pa.list_(pa.list_(pa.string())), nullable=False),
         pa.field("seed", pa.list_(pa.int64()), nullable=False),
+        pa.field("goal_instances", pa.int32(), nullable=True),  # "all the X" goals only: how many X the scene holds
     ],
     metadata={"langbench.episode_schema_version": str(SCHEMA_VERSION)},
 )

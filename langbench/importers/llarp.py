@@ -40,7 +40,7 @@ from langbench.domain import fact_text
 from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
 from langbench.episodes.schema import IMPORTED_DIGEST_PREFIX
 from langbench.episodes.shards import SHARD_SUFFIX
-from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
+from langbench.episodes.symbolic import episode_goal, episode_symbols, goal_instances, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.files import earlier_output, output_directory
 from langbench.importers.llarp_goal import GoalConverter, parse_call
@@ -205,7 +205,9 @@ def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.n
     goal_places = frozenset(atom.args[0] for atom in atoms(goal) if atom.predicate == "robot_at")
     episode.release_plan = list(release_skills(raw.get("subgoals") or [], start, ids, symbols.object_category,
                                                {obj.id: obj.receptacle for obj in objects}, goal_places))
-    result = optimal_plan(goal, initial, symbols, type_members(episode, catalogue))
+    members = type_members(episode, catalogue)
+    episode.goal_instances = goal_instances(goal, members)
+    result = optimal_plan(goal, initial, symbols, members)
     if not result.skills:
         raise ReleaseFormatError(f"our planner finds no plan for the goal ({result.verdict.value})")
     episode.plan = list(result.skills)

@@ -16,7 +16,7 @@ import numpy as np
 
 from langbench.domain import fact_text
 from langbench.episodes import Episode, ObjectState, ReceptacleState
-from langbench.episodes.symbolic import episode_symbols, initial_facts, type_members
+from langbench.episodes.symbolic import episode_symbols, goal_instances, initial_facts, type_members
 from langbench.errors import LangbenchError, Rejection
 from langbench.grounding import GroundedTask, GroundingContext, ground_template
 from langbench.grounding.space import LibrarySpace, library_space
@@ -173,7 +173,9 @@ def finish_episode(plan: SplitPlan, world: World, draft: Draft, scene: PlacedSce
         subgoals=[],
         seed=seed,
     )
-    result = solve(task.goal, initial_facts(episode), episode_symbols(episode), type_members(episode, catalogue))
+    members = type_members(episode, catalogue)
+    episode.goal_instances = goal_instances(task.goal, members)
+    result = solve(task.goal, initial_facts(episode), episode_symbols(episode), members)
     if result.verdict is not Verdict.SOLVED:
         raise Rejection(result.verdict.rejection)
     episode.plan = list(result.skills)

@@ -73,6 +73,7 @@ class SplitCounter:
     object_counts: Counter[int] = field(default_factory=Counter)
     objects_on: Counter[str] = field(default_factory=Counter)
     named_receptacles: Counter[str] = field(default_factory=Counter)
+    instances: Counter[int] = field(default_factory=Counter)  # "all the X" episodes by how many X their goal covers
 
     def add_batch(self, batch: list[EpisodeFacts], tokenizer: Tokenizer, receptacles: frozenset[str]) -> None:
         for facts, tokens in zip(batch, tokenizer.count([facts.instruction for facts in batch])):
@@ -86,6 +87,8 @@ class SplitCounter:
             self.families[facts.family] += 1
             self.object_counts[len(facts.object_receptacles)] += 1
             self.objects_on.update(facts.object_receptacles)
+            if facts.goal_instances is not None:
+                self.instances[facts.goal_instances] += 1
             for value in facts.binding_values:
                 if value in receptacles:
                     self.named_receptacles[value] += 1
@@ -127,6 +130,8 @@ class SplitCounter:
             "type_shares": self._shares(self.type_counts()),
             "family_shares": self._shares(self.families),
             **histogram_summary(self.object_counts, "objects"),
+            **({"instance_shares": {str(k): round(n / sum(self.instances.values()), 4) for k, n in sorted(self.instances.items())}}
+               if self.instances else {}),
             "receptacle_usage": {
                 "objects_resting": dict(sorted(self.objects_on.items())),
                 "named_in_instructions": dict(sorted(self.named_receptacles.items())),

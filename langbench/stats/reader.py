@@ -1,6 +1,6 @@
 """Read the few fields stats needs from shard lines, skipping schema validation: the fast path.
 
-`langbench validate` does the full pydantic check. Stats needs five fields of a line whose bulk
+`langbench validate` does the full pydantic check. Stats needs six fields of a line whose bulk
 is object poses, so it slices them out of the raw bytes: shards are written with sorted keys
 (`encode_shard`), so the fields come in a known order. Any line that does not look like that is
 parsed whole with orjson instead, so the scan is never the only way to read a line. Both paths
@@ -34,6 +34,7 @@ class EpisodeFacts:
     plan_length: int
     object_receptacles: list[str]  # per object, the receptacle it rests on or in
     binding_values: list[str]
+    goal_instances: int | None = None  # "all the X" goals: how many X the scene holds
 
 
 def _typed(value: Any, kind: type, field: str) -> Any:
@@ -55,7 +56,14 @@ def _facts(record: dict[str, Any]) -> EpisodeFacts:
         len(_strings(_typed(record["plan"], list, "plan"), "plan[]")),
         _strings([_typed(obj, dict, "objects[]")["receptacle"] for obj in objects], "objects[].receptacle"),
         _strings(list(_typed(record["binding"], dict, "binding").values()), "binding[]"),
+        _instances(record.get("goal_instances")),
     )
+
+
+def _instances(value: Any) -> int | None:
+    if value is not None and (not isinstance(value, int) or isinstance(value, bool)):
+        raise TypeError(f"goal_instances is {type(value).__name__}, expected int")
+    return value
 
 
 def scan_facts(line: bytes) -> EpisodeFacts | None:
@@ -72,11 +80,15 @@ def scan_facts(line: bytes) -> EpisodeFacts | None:
     plan_end = line.find(b"]", at_plan)
     if min(binding_end, at_family, at_goal, at_instruction, at_objects, at_phrasing, at_plan, plan_end) <= 0 or at_goal > at_instruction:
         return None
+    at_instances = line.find(b',"goal_instances":', at_goal, at_instruction)
     try:
         binding = orjson.loads(line[11:binding_end])
         family = orjson.loads(line[at_family + 10:at_goal])
         instruction = orjson.loads(line[at_instruction + 15:at_objects])
+        instances = orjson.loads(line[at_instances + 18:line.find(b",", at_instances + 18)]) if at_instances > 0 else None
     except orjson.JSONDecodeError:
+        return None
+    if instances is not None and (not isinstance(instances, int) or isinstance(instances, bool)):
         return None
     if not isinstance(binding, dict) or not isinstance(instruction, str) or not isinstance(family, str) or not all(isinstance(v, str) for v in binding.values()):
         return None
@@ -86,7 +98,7 @@ def scan_facts(line: bytes) -> EpisodeFacts | None:
         return None  # not a list of strings: the full parse says what is wrong
     if line.count(b'"category":', at_objects, at_phrasing) != len(receptacles):
         return None  # an object whose receptacle is not a plain string
-    return EpisodeFacts(instruction, family, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()))
+    return EpisodeFacts(instruction, family, plan.count(b'","') + 1 if plan else 0, receptacles, list(binding.values()), instances)
 
 
 def fast_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[EpisodeFacts]:
@@ -111,4 +123,4 @@ def validated_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[E
     """The same facts through the pydantic Episode model: the baseline bench/stats.py measures against."""
     for episode in read_shard(path, expected):
         yield EpisodeFacts(episode.instruction, episode.family, len(episode.plan), [obj.receptacle for obj in episode.objects],
-                           list(episode.binding.values()))
+                           list(episode.binding.values()), episode.goal_instances)

@@ -39,6 +39,9 @@ def table_lines(result: dict[str, Any]) -> list[str]:
         values = (split, fields["episodes"], fields["unique_instructions"], f"{fields['words_mean']:.1f}", f"{fields['tokens_mean']:.1f}",
                   f"{fields['plan_mean']:.1f}", f"{fields['objects_mean']:.1f}")
         lines.append(" ".join(f"{value:{spec}}" for value, (_, spec) in zip(values, COLUMNS)) + f"  {_mix(fields['type_shares'])}")
+        if "instance_shares" in fields:  # "all the X": the share of episodes whose goal covers 1, 2, ... objects
+            shares = ", ".join(f"{count} {100 * share:.0f}%" for count, share in fields["instance_shares"].items())
+            lines.append(f"{'':<24} all-X episodes by instances: {shares}")
     return lines
 
 

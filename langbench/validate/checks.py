@@ -1,4 +1,4 @@
-"""Checks of one episode on its own: the stored plan replayed, and every named entity present."""
+"""Checks of one episode on its own: the stored plan replayed, every named entity present, the instance count."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from langbench.episodes import Episode
 from langbench.episodes.schema import instruction_problem
-from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
+from langbench.episodes.symbolic import episode_goal, episode_symbols, goal_instances, initial_facts, type_members
 from langbench.errors import GoalError
 from langbench.logic import And, Exists, Expr, ForAll, Not, Or, evaluate
 from langbench.logic.expr import atoms
@@ -72,6 +72,14 @@ def check_entities(episode: Episode, catalogue: Catalogue) -> str | None:
     return None
 
 
+def check_instances(episode: Episode, catalogue: Catalogue) -> str | None:
+    """None when the recorded instance count of an "all the X" goal is what the scene holds (and absent elsewhere)."""
+    expected = goal_instances(episode_goal(episode), type_members(episode, catalogue))
+    if episode.goal_instances != expected:
+        return f"goal_instances is {episode.goal_instances}, the scene holds {expected} instances the goal covers"
+    return None
+
+
 def check_optimal(episode: Episode, catalogue: Catalogue) -> str | None:
     """None when a fresh search finds no shorter plan than the stored one (validate.replan owns the search)."""
     from langbench.validate.replan import replan_check
@@ -85,5 +93,6 @@ def check_instruction(episode: Episode, catalogue: Catalogue) -> str | None:
     return instruction_problem(episode.instruction)
 
 
-EPISODE_CHECKS: dict[str, EpisodeCheck] = {"plan_replay": check_plan, "entities": check_entities, "instruction": check_instruction}
+EPISODE_CHECKS: dict[str, EpisodeCheck] = {"plan_replay": check_plan, "entities": check_entities, "instruction": check_instruction,
+                                     "goal_instances": check_instances}
 REPLAN_CHECK = "optimal_plan"

@@ -28,3 +28,11 @@ def env_split(env_root: Path) -> Path:
 @pytest.fixture(scope="session")
 def env_episodes(env_split: Path) -> list[Episode]:
     return list(EpisodeStore([env_split]))
+
+
+@pytest.fixture(scope="session")
+def all_x_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A dataset root holding twelve multiple-objects ("all the X") episodes."""
+    root = tmp_path_factory.mktemp("all_x")
+    generate_split(GenerateSettings(load_splits()["multiple_objects"], episodes=12, seed=5, workers=1, shard_size=12), root / "multiple_objects")
+    return root

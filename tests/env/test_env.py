@@ -188,3 +188,37 @@ def test_only_a_privileged_env_hands_out_the_solution(env_split: Path) -> None:
     assert info["skills"] == env.action_names and info["feedback"] == observation["feedback"]
     _, _, _, _, step_info = env.step(env.action_names.index("pick(apple)"))
     assert "plan" not in step_info and "pick(apple) failed" in step_info["feedback"]
+
+
+def _bystander(episode: Episode) -> tuple[str, str, str]:
+    """(object id, where it lies, another surface) for an object of a category the goal and instruction never name."""
+    catalogue = load_catalogue()
+    named = set(episode.binding.values())
+    surfaces = [r.name for r in episode.receptacles if r.kind == "surface"]
+    for obj in sorted(episode.objects, key=lambda o: o.id):
+        kinds = catalogue.supertypes[obj.category][:2]  # the category and its group: what a goal could quantify over
+        if obj.category not in named and not any(kind in episode.goal_pddl for kind in kinds) and obj.receptacle in surfaces:
+            same = [o for o in episode.objects if o.category == obj.category and o.receptacle == obj.receptacle]
+            if min(o.id for o in same) == obj.id:  # pick() takes the smallest id
+                return obj.id, obj.receptacle, next(s for s in surfaces if s != obj.receptacle)
+    raise AssertionError("no bystander object")
+
+
+@pytest.mark.parametrize("put_back", [False, True])
+def test_harder_fails_an_agent_that_moves_an_object_the_goal_does_not_name(env_split: Path, env_episodes: list[Episode], put_back: bool) -> None:
+    index = next(i for i, e in enumerate(env_episodes) if any(s.startswith("pick(") for s in e.plan))
+    episode = env_episodes[index]
+    obj, lies, elsewhere = _bystander(episode)
+    category = next(o.category for o in episode.objects if o.id == obj)
+    detour = [f"nav({lies})", f"pick({category})", f"nav({elsewhere if not put_back else lies})", f"place({elsewhere if not put_back else lies})"]
+    for harder in (False, True):
+        env = LanguageRearrangementEnv(env_split, harder=harder)
+        env.reset(options={"episode_index": index})
+        info: dict = {}
+        for skill in [*detour, *episode.plan, *(["STOP"] if harder else [])]:
+            _, _, terminated, _, info = env.step(env.action_names.index(skill))
+            assert not info["invalid"], skill
+            if skill == detour[1]:
+                assert info["disturbed"] == (obj,)  # held counts as moved
+        assert terminated and info["disturbed"] == (() if put_back else (obj,))
+        assert info["success"] == (put_back or not harder)  # the standard variant ends on the goal alone

@@ -26,7 +26,7 @@ def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episod
     assert train == {
         "success_rate": 1.0, "success_rate_se": 0.0, "efficiency": pytest.approx(sum(efficiencies) / len(efficiencies), abs=1e-4),
         "efficiency_se": pytest.approx(standard_error(efficiencies), abs=1e-4), "episodes": len(env_episodes),
-        "format_errors": 0, "prompt_tokens": 0, "completion_tokens": 0, "gave_up": 0, "failures": {}, "failure_shares": {},
+        "format_errors": 0, "prompt_tokens": 0, "completion_tokens": 0, "gave_up": 0, "failures": {}, "failure_shares": {}, "disturbed": 0,
     }
     assert report["aggregate"] == {name: None for name in (*aggregates(), TOTAL)}
 
