@@ -1,5 +1,6 @@
 # Conditional Instructions: what to do depends on whether a container is open (it is in half the
-# episodes); the object of the branch not taken must stay where it started.
+# episodes); the object of the branch not taken must stay where it started, and every phrasing says
+# so (tests/templates/test_library.py ties each phrasing to its goal).
 templates:
   - family: conditional_open
     dataset: conditional_instructions
@@ -24,13 +25,13 @@ templates:
           (and (closed {container}) (exists (?y - {second}) (on_top ?y {second_target})) (forall (?x - {first}) (on_top ?x {first_source}))))
     phrasings:
       - "If the {container} is open, put {first:a} on the {first_target}; otherwise put {second:a} on the {second_target}. Leave the other alone."
-      - "Check the {container}. If it is open, move the {first} to the {first_target}; if closed, the {second} to the {second_target}."
-      - "When the {container} is open, bring the {first} to the {first_target}; if not, bring the {second} to the {second_target} instead."
+      - "Check the {container}. If it is open, move the {first} to the {first_target}; if closed, the {second} to the {second_target}. Move only one."
+      - "When the {container} is open, bring the {first} to the {first_target}; if not, the {second} to the {second_target}. Leave the other alone."
       - "Take the {first} to the {first_target} if the {container} is open, else the {second} to the {second_target}. Move only one."
-      - "Is the {container} open? Then place the {first} on the {first_target}. If not, place the {second} on the {second_target}."
+      - "Is the {container} open? Then place the {first} on the {first_target}. If not, place the {second} on the {second_target}. The other stays put."
       - "In case the {container} is open, carry {first:a} to the {first_target}; otherwise carry {second:a} to the {second_target}, nothing more."
-      - "Should the {container} be open, the {first} goes on the {first_target}; if it is shut, the {second} goes on the {second_target}."
-      - "If the {container} is open, the {first} belongs on the {first_target}; if it is closed, the {second} belongs on the {second_target}."
+      - "Should the {container} be open, the {first} goes on the {first_target}; if it is shut, the {second} goes on the {second_target}. The other stays where it is."
+      - "If the {container} is open, the {first} belongs on the {first_target}; if it is closed, the {second} belongs on the {second_target}. Move just that one."
 
   - family: conditional_closed
     dataset: conditional_instructions
@@ -55,10 +56,10 @@ templates:
           (and (opened {container}) (exists (?y - {second}) (on_top ?y {second_target})) (forall (?x - {first}) (on_top ?x {first_source}))))
     phrasings:
       - "If the {container} is closed, put {first:a} on the {first_target}; otherwise put {second:a} on the {second_target}. Leave the other alone."
-      - "Should the {container} be shut, move the {first} to the {first_target}; if it is open, move the {second} to the {second_target}."
-      - "When the {container} is closed, bring the {first} to the {first_target}; if it is open, bring the {second} to the {second_target} instead."
-      - "Take the {first} to the {first_target} if the {container} is closed, or the {second} to the {second_target} if it is open."
-      - "Is the {container} closed? Then set the {first} on the {first_target}. If not, set the {second} on the {second_target}."
+      - "Should the {container} be shut, move the {first} to the {first_target}; if it is open, the {second} to the {second_target}. Move only one."
+      - "When the {container} is closed, bring the {first} to the {first_target}; if it is open, the {second} to the {second_target}. Leave the other alone."
+      - "Take the {first} to the {first_target} if the {container} is closed, or the {second} to the {second_target} if it is open. Move only one."
+      - "Is the {container} closed? Then set the {first} on the {first_target}. If not, set the {second} on the {second_target}. The other stays put."
       - "Provided the {container} is closed, carry {first:a} to the {first_target}; otherwise carry {second:a} to the {second_target}, nothing more."
-      - "Check whether the {container} is closed: if so, the {first} goes on the {first_target}; if not, the {second} goes on the {second_target}."
-      - "If the {container} is closed, the {first} belongs on the {first_target}; if it is open, the {second} belongs on the {second_target}."
+      - "Check whether the {container} is closed: if so, the {first} goes on the {first_target}; if not, the {second} goes on the {second_target}. The other stays where it is."
+      - "If the {container} is closed, the {first} belongs on the {first_target}; if it is open, the {second} belongs on the {second_target}. Move just that one."

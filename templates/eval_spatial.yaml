@@ -19,9 +19,9 @@ templates:
       - "Bring the {object} to the {target}."
       - "Find the {object} and place it on the {target}."
       - "Move {object:a} over to the {target}."
-      - "Could you set the {object} down on the {target}?"
-      - "The {object} should go on the {target}."
-      - "Take the {object} and leave it on the {target}."
+      - "Could you set the {object} on the {target}?"
+      - "The {object} goes on the {target}."
+      - "Leave the {object} on the {target}."
       - "Carry {object:a} to the {target}."
 
   - family: spatial_target_from
@@ -37,11 +37,11 @@ templates:
       - {object: object, at: source}
     goal: "(exists (?x - {object}) (on_top ?x {target}))"
     phrasings:
-      - "Shift {object:a} from the {source} across to the {target}."
-      - "Take the {object} off the {source} and put it on the {target}."
-      - "Bring the {object} from the {source} over to the {target}."
-      - "Pick up the {object} from the {source} and set it on the {target}."
-      - "Get {object:a} from the {source} and carry it to the {target}."
+      - "Shift {object:a} from the {source} to the {target}."
+      - "Take the {object} off the {source}, onto the {target}."
+      - "Bring the {object} from the {source} to the {target}."
+      - "From the {source}, put the {object} on the {target}."
+      - "Get {object:a} from the {source} for the {target}."
       - "Could you move the {object} from the {source} to the {target}?"
-      - "Fetch the {object} from the {source} and leave it on the {target}."
-      - "Lift {object:a} off the {source} and place it on the {target}."
+      - "Fetch the {object} from the {source}; leave it on the {target}."
+      - "Lift {object:a} off the {source} onto the {target}."

@@ -129,3 +129,37 @@ def test_no_train_goal_or_sentence_quantifies_over_all_instances() -> None:
         for phrasing in template.phrasings:
             assert not {"every", "each", "all"} & set(phrasing.lower().replace(",", " ").split()), phrasing
         assert all(start.count == (1, 1) for start in template.starts), template.family  # one instance: no hidden 'all'
+
+
+STAY_CLAUSES = ("leave the other alone", "move only one", "nothing more", "the other stays put", "the other stays where it is",
+                "move just that one")
+STATE_WORDS = {"opened": "open", "closed": "closed", "shut": "closed"}
+
+
+@pytest.mark.parametrize("template", LIBRARY.for_dataset("conditional_instructions"), ids=lambda t: t.family)
+def test_every_conditional_phrasing_says_what_its_goal_requires(template) -> None:  # type: ignore[no-untyped-def]
+    """Each branch moves one object and keeps the other where it started; every phrasing names the branch's state
+    first, the objects with their own targets, and says the other object stays."""
+    import re
+
+    goal = template.goal_tree
+    assert isinstance(goal, Or) and len(goal.children) == 2
+    branches = []
+    for branch in goal.children:
+        assert isinstance(branch, And) and len(branch.children) == 3
+        state, moved, kept = branch.children
+        assert isinstance(state, Atom) and isinstance(moved, Exists) and isinstance(kept, ForAll)
+        assert isinstance(moved.body, Atom) and isinstance(kept.body, Atom) and kept.body.predicate == "on_top"
+        branches.append((state.predicate, state.args, moved.type, moved.body.args[1], kept.type, kept.body.args[1]))
+    (state_a, where_a, moved_a, target_a, kept_a, stay_a), (state_b, where_b, moved_b, target_b, kept_b, stay_b) = branches
+    assert where_a == where_b == ("{container}",) and {state_a, state_b} == {"opened", "closed"}
+    assert (moved_a, target_a, kept_a, stay_a) == ("{first}", "{first_target}", "{second}", "{second_source}")
+    assert (moved_b, target_b, kept_b, stay_b) == ("{second}", "{second_target}", "{first}", "{first_source}")
+    for phrasing in template.phrasings:
+        text = phrasing.lower()
+        at = {name: text.find("{" + name) for name in ("container", "first", "first_target", "second", "second_target")}
+        assert min(at.values()) >= 0, phrasing
+        assert at["first"] < at["first_target"] < at["second"] < at["second_target"], phrasing
+        said = re.search(r"\b(open|closed|shut)\b", text)
+        assert said is not None and said.start() < at["second"] and STATE_WORDS.get(said.group(1), said.group(1)) == STATE_WORDS[state_a], phrasing
+        assert any(clause in text for clause in STAY_CLAUSES), phrasing  # the kept forall, in words
