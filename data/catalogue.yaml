@@ -12,6 +12,8 @@
 #       scrubs like a cleanser); a Context episode keeps them out of its scene, so the situation
 #       picks out one category there.
 # article: only where "a"/"an" cannot be read off the spelling.
+# upright: open vessels (cup, bowl, mug, plate) rest only upright, their open side up, as a person
+#       would put them on a shelf; other objects rest in any of their stable poses.
 
 groups:
   fruit: food that grows on plants
@@ -33,7 +35,7 @@ categories:
   spatula:     {group: kitchenware, size: [0.33, 0.08, 0.02], shape: box,      colour: black,  form: flat,        material: plastic, uses: [flip the pancakes in the pan]}
   knife:       {group: kitchenware, size: [0.22, 0.03, 0.02], shape: box,      colour: silver, form: sharp,       material: metal,   uses: [slice a loaf of bread], shares_uses_with: [scissors], plural: knives}
   spoon:       {group: kitchenware, size: [0.17, 0.04, 0.02], shape: box,      colour: silver, form: slender,     material: metal,   uses: [stir the soup], shares_uses_with: [spatula]}
-  plate:       {group: kitchenware, size: [0.26, 0.26, 0.02], shape: cylinder, colour: white,  form: flat,        material: ceramic, uses: [serve dinner to a guest], shares_uses_with: [bowl]}
+  plate:       {group: kitchenware, size: [0.26, 0.26, 0.02], shape: cylinder, upright: true, colour: white,  form: flat,        material: ceramic, uses: [serve dinner to a guest], shares_uses_with: [bowl]}
   sponge:      {group: cleaning,    size: [0.11, 0.07, 0.04], shape: box,      colour: yellow, form: soft,        material: foam,    uses: [wipe a spill off the floor], shares_uses_with: [cleanser]}
   cleanser:    {group: cleaning,    size: [0.07, 0.05, 0.20], shape: cylinder, colour: blue,   form: tall,        material: plastic, uses: [scrub a greasy stove], shares_uses_with: [sponge]}
   plum:        {group: fruit,       size: [0.05, 0.05, 0.05], shape: sphere,   colour: purple, form: round,       material: organic, uses: [bake a purple fruit tart]}
@@ -48,10 +50,10 @@ categories:
   lego:        {group: toy,         size: [0.06, 0.03, 0.02], shape: box,      colour: red,    form: studded,     material: plastic, uses: [finish building a toy castle], shares_uses_with: [block], display: Lego brick}
   rubiks cube: {group: toy,         size: [0.06, 0.06, 0.06], shape: box,      colour: multicoloured, form: cube-shaped, material: plastic, uses: [solve a colourful puzzle], display: Rubik's cube}
   book:        {group: household,   size: [0.23, 0.16, 0.03], shape: box,      colour: green,  form: rectangular, material: paper,   uses: [read a story before bed]}
-  bowl:        {group: kitchenware, size: [0.16, 0.16, 0.06], shape: cylinder, colour: white,  form: hollow,      material: ceramic, uses: [eat a serving of cereal], shares_uses_with: [spoon]}
-  cup:         {group: kitchenware, size: [0.08, 0.08, 0.10], shape: cylinder, colour: white,  form: small,       material: plastic, uses: [drink some water]}
+  bowl:        {group: kitchenware, size: [0.16, 0.16, 0.06], shape: cylinder, upright: true, colour: white,  form: hollow,      material: ceramic, uses: [eat a serving of cereal], shares_uses_with: [spoon]}
+  cup:         {group: kitchenware, size: [0.08, 0.08, 0.10], shape: cylinder, upright: true, colour: white,  form: small,       material: plastic, uses: [drink some water]}
   # Held out: never a target in training, only in Novel Objects.
-  mug:          {group: kitchenware, size: [0.12, 0.09, 0.10], shape: cylinder, colour: black,  form: round, material: ceramic, uses: [pour a hot coffee], heldout: true}
+  mug:          {group: kitchenware, size: [0.12, 0.09, 0.10], shape: cylinder, upright: true, colour: black,  form: round, material: ceramic, uses: [pour a hot coffee], heldout: true}
   orange:       {group: fruit,       size: [0.08, 0.08, 0.08], shape: sphere,   colour: orange, form: round, material: organic, uses: [squeeze some fresh juice], heldout: true}
   lid:          {group: kitchenware, size: [0.18, 0.18, 0.03], shape: cylinder, colour: grey,   form: flat,  material: metal,   uses: [cover a boiling pot], heldout: true}
   toy airplane: {group: toy,         size: [0.20, 0.20, 0.06], shape: box,      colour: white,  form: winged, material: plastic, uses: [pretend to fly to the moon], heldout: true}

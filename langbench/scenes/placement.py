@@ -21,7 +21,7 @@ from langbench.domain import ObjectRequest
 from langbench.scenes.furniture import SupportRegion
 from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House, ReceptaclePlacement
-from langbench.scenes.rest import RestPose, compose, rest_poses
+from langbench.scenes.rest import RestPose, RestPoses, compose, rest_poses
 from langbench.world import Catalogue
 
 POSITION_TRIES = 20  # tries per region to find a free spot for one object
@@ -217,8 +217,11 @@ def propose(
     free = {name: receptacle(name) for name in house.receptacles}
     names = sorted(free)
 
+    def poses_of(category: str) -> RestPoses:
+        return rest_poses(shapes.shape(category), catalogue.categories[category].upright)
+
     def pose(category: str) -> RestPose:
-        return rest_poses(shapes.shape(category)).draw(rng)
+        return poses_of(category).draw(rng)
 
     requested = [(r.category, r.receptacle) for r in requests for _ in range(r.count)]
     poses = [pose(category) for category, _ in requested]
@@ -256,7 +259,7 @@ def propose(
         proposals.append(Proposal(
             f"{category}_{numbering[category]}", category, option, region.name,
             (round(x, 4) + 0.0, round(y, 4) + 0.0, resting_height(region.z, rest.height)),
-            yaw, compose(yaw, rest.rotation), rest.half, rest.height, rest_poses(shapes.shape(category)).with_margin,
+            yaw, compose(yaw, rest.rotation), rest.half, rest.height, poses_of(category).with_margin,
         ))
     return proposals
 

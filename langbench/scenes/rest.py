@@ -6,6 +6,8 @@ lands on each. A pose is kept only when the object must tip by at least MIN_TIP_
 centre of mass leaves the support polygon: narrower faces are stable on paper but roll away in
 pybullet (a 16-sided cylinder on one of its sides is fine, a sphere's small facets are not).
 Placing an object exactly at one of these poses on a flat region is already its settled state.
+Open vessels (the catalogue's `upright` categories: cups, bowls, mugs, plates) keep only the upright
+pose, the shape's own up still pointing up, as a person would put them on a shelf.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from langbench.scenes.geometry import ObjectShape, quaternion_matrix
 
 MIN_TIP_DEGREES = 10.0  # pybullet rolls poses that tip by under 2.5 degrees at once, and (rarely) 8-degree ones within 0.5 s
 FOOT_TOLERANCE = 1e-6  # metres: hull vertices this close to the lowest one touch the support
+UPRIGHT_COSINE = math.cos(math.radians(1.0))  # a pose within a degree of the shape's own up is upright
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,14 +120,32 @@ def compute_rest_poses(vertices: Sequence[Sequence[float]]) -> RestPoses:
     return RestPoses(tuple(RestPose(p.rotation, p.height, p.half, p.probability / total, p.tip_degrees) for p in kept), with_margin)
 
 
-_CACHE: dict[str, RestPoses] = {}
+def up_cosine(pose: RestPose) -> float:
+    """How closely a pose keeps the shape's own up (+z) pointing up: 1 upright, -1 upside down."""
+    return float(quaternion_matrix(pose.rotation)[2, 2])
 
 
-def rest_poses(shape: ObjectShape) -> RestPoses:
-    """The rest poses of an object shape, computed once per distinct hull in a process (keyed by its digest)."""
-    poses = _CACHE.get(shape.digest)
+def upright_only(poses: RestPoses) -> RestPoses:
+    """Only the upright pose(s), probabilities renormalised; the pose nearest upright when none is within a degree."""
+    upright = [pose for pose in poses.poses if up_cosine(pose) >= UPRIGHT_COSINE] or [max(poses.poses, key=up_cosine)]
+    total = sum(pose.probability for pose in upright) or 1.0
+    kept = tuple(RestPose(p.rotation, p.height, p.half, p.probability / total, p.tip_degrees) for p in upright)
+    return RestPoses(kept, all(p.tip_degrees >= MIN_TIP_DEGREES for p in kept))
+
+
+_CACHE: dict[tuple[str, bool], RestPoses] = {}
+
+
+def rest_poses(shape: ObjectShape, upright: bool = False) -> RestPoses:
+    """The rest poses of an object shape (only the upright one with `upright`), computed once per distinct hull in a process."""
+    key = (shape.digest, upright)
+    poses = _CACHE.get(key)
     if poses is None:
-        poses = _CACHE[shape.digest] = compute_rest_poses(shape.hull_vertices)
+        if upright:
+            poses = upright_only(rest_poses(shape))
+        else:
+            poses = compute_rest_poses(shape.hull_vertices)
+        _CACHE[key] = poses
     return poses
 
 

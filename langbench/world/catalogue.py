@@ -39,6 +39,7 @@ class Category(BaseModel):
     uses: tuple[str, ...]
     shares_uses_with: tuple[str, ...] = ()  # categories that could serve the same situations (kept out of a context scene)
     heldout: bool = False
+    upright: bool = False  # an open vessel: it rests only upright (scenes/rest.py)
     display: str = ""
     article: str | None = Field(default=None, pattern="^(a|an)$")
     plural: str | None = None

@@ -100,3 +100,20 @@ def test_a_shape_without_a_pose_with_margin_keeps_its_likeliest_and_is_always_si
     steady = _on_table(houses[0], catalogue, physics, "book", 0.0)
     shaky = dataclasses.replace(_on_table(houses[0], catalogue, physics, "apple", -0.4), margin=False)
     assert needs_settling(houses[0], [steady, shaky]) == (SettleReason.NO_MARGIN_POSE, frozenset({1}))
+
+
+def test_open_vessels_rest_upright_and_other_objects_keep_every_stable_pose(houses: tuple[House, ...], catalogue: Catalogue,
+                                                                          physics: PhysicsWorld) -> None:
+    from langbench.scenes.geometry import quaternion_matrix
+
+    vessels = {name for name, category in catalogue.categories.items() if category.upright}
+    assert vessels == {"cup", "bowl", "mug", "plate"}
+    shapes = physics.shapes(catalogue)
+    cylinders = [name for name, c in catalogue.categories.items() if c.shape == "cylinder" and not c.upright]
+    assert any(len(rest_poses(shapes.shape(name)).poses) > 1 for name in cylinders)  # a can may still lie on its side
+    requests = [ObjectRequest(name, "black_table", 1) for name in sorted(vessels)]
+    ups = []
+    for seed in range(40):
+        proposals = propose(houses[seed % len(houses)], catalogue, requests, sorted(vessels), 20, np.random.default_rng(seed), shapes)
+        ups += [float(quaternion_matrix(p.orientation)[2, 2]) for p in proposals if p.category in vessels]
+    assert len(ups) > 100 and min(ups) > 0.9998  # the vessel's own up points up (a yaw only)
