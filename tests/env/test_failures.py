@@ -83,19 +83,32 @@ def elsewhere(episode: Episode, *avoid: str) -> str:
 
 def test_never_found_target(small_train: Path, tmp_path: Path) -> None:
     record = play(small_train, "move_named_source", lambda e: [], tmp_path)
-    peach = instance_record_object(record)
+    obj, start, _ = nouns(small_train, record)
     assert record.label is FailureLabel.NEVER_FOUND_TARGET and record.end is EndReason.STOP
-    assert record.explanation is not None and peach in record.explanation and "on the sofa" in record.explanation
+    assert record.explanation is not None and obj in record.explanation and f"on the {start}" in record.explanation
 
 
 def instance_record_object(record: TrajectoryRecord) -> str:
     return next(fact.fact.split()[1] for fact in record.goal_facts)
 
 
+def nouns(split: Path, record: TrajectoryRecord) -> tuple[str, str, str]:
+    """(goal object id, the noun of where it starts, the noun of the goal's target) of a single-object record."""
+    from langbench.env.dataset import EpisodeStore
+    from langbench.world import load_catalogue
+
+    catalogue = load_catalogue()
+    episode = next(e for e in EpisodeStore([split]) if e.episode_id == record.episode_id)
+    obj = instance_record_object(record)
+    start = next(o.receptacle for o in episode.objects if o.id == obj)
+    return obj, catalogue.receptacles[start].noun, catalogue.receptacles[goal_target(episode)[1]].noun
+
+
 def test_stopped_early(small_train: Path, tmp_path: Path) -> None:
     record = play(small_train, "move_named_source", lambda e: e.plan[:-1], tmp_path)
     assert record.label is FailureLabel.STOPPED_EARLY and record.steps_taken == len(record.steps) == record.reference_steps
-    assert record.explanation == f"The agent said STOP after {record.steps_taken} skills with \u2018peach_1 on the tv stand\u2019 still false."
+    obj, _, target = nouns(small_train, record)
+    assert record.explanation == f"The agent said STOP after {record.steps_taken} skills with \u2018{obj} on the {target}\u2019 still false."
 
 
 def test_budget(small_train: Path, tmp_path: Path) -> None:
@@ -138,7 +151,8 @@ def test_wrong_receptacle(small_train: Path, tmp_path: Path) -> None:
 
     record = play(small_train, "move_named_source", astray, tmp_path)
     assert record.label is FailureLabel.WRONG_RECEPTACLE
-    assert record.explanation is not None and "put peach_1 on the" in record.explanation and "it asks for the tv stand" in record.explanation
+    obj, _, target = nouns(small_train, record)
+    assert record.explanation is not None and f"put {obj} on the" in record.explanation and f"it asks for the {target}" in record.explanation
 
 
 def test_partial(small_train: Path, tmp_path: Path) -> None:
@@ -154,7 +168,10 @@ def test_disturbed(small_train: Path, tmp_path: Path) -> None:
 
     record = play(small_train, "move_named_source", undo, tmp_path, harder=True)
     assert record.label is FailureLabel.DISTURBED and record.goal_facts[0].end is False
-    assert record.explanation == "The goal part \u2018peach_1 on the tv stand\u2019 held after step 4 (place(tv_stand)) but not at the end."
+    obj, _, target = nouns(small_train, record)
+    place = next(i for i, step in enumerate(record.steps) if step.skill.startswith("place("))
+    assert record.explanation == (f"The goal part \u2018{obj} on the {target}\u2019 held after step {place + 1} "
+                                  f"({record.steps[place].skill}) but not at the end.")
 
 
 def test_a_harder_episode_without_stop_runs_out_of_budget(small_train: Path, tmp_path: Path) -> None:
