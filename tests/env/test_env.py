@@ -113,7 +113,8 @@ def test_feedback_describes_what_the_robot_sees(env_split: Path, env_episodes: l
     env = LanguageRearrangementEnv(env_split)
     catalogue = load_catalogue()
     first_nav = [next((parse_skill(skill)[1] for skill in e.plan if skill.startswith("nav(")), None) for e in env_episodes]
-    index = next(i for i, r in enumerate(first_nav) if r is not None and catalogue.receptacles[r].kind.value != "container")
+    index = next(i for i, r in enumerate(first_nav)  # the walk must not already end the episode (a go-to goal)
+                 if r is not None and catalogue.receptacles[r].kind.value != "container" and len(env_episodes[i].plan) > 1)
     episode, source = env_episodes[index], first_nav[index]
     assert source is not None
     env.reset(options={"episode_index": index})
