@@ -5,6 +5,13 @@ from __future__ import annotations
 import enum
 from pathlib import Path
 
+DISTRIBUTION = "langbench-rearrangement"  # the name on PyPI ("langbench" there is another project); import and command stay langbench
+
+
+def install_hint(extra: str) -> str:
+    """The pip command that installs one of the optional extras, for the messages that need it."""
+    return f"pip install '{DISTRIBUTION}[{extra}]'"
+
 
 class LangbenchError(Exception):
     """A user-facing failure: bad input, a corrupt file, an impossible request.

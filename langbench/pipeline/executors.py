@@ -15,7 +15,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from typing import TypeVar
 
-from langbench.errors import LangbenchError
+from langbench.errors import LangbenchError, install_hint
 
 Job = TypeVar("Job")
 Result = TypeVar("Result")
@@ -110,7 +110,7 @@ def run_ray(
     try:
         import ray
     except ImportError:
-        raise LangbenchError("--executor ray needs Ray: pip install 'langbench[ray]'") from None
+        raise LangbenchError(f"--executor ray needs Ray: {install_hint('ray')}") from None
     started_here = not ray.is_initialized()  # generate_split has already probed `address` (check_reachable)
     if started_here:
         options = {"address": address} if address else {"num_cpus": workers}

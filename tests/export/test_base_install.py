@@ -38,5 +38,5 @@ def test_export_without_the_extra_names_what_to_install(source_root: Path, tmp_p
             monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "pyarrow", None)
     result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(tmp_path / "out")], catch_exceptions=False)
-    assert result.exit_code == 2 and "export needs pip install 'langbench[export]' (pyarrow is missing)" in result.output
+    assert result.exit_code == 2 and "export needs pip install 'langbench-rearrangement[export]' (pyarrow is missing)" in result.output
     assert not (tmp_path / "out").exists()

@@ -2,7 +2,7 @@
 
 client (retries, fatal errors) -> prompt (what the model is told) -> frames (camera images in messages) -> parser (its answer as skills)
 -> protocols (plan / replan over one episode) -> log (trajectories, resume) -> run (a whole dataset).
-Needs the optional `openai` client: pip install 'langbench[llm]'.
+Needs the optional `openai` client: pip install 'langbench-rearrangement[llm]'.
 """
 
 from langbench.env.llm.client import ClientSettings

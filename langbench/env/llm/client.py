@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from langbench.errors import LangbenchError, ModelServerError
+from langbench.errors import LangbenchError, ModelServerError, install_hint
 
 DEFAULT_KEY_ENV = "OPENAI_API_KEY"
 
@@ -61,7 +61,7 @@ def _openai() -> Any:
     try:
         import openai
     except ImportError:
-        raise LangbenchError("--agent llm needs the openai client: pip install 'langbench[llm]'") from None
+        raise LangbenchError(f"--agent llm needs the openai client: {install_hint('llm')}") from None
     return openai
 
 
