@@ -12,7 +12,7 @@ from typing import Any
 import click
 
 from langbench import __version__
-from langbench.errors import LangbenchError
+from langbench.errors import LangbenchError, install_hint
 from langbench.pipeline.executors import ExecutorKind
 from langbench.pipeline.seeds import MAX_SEED
 
@@ -62,7 +62,7 @@ def cli() -> None:
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Worker processes (or Ray CPUs) [default: all cores].")
 @click.option("--shard-size", type=click.IntRange(min=1, max=10_000), default=500, show_default=True, help="Episodes per shard.")
 @click.option("--splits-file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="YAML split definitions [default: the packaged data/splits.yaml].")
-@click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help="Run shards in local processes or as Ray tasks (pip install 'langbench[ray]').")
+@click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help=f"Run shards in local processes or as Ray tasks ({install_hint('ray')}).")
 @click.option("--ray-address", default=None, help="Address of a running Ray cluster [default: start a local Ray instance].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None, help="Directory of real meshes (<category>.obj or .glb) that replace the primitive object shapes.")
 @user_errors
@@ -130,7 +130,8 @@ def validate(directory: Path, as_json: bool, physics: bool, replan: bool, meshes
             click.echo(f"{name:<35} checked {defect.checked:>6}  found {len(defect.episodes):>5}  (the release's own defect)")
             for example in defect.episodes:
                 click.echo(f"  {example}")
-        click.echo(f"{'OK' if report.ok else 'FAILED'}: {report.episodes} episodes checked")
+        for line in report.summary_lines():
+            click.echo(line)
     if not report.ok:
         raise SystemExit(1)
 
@@ -312,13 +313,13 @@ def export_pddl(directory: Path, out: Path, limit: int | None, no_verify: bool) 
 def export(directory: Path, output_format: str, out: Path, license_id: str, name: str | None, date_published: str | None) -> None:
     """Export a dataset as users load datasets: Parquet per split, a Hugging Face README.md card, croissant.json.
 
-    Needs pip install 'langbench[export]'. The result loads with datasets.load_dataset(OUT), validates with
+    Needs pip install 'langbench-rearrangement[export]'. The result loads with datasets.load_dataset(OUT), validates with
     langbench validate OUT, and plays with gymnasium.make(..., data=OUT/<split>).
     """
     try:
         from langbench.export.publish import export_dataset
     except ImportError as exc:
-        raise UserError(f"export needs pip install 'langbench[export]' ({exc.name} is missing)") from None
+        raise UserError(f"export needs {install_hint('export')} ({exc.name} is missing)") from None
     from tqdm import tqdm
 
     with tqdm(unit="ep", desc="export", disable=None, dynamic_ncols=True) as bar:

@@ -83,27 +83,31 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
         raise ShardError(f"physics: this split's meshes_digest does not match; re-settle it with {wanted}", directory / "manifest.json")
-    hygiene.begin_split(split, manifest)
+    hygiene.begin_split(split, manifest, train=split in train)
     check_manifest(directory, split, manifest, report)
     rederiver = Rederiver(directory, manifest, options.mesh_dir) if options.rederive else None
+    report.episodes_listed += manifest.episodes
+    complete = True  # every shard read whole: the checks over the whole split can run
     for shard_index, shard in enumerate(manifest.shards):
         again = sampled_slots(shard_index, shard.episodes, options.sample)
         path = directory / shard.file
         checksum = report.tally("checksum")
-        if not path.exists():
-            checksum.record(False, f"{split}/{shard.file}: missing")
-            continue
-        try:
-            size = regular_size(path)
-            digest = sha256_file(path) if size == shard.bytes else None  # a file of another size is not hashed at all
-        except (LangbenchError, OSError) as exc:
-            checksum.record(False, f"{split}/{shard.file}: {getattr(exc, 'message', None) or exc}")
-            continue
-        if digest is None:
-            checksum.record(False, f"{split}/{shard.file}: {size:,} bytes, the manifest says {shard.bytes:,}")
-            continue
-        if digest != shard.sha256:
-            checksum.record(False, f"{split}/{shard.file}: sha256 differs from the manifest")
+        problem = None if path.exists() else "missing"
+        if problem is None:
+            try:
+                size = regular_size(path)
+                digest = sha256_file(path) if size == shard.bytes else None  # a file of another size is not hashed at all
+            except (LangbenchError, OSError) as exc:
+                problem = getattr(exc, "message", None) or str(exc)
+            else:
+                if digest is None:
+                    problem = f"{size:,} bytes, the manifest says {shard.bytes:,}"
+                elif digest != shard.sha256:
+                    problem = "sha256 differs from the manifest"
+        if problem is not None:
+            checksum.record(False, f"{split}/{shard.file}: {problem}")
+            report.damage(f"{split}/{shard.file}")
+            complete = False
             continue
         checksum.record(True, shard.file)
         schema = report.tally("schema")
@@ -125,11 +129,15 @@ def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: V
                     hygiene.observe_eval(episode)
         except LangbenchError as exc:
             schema.record(False, str(exc))
+            report.damage(f"{split}/{shard.file}")
+            complete = False
+            report.episodes += count
+            continue  # its episode count follows from the damage: reported once, under schema
         report.episodes += count
         report.tally("episode_count").record(
             count == shard.episodes, f"{split}/{shard.file}: {count} episodes, manifest says {shard.episodes}"
         )
-    hygiene.end_split()
+    hygiene.end_split(complete)
 
 
 AGAINST_PREFIX = "against_"

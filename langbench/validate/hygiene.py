@@ -87,6 +87,7 @@ class TrainMemory:
         self.instructions: set[str] = set()
         self.houses: set[str] = set()
         self.seen = False
+        self.complete = True  # False once a damaged shard kept train episodes unread
 
     def record(self, name: str, episode: Episode, check: Callable[[], str | None]) -> None:
         try:
@@ -136,13 +137,14 @@ class SplitHygiene:
         self.train = TrainMemory(catalogue, report.tally)
         self.against = against  # the train split of another dataset root, when validating against one
         self._split = ""
+        self._train_split = False
         self._manifest: Manifest | None = None
         self._episodes: set[bytes] = set()
         self._sentences: Counter[tuple[str, str]] = Counter()
         self._families: Counter[str] = Counter()
 
-    def begin_split(self, split: str, manifest: Manifest) -> None:
-        self._split, self._manifest = split, manifest
+    def begin_split(self, split: str, manifest: Manifest, train: bool = False) -> None:
+        self._split, self._manifest, self._train_split = split, manifest, train
         self._episodes, self._sentences, self._families = set(), Counter(), Counter()
 
     def _observe(self, episode: Episode) -> None:
@@ -159,10 +161,21 @@ class SplitHygiene:
         self._sentences[(episode.family, episode.instruction)] += 1
         self._families[episode.family] += 1
 
-    def end_split(self) -> None:
-        """Per family: as many episodes as scheduled, and (spread policies) every sentence before any repeats."""
+    def end_split(self, complete: bool = True) -> None:
+        """Per family: as many episodes as scheduled, and (spread policies) every sentence before any repeats.
+
+        Both need every episode of the split: when a damaged shard kept some unread (`complete` False),
+        they are left out rather than failed, and a damaged train split leaves out what evaluation checks against it.
+        """
         mix = self._manifest.mix if self._manifest is not None else None
+        if not complete and self._train_split:
+            self.train.complete = False
         if mix is None:
+            return
+        if not complete:
+            self.report.leave_out(MIX, self._split)
+            if mix.instructions in SENTENCE_POLICIES and mix.sentences is not None:
+                self.report.leave_out(SPREAD, self._split)
             return
         for family in sorted(set(mix.scheduled) | set(self._families)):
             got, wanted = self._families[family], mix.scheduled.get(family, 0)
@@ -186,8 +199,12 @@ class SplitHygiene:
                           lambda: "the goal quantifies over all instances (forall)" if has_for_all(episode_goal(episode)) else None)
 
     def observe_eval(self, episode: Episode) -> None:
-        """An evaluation episode's house and instruction must both be unseen in train (and in the other root's train)."""
+        """An evaluation episode's house and instruction must be unseen in train (left out when train was damaged) and in the other root's train."""
         self._observe(episode)
-        self.train.evaluation(episode)
         if self.against is not None:
             self.against.evaluation(episode)
+        if not self.train.complete:
+            self.report.leave_out(HOUSES_UNSEEN, self._split)
+            self.report.leave_out(INSTRUCTIONS_UNSEEN, self._split)
+            return
+        self.train.evaluation(episode)
