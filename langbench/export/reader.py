@@ -1,8 +1,10 @@
 """Read an exported directory back as langbench splits: the card stands in for each split's manifest.
 
-validate and the env call these small hooks, so an export root (README.md card, <split>/*.parquet)
-or one of its split directories reads like a generated dataset. pyarrow is imported only when a
-Parquet file is actually read, so the base install needs nothing new.
+Every command that reads a dataset (validate, stats, evaluate, render, export-pddl) and the env call these
+small hooks, so an export root (README.md card, <split>/*.parquet) or one of its split directories reads
+like a generated dataset: `dataset_splits` finds the splits, `split_manifest` and `split_shards` say what
+each holds, `shard_listing` finds one file's entry, `read_episodes` reads either kind of file. pyarrow is
+imported only when a Parquet file is actually read, so the base install needs nothing new.
 """
 
 from __future__ import annotations
@@ -10,9 +12,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 
-from langbench.episodes import Episode, Manifest, read_shard
+from langbench.episodes import Episode, Manifest, ShardInfo, read_manifest, read_shard
 from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import episode_line
+from langbench.episodes.shards import check_episode_count, episode_line, listed_shards, shard_entry, verified_bytes
+from langbench.errors import ShardError
 from langbench.export.card import read_card
 from langbench.pipeline.splits import train_splits
 
@@ -43,13 +46,47 @@ def exported_manifest(directory: Path) -> Manifest | None:
     return metadata.splits[directory.name].manifest(directory.name, metadata.action_space)
 
 
-def read_episodes(path: Path) -> Iterator[Episode]:
-    """The episodes of a gzip JSONL shard or of an exported Parquet file, by the file's suffix."""
+def split_manifest(directory: Path) -> Manifest:
+    """The manifest of one split directory: the export card's record of it, else its manifest.json."""
+    return exported_manifest(directory) or read_manifest(directory)
+
+
+def split_shards(directory: Path, verify: bool = True) -> list[tuple[Path, ShardInfo | None]]:
+    """Each file of one split (JSONL shards or exported Parquet), paired with its entry to check it against (None when not verifying)."""
+    return listed_shards(directory, verify, exported_manifest(directory))
+
+
+def shard_listing(path: Path) -> ShardInfo:
+    """The entry of one shard or exported Parquet file in the record beside it (manifest.json or the export card)."""
+    manifest = exported_manifest(path.parent)
+    if manifest is None:
+        return shard_entry(path)
+    for shard in manifest.shards:
+        if shard.file == path.name:
+            return shard
+    raise ShardError("file is not listed in the export card beside it (--no-verify reads it anyway)", path)
+
+
+def read_episodes(path: Path, expected: ShardInfo | None = None) -> Iterator[Episode]:
+    """The episodes of a gzip JSONL shard or of an exported Parquet file, by the file's suffix.
+
+    With `expected` (its manifest or card entry) the bytes are checked first and the episode count at the end.
+    """
     if path.suffix != PARQUET_SUFFIX:
-        return read_shard(path)
+        return read_shard(path, expected)
+    return _parquet_episodes(path, expected)
+
+
+def _parquet_episodes(path: Path, expected: ShardInfo | None) -> Iterator[Episode]:
     from langbench.export.parquet import read_parquet
 
-    return read_parquet(path)
+    if expected is not None:
+        verified_bytes(path, expected)
+    count = 0
+    for count, episode in enumerate(read_parquet(path), start=1):
+        yield episode
+    if expected is not None:
+        check_episode_count(path, count, expected)
 
 
 def episode_lines(path: Path) -> Iterator[bytes]:

@@ -14,15 +14,13 @@ from pathlib import Path
 from unified_planning.io import PDDLWriter
 from unified_planning.model import Problem
 
-from langbench.episodes import Episode, read_shard
-from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import MANIFEST, listed_shards
+from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.files import output_directory
+from langbench.export.reader import dataset_splits, read_episodes, split_shards
 from langbench.logic import ground_quantifiers
 from langbench.pddl.model import GOAL_REACHED, DomainModel
-from langbench.pipeline.splits import train_splits
 from langbench.planning.task import GoalTooLarge, to_dnf
 from langbench.world import Catalogue
 
@@ -71,9 +69,9 @@ def problem_texts(problem: Problem) -> tuple[str | None, str]:
 
 
 def dataset_episodes(directory: Path, verify: bool = True) -> Iterator[Episode]:
-    """The episodes of one split directory, each shard checked against its manifest unless `verify` is False."""
-    for path, expected in listed_shards(directory, verify):
-        yield from read_shard(path, expected)
+    """The episodes of one split directory (or exported split), each file checked against its manifest unless `verify` is False."""
+    for path, expected in split_shards(directory, verify):
+        yield from read_episodes(path, expected)
 
 
 def _export_split(directory: Path, staging: Path, model: DomainModel, catalogue: Catalogue, limit: int | None,
@@ -99,14 +97,14 @@ def export_dataset(directory: Path, out: Path, catalogue: Catalogue, limit: int 
                    verify: bool = True) -> list[ExportedProblem]:
     """Write domain.pddl and every episode's problem (at most `limit` per split) into `out`.
 
-    A split directory exports into `out`; a dataset root into `out/<split>` for each split. Every
+    A split directory exports into `out`; a dataset root (or an export) into `out/<split>` for each split. Every
     file is built aside first and moved into place only when all of them were written
     (`files.output_directory`), so a failing export (bad shard, unwritable or full disk) leaves
     nothing; a rerun replaces the problems of the earlier export, stale ones included, and keeps
     any other file.
     """
-    splits = split_directories(directory, first=train_splits())
-    single = (directory / MANIFEST).is_file()
+    splits = dataset_splits(directory)
+    single = list(splits.values()) == [directory]  # DIRECTORY is itself one split
     model = DomainModel(catalogue)
     exported: list[ExportedProblem] = []
     with output_directory(out, "export-pddl") as staging:

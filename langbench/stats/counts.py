@@ -14,11 +14,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from langbench.episodes import ShardInfo, read_manifest
-from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import listed_shards
-from langbench.pipeline.splits import train_splits
-from langbench.stats.reader import EpisodeFacts, fast_facts, validated_facts
+from langbench.episodes import ShardInfo
+from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, read_episodes, split_manifest, split_shards
+from langbench.stats.reader import EpisodeFacts, episode_facts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
 from langbench.templates import load_library
 from langbench.world import Catalogue, load_catalogue
@@ -164,7 +162,7 @@ def _batches(facts: Iterable[EpisodeFacts]) -> Iterator[list[EpisodeFacts]]:
 
 def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue: Catalogue | None = None,
                   validated: bool = False, verify: bool = True) -> DatasetStats:
-    """Stream every shard of a split directory or of every split under a dataset root.
+    """Stream every shard of a split directory, of every split under a dataset root, or of an export (Parquet).
 
     `validated=True` parses each line into the pydantic Episode (slower; the benchmark's baseline).
     `verify` checks each shard's sha256 and episode count against the manifest first.
@@ -175,11 +173,12 @@ def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue
     receptacles = frozenset(catalogue.receptacles)
     counters: dict[str, SplitCounter] = {}
     library_types = {template.family: template.type for template in load_library()}
-    for split, path in split_directories(directory, first=train_splits()).items():
-        manifest = read_manifest(path)
+    for split, path in dataset_splits(directory).items():
+        manifest = split_manifest(path)
         family_types = {**library_types, **(manifest.mix.family_types if manifest.mix else {})}
         counter = counters[split] = SplitCounter(split, family_types=family_types)
-        for shard, expected in listed_shards(path, verify):
-            for batch in _batches(reader(shard, expected)):
+        for shard, expected in split_shards(path, verify):
+            facts = map(episode_facts, read_episodes(shard, expected)) if shard.suffix == PARQUET_SUFFIX else reader(shard, expected)
+            for batch in _batches(facts):
                 counter.add_batch(batch, tokenizer, receptacles)
     return DatasetStats(counters, catalogue, tokenizer)

@@ -18,7 +18,7 @@ from typing import Any
 
 import orjson
 
-from langbench.episodes import ShardInfo, read_shard
+from langbench.episodes import Episode, ShardInfo, read_shard
 from langbench.episodes.shards import shard_lines
 from langbench.errors import ShardError
 
@@ -119,8 +119,12 @@ def fast_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[Episod
             raise ShardError(f"missing or malformed field ({type(exc).__name__}: {exc})", f"{path}:{number}") from None
 
 
+def episode_facts(episode: Episode) -> EpisodeFacts:
+    """The facts of a parsed episode (an exported Parquet row, or the validated baseline)."""
+    return EpisodeFacts(episode.instruction, episode.family, len(episode.plan), [obj.receptacle for obj in episode.objects],
+                        list(episode.binding.values()), episode.goal_instances)
+
+
 def validated_facts(path: Path, expected: ShardInfo | None = None) -> Iterator[EpisodeFacts]:
     """The same facts through the pydantic Episode model: the baseline bench/stats.py measures against."""
-    for episode in read_shard(path, expected):
-        yield EpisodeFacts(episode.instruction, episode.family, len(episode.plan), [obj.receptacle for obj in episode.objects],
-                           list(episode.binding.values()), episode.goal_instances)
+    return map(episode_facts, read_shard(path, expected))

@@ -7,11 +7,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from langbench.episodes import Episode, read_manifest
+from langbench.episodes import Episode
 from langbench.episodes.shards import MANIFEST, sha256_file
 from langbench.errors import LangbenchError, ShardError
 from langbench.files import regular_size
-from langbench.export.reader import dataset_splits, exported_manifest, read_episodes
+from langbench.export.reader import dataset_splits, read_episodes, split_manifest
 from langbench.pipeline.directory import holds_shards
 from langbench.pipeline.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
@@ -78,7 +78,7 @@ def _check_episode(episode: Episode, catalogue: Catalogue, report: ValidationRep
 
 def _validate_split(split: str, directory: Path, catalogue: Catalogue, report: ValidationReport,
                     hygiene: SplitHygiene, options: ValidateOptions, recheck: "PoseRecheck | None", audit: ReleaseAudit) -> None:
-    manifest = exported_manifest(directory) or read_manifest(directory)
+    manifest = split_manifest(directory)
     train = train_splits()  # the packaged role: train splits' episodes are the train side of hygiene
     if recheck is not None and manifest.meshes_digest != recheck.meshes_digest:
         wanted = "the mesh directory it was generated with (--meshes)" if manifest.meshes_digest else "no --meshes"
