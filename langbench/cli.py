@@ -70,7 +70,10 @@ def generate(
     split: str, num_episodes: int | None, out: Path, seed: int, workers: int | None, shard_size: int,
     splits_file: Path | None, executor: str, ray_address: str | None, meshes: Path | None,
 ) -> None:
-    """Generate planner-validated, physics-settled episodes as gzip JSONL shards plus manifest.json.
+    """Generate planner-validated episodes as gzip JSONL shards plus manifest.json.
+
+    Objects are placed exactly at rest poses of their shapes, so scenes need no simulation; pybullet
+    settles a scene only where objects would touch and contact needs it.
 
     Rerunning the same command resumes: complete shards are kept, partial ones rebuilt.
     """
@@ -307,10 +310,13 @@ def export_pddl(directory: Path, out: Path, limit: int | None, no_verify: bool) 
 @click.option("--format", "output_format", type=click.Choice(["parquet"]), default="parquet", show_default=True, help="File format of the exported episodes.")
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory to write: empty, new, or an earlier export (only its files are replaced; .git and your files stay).")
 @click.option("--license", "license_id", default="mit", show_default=True, help="License declared in the card and croissant.json: mit, apache-2.0, cc-by-4.0, cc-by-sa-4.0, cc-by-nc-4.0, cc0-1.0.")
-@click.option("--name", default=None, help="Dataset name in the card and Croissant [default: the name of OUT].")
+@click.option("--name", default=None, help="Dataset name (pretty_name) in the card and Croissant [default: Language Rearrangement (langbench regeneration)].")
+@click.option("--citation", "citation_file", type=click.Path(path_type=Path, dir_okay=False, exists=True), default=None,
+              help="A BibTeX file cited in the card and croissant.json instead of the default: the LLaRP paper and langbench.")
 @click.option("--date", "date_published", default=None, help="Publication date YYYY-MM-DD for croissant.json [default: none, so the export depends on its input alone].")
 @user_errors
-def export(directory: Path, output_format: str, out: Path, license_id: str, name: str | None, date_published: str | None) -> None:
+def export(directory: Path, output_format: str, out: Path, license_id: str, name: str | None, citation_file: Path | None,
+           date_published: str | None) -> None:
     """Export a dataset as users load datasets: Parquet per split, a Hugging Face README.md card, croissant.json.
 
     Needs pip install 'langbench-rearrangement[export]'. The result loads with datasets.load_dataset(OUT), validates with
@@ -322,10 +328,14 @@ def export(directory: Path, output_format: str, out: Path, license_id: str, name
         raise UserError(f"export needs {install_hint('export')} ({exc.name} is missing)") from None
     from tqdm import tqdm
 
+    from langbench.stats import dataset_stats
+
+    citation = citation_file.read_text(encoding="utf-8") if citation_file else None
     with tqdm(unit="ep", desc="export", disable=None, dynamic_ncols=True) as bar:
-        result = export_dataset(directory, out, license_id, name, bar.update, date_published)
+        result = export_dataset(directory, out, license_id, name, bar.update, date_published, citation,
+                                lambda: dataset_stats(directory).to_json()["splits"])
     click.echo(f"{sum(result.episodes.values())} episodes of {len(result.episodes)} splits in {result.files} Parquet files "
-               f"({result.bytes:,} bytes) -> {out}, with README.md and croissant.json")
+               f"({result.bytes:,} bytes) -> {out}, with README.md, export_manifest.json and croissant.json")
 
 
 @cli.group()
@@ -388,15 +398,14 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @no_verify_option
 @user_errors
 def render(shard: Path, index: int, out: Path, view: str, at: str | None, size: int | None, meshes: Path | None, no_verify: bool) -> None:
-    """Draw one episode of a shard as a PNG: a top-down plan or the robot's egocentric view."""
+    """Draw one episode of a shard (or an exported Parquet file) as a PNG: a top-down plan or the robot's egocentric view."""
     from itertools import islice
 
-    from langbench.episodes import read_shard
-    from langbench.episodes.shards import shard_entry
+    from langbench.export.reader import read_episodes, shard_listing
     from langbench.scenes.render import View, render_episode
     from langbench.world import load_catalogue
 
-    episode = next(islice(read_shard(shard, None if no_verify else shard_entry(shard)), index, None), None)
+    episode = next(islice(read_episodes(shard, None if no_verify else shard_listing(shard)), index, None), None)
     if episode is None:
         raise UserError(f"{shard}: --index {index} is past the last episode")
     render_episode(episode, load_catalogue(), out, View(view), at, meshes, size)

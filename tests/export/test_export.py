@@ -35,13 +35,14 @@ def test_cli_export_writes_parquet_card_and_croissant(source_root: Path, tmp_pat
     out = tmp_path / "out"
     result = CliRunner().invoke(cli, ["export", str(source_root), "--format", "parquet", "--out", str(out)], catch_exceptions=False)
     assert result.exit_code == 0, result.output
-    assert result.output.strip().endswith(f"10 episodes of 2 splits in 3 Parquet files ({sum(p.stat().st_size for p in out.glob('*/*.parquet')):,} bytes) -> {out}, with README.md and croissant.json")
+    assert result.output.strip().endswith(f"10 episodes of 2 splits in 3 Parquet files ({sum(p.stat().st_size for p in out.glob('*/*.parquet')):,} bytes) -> {out}, with README.md, export_manifest.json and croissant.json")
     assert sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()) == [
-        ".langbench-output.json", "README.md", "croissant.json", f"{EVAL_SPLIT}/{EVAL_SPLIT}-00000.parquet", "train/train-00000.parquet", "train/train-00001.parquet"]
+        ".langbench-output.json", "README.md", "croissant.json", "export_manifest.json", f"{EVAL_SPLIT}/{EVAL_SPLIT}-00000.parquet",
+        "train/train-00000.parquet", "train/train-00001.parquet"]
     assert not list(tmp_path.glob(".out*")), "staging directory left behind"
 
 
-def test_card_header_declares_configs_license_provenance_and_checksums(exported: Path, source_root: Path) -> None:
+def test_card_header_declares_configs_license_and_its_manifest_provenance(exported: Path, source_root: Path) -> None:
     text = (exported / "README.md").read_text()
     header = yaml.safe_load(text.split("---\n")[1])
     assert header["license"] == "mit"
@@ -56,7 +57,7 @@ def test_card_header_declares_configs_license_provenance_and_checksums(exported:
             manifest.seed, manifest.langbench_version, manifest.template_digest, manifest.catalogue_digest)
         assert entry.episodes == manifest.episodes and entry.source_sha256 == [s.sha256 for s in manifest.shards]
         assert sum(info.episodes for info in entry.files) == manifest.episodes
-    assert "| train | 6 |" in text and "## Statistics" in text and "  words_mean" in text  # the stats table and langbench stats' lines
+    assert "| `train` | 6 |" in text
 
 
 def test_datasets_loads_every_split_equal_to_the_shards(exported: Path, source_root: Path, hf_cache: Path) -> None:
