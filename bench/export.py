@@ -35,6 +35,7 @@ from langbench.episodes import Episode, read_manifest, read_shard, write_manifes
 from langbench.export.publish import export_dataset  # noqa: E402
 from langbench.pipeline.generate import GenerateSettings, generate_split  # noqa: E402
 from langbench.pipeline.splits import load_splits  # noqa: E402
+from langbench.stats import dataset_stats  # noqa: E402
 
 SHARD = 500
 EVAL_EPISODES = 100
@@ -110,7 +111,7 @@ def main() -> None:
         for _ in range(args.repeats):  # alternated, best of each: the machine is shared, so noise is one-sided
             shutil.rmtree(work / "rewritten", ignore_errors=True)
             baselines.append(timed(lambda: rewrite_jsonl(source, work / "rewritten"))[0])
-            exports.append(timed(lambda: export_dataset(source, work / "exported"))[0])
+            exports.append(timed(lambda: export_dataset(source, work / "exported", statistics=lambda: dataset_stats(source).to_json()["splits"]))[0])
         baseline, export_seconds = min(baselines), min(exports)
         print(f"replicated dataset: {total:,} episodes in {len(splits)} splits, {jsonl_bytes / 1e6:.1f} MB of gzip JSONL")
         print(f"export {export_seconds:.2f} s against rewriting the JSONL shards (baseline) {baseline:.2f} s: "
