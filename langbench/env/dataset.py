@@ -19,10 +19,10 @@ from pydantic import ValidationError
 from langbench.domain import SceneSymbols, goal_objects, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
-from langbench.episodes.shards import check_episode_count, listed_shards, shard_lines, verified_bytes
+from langbench.episodes.shards import check_episode_count, shard_lines, verified_bytes
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import ShardError
-from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, episode_lines, exported_manifest
+from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, episode_lines, split_shards
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.world import Catalogue
 from langbench.world.layout import Neighbours, wall_neighbours
@@ -65,7 +65,7 @@ class EpisodeStore(Sequence[Episode]):
         self._lines: list[bytes] = []
         self._where: list[tuple[Path, int]] = []
         for directory in directories:
-            for path, expected in listed_shards(directory, verify, exported_manifest(directory)):
+            for path, expected in split_shards(directory, verify):
                 count = 0
                 if path.suffix == PARQUET_SUFFIX:
                     if expected is not None:
