@@ -101,7 +101,7 @@ def read_card(root: Path) -> ExportMetadata | None:
     block = header["langbench"]
     if not isinstance(block, dict) or block.get("export_format") != EXPORT_FORMAT:
         found = block.get("export_format") if isinstance(block, dict) else block
-        raise ShardError(f"langbench.export_format: {found!r}, this version reads {EXPORT_FORMAT}: export the dataset again", path)
+        raise ShardError(f"langbench.export_format: {found!r}, this version reads {EXPORT_FORMAT}: export the source dataset again, into a new --out", path)
     try:
         record = CardRecord.model_validate(block)
     except ValidationError as exc:

@@ -87,3 +87,11 @@ def test_an_edited_manifest_file_is_refused_in_one_line(exported: Path, tmp_path
     result = CliRunner().invoke(cli, ["validate", str(copy)])
     assert result.exit_code == 2 and f"{manifest}: sha256 differs from the card's manifest_sha256" in result.output
     assert len(result.output.strip().splitlines()) == 1
+
+
+def test_a_card_of_the_old_format_is_refused_with_what_to_do(exported: Path, tmp_path: Path) -> None:
+    copy = shutil.copytree(exported, tmp_path / "copy")
+    card = copy / "README.md"
+    card.write_text(card.read_text().replace("export_format: 2", "export_format: 1", 1))
+    result = CliRunner().invoke(cli, ["stats", str(copy)])
+    assert result.exit_code == 2 and "langbench.export_format: 1, this version reads 2: export the source dataset again" in result.output
