@@ -1,4 +1,4 @@
-"""Read an exported directory back as langbench splits: the card stands in for each split's manifest.
+"""Open any dataset a command reads, generated or exported: for an export the card's manifest stands in for manifest.json.
 
 Every command that reads a dataset (validate, stats, evaluate, render, export-pddl) and the env call these
 small hooks, so an export root (README.md card, <split>/*.parquet) or one of its split directories reads
