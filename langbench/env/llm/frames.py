@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env.llm.prompt import CAMERA_NOTE, FIND_IN_PICTURE
-from langbench.errors import LangbenchError
+from langbench.errors import LangbenchError, install_hint
 
 FRAME_SCHEME = "frame:"  # an image part in a stored conversation: frame:<digest>, the PNG is in the frames directory
 DROPPED = "(an earlier camera frame, no longer shown)"
@@ -53,7 +53,7 @@ def png(rgb: np.ndarray) -> bytes:
     try:
         from PIL import Image
     except ImportError:
-        raise LangbenchError("--observation image|both needs Pillow: pip install 'langbench[llm]'") from None
+        raise LangbenchError(f"--observation image|both needs Pillow: {install_hint('llm')}") from None
     buffer = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8), "RGB").save(buffer, format="PNG")
     return buffer.getvalue()
