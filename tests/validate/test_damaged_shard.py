@@ -47,8 +47,10 @@ def test_the_undamaged_root_passes_every_check(root: Path) -> None:
 
 def test_a_damaged_evaluation_shard_is_reported_once_and_its_split_mix_left_out(root: Path, tmp_path: Path) -> None:
     copy = shutil.copytree(root, tmp_path / "copy")
-    with (copy / EVAL / f"{EVAL}-00001.jsonl.gz").open("ab") as stream:
-        stream.write(b"damage")
+    victim = copy / EVAL / f"{EVAL}-00001.jsonl.gz"
+    data = bytearray(victim.read_bytes())
+    data[len(data) // 2] ^= 0xFF  # same size, other bytes
+    victim.write_bytes(bytes(data))
     code, report, text = validate(copy)
     assert code == 1 and not report["ok"]
     assert failures(report) == {"checksum": 1}, "only the damaged shard fails; nothing that follows from it"
