@@ -150,7 +150,7 @@ def remember_train(root: Path, memory: TrainMemory) -> int:
     for split, directory in dataset_splits(root).items():
         if split not in train:
             continue
-        manifest = exported_manifest(directory) or read_manifest(directory)
+        manifest = split_manifest(directory)
         for shard in manifest.shards:
             path = directory / shard.file
             if not path.exists() or sha256_file(path) != shard.sha256:
