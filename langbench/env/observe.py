@@ -20,6 +20,7 @@ from gymnasium import spaces
 
 from langbench.domain import START
 from langbench.env.actions import Action
+from langbench.env.spaces import LanguageText
 from langbench.env.state import Failure, SkillState
 from langbench.episodes.schema import INSTRUCTION_CHARSET, INSTRUCTION_MAX_LENGTH
 from langbench.world import Catalogue
@@ -54,7 +55,7 @@ _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight"
 
 
 def text_space() -> spaces.Text:
-    return spaces.Text(max_length=TEXT_LENGTH, min_length=0, charset="".join(sorted(CHARSET)))
+    return LanguageText(max_length=TEXT_LENGTH, min_length=0, charset="".join(sorted(CHARSET)))
 
 
 def listing(phrases: list[str]) -> str:
