@@ -181,7 +181,7 @@ def schema() -> None:
 
 
 @cli.command()
-@click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, llm (a language model, see --model), or module:Class built as Class(action_names, rng).")
+@click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, llm (a language model, see --model), learned (a trained run, see --checkpoint), or module:Class built as Class(action_names, rng).")
 @click.option("--data", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root with split subdirectories, or one split directory.")
 @click.option("--split", "splits", multiple=True, help="Evaluate only this split of the dataset root (repeatable) [default: all].")
 @click.option("--max-episodes", type=click.IntRange(min=1), default=None, help="Evaluate at most the first N episodes of each split.")
@@ -205,20 +205,23 @@ def schema() -> None:
 @click.option("--image-size", type=click.IntRange(min=16, max=1024), default=336, show_default=True, help="--agent llm: side of the frames sent, in pixels (--observation image|both).")
 @click.option("--step-timeout", type=click.FloatRange(min=0.0, min_open=True), default=60.0, show_default=True,
               help="Seconds a module:Class agent (run in its own process) may take for one reset() or act().")
+@click.option("--checkpoint", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent learned: the run directory `langbench train` wrote.")
+@click.option("--sample", is_flag=True, help="--agent learned: draw each skill from the policy instead of taking the most likely one (greedy, the default).")
 @no_verify_option
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
              model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
              log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, max_tokens: int | None,
-             observation: str, image_history: int, image_size: int, step_timeout: float, no_verify: bool, as_json: bool) -> None:
+             observation: str, image_history: int, image_size: int, step_timeout: float, checkpoint: Path | None, sample: bool,
+             no_verify: bool, as_json: bool) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
     context = click.get_current_context()
-    if agent != "llm":
-        given = [p.opts[0] for p in context.command.params if p.help and p.help.startswith("--agent llm:")
+    for owner in ("llm", "learned"):
+        given = [p.opts[0] for p in context.command.params if p.help and p.help.startswith(f"--agent {owner}:")
                  and context.get_parameter_source(p.name) is not click.core.ParameterSource.DEFAULT]
-        if given:
-            raise UserError(f"{given[0]} goes with --agent llm only")
+        if agent != owner and given:
+            raise UserError(f"{given[0]} goes with --agent {owner} only")
     if agent == "llm":
         from tqdm import tqdm
 
@@ -237,7 +240,7 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset
 
-        result = evaluate_dataset(data, agent_factory(agent, step_timeout), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
+        result = evaluate_dataset(data, learned_agent(checkpoint, sample) if agent == "learned" else agent_factory(agent, step_timeout), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
                                   agent_name=agent, verify=not no_verify, log_dir=log_dir)
     if as_json:
         emit_json(result.to_json())
@@ -284,6 +287,54 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
         emit_json(comparison.to_json())
     else:
         click.echo(comparison.table())
+
+
+def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
+    """The factory of `--agent learned`: a trained run, played in this process."""
+    if checkpoint is None:
+        raise UserError("--agent learned needs --checkpoint RUN (a directory `langbench train` wrote)")
+    from langbench.learn.agent import learned_agent_factory
+
+    return learned_agent_factory(checkpoint, greedy=not sample)
+
+
+@cli.command()
+@click.option("--algo", type=click.Choice(["bc", "dagger", "ppo"]), required=True,
+              help="bc: clone the stored optimal plans; dagger: the planner labels the states the learner reaches; ppo: masked PPO on the reward.")
+@click.option("--data", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root with a train split, or the train split directory.")
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Run directory to write; rerunning the same command resumes it.")
+@click.option("--seed", type=click.IntRange(min=0, max=2**31 - 1), default=0, show_default=True, help="Seed of the weights, the batch order and the rollouts.")
+@click.option("--episodes", type=click.IntRange(min=1), default=None, help="Train on the first N train episodes [default: all].")
+@click.option("--epochs", type=click.IntRange(min=1), default=None, help="bc: epochs [default: 10]; dagger: rounds, round 0 being bc [default: 4].")
+@click.option("--steps", type=click.IntRange(min=1), default=None, help="ppo: environment steps [default: 100,000]; dagger: labelled learner steps per round [default: 2,000].")
+@click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
+@click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
+@click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
+@json_option
+@user_errors
+def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
+          text_encoder: str, workers: int, as_json: bool) -> None:
+    """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`."""
+    from langbench.learn.train import Algo, TrainSettings, train as train_run
+
+    bars: dict[str, Any] = {}
+
+    def progress(phase: str, done: int, total: int) -> None:
+        from tqdm import tqdm
+
+        bar = bars.get(phase) or bars.setdefault(phase, tqdm(total=total, desc=phase, disable=None, dynamic_ncols=True, leave=False))
+        bar.update(done - bar.n)
+
+    try:
+        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers), progress)
+    finally:
+        for bar in bars.values():
+            bar.close()
+    last = result.metrics[-1] if result.metrics else {}
+    if as_json:
+        emit_json({"run": str(result.run), "resumed": result.resumed, "last": last})
+    else:
+        click.echo(f"{result.run}: {'resumed, ' if result.resumed else ''}" + ", ".join(f"{k} {v}" for k, v in last.items()))
 
 
 @cli.command("export-pddl")

@@ -1,0 +1,174 @@
+"""The stored optimal plans replayed through the environment: (what the agent perceives, expert skill) as arrays.
+
+Each step is recorded as the agent would perceive it at that point (its symbolic view, its memory, its
+action mask, the instruction and the feedback line) with the plan's skill as the label. The texts are
+kept as strings (indices into `Steps.texts`) so that the cache does not depend on a run's vocabulary.
+Every shard's steps are cached once on disk under its sha256 (`CACHE_FORMAT` and the package version in
+the name), written atomically, so a second run on the same data, any seed or episode count, reads
+arrays instead of replaying.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+import orjson
+
+from langbench import __version__
+from langbench.env.env import LanguageRearrangementEnv
+from langbench.env.wrappers import ObservationEncoder, Vocabulary
+from langbench.episodes import Episode
+from langbench.episodes.shards import listed_shards
+from langbench.errors import LangbenchError, ShardError
+from langbench.export.reader import exported_manifest, read_episodes
+from langbench.world import Catalogue, load_catalogue
+
+CACHE_FORMAT = 1
+VIEW_KEYS = ("location", "holding", "visible", "opened", "left", "right", "visited", "last_action")
+
+
+@dataclass
+class Steps:
+    """Observation/label pairs: per step the episode number, text indices, view arrays, action mask and label."""
+
+    episode: np.ndarray
+    instruction: np.ndarray
+    feedback: np.ndarray
+    view: dict[str, np.ndarray]
+    mask: np.ndarray
+    label: np.ndarray
+    texts: list[str]
+
+    def __len__(self) -> int:
+        return len(self.label)
+
+    def rows(self, keep: np.ndarray) -> "Steps":
+        return Steps(self.episode[keep], self.instruction[keep], self.feedback[keep], {k: v[keep] for k, v in self.view.items()},
+                     self.mask[keep], self.label[keep], self.texts)
+
+    @classmethod
+    def concat(cls, parts: Sequence["Steps"]) -> "Steps":
+        """One Steps of several, their text tables merged."""
+        table: dict[str, int] = {}
+        instructions, feedbacks = [], []
+        for part in parts:
+            remap = np.array([table.setdefault(text, len(table)) for text in part.texts], np.int32)
+            instructions.append(remap[part.instruction] if len(part) else part.instruction)
+            feedbacks.append(remap[part.feedback] if len(part) else part.feedback)
+        return cls(np.concatenate([p.episode for p in parts]), np.concatenate(instructions), np.concatenate(feedbacks),
+                   {k: np.concatenate([p.view[k] for p in parts]) for k in VIEW_KEYS}, np.concatenate([p.mask for p in parts]),
+                   np.concatenate([p.label for p in parts]), list(table))
+
+    def save(self, path: Path) -> None:
+        """Write atomically (a temporary file in the same directory, then rename)."""
+        buffer = io.BytesIO()
+        np.savez(buffer, episode=self.episode, instruction=self.instruction, feedback=self.feedback, mask=self.mask,
+                 label=self.label, texts=np.frombuffer(orjson.dumps(self.texts), np.uint8), **{f"view_{k}": v for k, v in self.view.items()})
+        temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        temporary.write_bytes(buffer.getvalue())
+        os.replace(temporary, path)
+
+    @classmethod
+    def load(cls, path: Path) -> "Steps":
+        with np.load(path) as data:
+            return cls(data["episode"], data["instruction"], data["feedback"], {k: data[f"view_{k}"] for k in VIEW_KEYS},
+                       data["mask"], data["label"], orjson.loads(data["texts"].tobytes()))
+
+
+class StepRecorder:
+    """Collects steps one at a time (replay, DAgger's learner rollouts) into Steps."""
+
+    def __init__(self) -> None:
+        self.table: dict[str, int] = {}
+        self.columns: dict[str, list[object]] = {key: [] for key in ("episode", "instruction", "feedback", "mask", "label", *VIEW_KEYS)}
+
+    def add(self, episode: int, observation: dict, view: dict, mask: np.ndarray, label: int) -> None:
+        columns = self.columns
+        columns["episode"].append(episode)
+        columns["instruction"].append(self.table.setdefault(observation["instruction"], len(self.table)))
+        columns["feedback"].append(self.table.setdefault(observation["feedback"], len(self.table)))
+        columns["mask"].append(mask)
+        columns["label"].append(label)
+        for key in VIEW_KEYS:
+            columns[key].append(view[key])
+
+    def steps(self, encoder: ObservationEncoder) -> Steps:
+        columns = self.columns
+        space = encoder.space
+        view = {key: np.array(columns[key], dtype=np.int16 if key in ("location", "holding", "left", "right", "last_action") else space[key].dtype)
+                for key in VIEW_KEYS}
+        if not columns["label"]:
+            view = {key: np.zeros((0, *space[key].shape), view[key].dtype) for key in VIEW_KEYS}
+        return Steps(np.array(columns["episode"], np.int32), np.array(columns["instruction"], np.int32), np.array(columns["feedback"], np.int32),
+                     view, np.array(columns["mask"], bool).reshape(-1, len(encoder.actions)), np.array(columns["label"], np.int16), list(self.table))
+
+
+def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogue) -> Steps:
+    """Each stored plan replayed step by step (the env privileged only here, to read the plan); episodes numbered from `first`."""
+    env = LanguageRearrangementEnv(episodes, privileged=True, catalogue=catalogue)
+    env.cache_size = 1
+    encoder = ObservationEncoder(catalogue, Vocabulary(()))
+    index = {name: i for i, name in enumerate(env.action_names)}
+    recorder = StepRecorder()
+    for number in range(len(episodes)):
+        observation, info = env.reset(options={"episode_index": number})
+        encoder.reset()
+        success = False
+        for skill in info["plan"]:
+            action = index[skill]
+            recorder.add(first + number, observation, encoder.view(observation), encoder.action_mask(observation), action)
+            observation, _, _, _, step = env.step(action)
+            encoder.record(action)
+            success = step["success"]
+        if not success:
+            raise ShardError("the stored plan does not reach the goal in the environment", info["episode_id"])
+    return recorder.steps(encoder)
+
+
+def _replay_shard(path: Path, first: int, target: Path) -> int:
+    """Worker: replay one shard into its cache file; returns the episodes replayed."""
+    episodes = list(read_episodes(path))
+    replay_episodes(episodes, first, load_catalogue()).save(target)
+    return len(episodes)
+
+
+def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int = 1,
+                   on_progress: Callable[[int, int], None] | None = None) -> Steps:
+    """The steps of the split's first `episodes` episodes (all when None), replaying only shards not cached yet."""
+    shards = listed_shards(split, True, exported_manifest(split))
+    available = sum(entry.episodes for _, entry in shards if entry is not None)
+    wanted = available if episodes is None else episodes
+    if wanted > available:
+        raise LangbenchError(f"--episodes {wanted}: the train split holds {available} episodes", split)
+    cache.mkdir(parents=True, exist_ok=True)
+    plan: list[tuple[Path, int, Path]] = []
+    first = 0
+    for path, entry in shards:
+        assert entry is not None
+        if first >= wanted:
+            break
+        plan.append((path, first, cache / f"v{__version__}-f{CACHE_FORMAT}-{entry.sha256[:24]}.npz"))
+        first += entry.episodes
+    missing = [item for item in plan if not item[2].exists()]
+    done = sum(min(wanted, f + e.episodes) - f for (p, f, t), (_, e) in zip(plan, shards) if t.exists())
+    if on_progress:
+        on_progress(done, wanted)
+    if missing:
+        pool = ProcessPoolExecutor(max(1, min(workers, len(missing))), mp_context=get_context("spawn")) if workers > 1 else None
+        try:
+            for count in (pool.map if pool else map)(_replay_shard, *zip(*missing)):
+                done += count
+                if on_progress:
+                    on_progress(min(done, wanted), wanted)
+        finally:
+            if pool:
+                pool.shutdown(cancel_futures=True)
+    steps = Steps.concat([Steps.load(target) for _, _, target in plan])
+    return steps.rows(steps.episode < wanted)

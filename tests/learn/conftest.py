@@ -1,0 +1,37 @@
+"""A 300-episode train split and a trained BC run, made once per session, for the learning tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from langbench.pipeline.generate import GenerateSettings, generate_split
+from langbench.pipeline.splits import load_splits
+
+pytest.importorskip("torch")  # the learn extra; `make install` installs it
+
+from langbench.learn.train import Algo, TrainSettings, train  # noqa: E402
+
+EPISODES = 300
+
+
+@pytest.fixture(scope="session")
+def learn_root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A dataset root with a 300-episode train split in three shards."""
+    root = tmp_path_factory.mktemp("learn_dataset")
+    generate_split(GenerateSettings(load_splits()["train"], episodes=EPISODES, seed=5, workers=1, shard_size=100), root / "train")
+    return root
+
+
+@pytest.fixture(scope="session")
+def replay_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("replay_cache")
+
+
+@pytest.fixture(scope="session")
+def bc_run(learn_root: Path, replay_cache: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """BC on all 300 episodes, 40 epochs (about 50,000 samples)."""
+    out = tmp_path_factory.mktemp("runs") / "bc"
+    train(TrainSettings(Algo.BC, learn_root, out, seed=0, epochs=40, cache=replay_cache))
+    return out

@@ -1,0 +1,70 @@
+"""DAgger's expert is the planner from the current state; DAgger aggregates; PPO trains from a BC run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from langbench.env import LanguageRearrangementEnv
+from langbench.env.evaluate import evaluate_dataset
+from langbench.episodes.symbolic import type_members
+from langbench.learn.agent import learned_agent_factory, load_policy
+from langbench.learn.expert import PlannerExpert
+from langbench.learn.train import Algo, TrainSettings, train
+from langbench.planning.solve import solve
+
+
+def test_the_expert_reaches_the_goal_in_the_planners_optimal_length_from_random_mid_episode_states(learn_root: Path) -> None:
+    env = LanguageRearrangementEnv(learn_root / "train", privileged=True)
+    expert = PlannerExpert(env)
+    rng = np.random.default_rng(4)
+    checked = detours = 0
+    for episode in range(40):
+        observation, info = env.reset(options={"episode_index": episode})
+        assert len(expert.plan() or ()) == len(info["plan"])  # from the start: as long as the stored optimal plan
+        wander = int(rng.integers(1, 6))
+        ended = False
+        for _ in range(wander):
+            _, _, terminated, truncated, _ = env.step(int(rng.integers(len(env.action_names) - 1)))  # anything but STOP
+            ended = terminated or truncated
+            if ended:
+                break
+        if ended:
+            continue
+        compiled, facts = env.planning_state()
+        optimal = solve(compiled.goal, facts, compiled.symbols, type_members(compiled.episode, env.catalogue))
+        steps = 0
+        while True:
+            skill = expert.next_skill()
+            assert skill is not None
+            _, _, terminated, _, step = env.step(env.action_names.index(skill))
+            steps += 1
+            assert not step["invalid"]
+            if terminated:
+                break
+        assert step["success"] and steps == len(optimal.skills), (episode, steps, optimal.skills)
+        checked += 1
+        detours += steps != len(info["plan"])
+    assert checked >= 20 and detours > 0  # some wandering changed what the optimal rest is
+
+
+def test_dagger_aggregates_the_states_the_learner_reaches(learn_root: Path, replay_cache: Path, tmp_path: Path) -> None:
+    out = tmp_path / "dagger"
+    result = train(TrainSettings(Algo.DAGGER, learn_root, out, seed=0, episodes=100, epochs=3, steps=300, cache=replay_cache))
+    rows = result.metrics
+    assert [row["round"] for row in rows] == ["0", "1", "2"]
+    assert int(rows[0]["labelled"]) == 0 and all(int(row["labelled"]) >= 300 for row in rows[1:])
+    assert int(rows[2]["samples"]) == int(rows[0]["samples"]) + int(rows[1]["labelled"]) + int(rows[2]["labelled"])
+    assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=20).splits["train"].episodes == 20
+
+
+def test_ppo_trains_from_a_bc_run_and_resumes(learn_root: Path, replay_cache: Path, bc_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "ppo"
+    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, init=bc_run, cache=replay_cache))
+    assert [int(row["timesteps"]) for row in first.metrics] == [1024]
+    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=2048, init=bc_run, cache=replay_cache))
+    assert second.resumed and [int(row["timesteps"]) for row in second.metrics] == [1024, 2048]
+    assert int(second.metrics[-1]["episodes"]) > 0
+    assert load_policy(out).run.config.init == str(bc_run.resolve())
+    assert load_policy(out).run.vocabulary == load_policy(bc_run).run.vocabulary
