@@ -2,13 +2,15 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 DEMO   := data/datasets/demo
-EXTRAS := test,ray,planners,llm,export
+EXTRAS := test,ray,planners,llm,export,learn
+TORCH  ?= 2.13.0
 
 .PHONY: demo test install clean
 
 $(BIN)/langbench: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet torch==$(TORCH)  # first, so that the learn extra never pulls a CUDA build
 	$(BIN)/pip install --quiet -e '.[$(EXTRAS)]'
 	touch $@
 

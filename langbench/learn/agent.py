@@ -60,12 +60,13 @@ def load_policy(path: Path, catalogue: Catalogue | None = None) -> LoadedPolicy:
 def choose(policy: MaskableMultiInputActorCriticPolicy, arrays: Mapping[str, Any], mask: np.ndarray, greedy: bool,
            rng: np.random.Generator) -> int:
     """The most likely unmasked skill, or one drawn from the masked distribution with `rng`."""
-    with torch.no_grad():
-        observation, _ = policy.obs_to_tensor(dict(arrays))
-        probs = policy.get_distribution(observation, action_masks=mask[None]).distribution.probs[0].numpy()
+    with torch.no_grad():  # the actor's logits straight from its layers: no distribution objects for one row
+        observation = {key: torch.as_tensor(np.asarray(value))[None] for key, value in arrays.items()}
+        logits = policy.action_net(policy.mlp_extractor.forward_actor(policy.extract_features(observation)))[0].numpy()
+    logits = np.where(mask, logits.astype(np.float64), -np.inf)
     if greedy:
-        return int(probs.argmax())
-    probs = probs.astype(np.float64)
+        return int(logits.argmax())
+    probs = np.exp(logits - logits.max())
     return int(rng.choice(len(probs), p=probs / probs.sum()))
 
 

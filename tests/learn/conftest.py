@@ -6,12 +6,9 @@ from pathlib import Path
 
 import pytest
 
+from langbench.learn.train import Algo, TrainSettings, train  # the learn extra, which `make install` installs
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
-
-pytest.importorskip("torch")  # the learn extra; `make install` installs it
-
-from langbench.learn.train import Algo, TrainSettings, train  # noqa: E402
 
 EPISODES = 300
 
