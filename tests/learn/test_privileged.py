@@ -11,7 +11,7 @@ from langbench.learn.agent import learned_agent_factory
 
 
 def test_a_privileged_field_added_and_an_unread_one_removed_give_the_same_action(learn_root: Path, bc_run: Path) -> None:
-    env = LanguageRearrangementEnv(learn_root / "train", privileged=True, rgb=True)
+    env = LanguageRearrangementEnv(learn_root / "train", privileged=True, rgb=True, rgb_size=128)
     plain, tampered = (learned_agent_factory(bc_run)(env.action_names, np.random.default_rng(0)) for _ in range(2))
     compared = changed = 0
     for episode in range(6):
