@@ -1,7 +1,7 @@
 """Learned baselines: the generalization table, the data-efficiency curve and the training costs, resumable.
 
     python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part curve|table|costs ...]
-        [--seeds 3] [--points 500,2000,10000,50000,150000] [--bc-epochs 10] [--ppo-steps 200000] [--eval-episodes 100]
+        [--seeds 3] [--points 500,2000,10000,50000,150000] [--bc-epochs 8] [--ppo-steps 200000] [--eval-episodes 100]
 
 ROOT holds the default splits (`langbench generate --split all --seed 0`); FRESH_ROOT/train is a fresh
 sample of the train distribution (`langbench generate --split train --num-episodes 100 --seed 1`),
@@ -226,7 +226,7 @@ def main() -> None:
     parser.add_argument("--part", action="append", choices=["curve", "table", "costs"], help="[default: all, curve first]")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--points", default="500,2000,10000,50000,150000")
-    parser.add_argument("--bc-epochs", type=int, default=10)
+    parser.add_argument("--bc-epochs", type=int, default=8)
     parser.add_argument("--ppo-steps", type=int, default=200_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--report-only", action="store_true", help="Rewrite learn.md and curve.png from the kept results only.")

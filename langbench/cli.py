@@ -305,7 +305,7 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Run directory to write; rerunning the same command resumes it.")
 @click.option("--seed", type=click.IntRange(min=0, max=2**31 - 1), default=0, show_default=True, help="Seed of the weights, the batch order and the rollouts.")
 @click.option("--episodes", type=click.IntRange(min=1), default=None, help="Train on the first N train episodes [default: all].")
-@click.option("--epochs", type=click.IntRange(min=1), default=None, help="bc: epochs [default: 10]; dagger: rounds, round 0 being bc [default: 4].")
+@click.option("--epochs", type=click.IntRange(min=1), default=None, help="bc: epochs [default: 8]; dagger: rounds, round 0 being bc [default: 4].")
 @click.option("--steps", type=click.IntRange(min=1), default=None, help="ppo: environment steps [default: 100,000]; dagger: labelled learner steps per round [default: 2,000].")
 @click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
 @click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")

@@ -45,7 +45,7 @@ class Algo(str, enum.Enum):
     PPO = "ppo"
 
 
-DEFAULT_EPOCHS = {Algo.BC: 10, Algo.DAGGER: 4, Algo.PPO: 0}  # BC epochs; DAgger rounds (round 0 is BC)
+DEFAULT_EPOCHS = {Algo.BC: 8, Algo.DAGGER: 4, Algo.PPO: 0}  # BC epochs; DAgger rounds (round 0 is BC)
 DEFAULT_STEPS = {Algo.BC: 0, Algo.DAGGER: 2_000, Algo.PPO: 100_000}  # DAgger: labelled learner steps per round; PPO: env steps
 DAGGER_PASSES = 2  # epochs over the aggregate per DAgger round
 
