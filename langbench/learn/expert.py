@@ -24,7 +24,7 @@ class PlannerExpert:
 
     def plan(self) -> tuple[str, ...] | None:
         """An optimal skill sequence from now to the goal; () when it holds, None when it is out of reach in 32 skills."""
-        compiled, facts = self.env.planning_state()
+        compiled, facts = self.env.compiled, self.env.facts()
         episode = compiled.episode
         if self._members is None or self._members[0] != episode.episode_id:
             self._members = (episode.episode_id, type_members(episode, self.env.catalogue))

@@ -32,7 +32,7 @@ def test_the_expert_reaches_the_goal_in_the_planners_optimal_length_from_random_
                 break
         if ended:
             continue
-        compiled, facts = env.planning_state()
+        compiled, facts = env.compiled, env.facts()
         optimal = solve(compiled.goal, facts, compiled.symbols, type_members(compiled.episode, env.catalogue))
         steps = 0
         while True:
