@@ -293,8 +293,10 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
     """The factory of `--agent learned`: a trained run, played in this process."""
     if checkpoint is None:
         raise UserError("--agent learned needs --checkpoint RUN (a directory `langbench train` wrote)")
-    from langbench.learn.agent import learned_agent_factory
-
+    try:
+        from langbench.learn.agent import learned_agent_factory
+    except ImportError as exc:
+        raise UserError(f"--agent learned needs {install_hint('learn')} ({exc.name} is missing)") from None
     return learned_agent_factory(checkpoint, greedy=not sample)
 
 
@@ -314,8 +316,14 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
           text_encoder: str, workers: int, as_json: bool) -> None:
-    """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`."""
-    from langbench.learn.train import Algo, TrainSettings, train as train_run
+    """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
+
+    Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers).
+    """
+    try:
+        from langbench.learn.train import Algo, TrainSettings, train as train_run
+    except ImportError as exc:
+        raise UserError(f"train needs {install_hint('learn')} ({exc.name} is missing)") from None
 
     bars: dict[str, Any] = {}
 
