@@ -119,6 +119,7 @@ def observer_lexicon(catalogue: Catalogue) -> set[str]:
                 lines.append(observer.describe(state, layout))
                 lines.extend(observer.failure(action, failure, state) for action in build_actions(catalogue)
                              if action.kind is not SkillKind.STOP for failure in Failure)
+    lines.extend(observer.one.values())  # "an apple": every category seen alone, whichever one the hand holds above
     return {word for line in lines for word in words(line)}
 
 
