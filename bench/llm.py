@@ -9,12 +9,15 @@ setup (catalogue, client, connection) is left out and only the per-episode cost 
    Two answer styles: the whole stored plan in one reply (plan protocol), and one skill per reply
    (replan protocol, the worst case: one request per skill).
 2. Simulated latency (the server sleeps before each reply): episodes/s at concurrency 1 and 16.
-The loopback server is the test suite's (tests/env/chat_server.py): a real socket and real HTTP.
+3. The reply cache (--cache): microseconds per request answered from the cache, and per request sent and
+   stored, against a plain request to the loopback server without a cache (the baseline).
+The loopback server is langbench.env.llm.loopback (also the tests'): a real socket and real HTTP.
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
 import tempfile
 import time
 from pathlib import Path
@@ -23,10 +26,12 @@ from typing import Any
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.dataset import EpisodeStore
 from langbench.env.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
+from langbench.env.llm.cache import CacheMode, ReplyCache
+from langbench.env.llm.client import ChatClient
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.world import load_catalogue
-from tests.env.chat_server import ChatServer, instruction_of
+from langbench.env.llm.loopback import ChatServer, instruction_of
 
 CATALOGUE = load_catalogue()
 
@@ -71,10 +76,37 @@ def harness(directory: Path, plans: dict[str, list[str]], protocol: Protocol, on
     return elapsed
 
 
+def cache_costs(requests: int) -> tuple[float, float, float]:
+    """Seconds per request: plain (no cache), sent and stored (a miss), answered from the cache (a hit)."""
+    conversations = [[{"role": "system", "content": "You control a robot. " * 60}, {"role": "user", "content": f"Instruction: task {i}"}]
+                     for i in range(requests)]
+
+    async def timed(client: ChatClient) -> float:
+        started = time.perf_counter()
+        for messages in conversations:
+            await client.chat(messages)
+        return (time.perf_counter() - started) / requests
+
+    async def measure(url: str, directory: Path) -> tuple[float, float, float]:
+        settings = ClientSettings(model="loopback", base_url=url, retry_delay=0.01)
+        plain_client = ChatClient(settings)
+        await plain_client.chat(conversations[0])  # warm: connection pool
+        plain = await timed(plain_client)
+        await plain_client.close()
+        cached_client = ChatClient(settings, ReplyCache(directory, CacheMode.READ_WRITE))
+        miss, hit = await timed(cached_client), await timed(cached_client)
+        await cached_client.close()
+        return plain, miss, hit
+
+    with ChatServer(lambda body: "nav(sofa)\nSTOP") as server, tempfile.TemporaryDirectory() as tmp:
+        return asyncio.run(measure(server.url, Path(tmp)))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=48)
     parser.add_argument("--latency", type=float, default=0.1, help="simulated model latency in seconds")
+    parser.add_argument("--requests", type=int, default=400, help="requests for the cache figures")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp) / "train"
@@ -98,6 +130,10 @@ def main() -> None:
         for concurrency in (1, 16):
             rate = single if concurrency == 1 else (args.episodes - 1) / marginal(directory, plans, Protocol.PLAN, False, concurrency, args.latency)
             print(f"  {f'concurrency {concurrency}':<50}{rate:>10.1f}{rate / single:>12.1f}")
+    plain, miss, hit = cache_costs(args.requests)
+    print(f"{f'reply cache, {args.requests} requests, zero model latency':<52}{'us/req':>10}{'x plain':>12}")
+    for label, seconds in (("plain request, no cache (baseline)", plain), ("cache miss: sent and stored", miss), ("cache hit", hit)):
+        print(f"  {label:<50}{1e6 * seconds:>10.0f}{seconds / plain:>12.3f}")
 
 
 if __name__ == "__main__":

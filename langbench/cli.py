@@ -12,6 +12,7 @@ from typing import Any
 import click
 
 from langbench import __version__
+from langbench.cli_llm import LLM_OPTIONS, config_of, evaluate_model, incomplete, llm_options, load_config
 from langbench.errors import LangbenchError, install_hint
 from langbench.pipeline.executors import ExecutorKind
 from langbench.pipeline.seeds import MAX_SEED
@@ -181,71 +182,49 @@ def schema() -> None:
 
 
 @cli.command()
+@click.option("--config", type=click.Path(path_type=Path, dir_okay=False), is_eager=True, expose_value=False, callback=load_config,
+              help="A TOML or YAML file of these options (a run's run.json is one); options on the command line win.")
 @click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, llm (a language model, see --model), learned (a trained run, see --checkpoint), or module:Class built as Class(action_names, rng).")
 @click.option("--data", type=click.Path(path_type=Path, file_okay=False), required=True, help="Dataset root with split subdirectories, or one split directory.")
 @click.option("--split", "splits", multiple=True, help="Evaluate only this split of the dataset root (repeatable) [default: all].")
 @click.option("--max-episodes", type=click.IntRange(min=1), default=None, help="Evaluate at most the first N episodes of each split.")
 @click.option("--harder", is_flag=True, help="The harder variant: an invalid skill ends the episode and success needs STOP.")
 @click.option("--seed", type=click.IntRange(min=0, max=2**32 - 1), default=None, help="Seed of the agent's random choices [default: 0], and sent with every request of --agent llm [default: none].")
-@click.option("--model", default=None, help="--agent llm: the model name the server knows, e.g. gpt-4o-mini or Qwen/Qwen2.5-7B-Instruct.")
-@click.option("--base-url", default=None, help="--agent llm: the OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 [default: $OPENAI_BASE_URL, else OpenAI].")
-@click.option("--api-key-env", default="OPENAI_API_KEY", show_default=True, help="--agent llm: environment variable holding the API key (a local server needs none).")
-@click.option("--protocol", type=click.Choice(["plan", "replan"]), default="replan", show_default=True, help="--agent llm: plan = one whole plan per episode (ZS-LLaMA); replan = new plans after feedback (ZS-ChatGPT).")
-@click.option("--temperature", type=click.FloatRange(min=0.0), default=0.0, show_default=True, help="--agent llm: sampling temperature.")
-@click.option("--concurrency", type=click.IntRange(min=1), default=8, show_default=True, help="--agent llm: episodes in flight at once; the results do not depend on it.")
 @click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Write run.json and one trajectory record per episode (trajectories.jsonl) here, for any agent; rerunning with the same directory resumes.")
-@click.option("--prompt", "prompt_file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="--agent llm: your own prompt template ($receptacles, $containers, $objects, $actions) [default: the built-in one].")
-@click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="--agent llm: tries per request on timeouts, connection errors, 429 and 5xx before the episode counts as failed.")
-@click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="--agent llm: seconds before the first retry; doubles each time, with jitter.")
-@click.option("--timeout", type=click.FloatRange(min=0.1), default=120.0, show_default=True, help="--agent llm: seconds to wait for one reply.")
-@click.option("--max-tokens", type=click.IntRange(min=1), default=None, help="--agent llm: the most tokens one reply may have [default: the server's].")
-@click.option("--observation", type=click.Choice(["text", "image", "both"]), default="text", show_default=True,
-              help="--agent llm: text = the feedback line; image = the robot's camera frame (base64 PNG image_url part) with every feedback message, the objects seen left out of the line, as for a vision-language model; both = line and frame.")
-@click.option("--image-history", type=click.IntRange(min=1), default=1, show_default=True, help="--agent llm: camera frames kept in the conversation (--observation image|both).")
-@click.option("--image-size", type=click.IntRange(min=16, max=1024), default=336, show_default=True, help="--agent llm: side of the frames sent, in pixels (--observation image|both).")
 @click.option("--step-timeout", type=click.FloatRange(min=0.0, min_open=True), default=60.0, show_default=True,
               help="Seconds a module:Class agent (run in its own process) may take for one reset() or act().")
 @click.option("--checkpoint", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent learned: the run directory `langbench train` wrote.")
 @click.option("--sample", is_flag=True, help="--agent learned: draw each skill from the policy instead of taking the most likely one (greedy, the default).")
+@llm_options
 @no_verify_option
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
-             model: str | None, base_url: str | None, api_key_env: str, protocol: str, temperature: float, concurrency: int,
-             log_dir: Path | None, prompt_file: Path | None, max_tries: int, retry_delay: float, timeout: float, max_tokens: int | None,
-             observation: str, image_history: int, image_size: int, step_timeout: float, checkpoint: Path | None, sample: bool,
-             no_verify: bool, as_json: bool) -> None:
-    """Run an agent on every episode and print success and efficiency per split, per aggregate and in total."""
+             log_dir: Path | None, step_timeout: float, checkpoint: Path | None, sample: bool, no_verify: bool, as_json: bool,
+             **llm: Any) -> None:
+    """Run an agent on every episode and print success and efficiency per split, per aggregate and in total.
+
+    --model through --price-output go with --agent llm only, --checkpoint and --sample with --agent learned.
+    With --agent llm, exits 3 (after the table) when some episode gave up or the token budget stopped the
+    run, 130 after Ctrl-C (the log resumes).
+    """
     context = click.get_current_context()
-    for owner in ("llm", "learned"):
-        given = [p.opts[0] for p in context.command.params if p.help and p.help.startswith(f"--agent {owner}:")
-                 and context.get_parameter_source(p.name) is not click.core.ParameterSource.DEFAULT]
+    for owner, names in (("llm", LLM_OPTIONS), ("learned", ("checkpoint", "sample"))):
+        given = [p.opts[0] for p in context.command.params if p.name in names
+                 and context.get_parameter_source(p.name) is not click.core.ParameterSource.DEFAULT]  # type: ignore[arg-type]
         if agent != owner and given:
             raise UserError(f"{given[0]} goes with --agent {owner} only")
-    if agent == "llm":
-        from tqdm import tqdm
-
-        from langbench.env.llm import ClientSettings, LLMRun, Observation, Prompt, Protocol, evaluate_llm
-
-        if not model:
-            raise UserError("--agent llm needs --model NAME")
-        settings = ClientSettings(model=model, base_url=base_url, api_key_env=api_key_env, temperature=temperature, seed=seed,
-                                  timeout=timeout, max_tries=max_tries, retry_delay=retry_delay,
-                                  max_tokens=max_tokens)
-        run = LLMRun(settings, Protocol(protocol), Prompt.load(prompt_file), harder, concurrency, max_episodes, not no_verify,
-                     Observation(observation), image_history, image_size)
-        with tqdm(unit="ep", desc=model, disable=None, dynamic_ncols=True) as bar:
-            result = evaluate_llm(data, run, splits, log_dir, on_episode=bar.update)
-    else:
+    if agent != "llm":
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset
 
         result = evaluate_dataset(data, learned_agent(checkpoint, sample) if agent == "learned" else agent_factory(agent, step_timeout), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
                                   agent_name=agent, verify=not no_verify, log_dir=log_dir)
-    if as_json:
-        emit_json(result.to_json())
     else:
-        click.echo(result.table())
+        result = evaluate_model(data, splits, max_episodes, harder, seed, not no_verify, config_of(context), log_dir=log_dir, **llm)
+    emit_json(result.to_json()) if as_json else click.echo(result.table())
+    if agent == "llm":
+        incomplete(result.run or {}, sum(r.gave_up for r in result.splits.values()), log_dir)
 
 
 @cli.command()

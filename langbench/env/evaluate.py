@@ -5,7 +5,9 @@ failure, so a failed episode scores 0); the Paraphrastic Robustness and Behavior
 aggregates are the unweighted means over the member splits present, and Total the mean over the
 nine evaluation datasets present, train and new_scenes excluded (paper, Tables 1 and 5); which split
 counts in which aggregate is data (data/splits.yaml, `aggregate:`). Standard
-errors are over episodes; an aggregate's is that of a mean of independent split means.
+errors are over episodes (each episode's mean over its repeats); with repeats (`--repeats K`, language-model
+runs) a split also reports the standard error over the K repeat means, as the paper's ± does. An
+aggregate's standard error is that of a mean of independent split means.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import math
 import numbers
 import zlib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -79,12 +81,17 @@ class EpisodeOutcome:
     label: FailureLabel | None = None  # why it failed (env/failures.py); None for a success
     disturbed: bool = False  # it ended with an object the goal does not name off its starting receptacle
     instances: int | None = None  # "all the X" episodes: how many X the goal covers (the episode's goal_instances)
+    repeat: int = 0  # which play of the episode this is (language-model runs with --repeats)
+    requests: int = 0  # replies the agent asked for, and how many of them came from the reply cache
+    cached: int = 0
 
     @classmethod
     def of(cls, record: TrajectoryRecord) -> EpisodeOutcome:
         """The score of one trajectory record (fresh or read back from a log)."""
+        requests = record.requests or []
         return cls(record.episode_id, record.success, record.steps_taken, record.format_errors, record.prompt_tokens,
-                   record.completion_tokens, record.gave_up, record.label, bool(record.disturbed), record.goal_instances)
+                   record.completion_tokens, record.gave_up, record.label, bool(record.disturbed), record.goal_instances,
+                   record.repeat, len(requests), sum(r.cached for r in requests))
 
     @property
     def efficiency(self) -> float:
@@ -100,12 +107,29 @@ class SplitResult:
         return len(self.outcomes)
 
     @property
+    def repeats(self) -> int:
+        return len({o.repeat for o in self.outcomes}) or 1
+
+    def _means(self, value: Callable[[EpisodeOutcome], float], by: Callable[[EpisodeOutcome], Any]) -> list[float]:
+        """The mean of `value` within each group of outcomes that `by` names (an episode, a repeat)."""
+        groups: dict[Any, list[float]] = {}
+        for o in self.outcomes:
+            groups.setdefault(by(o), []).append(value(o))
+        return [float(np.mean(values)) for values in groups.values()]
+
+    @property
     def success_rate(self) -> float:
         return float(np.mean([o.success for o in self.outcomes])) if self.outcomes else 0.0
 
     @property
     def success_se(self) -> float:
-        return standard_error([float(o.success) for o in self.outcomes])
+        """Over episodes: the standard error of the per-episode success rates (each averaged over its repeats)."""
+        return standard_error(self._means(lambda o: float(o.success), lambda o: o.episode_id))
+
+    @property
+    def success_se_repeats(self) -> float:
+        """Over repeats: the standard error of the K per-repeat success rates."""
+        return standard_error(self._means(lambda o: float(o.success), lambda o: o.repeat))
 
     @property
     def efficiency(self) -> float:
@@ -113,7 +137,11 @@ class SplitResult:
 
     @property
     def efficiency_se(self) -> float:
-        return standard_error([o.efficiency for o in self.outcomes])
+        return standard_error(self._means(lambda o: o.efficiency, lambda o: o.episode_id))
+
+    @property
+    def efficiency_se_repeats(self) -> float:
+        return standard_error(self._means(lambda o: o.efficiency, lambda o: o.repeat))
 
     def count(self, name: str) -> int:
         return sum(getattr(o, name) for o in self.outcomes)
@@ -145,7 +173,8 @@ class SplitResult:
         return dict(sorted(groups.items()))
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        """The split's figures; `episodes` counts every play (episodes x repeats)."""
+        data = {
             "success_rate": round(self.success_rate, 4), "success_rate_se": round(self.success_se, 4),
             "efficiency": round(self.efficiency, 4), "efficiency_se": round(self.efficiency_se, 4),
             "episodes": self.episodes, "format_errors": self.count("format_errors"),
@@ -156,12 +185,24 @@ class SplitResult:
             **({"by_instances": {str(count): {"success_rate": round(group.success_rate, 4), "success_rate_se": round(group.success_se, 4),
                                               "episodes": group.episodes} for count, group in groups.items()}} if (groups := self.by_instances()) else {}),
         }
+        if self.count("requests") or self.repeats > 1:  # a language-model run
+            data.update({"repeats": self.repeats, "success_rate_se_repeats": round(self.success_se_repeats, 4),
+                         "efficiency_se_repeats": round(self.efficiency_se_repeats, 4),
+                         "requests": self.count("requests"), "cached_replies": self.count("cached")})
+        return data
 
 
 @dataclass
 class Evaluation:
     splits: dict[str, SplitResult] = field(default_factory=dict)
     privileged: bool = False  # the agent was handed the stored plan, goal and subgoals
+    prices: tuple[float, float] | None = None  # per million prompt and completion tokens: each split gets a cost
+    run: dict[str, Any] | None = None  # what a language-model run reports besides the scores (cache, budget, requests)
+
+    def cost(self, result: SplitResult) -> float | None:
+        if self.prices is None:
+            return None
+        return (result.count("prompt_tokens") * self.prices[0] + result.count("completion_tokens") * self.prices[1]) / 1e6
 
     def members(self, name: str) -> tuple[str, ...]:
         return evaluation_splits() if name == TOTAL else aggregates()[name]
@@ -185,24 +226,38 @@ class Evaluation:
         }
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        splits = {name: result.to_json() for name, result in self.splits.items()}
+        for name, result in self.splits.items():
+            if (cost := self.cost(result)) is not None:
+                splits[name]["cost"] = round(cost, 6)
+        data = {
             "privileged": self.privileged,
-            "splits": {name: result.to_json() for name, result in self.splits.items()},
+            "splits": splits,
             "aggregate": {name: self.aggregate(name) for name in (*aggregates(), TOTAL)},
         }
+        if self.run is not None:
+            data["run"] = self.run
+        return data
 
     def table(self) -> str:
         """Train and New Scenes, then each aggregate over its splits, then Total, any other split and a legend."""
-        model = any(r.count("prompt_tokens") or r.count("format_errors") or r.gave_up for r in self.splits.values())
-        extra = f"{'format errors':>15}{'tokens':>11}{'gave up':>9}" if model else ""
+        model = any(r.count("prompt_tokens") or r.count("format_errors") or r.gave_up or r.count("requests") for r in self.splits.values())
+        repeated = any(r.repeats > 1 for r in self.splits.values())
+        extra = f"{'se rep':>7}" if repeated else ""
+        extra += f"{'format errors':>15}{'tokens':>11}{'cached':>8}{'gave up':>9}" if model else ""
+        extra += f"{'cost':>10}" if model and self.prices is not None else ""
         rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'efficiency':>12}{'se':>7}{'episodes':>10}{extra}"]
 
         def row(label: str, summary: dict[str, Any], episodes: str, result: SplitResult | None = None) -> None:
             line = (f"{label:<30}{100 * summary['success_rate']:>8.1f}%{100 * summary['success_rate_se']:>6.1f}"
                     f"{summary['efficiency']:>12.3f}{summary['efficiency_se']:>7.3f}{episodes:>10}")
+            if repeated:
+                line += f"{100 * result.success_se_repeats:>7.1f}" if result is not None else " " * 7
             if model and result is not None:
                 line += (f"{result.count('format_errors'):>15}{result.count('prompt_tokens') + result.count('completion_tokens'):>11}"
-                         f"{result.gave_up:>9}")
+                         f"{result.count('cached'):>8}{result.gave_up:>9}")
+                cost = self.cost(result)
+                line += f"{cost:>10.4f}" if cost is not None else ""
             rows.append(line)
 
         for name in separate_splits():
@@ -229,7 +284,13 @@ class Evaluation:
                         + ", ".join(f"{name} {count}" for name, count in disturbed.items()))
         if self.privileged:
             rows.append("privileged: the agent was handed the stored plan, goal and subgoals.")
-        return "\n".join([*rows, "", LEGEND, *self.failure_table()])
+        legend = [LEGEND]
+        if repeated:
+            legend.append("se rep: the standard error of the success rate over the repeats' means; episodes counts every repeat.")
+        if model:
+            legend.append("cached: replies read from the reply cache (--cache) rather than asked again"
+                          + ("; cost: at --price-input/--price-output per million tokens." if self.prices is not None else "."))
+        return "\n".join([*rows, "", *legend, *self.failure_table()])
 
     def failure_table(self) -> list[str]:
         """Per split, the share of its episodes that failed with each label (only labels some episode got)."""

@@ -6,7 +6,10 @@ a directory with the same settings resumes (finished episodes are read back, not
 different settings (agent, options, model, prompt text, variant, version) are refused, so one
 directory never mixes two runs, and so is another dataset: `run.json` keeps a digest per split, and a
 split evaluated before must have the same one (a split not evaluated before is added). What only
-describes the run (where the data or the server is, the episode limit) may change on resume.
+describes the run (where the data or the server is, the episode limit) may change on resume, and a
+directory in which no episode finished (a refused first request) locks nothing. A run that gives its
+command-line options (`evaluate --agent llm`) gets them at the top of run.json, in the form `evaluate
+--config` reads, with the settings above (and what the run spent) under `recorded`.
 """
 
 from __future__ import annotations
@@ -28,7 +31,9 @@ from langbench.export.reader import exported_manifest
 RUN_FILE = "run.json"
 TRAJECTORIES = "trajectories.jsonl"
 DATASET = "dataset"  # split -> digest of its shards
-RECORDED_ONLY = frozenset({"base_url", "prompt", "data", "max_episodes", DATASET})  # may change on resume
+RECORDED = "recorded"  # with options: the key of run.json that holds the settings, not an option
+SPENT = "spent"  # what the run sent, read from the cache and spent: recorded, never compared
+RECORDED_ONLY = frozenset({"base_url", "prompt", "data", "max_episodes", DATASET, SPENT})  # may change on resume
 
 Key = tuple[str, str, int]
 
@@ -43,39 +48,55 @@ def split_digest(directory: Path) -> str:
 class RunLog:
     """Finished episodes by (split, episode id, repeat), and an append-only stream for the new ones."""
 
-    def __init__(self, directory: Path, settings: dict[str, Any]) -> None:
+    def __init__(self, directory: Path, settings: dict[str, Any], options: dict[str, Any] | None = None) -> None:
         self.directory = directory
         try:
             directory.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise LangbenchError(f"cannot create the log directory ({exc.strerror})", directory) from None
-        self._check_settings(directory / RUN_FILE, settings)
         self.finished = {record.key: record for record in _read(directory / TRAJECTORIES, truncate=True)}
+        locks = any(record.gave_up is None for record in self.finished.values())  # no finished episode: nothing to keep
+        self.settings = self._check_settings(directory / RUN_FILE, settings) if locks else settings
+        self.options = options
+        self._write({})
         self._stream: IO[str] = (directory / TRAJECTORIES).open("a", encoding="utf-8")
 
     @staticmethod
-    def _check_settings(path: Path, settings: dict[str, Any]) -> None:
-        if path.exists():
-            recorded = read_settings(path.parent)
-            changed = sorted(key for key in settings.keys() | recorded.keys() if key not in RECORDED_ONLY and settings.get(key) != recorded.get(key))
-            if changed:
-                key = changed[0]
-                raise LangbenchError(f"this log directory holds a run with {key}={recorded.get(key)!r}, not {settings.get(key)!r}; "
-                                     "use another --log-dir to evaluate other settings", path.parent)
-            before, now = recorded.get(DATASET, {}), settings.get(DATASET, {})
-            other = next((split for split in now if split in before and before[split] != now[split]), None)
-            if other is not None:
-                raise LangbenchError(f"this log directory holds a run over another {other!r} split (its shards differ); "
-                                     "use another --log-dir", path.parent)
-            settings = {**recorded, **settings, DATASET: {**before, **now}}
-        _write_json(path, settings)
+    def _check_settings(path: Path, settings: dict[str, Any]) -> dict[str, Any]:
+        if not path.exists():
+            return settings
+        recorded = _settings_part(read_written(path.parent))
+        changed = sorted(key for key in settings.keys() | recorded.keys() if key not in RECORDED_ONLY and settings.get(key) != recorded.get(key))
+        if changed:
+            key = changed[0]
+            raise LangbenchError(f"this log directory holds a run with {key}={recorded.get(key)!r}, not {settings.get(key)!r}; "
+                                 "use another --log-dir to evaluate other settings", path.parent)
+        before, now = recorded.get(DATASET, {}), settings.get(DATASET, {})
+        other = next((split for split in now if split in before and before[split] != now[split]), None)
+        if other is not None:
+            raise LangbenchError(f"this log directory holds a run over another {other!r} split (its shards differ); "
+                                 "use another --log-dir", path.parent)
+        return {**recorded, **settings, DATASET: {**before, **now}}
+
+    def _write(self, totals: dict[str, Any]) -> None:
+        settings = {**self.settings, SPENT: dict(totals)} if totals else self.settings
+        _write_json(self.directory / RUN_FILE, settings if self.options is None else {**self.options, RECORDED: settings})
 
     def append(self, record: TrajectoryRecord) -> None:
         self._stream.write(record.line() + "\n")
         self._stream.flush()
 
-    def close(self) -> None:
+    def close(self, totals: dict[str, Any] | None = None) -> None:
+        """Close the stream; `totals` (what the run spent) go into run.json."""
         self._stream.close()
+        if totals:
+            self._write(totals)
+
+
+def _settings_part(written: dict[str, Any]) -> dict[str, Any]:
+    """The settings of a run.json, whether it has options at its top (under `recorded`) or not."""
+    recorded = written.get(RECORDED)
+    return recorded if isinstance(recorded, dict) else written
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
@@ -84,8 +105,8 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
     os.replace(temporary, path)
 
 
-def read_settings(directory: Path) -> dict[str, Any]:
-    """A run directory's run.json; one line naming the file when it is missing or not a run file."""
+def read_written(directory: Path) -> dict[str, Any]:
+    """A run directory's run.json as written; one line naming the file when it is missing or not a run file."""
     path = directory / RUN_FILE
     try:
         recorded = json.loads(path.read_text(encoding="utf-8"))
@@ -96,6 +117,13 @@ def read_settings(directory: Path) -> dict[str, Any]:
     if not isinstance(recorded, dict):
         raise LangbenchError("not a langbench run file; use another --log-dir", path)
     return recorded
+
+
+def read_settings(directory: Path) -> dict[str, Any]:
+    """A run's settings: the options at the top of run.json (if any), the recorded settings over them."""
+    written = read_written(directory)
+    options = {key: value for key, value in written.items() if key != RECORDED} if isinstance(written.get(RECORDED), dict) else {}
+    return {**options, **_settings_part(written)}
 
 
 def read_records(directory: Path) -> list[TrajectoryRecord]:

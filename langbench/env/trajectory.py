@@ -104,6 +104,9 @@ class RequestRecord(BaseModel):
     latency: float
     retries: int
     frames: list[str] | None = Field(default=None, description="digests of the camera frames this request sent")
+    cached: bool = Field(default=False, description="the reply came from the reply cache (--cache), not the server")
+    reasoning: str | None = Field(default=None, description="a reasoning model's reasoning_content, kept apart from the plan")
+    reply_characters: int | None = Field(default=None, description="the reply's full length when it was cut to its first 8,000 characters")
 
 
 class TrajectoryRecord(BaseModel):

@@ -1,6 +1,6 @@
 """`evaluate --agent llm` against a real chat server on 127.0.0.1, through the real openai client.
 
-The server (tests/env/chat_server.py) plays scripted replies keyed by the episode's instruction.
+The server (langbench.env.llm.loopback) plays scripted replies keyed by the episode's instruction.
 """
 
 from __future__ import annotations
@@ -26,10 +26,10 @@ from langbench.episodes import Episode
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
 from langbench.world import load_catalogue
-from tests.env.chat_server import Answer, ChatServer, error, instruction_of
+from langbench.env.llm.loopback import Answer, ChatServer, error, instruction_of
+from tests.env.llm_helpers import KEY, evaluate, report_of, stored_plans
 
 CATALOGUE = load_catalogue()
-KEY = "sk-test-4f1c9a77e2d0secret"
 
 
 def paper_syntax(skill: str) -> str:
@@ -39,22 +39,6 @@ def paper_syntax(skill: str) -> str:
     if kind in ("open", "close"):
         return f"{kind}_fridge()" if argument == "fridge" else f'{kind}_cabinet("{noun}")'
     return {"nav": f'navigate("{noun}")', "pick": f'pick("{noun}")', "place": f'place_on_recep("{noun}")'}[kind]
-
-
-def stored_plans(episodes: list[Episode]) -> dict[str, list[str]]:
-    plans = {episode.instruction: episode.plan for episode in episodes}
-    assert len(plans) == len(episodes), "the scripted server keys episodes by instruction"
-    return plans
-
-
-def evaluate(server: ChatServer, data: Path, *extra: str, env: dict[str, str] | None = None) -> Any:
-    args = ["evaluate", "--agent", "llm", "--model", "scripted", "--base-url", server.url, "--data", str(data), "--retry-delay", "0.01", *extra]
-    return CliRunner(env=env).invoke(cli, args)
-
-
-def report_of(result: Any) -> dict[str, Any]:
-    assert result.exit_code == 0, result.output
-    return json.loads(result.output)
 
 
 @pytest.mark.parametrize("protocol", ["plan", "replan"])
@@ -168,7 +152,9 @@ def test_the_log_holds_every_request_and_the_settings(env_root: Path, env_episod
         sent = server.bodies
     run = json.loads((tmp_path / "log" / "run.json").read_text())
     assert run["model"] == "scripted" and run["protocol"] == "replan" and run["seed"] == 3 and run["temperature"] == 0.0
-    assert run["base_url"].startswith(server.url) and len(run["prompt_digest"]) == 64 and "langbench_version" in run
+    recorded = run["recorded"]
+    assert run["base_url"].startswith(server.url) and len(recorded["prompt_digest"]) == 64 and "langbench_version" in recorded
+    assert recorded["spent"]["requests_sent"] == len(sent) and recorded["spent"]["cached_replies"] == 0
     lines = (tmp_path / "log" / "trajectories.jsonl").read_text().splitlines()
     records = [json.loads(line) for line in lines]
     assert sorted(r["episode_id"] for r in records) == sorted(e.episode_id for e in env_episodes[:4])
@@ -182,7 +168,7 @@ def test_the_log_holds_every_request_and_the_settings(env_root: Path, env_episod
         assert record["started"] <= record["finished"]
         for request in record["requests"]:
             body = next(bodies)
-            system = Prompt(run["prompt_template"]).messages(episode, load_catalogue())[0]
+            system = Prompt(recorded["prompt_template"]).messages(episode, load_catalogue())[0]
             assert body["messages"] == [system, *record["messages"][:request["sent"] - 1]] and body["seed"] == 3 and body["model"] == "scripted"
             assert request["prompt_tokens"] == 7 and request["completion_tokens"] == 3 and request["latency"] > 0
             assert request["finish_reason"] == "stop"
@@ -207,7 +193,9 @@ def test_500_and_429_are_retried_and_a_dead_episode_counts_as_failed(env_root: P
         return "\n".join(plans[instruction])
 
     with ChatServer(respond) as server:
-        report = report_of(evaluate(server, env_root, "--json", "--max-tries", "3", "--concurrency", "1", "--log-dir", str(tmp_path / "log")))
+        result = evaluate(server, env_root, "--json", "--max-tries", "3", "--concurrency", "1", "--log-dir", str(tmp_path / "log"))
+        report = report_of(result, exit_code=3)  # a play that gave up: the score is not the model's
+    assert result.stderr.strip() == result.stderr.strip().splitlines()[0] and "incomplete: 1 episodes gave up" in result.stderr
     train = report["splits"]["train"]
     assert train["success_rate"] == pytest.approx((len(env_episodes) - 1) / len(env_episodes)) and train["gave_up"] == 1
     assert seen[doomed] == 3 and all(seen[e.instruction] == 3 for e in env_episodes)
@@ -229,11 +217,23 @@ def test_max_tokens_reaches_the_server(env_root: Path, env_episodes: list[Episod
         assert server.bodies and all(body["max_tokens"] == 64 for body in server.bodies)
 
 
-def test_a_request_the_server_refuses_from_the_start_stops_the_run_in_one_line(env_root: Path) -> None:
-    with ChatServer(lambda body: error(400, "temperature is not supported with this model")) as server:
-        result = evaluate(server, env_root, "--max-tries", "2")
-    assert result.exit_code == 2 and "refused the first request (HTTP 400" in result.output
+def test_a_request_the_server_refuses_from_the_start_stops_the_run_in_one_line(env_root: Path, env_episodes: list[Episode], tmp_path: Path) -> None:
+    plans = stored_plans(env_episodes)
+
+    def respond(body: dict[str, Any]) -> Answer:  # a proxy that answers 400 for a wrong key, and refuses temperature 0.5
+        if body["temperature"] == 0.5:
+            return error(400, "Invalid API key in the Authorization header")
+        return "\n".join(plans[instruction_of(body)])
+
+    log = tmp_path / "log"
+    with ChatServer(respond) as server:
+        result = evaluate(server, env_root, "--max-tries", "2", "--temperature", "0.5", "--log-dir", str(log))
+        corrected = evaluate(server, env_root, "--json", "--max-episodes", "2", "--log-dir", str(log))
+    assert result.exit_code == 2 and "refused the first request with HTTP 400: Invalid API key in the Authorization header" in result.output
     assert len(result.output.strip().splitlines()) == 1 and "Traceback" not in result.output
+    # the refused run finished no episode, so its directory locks nothing: the corrected rerun goes on there
+    assert report_of(corrected)["splits"]["train"]["success_rate"] == 1.0
+    assert json.loads((log / "run.json").read_text())["recorded"]["temperature"] == 0.0
 
 
 def test_a_log_of_another_dataset_is_refused(env_root: Path, env_episodes: list[Episode], tmp_path: Path) -> None:

@@ -17,8 +17,8 @@ from PIL import Image
 
 from langbench.episodes import Episode
 from langbench.world import load_catalogue
-from tests.env.chat_server import Answer, ChatServer, instruction_of
-from tests.env.test_llm_evaluate import evaluate, report_of, stored_plans
+from langbench.env.llm.loopback import Answer, ChatServer, instruction_of
+from tests.env.llm_helpers import evaluate, report_of, stored_plans
 
 CATALOGUE = load_catalogue()
 NOUNS = re.compile(r"\b(" + "|".join(sorted({re.escape(w) for c in CATALOGUE.categories.values() for w in (c.noun, c.plural_noun)},

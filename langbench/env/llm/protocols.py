@@ -4,7 +4,8 @@
 `replan` (ZS-ChatGPT): a chat. After a failed skill, and when a plan runs out without success, the
 environment's feedback line goes back as a user message and the model answers with a new plan; an
 answer without a skill is a format error, fed back the same way. The budget counts executed skills;
-requests are bounded by it too, so a model that only ever answers prose still ends.
+requests are bounded by it too, so a model that only ever answers prose still ends. Repeat r of a run
+asks with seed `seed + r`, and its record says which repeat it is.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ class Protocol(enum.Enum):
 async def play_episode(
     env: LanguageRearrangementEnv, index: int, protocol: Protocol, client: ChatClient, prompt: Prompt, parser: SkillParser,
     seeing: Observation = Observation.TEXT, image_history: int = 1, frames: dict[str, bytes] | None = None,
+    repeat: int = 0, seed: int | None = None,
 ) -> TrajectoryRecord:
     """Play episode `index` of `env` and return its trajectory record.
 
@@ -37,11 +39,12 @@ async def play_episode(
     request i sent the system prompt and the first `requests[i].sent - 1` of them. With `seeing` image
     or both (`env` made with rgb=True), the instruction and every feedback message carry the current
     frame; the record names frames by digest (`requests[i].frames`, sent with request i) and `frames`,
-    when given, receives their PNGs by digest.
+    when given, receives their PNGs by digest. Requests carry `seed`; a BudgetExhausted from the client
+    goes through: the episode is not finished and has no record.
     """
     observation, info = env.reset(options={"episode_index": index})
     episode = env.episode
-    recorder = EpisodeRecorder(env)
+    recorder = EpisodeRecorder(env, repeat)
     action_index = {name: i for i, name in enumerate(env.action_names)}
     pictures: dict[str, bytes] = {} if frames is None else frames
 
@@ -62,7 +65,7 @@ async def play_episode(
     while not done and len(requests) < max_requests:
         sent, carried = outgoing(messages, pictures, image_history)
         try:
-            reply = await client.chat(sent)
+            reply = await client.chat(sent, seed)
         except GaveUp as exc:
             gave_up, retries = exc.reason, retries + exc.retries
             break
@@ -72,7 +75,8 @@ async def play_episode(
             sent=len(messages), reply=reply.text, skills=list(parsed.skills), unknown=list(parsed.unknown),
             format_error=parsed.format_error, finish_reason=reply.finish_reason, prompt_tokens=reply.prompt_tokens,
             completion_tokens=reply.completion_tokens, latency=round(reply.latency, 4), retries=reply.retries,
-            frames=carried if seeing.sends_frames else None,
+            frames=carried if seeing.sends_frames else None, cached=reply.cached, reasoning=reply.reasoning or None,
+            reply_characters=reply.truncated or None,
         ))
         messages = [*messages, {"role": "assistant", "content": reply.text}]
         follow = AFTER_FORMAT_ERROR if parsed.format_error else AFTER_PLAN
