@@ -182,7 +182,7 @@ def test_prices_give_the_cost_of_each_split(env_root: Path, env_episodes: list[E
         report = report_of(evaluate(server, env_root, "--json", "--price-input", "2.5", "--price-output", "10", "--max-episodes", "3"))
         lonely = evaluate(server, env_root, "--price-input", "2.5")
     train = report["splits"]["train"]
-    assert train["cost"] == pytest.approx((train["prompt_tokens"] * 2.5 + train["completion_tokens"] * 10) / 1e6)
+    assert train["cost"] == pytest.approx((train["prompt_tokens"] * 2.5 + train["completion_tokens"] * 10) / 1e6, abs=1e-6)  # reported to 6 decimals
     assert result.exit_code == 0 and f"{train['cost']:.4f}" in result.output and "cost: at --price-input" in result.output
     assert lonely.exit_code == 2 and "go together" in lonely.output
 
