@@ -181,6 +181,14 @@ def schema() -> None:
     emit_json(Episode.model_json_schema())
 
 
+def option_given(context: click.Context, param: click.Parameter) -> bool:
+    """Whether the user set this option: on the command line, or in a --config file at a value other than its default."""
+    source = context.get_parameter_source(param.name or "")
+    if source is click.core.ParameterSource.DEFAULT_MAP:
+        return context.params.get(param.name or "") != param.get_default(context)
+    return source is not click.core.ParameterSource.DEFAULT
+
+
 @cli.command()
 @click.option("--config", type=click.Path(path_type=Path, dir_okay=False), is_eager=True, expose_value=False, callback=load_config,
               help="A TOML or YAML file of these options (a run's run.json is one); options on the command line win.")
@@ -210,8 +218,7 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
     """
     context = click.get_current_context()
     for owner, names in (("llm", LLM_OPTIONS), ("learned", ("checkpoint", "sample"))):
-        given = [p.opts[0] for p in context.command.params if p.name in names
-                 and context.get_parameter_source(p.name) is not click.core.ParameterSource.DEFAULT]  # type: ignore[arg-type]
+        given = [p.opts[0] for p in context.command.params if p.name in names and option_given(context, p)]
         if agent != owner and given:
             raise UserError(f"{given[0]} goes with --agent {owner} only")
     if agent != "llm":
