@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from langbench.domain import HAND_EMPTY, SceneSymbols, accessible_objects, apply_skill, fact_text, robot_location
+from langbench.domain.disturbance import RESTING, disturbed_objects
 from langbench.domain.skills import STOP
 from langbench.env.dataset import CompiledEpisode
 from langbench.episodes.symbolic import episode_goal
@@ -32,7 +33,6 @@ from langbench.logic.evaluate import holds
 from langbench.logic.expr import atoms
 from langbench.planning.solve import MAX_STEPS
 
-PLACING = ("on_top", "inside")
 PRECONDITIONS = {  # env.state.Failure values in words
     "not_in_scene": "not in this house", "at_start": "the robot is at its start pose", "hand_full": "hand full",
     "not_here": "no such object here", "closed": "container closed", "hand_empty": "hand empty",
@@ -48,14 +48,6 @@ class Diagnosis:
     goal_facts: list[GoalFact]
     label: FailureLabel | None
     explanation: str | None
-
-
-def moved_objects(before: frozenset[Fact], after: frozenset[Fact]) -> set[str]:
-    """Objects whose place (on, in, or held) differs between two states."""
-    def places(facts: frozenset[Fact]) -> set[Fact]:
-        return {fact for fact in facts if fact[0] in PLACING or fact[0] == "holding"}
-
-    return {fact[1] for fact in places(before) ^ places(after)}
 
 
 def replay(initial: frozenset[Fact], symbols: SceneSymbols, skills: Sequence[str]) -> list[frozenset[Fact]]:
@@ -89,7 +81,7 @@ def _words(name: str) -> str:
 def describe(fact: Fact) -> str:
     """A fact in words: 'apple_1 on the sofa', 'the fridge open', 'holding bowl_2'."""
     name, *args = fact
-    if name in PLACING:
+    if name in RESTING:
         return f"{args[0]} {'on' if name == 'on_top' else 'in'} the {_words(args[1])}"
     if name in ("opened", "closed"):
         return f"the {_words(args[0])} {'open' if name == 'opened' else 'closed'}"
@@ -154,7 +146,7 @@ class _Episode:
         wanted, banned = set(), set()
         for part in self.branches[self.active]:
             for atom, positive in _literals(part):
-                if atom.predicate in PLACING and atom.args[0] == obj:
+                if atom.predicate in RESTING and atom.args[0] == obj:
                     (wanted if positive else banned).add(atom.args[1])
         return wanted, banned
 
@@ -205,7 +197,7 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
             asked = f"it asks for the {' or the '.join(map(_words, sorted(wanted)))}" if wanted else f"it must leave the {_words(receptacle)}"
             return FailureLabel.WRONG_RECEPTACLE, f"{d.step_text(i)} put {obj} on the {_words(receptacle)}, where the goal does not allow it ({asked})."
     for i in range(len(d.skills)):
-        stray = sorted(moved_objects(d.states[i], d.states[i + 1]) - goal_objects)
+        stray = disturbed_objects(d.states[i], d.states[i + 1], goal_objects)  # the harder variant's rule, step by step
         if stray:
             return FailureLabel.WRONG_OBJECT, f"{d.step_text(i)} moved {stray[0]}, which the goal does not name."
     parts = d.object_parts(d.active)
@@ -218,7 +210,7 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
         return FailureLabel.INVALID_SKILL, f"{len(invalid)} of {len(steps)} skills were invalid, most often {common} ({count} times)."
     targets = sorted({arg for p in parts for atom in atoms(p) for arg in atom.args if arg in d.objects})
     if targets and not any(set(targets) & set(accessible_objects(s, robot_location(s), d.symbols)) for s in d.states):
-        where = ", ".join(describe(f) for f in sorted(d.start) if f[0] in PLACING and f[1] in targets[:3])
+        where = ", ".join(describe(f) for f in sorted(d.start) if f[0] in RESTING and f[1] in targets[:3])
         return FailureLabel.NEVER_FOUND_TARGET, f"The agent never stood where a goal object could be seen ({where} at the start)."
     false = next((p for p in d.branches[d.active] if not holds(p, d.end)), d.goal)
     if end is EndReason.BUDGET:

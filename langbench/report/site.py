@@ -1,17 +1,15 @@
-"""`langbench report`: a static site over evaluation runs, written aside and renamed into place.
+"""`langbench report`: a static site over evaluation runs, built aside and moved into place.
 
 SITE/index.html holds the leaderboard, a chart per split, the failure shares and the filterable
 episode list; SITE/episodes/rK/<split>/<episode>.html one page per episode of run K; SITE/houses and
-SITE/charts the pictures; SITE/report.json lists every file the report wrote. An existing SITE is
-replaced only when it is empty or holds exactly the files a previous report listed there, so nothing
-the report did not write is ever deleted.
+SITE/charts the pictures; SITE/report.json lists every file the report wrote. SITE is written by
+`files.output_directory`, the rule every command with a directory output follows: a rerun replaces
+exactly the files an earlier report wrote, and a directory holding anything else is refused.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from html import escape
@@ -25,6 +23,7 @@ from langbench.env.llm.prompt import Prompt
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
 from langbench.export.reader import dataset_splits
+from langbench.files import earlier_output, output_directory
 from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
 from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, leaderboard, page
 from langbench.report.runs import Run, load_run
@@ -49,47 +48,13 @@ class Site:
 def write_report(run_dirs: Sequence[Path], out: Path, data: Path | None = None, on_episode: Callable[[], None] | None = None) -> Site:
     """Write the site for these runs to `out`; `data` overrides the dataset each run.json names."""
     runs = [load_run(directory) for directory in run_dirs]
-    _check_replaceable(out)
+    earlier_output(out, "report")  # refuse someone's directory before any work
     catalogue = load_catalogue()
     episodes = _episodes(runs, data)
-    temporary = out.parent / f".{out.name}.tmp-{os.getpid()}"
-    shutil.rmtree(temporary, ignore_errors=True)
-    try:
-        files = _build(temporary, runs, episodes, catalogue, on_episode)
-        (temporary / MANIFEST).write_text(json.dumps({"langbench_report": __version__, "files": sorted(files)}, indent=1) + "\n")
-        _swap(temporary, out)
-    except OSError as exc:
-        raise LangbenchError(f"cannot write the report ({exc.strerror})", out) from None
-    finally:
-        shutil.rmtree(temporary, ignore_errors=True)
+    with output_directory(out, "report") as staging:
+        files = _build(staging, runs, episodes, catalogue, on_episode)
+        (staging / MANIFEST).write_text(json.dumps({"langbench_report": __version__, "files": sorted(files)}, indent=1) + "\n")
     return Site(out, len(runs), sum(len(run.records) for run in runs), len(files) + 1)
-
-
-def _check_replaceable(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise LangbenchError("--out is a file, not a directory", out)
-    if not out.is_dir() or not any(out.iterdir()):
-        return
-    try:
-        listed = set(json.loads((out / MANIFEST).read_text())["files"]) | {MANIFEST}
-    except (OSError, ValueError, KeyError, TypeError):
-        raise LangbenchError("--out holds files a report did not write; give an empty or new directory", out) from None
-    present = {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file()}
-    if not present <= listed:
-        raise LangbenchError(f"--out holds {sorted(present - listed)[0]}, which the report did not write; "
-                             "move it away or give another directory", out)
-
-
-def _swap(temporary: Path, out: Path) -> None:
-    """Rename the new site into place; a previous report (checked to hold only its own files) goes away after."""
-    if out.is_dir():
-        old = out.parent / f".{out.name}.old-{os.getpid()}"
-        os.replace(out, old)
-        os.replace(temporary, out)
-        shutil.rmtree(old)
-    else:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        os.replace(temporary, out)
 
 
 def _episodes(runs: list[Run], data: Path | None) -> dict[tuple[str, str], Episode]:

@@ -14,7 +14,7 @@ from langbench.env.agents import OracleAgent
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.evaluate import run_split
 from langbench.env.explorer import ExplorerAgent
-from langbench.env.failures import moved_objects, replay
+from langbench.env.failures import replay
 from langbench.env.runlog import RunLog, read_records
 from langbench.env.trajectory import EndReason, FailureLabel, TrajectoryRecord
 from langbench.episodes import Episode
@@ -198,12 +198,6 @@ def test_a_success_gets_no_label(small_train: Path, conditional: Path, tmp_path:
         records = read_records(tmp_path / str(number))
         assert len(records) == len(env.episodes) and all(r.success and r.end is EndReason.SUCCESS for r in records)
         assert all(r.label is None and r.explanation is None for r in records) and result.failures() == {}
-
-
-def test_moved_objects_compares_places_only() -> None:
-    before = frozenset({("on_top", "apple_1", "sofa"), ("on_top", "cup_1", "sink"), ("robot_at", "sofa"), ("hand_empty",)})
-    after = frozenset({("holding", "apple_1"), ("on_top", "cup_1", "sink"), ("robot_at", "sink")})
-    assert moved_objects(before, after) == {"apple_1"} and moved_objects(before, before) == set()
 
 
 def test_replay_matches_the_env(small_train: Path) -> None:

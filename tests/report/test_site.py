@@ -83,7 +83,7 @@ def test_the_index_rows_and_pages_say_what_the_records_say(site: Path, runs: dic
     assert "Conversation" not in oracle_page
 
 
-def test_a_directory_the_report_did_not_write_is_refused_and_kept(site: Path, runs: dict[str, Path], tmp_path: Path) -> None:
+def test_a_directory_the_report_did_not_write_is_refused_and_a_users_file_is_kept(site: Path, runs: dict[str, Path], tmp_path: Path) -> None:
     foreign = tmp_path / "mine"
     foreign.mkdir()
     (foreign / "notes.txt").write_text("keep me")
@@ -94,10 +94,11 @@ def test_a_directory_the_report_did_not_write_is_refused_and_kept(site: Path, ru
     assert CliRunner().invoke(cli, ["report", str(runs["explorer"]), "--out", str(again)]).exit_code == 0  # a report replaces a report
     assert "explorer" in (again / "index.html").read_text() and not list(tmp_path.glob(".again*"))
     (again / "episodes" / "added.html").write_text("mine")
-    refused = CliRunner().invoke(cli, ["report", str(runs["oracle"]), "--out", str(again)])
-    assert refused.exit_code == 2 and "episodes/added.html" in refused.output and (again / "episodes" / "added.html").exists()
+    assert CliRunner().invoke(cli, ["report", str(runs["oracle"]), "--out", str(again)]).exit_code == 0
+    assert (again / "episodes" / "added.html").read_text() == "mine"  # a rerun replaces its own files only
     listed = json.loads((again / "report.json").read_text())["files"]
-    assert "index.html" in listed and all((again / name).is_file() for name in listed)
+    present = {p.relative_to(again).as_posix() for p in again.rglob("*") if p.is_file()}
+    assert "index.html" in listed and present == {*listed, "report.json", ".langbench-output.json", "episodes/added.html"}
 
 
 def test_a_run_directory_without_run_json_is_one_line(tmp_path: Path) -> None:
