@@ -34,6 +34,8 @@ _RESTING = re.compile(r"^ +(lying |sitting |that is |which is )?(on|in|inside|at
 _SWAP = re.compile(r"\b(swap|switch|trade|transpose|exchange|change places|reverse the spots)\b")
 _RELATIVE = re.compile(r"\b(left|right|next to|beside)( of)?( the)? *$")
 _SIDE = re.compile(r"\bto the (left|right) of the *$")
+_SUBJECT = re.compile(r"\b(i|you|we|they|it) +$")
+_VERB = re.compile(r" +(be|stay|remain|see|find|go|sit|rest|wait|keep|leave)\b")
 
 
 def mentions(text: str, phrases: dict[str, tuple[str, ...]]) -> list[tuple[int, int, str]]:
@@ -43,6 +45,11 @@ def mentions(text: str, phrases: dict[str, tuple[str, ...]]) -> list[tuple[int, 
         for name, options in phrases.items() for phrase in options for m in re.finditer(rf"\b{re.escape(phrase)}\b", text)
     }
     return sorted(found)
+
+
+def is_modal_can(text: str, start: int, end: int) -> bool:
+    """Whether the mention text[start:end] is the verb "can" ("every sponge you can find"), not the category."""
+    return text[start:end] == "can" and bool(_SUBJECT.search(text[:start]) or _VERB.match(text, end))
 
 
 def source_mentions(text: str, places: list[tuple[int, str]], objects: list[tuple[int, int, str]]) -> dict[int, str | None]:
@@ -97,7 +104,7 @@ class ExplorerAgent:
     def reset(self, observation: Observation, info: dict[str, Any]) -> None:
         self._clear()
         text = observation["instruction"].lower()
-        objects = mentions(text, self.category_phrases)
+        objects = [m for m in mentions(text, self.category_phrases) if not is_modal_can(text, m[0], m[1])]
         places = []
         for at, _, name in mentions(text, self.receptacle_phrases):
             side = _SIDE.search(text[:at])

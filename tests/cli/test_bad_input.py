@@ -28,6 +28,7 @@ from click.testing import CliRunner, Result
 from langbench.cli import cli
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file
+from tests.one_line import assert_one_line_error
 from tests.importers.release_format import BLACK_TABLE, SINK, ReleaseBuilder, move
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -35,16 +36,6 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def run(*args: str) -> Result:
     return CliRunner().invoke(cli, list(args), catch_exceptions=False)
-
-
-def assert_one_line_error(result: Result, *needles: str) -> str:
-    """Exit 2, a single line, no traceback, naming each needle."""
-    assert result.exit_code == 2, result.output
-    lines = result.output.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.output, result.output
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    return lines[0]
 
 
 @pytest.fixture()

@@ -30,17 +30,11 @@ from langbench.cli import cli
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import MAX_LINE_BYTES
 from tests.importers.release_format import BLACK_TABLE, SINK, ReleaseBuilder, move
+from tests.one_line import assert_one_line_error
 
 
 def run(*args: str) -> Result:
     return CliRunner().invoke(cli, list(args), catch_exceptions=False)
-
-
-def one_line(result: Result, code: int = 2) -> str:
-    assert result.exit_code == code, result.output
-    lines = result.output.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.output, result.output
-    return lines[0]
 
 
 def validate_failures(directory: Path) -> tuple[int, dict[str, Any]]:
@@ -97,16 +91,16 @@ def fifo_shard(split: Path) -> Iterator[FifoWatch]:
 def test_a_fifo_in_place_of_a_shard_is_refused_unopened(split: Path, fifo_shard: FifoWatch) -> None:
     code, failures = validate_failures(split)
     assert code == 1 and any("is a FIFO, not a regular file" in example for example in failures["checksum"])
-    assert "is a FIFO, not a regular file" in one_line(run("stats", str(split)))
-    assert "is a FIFO, not a regular file" in one_line(run("evaluate", "--agent", "random", "--data", str(split)))
-    assert "is a FIFO, not a regular file" in one_line(run("stats", str(split), "--no-verify"))
+    assert "is a FIFO, not a regular file" in assert_one_line_error(run("stats", str(split)))
+    assert "is a FIFO, not a regular file" in assert_one_line_error(run("evaluate", "--agent", "random", "--data", str(split)))
+    assert "is a FIFO, not a regular file" in assert_one_line_error(run("stats", str(split), "--no-verify"))
 
 
 def test_a_fifo_in_place_of_the_manifest_is_never_read(split: Path) -> None:
     watch = FifoWatch(split / "manifest.json")
     try:
-        assert "no manifest.json" in one_line(run("validate", str(split)))
-        assert "no manifest.json" in one_line(run("stats", str(split)))
+        assert "no manifest.json" in assert_one_line_error(run("validate", str(split)))
+        assert "no manifest.json" in assert_one_line_error(run("stats", str(split)))
     finally:
         assert not watch.release()
 
@@ -117,9 +111,9 @@ def test_a_shard_symlinked_to_dev_zero_is_refused(split: Path) -> None:
     shard.symlink_to("/dev/zero")
     code, failures = validate_failures(split)
     assert code == 1 and any("is a character device" in example for example in failures["checksum"])
-    assert "is a character device" in one_line(run("stats", str(split)))
-    assert "is a character device" in one_line(run("stats", str(split), "--no-verify"))
-    assert "is a character device" in one_line(run("evaluate", "--agent", "random", "--data", str(split)))
+    assert "is a character device" in assert_one_line_error(run("stats", str(split)))
+    assert "is a character device" in assert_one_line_error(run("stats", str(split), "--no-verify"))
+    assert "is a character device" in assert_one_line_error(run("evaluate", "--agent", "random", "--data", str(split)))
 
 
 def gigabyte_line_shard(directory: Path) -> Path:
@@ -137,8 +131,8 @@ def test_a_shard_holding_a_gigabyte_line_is_refused_at_the_line_limit(split: Pat
     shard = gigabyte_line_shard(split)
     code, failures = validate_failures(split)
     assert code == 1 and any(f"{shard}:1" in e and f"longer than {MAX_LINE_BYTES:,} bytes" in e for e in failures["schema"])
-    assert f"{shard.name}:1: a line longer than" in one_line(run("stats", str(split)))
-    assert f"{shard.name}:1: a line longer than" in one_line(run("evaluate", "--agent", "random", "--data", str(split)))
+    assert f"{shard.name}:1: a line longer than" in assert_one_line_error(run("stats", str(split)))
+    assert f"{shard.name}:1: a line longer than" in assert_one_line_error(run("evaluate", "--agent", "random", "--data", str(split)))
 
 
 def test_a_shard_larger_than_its_manifest_says_is_not_read_in_full(split: Path) -> None:
@@ -147,7 +141,7 @@ def test_a_shard_larger_than_its_manifest_says_is_not_read_in_full(split: Path) 
         handle.truncate(1 << 40)  # a sparse terabyte: costs no disk, would cost hours to hash
     code, failures = validate_failures(split)
     assert code == 1 and any("1,099,511,627,776 bytes, the manifest says" in e for e in failures["checksum"])
-    assert "larger than" in one_line(run("stats", str(split)))
+    assert "larger than" in assert_one_line_error(run("stats", str(split)))
 
 
 # --- 4. import-llarp ends on every pickle, without a traceback ------------------------------------------------
@@ -197,23 +191,23 @@ def deep_goal_release(path: Path, depth: int) -> Path:
 ])
 def test_a_hostile_release_file_is_one_line(tmp_path: Path, changes: dict[str, Any], says: str) -> None:
     path = release(tmp_path / "new_scenes.pickle", **changes)
-    line = one_line(run("import-llarp", str(path), "--out", str(tmp_path / "out")))
+    line = assert_one_line_error(run("import-llarp", str(path), "--out", str(tmp_path / "out")))
     assert says in line and "new_scenes.pickle" in line
     assert not (tmp_path / "out" / "new_scenes").exists()
 
 
 def test_a_goal_nested_5000_deep_is_one_line(tmp_path: Path) -> None:
     path = deep_goal_release(tmp_path / "new_scenes.pickle", 5000)
-    line = one_line(run("import-llarp", str(path), "--out", str(tmp_path / "out")))
+    line = assert_one_line_error(run("import-llarp", str(path), "--out", str(tmp_path / "out")))
     assert "nests deeper than 64 levels" in line and "new_scenes.pickle" in line
     shallow = deep_goal_release(tmp_path / "new_scenes.pickle", 2)  # the same construction, shallow, reaches the converter
-    assert "episode 0: goal names 'X'" in one_line(run("import-llarp", str(shallow), "--out", str(tmp_path / "out")))
+    assert "episode 0: goal names 'X'" in assert_one_line_error(run("import-llarp", str(shallow), "--out", str(tmp_path / "out")))
 
 
 def test_an_unknown_codec_in_a_pickle_is_one_line(tmp_path: Path) -> None:
     path = tmp_path / "new_scenes.pickle"
     path.write_bytes(b"\x80\x02c_codecs\nencode\nX\x03\x00\x00\x00abcX\x0b\x00\x00\x00no-such-enc\x86R.")
-    assert "not a readable pickle (LookupError: unknown encoding: no-such-enc)" in one_line(
+    assert "not a readable pickle (LookupError: unknown encoding: no-such-enc)" in assert_one_line_error(
         run("import-llarp", str(path), "--out", str(tmp_path / "out")))
 
 
@@ -222,14 +216,14 @@ def test_a_pickle_that_contains_itself_is_one_line(tmp_path: Path) -> None:
     loop.append(loop)
     path = tmp_path / "new_scenes.pickle"
     path.write_bytes(pickle.dumps({"all_eps": loop, "idx_to_name": {}, "all_transforms": []}))
-    assert "contains itself" in one_line(run("import-llarp", str(path), "--out", str(tmp_path / "out")))
+    assert "contains itself" in assert_one_line_error(run("import-llarp", str(path), "--out", str(tmp_path / "out")))
 
 
 @pytest.mark.parametrize("name", ["../../esc", "/abs/dir", "all", "a b"])
 def test_import_llarp_split_names_follow_the_split_name_rule(tmp_path: Path, name: str) -> None:
     path = release(tmp_path / "new_scenes.pickle")
     out = tmp_path / "deep" / "er" / "out"
-    line = one_line(run("import-llarp", str(path), "--out", str(out), "--split", name))
+    line = assert_one_line_error(run("import-llarp", str(path), "--out", str(out), "--split", name))
     assert "--split" in line and repr(name) in line
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new_scenes.pickle"]
 
@@ -264,13 +258,13 @@ def test_validate_and_evaluate_share_one_rule_for_instructions(split: Path, inst
     rewrite_instruction(split, instruction)
     code, failures = validate_failures(split)
     assert code == 1 and any(says in example for example in failures["instruction"])
-    assert says in one_line(run("evaluate", "--agent", "random", "--data", str(split)))
+    assert says in assert_one_line_error(run("evaluate", "--agent", "random", "--data", str(split)))
 
 
 def test_a_split_named_all_is_refused(tmp_path: Path) -> None:
     path = tmp_path / "splits.yaml"
     path.write_text("splits:\n  all:\n    datasets: [rephrasing]\n")
-    line = one_line(run("generate", "--split", "all", "--num-episodes", "1", "--splits-file", str(path), "--out", str(tmp_path / "o")))
+    line = assert_one_line_error(run("generate", "--split", "all", "--num-episodes", "1", "--splits-file", str(path), "--out", str(tmp_path / "o")))
     assert "'all' is reserved" in line and str(path) in line
     assert not (tmp_path / "o").exists()
 
@@ -280,7 +274,7 @@ def test_generate_without_its_settings_file_refuses_another_seed(tmp_path: Path)
     assert run("generate", "--split", "rephrasing", "--num-episodes", "1", "--out", str(out), "--workers", "1").exit_code == 0
     before = {p.name: p.read_bytes() for p in (out / "rephrasing").iterdir()}
     (out / "rephrasing" / ".langbench-run.json").unlink()
-    line = one_line(run("generate", "--split", "rephrasing", "--num-episodes", "1", "--out", str(out), "--seed", "9", "--workers", "1"))
+    line = assert_one_line_error(run("generate", "--split", "rephrasing", "--num-episodes", "1", "--out", str(out), "--seed", "9", "--workers", "1"))
     assert "holds shards but no .langbench-run.json" in line
     assert {p.name: p.read_bytes() for p in (out / "rephrasing").iterdir()} == {k: v for k, v in before.items() if k != ".langbench-run.json"}
 
@@ -300,7 +294,7 @@ def test_a_killed_worker_ends_in_one_line_and_the_run_resumes(tmp_path: Path, mo
     out = tmp_path / "o"
     command = ("generate", "--split", "rephrasing", "--num-episodes", "2", "--shard-size", "1", "--out", str(out), "--workers", "2")
     monkeypatch.setattr(generate, "make_shard", make_shard_killed_once)
-    line = one_line(run(*command))
+    line = assert_one_line_error(run(*command))
     assert "a worker process died" in line and "rerun the same command to resume" in line
     assert not (out / "rephrasing" / "manifest.json").exists()
     monkeypatch.undo()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,7 @@ import pytest
 
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.agents import ExplorerAgent, OracleAgent, RandomAgent, agent_factory
+from langbench.env.explorer import is_modal_can
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
 
@@ -85,3 +87,14 @@ def test_the_readme_agent_example_runs(env_split: Path, tmp_path: Path, monkeypa
     result = CliRunner().invoke(cli, ["evaluate", "--agent", "readme_agent:GoToSofa", "--data", str(env_split), "--json"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["splits"]["train"]["episodes"] == 10
+
+
+@pytest.mark.parametrize(("instruction", "verbs"), [
+    ("gather every sponge you can find on the sofa.", [True]),
+    ("i can see a mug on the sink, but the apple goes on the sofa.", [True]),
+    ("put the pear on the sofa. the can on the sink can stay where it is.", [False, True]),
+    ("bring a can and a mug to the sink.", [False]),
+])
+def test_the_explorer_reads_the_verb_can_apart_from_the_category(instruction: str, verbs: list[bool]) -> None:
+    cans = [m.start() for m in re.finditer(r"\bcan\b", instruction)]
+    assert [is_modal_can(instruction, at, at + 3) for at in cans] == verbs

@@ -12,19 +12,11 @@ from click.testing import CliRunner, Result
 from langbench.cli import cli
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.pipeline.splits import load_splits
+from tests.one_line import assert_one_line_error
 
 
 def run(*args: object) -> Result:
     return CliRunner().invoke(cli, [str(a) for a in args], catch_exceptions=False)
-
-
-def one_line_error(result: Result, *needles: str) -> str:
-    assert result.exit_code == 2, result.output
-    lines = result.output.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.output, result.output
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    return lines[0]
 
 
 @pytest.fixture(autouse=True)
@@ -40,15 +32,15 @@ def test_a_data_directory_without_a_train_split(tmp_path: Path) -> None:
     root = tmp_path / "eval_only"
     generate_split(GenerateSettings(load_splits()["new_scenes"], episodes=3, seed=0, workers=1, shard_size=3), root / "new_scenes")
     out = tmp_path / "run"
-    one_line_error(run("train", "--algo", "bc", "--data", root, "--out", out, "--workers", 1), "no train split", "new_scenes")
+    assert_one_line_error(run("train", "--algo", "bc", "--data", root, "--out", out, "--workers", 1), "no train split", "new_scenes")
     assert nothing_written(out)
 
 
 def test_a_text_encoder_that_is_not_reachable(learn_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "run"
-    one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--episodes", 20, "--workers", 1,
+    assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--episodes", 20, "--workers", 1,
                        "--text-encoder", "hf:nobody/no-such-encoder"), "hf:nobody/no-such-encoder", "nothing is downloaded")
-    one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--text-encoder", "bert"), "--text-encoder")
+    assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--text-encoder", "bert"), "--text-encoder")
     assert nothing_written(out)
 
 
@@ -65,24 +57,24 @@ def test_a_checkpoint_of_another_action_space_or_version(learn_root: Path, bc_ru
     other_space = _tampered(bc_run, tmp_path, "action_names", lambda names: [*names[:-1], "nav(attic)", names[-1]])
     other_version = _tampered(bc_run, tmp_path, "version", "0.0.1")
     for checkpoint, needle in ((other_space, "another action space"), (other_version, "langbench 0.0.1")):
-        one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", checkpoint, "--data", learn_root, "--max-episodes", 1), needle)
+        assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", checkpoint, "--data", learn_root, "--max-episodes", 1), needle)
         out = tmp_path / f"from_{checkpoint.name}"
-        one_line_error(run("train", "--algo", "ppo", "--data", learn_root, "--out", out, "--init", checkpoint, "--steps", 64), needle)
+        assert_one_line_error(run("train", "--algo", "ppo", "--data", learn_root, "--out", out, "--init", checkpoint, "--steps", 64), needle)
         assert nothing_written(out)
-    one_line_error(run("evaluate", "--agent", "learned", "--data", learn_root), "--checkpoint")
-    one_line_error(run("evaluate", "--agent", "random", "--checkpoint", bc_run, "--data", learn_root), "--agent learned")
+    assert_one_line_error(run("evaluate", "--agent", "learned", "--data", learn_root), "--checkpoint")
+    assert_one_line_error(run("evaluate", "--agent", "random", "--checkpoint", bc_run, "--data", learn_root), "--agent learned")
 
 
 def test_a_run_directory_asked_for_other_settings_or_an_unrelated_directory(learn_root: Path, bc_run: Path, tmp_path: Path) -> None:
     copy = tmp_path / "copy"
     shutil.copytree(bc_run, copy)
     before = (copy / "checkpoint.pt").read_bytes()
-    one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", copy, "--seed", 9, "--epochs", 41, "--workers", 1), "another seed")
+    assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", copy, "--seed", 9, "--epochs", 41, "--workers", 1), "another seed")
     assert (copy / "checkpoint.pt").read_bytes() == before
     unrelated = tmp_path / "notes"
     unrelated.mkdir()
     (unrelated / "todo.txt").write_text("keep me")
-    one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", unrelated, "--workers", 1), "not a run directory")
+    assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", unrelated, "--workers", 1), "not a run directory")
     assert (unrelated / "todo.txt").read_text() == "keep me"
 
 
