@@ -15,6 +15,7 @@ from langbench.templates import load_template_file
 
 SOURCE = (templates_dir() / "train_two.yaml").read_text().splitlines()
 FIELD_NAME = re.compile(r"^(YAML|templates(\.[^\s:]+)*): \S")
+YAML_LINE_BREAK = re.compile("\r\n|[\n\r\x85\u2028\u2029]")  # YAML 1.1 counts a lone CR, NEL, LS and PS as line breaks too
 
 noise = st.one_of(
     st.text(max_size=40),
@@ -48,16 +49,17 @@ def broken(draw: st.DrawFn) -> list[str]:
 def test_malformed_file_gives_one_line_with_file_line_and_field(lines: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "broken.yaml"
-        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        text = "\n".join(lines) + "\n"
+        path.write_text(text, encoding="utf-8", newline="")
         try:
             load_template_file(path)
         except TemplateError as error:
-            text = str(error)
-            assert "\n" not in text
-            match = re.match(rf"^{re.escape(str(path))}:(\d+): (.*)$", text)
-            assert match, text
-            assert 1 <= int(match.group(1)) <= len(lines) + 1
-            assert FIELD_NAME.match(match.group(2)), text
+            message = str(error)
+            assert "\n" not in message
+            match = re.match(rf"^{re.escape(str(path))}:(\d+): (.*)$", message)
+            assert match, message
+            assert 1 <= int(match.group(1)) <= len(YAML_LINE_BREAK.split(text))  # lines as the YAML parser counts them
+            assert FIELD_NAME.match(match.group(2)), message
 
 
 def test_error_line_points_at_the_broken_phrasing(tmp_path: Path) -> None:
