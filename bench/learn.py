@@ -1,7 +1,8 @@
 """Learned baselines: the generalization table, the data-efficiency curve and the training costs, resumable.
 
     python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part curve|table|costs ...]
-        [--seeds 3] [--points 500,2000,10000,50000,150000] [--bc-epochs 8] [--ppo-steps 200000] [--eval-episodes 100]
+        [--seeds 3] [--points 500,2000,10000,50000,150000] [--bc-epochs 8] [--bc-min-samples 300000] [--ppo-steps 200000]
+        [--eval-episodes 100]
 
 ROOT holds the default splits (`langbench generate --split all --seed 0`); FRESH_ROOT/train is a fresh
 sample of the train distribution (`langbench generate --split train --num-episodes 100 --seed 1`),
@@ -14,7 +15,9 @@ marked) and OUT/curve.png from every result kept so far.
   --eval-episodes episodes plus the fresh sample; success and the standard error over seeds, beside the
   paper's LSTM-Flan and LLaRP-Scratch rows (its appendix, Table 5).
 - curve: BC and PPO (sb3-contrib MaskablePPO, invalid skills masked, --ppo-steps env steps) at each point of
-  --points train episodes, one seed a point (Figure 4c of the paper).
+  --points train episodes, one seed a point (Figure 4c of the paper). BC trains --bc-epochs epochs, or as
+  many as it takes to see --bc-min-samples samples on a small point (500 episodes are about 2,000 steps:
+  8 epochs would be 16,000 gradient samples, far from fitted).
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
   env steps/s, with each run's wall time and peak memory.
 """
@@ -159,9 +162,10 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
     lines.append(f"| BC, 150,000 episodes ({len(table)}/{seeds} seeds) | " + " | ".join(_cell([r["success"][c] for r in table if c in r["success"]]) for c in COLUMNS) + " |")
     for name, row in PAPER.items():
         lines.append(f"| {name} (paper) | " + " | ".join(str(row.get(c, "-")) for c in COLUMNS) + " |")
-    lines += ["", "## Data efficiency (one seed a point)", "", "PPO is sb3-contrib's MaskablePPO: invalid skills are masked (TokenObservation.action_masks).", "", "| train episodes | BC Total | BC Train (unseen) | PPO Total | PPO Train (unseen) |", "|---|---|---|---|---|"]
+    lines += ["", "## Data efficiency (one seed a point)", "", "PPO is sb3-contrib's MaskablePPO: invalid skills are masked (TokenObservation.action_masks).", "", "| train episodes | BC epochs | BC Total | BC Train (unseen) | PPO Total | PPO Train (unseen) |", "|---|---|---|---|---|---|"]
     for point in points:
-        cells = []
+        bc = results.get(f"bc-{point}-s0")
+        cells = [str(bc["settings"]["epochs"]) if bc else "-"]
         for algo in ("bc", "ppo"):
             result = results.get(f"{algo}-{point}-s0")
             cells += [_cell([result["success"][c]]) if result and c in result["success"] else "not yet measured" for c in ("total", "fresh")]
@@ -227,6 +231,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--points", default="500,2000,10000,50000,150000")
     parser.add_argument("--bc-epochs", type=int, default=8)
+    parser.add_argument("--bc-min-samples", type=int, default=300_000)
     parser.add_argument("--ppo-steps", type=int, default=200_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--report-only", action="store_true", help="Rewrite learn.md and curve.png from the kept results only.")
@@ -242,7 +247,8 @@ def main() -> None:
     baseline = json.loads(baseline_file.read_text()) if baseline_file.exists() else None
     if not args.report_only:
         for point in points if "curve" in parts else ():
-            for algo, budget in (("bc", {"epochs": args.bc_epochs}), ("ppo", {"steps": args.ppo_steps})):
+            epochs = max(args.bc_epochs, math.ceil(args.bc_min_samples / (point * baseline["steps_per_episode"]))) if baseline else args.bc_epochs
+            for algo, budget in (("bc", {"epochs": epochs}), ("ppo", {"steps": args.ppo_steps})):
                 run_once(args.out, f"{algo}-{point}-s0", {"algo": algo, "seed": 0, "episodes": point, **budget}, args.data, args.fresh,
                          args.eval_episodes)
         for seed in range(args.seeds) if "table" in parts else ():
