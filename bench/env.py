@@ -20,7 +20,7 @@ from gymnasium import spaces
 
 from langbench.env import LanguageRearrangementEnv
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 TARGET = 50_000.0
 

@@ -32,12 +32,12 @@ os.environ["HF_HUB_OFFLINE"] = "1"
 import datasets  # noqa: E402
 
 from langbench.episodes import Episode, read_manifest, read_shard, write_manifest, write_shard  # noqa: E402
+from langbench.episodes.names import DEFAULT_SHARD_SIZE as SHARD, shard_file_name  # noqa: E402
 from langbench.export.publish import export_dataset  # noqa: E402
 from langbench.pipeline.generate import GenerateSettings, generate_split  # noqa: E402
-from langbench.pipeline.splits import load_splits  # noqa: E402
+from langbench.episodes.splits import load_splits  # noqa: E402
 from langbench.stats import dataset_stats  # noqa: E402
 
-SHARD = 500
 EVAL_EPISODES = 100
 
 
@@ -50,7 +50,7 @@ def replicate(seed_dir: Path, out: Path, episodes: int) -> None:
     for index in range(0, episodes, SHARD):
         batch = [originals[k % len(originals)].model_copy(update={"episode_id": f"{manifest.split}-bench-{k:07d}"})
                  for k in range(index, min(episodes, index + SHARD))]
-        shards.append(write_shard(out / f"{manifest.split}-{index // SHARD:05d}.jsonl.gz", batch))
+        shards.append(write_shard(out / shard_file_name(manifest.split, index // SHARD), batch))
     write_manifest(out, manifest.model_copy(update={"episodes": episodes, "shard_size": SHARD, "shards": shards}))
 
 

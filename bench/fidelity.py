@@ -228,7 +228,7 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print the measurements as JSON only")
     args = parser.parse_args()
     if args.splits == ["all"]:
-        from langbench.pipeline.splits import load_splits
+        from langbench.episodes.splits import load_splits
 
         args.splits = list(load_splits())
     with tempfile.TemporaryDirectory() as tmp:

@@ -23,7 +23,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from langbench.pipeline.splits import SplitSpec, load_splits
+try:  # the split table, below the generator
+    from langbench.episodes.splits import SplitSpec, load_splits
+except ImportError:  # a --baseline checkout from before it moved out of pipeline/
+    from langbench.pipeline.splits import SplitSpec, load_splits  # type: ignore[no-redef]
 
 try:  # the shard function in its own module, generate_split taking settings
     from langbench.pipeline.generate import DEFAULT_SHARD_SIZE, GenerateSettings, generate_split, prepare_split

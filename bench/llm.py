@@ -29,7 +29,7 @@ from langbench.env.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
 from langbench.env.llm.cache import CacheMode, ReplyCache
 from langbench.env.llm.client import ChatClient
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.world import load_catalogue
 from langbench.env.llm.loopback import ChatServer, instruction_of
 

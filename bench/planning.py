@@ -27,7 +27,7 @@ from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_f
 from langbench.pddl import DomainModel
 from langbench.pddl.export import dataset_episodes, domain_text, episode_problem, is_compiled, problem_texts
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.planning.solve import Verdict, solve
 from langbench.world import Catalogue, load_catalogue
 

@@ -19,7 +19,7 @@ from langbench.env.agents import ExplorerAgent
 from langbench.env.evaluate import evaluate_dataset
 from langbench.env.sandbox import AgentProcess, SandboxedFactory
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 EXPLORER = "langbench.env.explorer:ExplorerAgent"
 

@@ -26,12 +26,13 @@ from pathlib import Path
 import orjson
 
 from langbench.episodes import Manifest, ShardInfo, read_manifest, write_manifest
+from langbench.episodes.names import DEFAULT_SHARD_SIZE as SHARD, shard_file_name
 from langbench.episodes.shards import sha256_file
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
+from langbench.files import atomic_write
 from langbench.stats import dataset_stats
 
-SHARD = 500
 BASELINE_EPISODES = 10_000
 
 
@@ -49,8 +50,8 @@ def replicate(seed_dir: Path, out: Path, episodes: int) -> None:
             record["episode_id"] = f"train-bench-{k:07d}"
             record["instruction"] = f"{record['instruction']} ({k // len(records)})"
             body += orjson.dumps(record, option=orjson.OPT_SORT_KEYS) + b"\n"
-        path = out / f"train-{index // SHARD:05d}.jsonl.gz"
-        path.write_bytes(gzip.compress(bytes(body), compresslevel=6, mtime=0))
+        path = out / shard_file_name("train", index // SHARD)
+        atomic_write(path, gzip.compress(bytes(body), compresslevel=6, mtime=0))
         shards.append(ShardInfo(file=path.name, episodes=count, sha256=sha256_file(path), bytes=path.stat().st_size))
     write_manifest(out, Manifest(langbench_version="bench", split="train", seed=0, episodes=episodes, shard_size=SHARD,
                                  shards=shards, template_digest="bench", catalogue_digest="bench"))

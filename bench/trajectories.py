@@ -24,7 +24,7 @@ from pathlib import Path
 from langbench.env.agents import agent_factory
 from langbench.env.evaluate import evaluate_dataset
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.report.site import write_report
 
 LOG_TARGET = 1.25

@@ -31,7 +31,7 @@ SIZES = (128, 336)
 
 def generate(root: Path, episodes: int, seed: int) -> list[Path]:
     from langbench.pipeline.generate import GenerateSettings, generate_split
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
 
     splits = load_splits()
     counts = {"train": episodes - episodes // 3, "novel_objects": episodes // 3}

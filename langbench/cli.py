@@ -13,6 +13,7 @@ import click
 
 from langbench import __version__
 from langbench.cli_llm import LLM_OPTIONS, config_of, evaluate_model, incomplete, llm_options, load_config
+from langbench.episodes.names import DEFAULT_SHARD_SIZE, MAX_SHARD_SIZE
 from langbench.errors import LangbenchError, install_hint
 from langbench.pipeline.executors import ExecutorKind
 from langbench.pipeline.seeds import MAX_SEED
@@ -61,7 +62,7 @@ def cli() -> None:
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), default=Path("data/datasets/default"), show_default=True, help="Dataset root; each split goes to OUT/<split>.")
 @click.option("--seed", type=click.IntRange(min=0, max=MAX_SEED), default=0, show_default=True, help="Master seed; the same seed and version give identical shards.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Worker processes (or Ray CPUs) [default: all cores].")
-@click.option("--shard-size", type=click.IntRange(min=1, max=10_000), default=500, show_default=True, help="Episodes per shard.")
+@click.option("--shard-size", type=click.IntRange(min=1, max=MAX_SHARD_SIZE), default=DEFAULT_SHARD_SIZE, show_default=True, help="Episodes per shard.")
 @click.option("--splits-file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="YAML split definitions [default: the packaged data/splits.yaml].")
 @click.option("--executor", type=click.Choice([kind.value for kind in ExecutorKind]), default="local", show_default=True, help=f"Run shards in local processes or as Ray tasks ({install_hint('ray')}).")
 @click.option("--ray-address", default=None, help="Address of a running Ray cluster [default: start a local Ray instance].")
@@ -81,7 +82,7 @@ def generate(
     from tqdm import tqdm
 
     from langbench.pipeline.generate import GenerateSettings, generate_split
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
 
     splits = load_splits(splits_file)
     if split != "all" and split not in splits:
@@ -352,7 +353,7 @@ def export_pddl(directory: Path, out: Path, limit: int | None, no_verify: bool) 
 
 @cli.command()
 @dataset_dir
-@click.option("--format", "output_format", type=click.Choice(["parquet"]), default="parquet", show_default=True, help="File format of the exported episodes.")
+@click.option("--format", "output_format", default="parquet", show_default=True, help="File format of the exported episodes: parquet, the one export writes.")
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Directory to write: empty, new, or an earlier export (only its files are replaced; .git and your files stay).")
 @click.option("--license", "license_id", default="mit", show_default=True, help="License declared in the card and croissant.json: mit, apache-2.0, cc-by-4.0, cc-by-sa-4.0, cc-by-nc-4.0, cc0-1.0.")
 @click.option("--name", default=None, help="Dataset name (pretty_name) in the card and Croissant [default: Language Rearrangement (langbench regeneration)].")
@@ -378,7 +379,7 @@ def export(directory: Path, output_format: str, out: Path, license_id: str, name
     citation = citation_file.read_text(encoding="utf-8") if citation_file else None
     with tqdm(unit="ep", desc="export", disable=None, dynamic_ncols=True) as bar:
         result = export_dataset(directory, out, license_id, name, bar.update, date_published, citation,
-                                lambda: dataset_stats(directory).to_json()["splits"])
+                                lambda: dataset_stats(directory).to_json()["splits"], output_format)
     click.echo(f"{sum(result.episodes.values())} episodes of {len(result.episodes)} splits in {result.files} Parquet files "
                f"({result.bytes:,} bytes) -> {out}, with README.md, export_manifest.json and croissant.json")
 
@@ -396,7 +397,7 @@ template_dir = click.option("--dir", "directory", type=click.Path(path_type=Path
 @user_errors
 def templates_lint(directory: Path | None) -> None:
     """Report every template problem as file:line: message; exits 1 when there is any."""
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
     from langbench.grounding.lint import lint_library
 
     splits = {name: (spec.datasets, spec.categories.value) for name, spec in load_splits().items()}
@@ -414,7 +415,7 @@ def templates_lint(directory: Path | None) -> None:
 @user_errors
 def templates_count(directory: Path | None, as_json: bool) -> None:
     """Count families and phrasings per split and the distinct instructions the train families can produce."""
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
     from langbench.templates import load_library
     from langbench.grounding.space import library_counts
     from langbench.world import load_catalogue
@@ -446,7 +447,7 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None, size: 
     """Draw one episode of a shard (or an exported Parquet file) as a PNG: a top-down plan or the robot's egocentric view."""
     from itertools import islice
 
-    from langbench.export.reader import read_episodes, shard_listing
+    from langbench.episodes.reader import read_episodes, shard_listing
     from langbench.scenes.render import View, render_episode
     from langbench.world import load_catalogue
 

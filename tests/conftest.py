@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 
 @pytest.fixture(scope="session")

@@ -81,3 +81,23 @@ def test_the_cycle_finder_finds_a_cycle():
 
 def test_no_two_subpackages_import_each_other():
     assert _cycle(subpackage_graph()) is None
+
+
+DATASET_LAYER = "episodes"  # the dataset package: schemas, file names, shards, the split table, readers of every format
+ABOVE_THE_DATASET = ("pipeline", "env", "stats", "validate", "export")
+
+
+def test_the_dataset_layer_sits_below_everything_that_makes_or_reads_datasets():
+    graph = subpackage_graph()
+    assert not graph[DATASET_LAYER] & set(ABOVE_THE_DATASET), graph[DATASET_LAYER]
+    for package in ABOVE_THE_DATASET:
+        assert DATASET_LAYER in graph[package], package
+
+
+def test_readers_import_neither_the_generator_nor_the_exporter():
+    """Split names, readers and Parquet live in the dataset layer, so no reader reaches up for them."""
+    graph = subpackage_graph()
+    assert "export" not in graph["env"]
+    for reader in ("env", "stats", "export", "importers", "pddl", "learn", "report"):
+        assert "pipeline" not in graph[reader], reader
+

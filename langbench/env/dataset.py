@@ -14,15 +14,14 @@ from pathlib import Path
 from typing import overload
 
 import orjson
-from pydantic import ValidationError
 
 from langbench.domain import SceneSymbols, goal_objects, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
-from langbench.episodes.shards import check_episode_count, shard_lines, verified_bytes
+from langbench.episodes.reader import dataset_splits, read_lines, split_shards
+from langbench.episodes.shards import parse_episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import ShardError
-from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, episode_lines, split_shards
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.world import Catalogue
 from langbench.world.layout import Neighbours, wall_neighbours
@@ -66,19 +65,9 @@ class EpisodeStore(Sequence[Episode]):
         self._where: list[tuple[Path, int]] = []
         for directory in directories:
             for path, expected in split_shards(directory, verify):
-                count = 0
-                if path.suffix == PARQUET_SUFFIX:
-                    if expected is not None:
-                        verified_bytes(path, expected)
-                    for count, line in enumerate(episode_lines(path), start=1):
-                        self._lines.append(zlib.compress(line, 1))
-                        self._where.append((path, count))
-                    if expected is not None:
-                        check_episode_count(path, count, expected)
-                    continue
-                for count, line in enumerate(shard_lines(path, expected), start=1):
+                for number, line in enumerate(read_lines(path, expected), start=1):
                     self._lines.append(zlib.compress(line, 1))
-                    self._where.append((path, count))
+                    self._where.append((path, number))
 
     def __len__(self) -> int:
         return len(self._lines)
@@ -93,13 +82,7 @@ class EpisodeStore(Sequence[Episode]):
         if isinstance(index, slice):
             return [self[i] for i in range(*index.indices(len(self)))]
         path, number = self._where[index]
-        try:
-            return Episode.model_validate(orjson.loads(zlib.decompress(self._lines[index])))
-        except orjson.JSONDecodeError as exc:
-            raise ShardError(f"not valid JSON ({exc})", f"{path}:{number}") from None
-        except ValidationError as exc:
-            error = exc.errors()[0]
-            raise ShardError(f"{'.'.join(map(str, error['loc']))}: {error['msg']}", f"{path}:{number}") from None
+        return parse_episode(zlib.decompress(self._lines[index]), f"{path}:{number}")
 
     def __iter__(self) -> Iterator[Episode]:
         return (self[i] for i in range(len(self)))

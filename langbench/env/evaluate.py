@@ -30,8 +30,8 @@ from langbench.env.recording import EpisodeRecorder
 from langbench.env.runlog import DATASET, RunLog, split_digest
 from langbench.env.trajectory import FailureLabel, TrajectoryRecord
 from langbench.errors import LangbenchError
-from langbench.export.reader import dataset_splits
-from langbench.pipeline.splits import Aggregate, aggregate_members, split_order
+from langbench.episodes.reader import dataset_splits
+from langbench.episodes.splits import Aggregate, aggregate_members, split_order
 from langbench.planning.solve import MAX_STEPS
 from langbench.world import Catalogue, load_catalogue
 

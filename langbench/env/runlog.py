@@ -26,7 +26,7 @@ from pydantic import ValidationError
 from langbench.env.trajectory import TrajectoryRecord
 from langbench.episodes.shards import read_manifest
 from langbench.errors import LangbenchError
-from langbench.export.reader import exported_manifest
+from langbench.episodes.reader import exported_manifest
 
 RUN_FILE = "run.json"
 TRAJECTORIES = "trajectories.jsonl"

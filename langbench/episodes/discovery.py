@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from langbench.episodes.shards import MANIFEST, read_manifest
+from langbench.episodes.names import MANIFEST
+from langbench.episodes.shards import read_manifest
 from langbench.errors import ShardError
 
 
@@ -13,7 +14,7 @@ def split_directories(directory: Path, first: Sequence[str] = ()) -> dict[str, P
     """Split name (as its manifest says) -> directory; a directory with manifest.json is one split.
 
     The splits named in `first` come first, in that order (callers pass the train splits of
-    data/splits.yaml, `pipeline.splits.train_splits()`), then the others alphabetically.
+    data/splits.yaml, `episodes.splits.train_splits()`), then the others alphabetically.
     """
     if (directory / MANIFEST).is_file():
         return {read_manifest(directory).split: directory}

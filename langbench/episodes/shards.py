@@ -14,12 +14,11 @@ import orjson
 from isal import igzip, isal_zlib
 from pydantic import ValidationError
 
+from langbench.episodes.names import MANIFEST
 from langbench.episodes.schema import Episode, Manifest, ShardInfo
 from langbench.errors import LangbenchError, ShardError
 from langbench.files import atomic_write, open_regular, read_regular
 
-MANIFEST = "manifest.json"
-SHARD_SUFFIX = ".jsonl.gz"  # <split>-NNNNN.jsonl.gz
 MAX_LINE_BYTES = 1 << 20  # one episode line; generated ones are under 10 KB
 MAX_MANIFEST_BYTES = 64 << 20  # a manifest lists a few hundred shards in a few KB each
 
@@ -120,14 +119,19 @@ def read_shard(path: Path, expected: ShardInfo | None = None) -> Iterator[Episod
     With `expected` (its manifest entry) the bytes are checked first and the episode count at the end.
     """
     for number, line in enumerate(shard_lines(path, expected), start=1):
-        try:
-            yield Episode.model_validate(orjson.loads(line))
-        except orjson.JSONDecodeError as exc:
-            raise ShardError(f"not valid JSON ({exc})", f"{path}:{number}") from None
-        except ValidationError as exc:
-            error = exc.errors()[0]
-            field = ".".join(str(part) for part in error["loc"])
-            raise ShardError(f"{field}: {error['msg']}", f"{path}:{number}") from None
+        yield parse_episode(line, f"{path}:{number}")
+
+
+def parse_episode(line: bytes, where: str) -> Episode:
+    """The episode one JSON line holds; ShardError at `where` (file:line) when it is not valid JSON or not an episode."""
+    try:
+        return Episode.model_validate(orjson.loads(line))
+    except orjson.JSONDecodeError as exc:
+        raise ShardError(f"not valid JSON ({exc})", where) from None
+    except ValidationError as exc:
+        error = exc.errors()[0]
+        field = ".".join(str(part) for part in error["loc"])
+        raise ShardError(f"{field}: {error['msg']}", where) from None
 
 
 def write_manifest(directory: Path, manifest: Manifest) -> None:

@@ -14,7 +14,7 @@ from typing import Any
 import pyarrow as pa
 
 from langbench.errors import ShardError
-from langbench.export.arrow import EPISODE_SCHEMA
+from langbench.episodes.arrow import EPISODE_SCHEMA
 
 CROISSANT_FILE = "croissant.json"
 CONFORMS_TO = "http://mlcommons.org/croissant/1.0"

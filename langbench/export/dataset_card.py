@@ -17,7 +17,7 @@ from huggingface_hub import DatasetCard, DatasetCardData
 from langbench import __version__
 from langbench.episodes import Episode
 from langbench.errors import DISTRIBUTION
-from langbench.export.card import EXPORT_FORMAT, MANIFEST_FILE, CardRecord, ExportMetadata
+from langbench.episodes.card import EXPORT_FORMAT, MANIFEST_FILE, CardRecord, ExportMetadata
 
 DEFAULT_NAME = "Language Rearrangement (langbench regeneration)"
 PAPER_BIBTEX = """@inproceedings{szot2024llarp,

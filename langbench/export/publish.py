@@ -18,14 +18,25 @@ from typing import Any
 from langbench import __version__
 from langbench.episodes import read_manifest, read_shard
 from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import SHARD_SUFFIX, sha256_file
+from langbench.episodes.names import parquet_name
+from langbench.episodes.shards import sha256_file
 from langbench.errors import ShardError
-from langbench.export.card import CARD_FILE, LICENSE_URLS, MANIFEST_FILE, ExportedSplit, ExportMetadata
+from langbench.episodes.card import CARD_FILE, MANIFEST_FILE, ExportedSplit, ExportMetadata
 from langbench.export.croissant import CROISSANT_FILE, check_croissant, croissant_metadata
 from langbench.export.dataset_card import DEFAULT_CITATION, DEFAULT_NAME, DESCRIPTION, PAPER_BIBTEX, build_card
-from langbench.export.parquet import write_parquet
+from langbench.episodes.parquet import write_parquet
 from langbench.files import atomic_write, output_directory
-from langbench.pipeline.splits import train_splits
+from langbench.episodes.splits import train_splits
+
+LICENSE_URLS = {
+    "mit": "https://spdx.org/licenses/MIT.html",
+    "apache-2.0": "https://spdx.org/licenses/Apache-2.0.html",
+    "cc-by-4.0": "https://spdx.org/licenses/CC-BY-4.0.html",
+    "cc-by-sa-4.0": "https://spdx.org/licenses/CC-BY-SA-4.0.html",
+    "cc-by-nc-4.0": "https://spdx.org/licenses/CC-BY-NC-4.0.html",
+    "cc0-1.0": "https://spdx.org/licenses/CC0-1.0.html",
+}
+FILE_FORMATS = ("parquet",)  # what --format may choose; the card, croissant.json and every reader expect Parquet
 
 
 @dataclass(frozen=True)
@@ -49,7 +60,7 @@ def _export_split(source: Path, target: Path, progress: Callable[[int], None]) -
         episodes = list(read_shard(path))
         if len(episodes) != shard.episodes:
             raise ShardError(f"{len(episodes)} episodes, manifest says {shard.episodes}", path)
-        files.append(write_parquet(target / (shard.file.removesuffix(SHARD_SUFFIX) + ".parquet"), episodes))
+        files.append(write_parquet(target / parquet_name(shard.file), episodes))
         progress(len(episodes))
     return ExportedSplit(
         episodes=manifest.episodes, langbench_version=manifest.langbench_version, seed=manifest.seed,
@@ -61,14 +72,18 @@ def _export_split(source: Path, target: Path, progress: Callable[[int], None]) -
 
 def export_dataset(source: Path, out: Path, license_id: str = "mit", name: str | None = None,
                    progress: Callable[[int], None] = lambda _: None, date_published: str | None = None,
-                   citation: str | None = None, statistics: Callable[[], dict[str, dict[str, Any]]] | None = None) -> ExportResult:
+                   citation: str | None = None, statistics: Callable[[], dict[str, dict[str, Any]]] | None = None,
+                   file_format: str = "parquet") -> ExportResult:
     """Export every split under SOURCE (or the one split SOURCE is) to OUT as Parquet + README.md + croissant.json.
 
     `date_published` (YYYY-MM-DD) goes into croissant.json; left out, the export depends on its input alone.
     `citation` (BibTeX) replaces the default one (the paper and this tool) in the card and croissant.json's citeAs.
     `statistics` returns `langbench stats --json`'s `splits` of SOURCE (called once its shards are checked); its
     columns join the card's table of splits. The caller passes it, as stats sits above this package's readers.
+    `file_format` is the format of the episode files, one of FILE_FORMATS.
     """
+    if file_format not in FILE_FORMATS:
+        raise ShardError(f"--format: {file_format!r} is not a format export writes; it writes {', '.join(FILE_FORMATS)}")
     if license_id not in LICENSE_URLS:
         raise ShardError(f"unknown license {license_id!r}; known: {', '.join(LICENSE_URLS)}")
     if citation is not None and not citation.lstrip().startswith("@"):

@@ -39,7 +39,7 @@ from langbench import __version__
 from langbench.domain import fact_text
 from langbench.episodes import Episode, Manifest, ObjectState, ReceptacleState, write_manifest, write_shard
 from langbench.episodes.schema import IMPORTED_DIGEST_PREFIX
-from langbench.episodes.shards import SHARD_SUFFIX
+from langbench.episodes.names import DEFAULT_SHARD_SIZE, imported_episode_id, shard_file_name
 from langbench.episodes.symbolic import episode_goal, episode_symbols, goal_instances, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.files import earlier_output, output_directory
@@ -49,11 +49,10 @@ from langbench.importers.llarp_plan import optimal_plan, release_replay, release
 from langbench.importers.unpickle import safe_load
 from langbench.logic import And, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
 from langbench.logic.expr import atoms
-from langbench.pipeline.splits import check_split_name
+from langbench.episodes.splits import check_split_name
 from langbench.resources import data_file
 from langbench.world import Catalogue, load_catalogue
 
-SHARD_SIZE = 500
 REPORT = "llarp_import.json"
 # Keywords of release file names -> langbench split (data/splits.yaml), tried in order.
 NAME_KEYWORDS = (
@@ -196,7 +195,7 @@ def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.n
             raise ReleaseFormatError(f"{field} is {type(raw[field]).__name__}, not a string")
     scene = Path(raw["scene_id"]).name.removesuffix(".scene_instance.json")
     episode = Episode(
-        episode_id=f"{index:05d}", split="", family=family(goal), phrasing_index=-1,
+        episode_id="", split="", family=family(goal), phrasing_index=-1,
         instruction=raw["instruction"], binding=_binding(dict(raw.get("sampled_entities") or {}), catalogue),
         goal=to_json(goal), goal_pddl=to_pddl(goal), house_id=f"replicacad/{scene}",
         receptacles=receptacles, objects=objects, plan=[], subgoals=[], seed=[],
@@ -242,11 +241,11 @@ def _write_split(directory: Path, split: str, episodes: list[Episode], source: P
     Never a half-written split; an earlier import's files are replaced, nothing else is touched.
     """
     with output_directory(directory, "import-llarp") as staging:
-        shards = [write_shard(staging / f"{split}-{start // SHARD_SIZE:05d}{SHARD_SUFFIX}", episodes[start:start + SHARD_SIZE])
-                  for start in range(0, len(episodes), SHARD_SIZE)]
+        shards = [write_shard(staging / shard_file_name(split, start // DEFAULT_SHARD_SIZE), episodes[start:start + DEFAULT_SHARD_SIZE])
+                  for start in range(0, len(episodes), DEFAULT_SHARD_SIZE)]
         digest = hashlib.sha256(source.read_bytes()).hexdigest()
         write_manifest(staging, Manifest(
-            langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=SHARD_SIZE, shards=shards,
+            langbench_version=__version__, split=split, seed=0, episodes=len(episodes), shard_size=DEFAULT_SHARD_SIZE, shards=shards,
             template_digest=f"{IMPORTED_DIGEST_PREFIX}{digest}", catalogue_digest=hashlib.sha256(catalogue_path.read_bytes()).hexdigest(),
         ))
         report = {"source": source.name, "sha256": digest, "split": split, "mapped_by": mapped_by, "episodes": len(episodes),
@@ -282,8 +281,8 @@ def import_file(path: Path, out: Path, catalogue: Catalogue, catalogue_path: Pat
     directory = out / name
     earlier_output(directory, "import-llarp")  # refuse someone's directory before converting anything more
     episodes, details = [], []
-    for episode, detail in converted:
-        episode.split, episode.episode_id = name, f"llarp-{name}-{episode.episode_id}"
+    for index, (episode, detail) in enumerate(converted):
+        episode.split, episode.episode_id = name, imported_episode_id(name, index)
         episodes.append(episode)
         details.append({"episode_id": episode.episode_id, **detail})
     _write_split(directory, name, episodes, path, how, details, catalogue_path)

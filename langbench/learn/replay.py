@@ -27,7 +27,7 @@ from langbench.env.wrappers import ObservationEncoder, Vocabulary
 from langbench.episodes import Episode
 from langbench.episodes.shards import listed_shards
 from langbench.errors import LangbenchError, ShardError
-from langbench.export.reader import exported_manifest, read_episodes
+from langbench.episodes.reader import exported_manifest, read_episodes
 from langbench.world import Catalogue, load_catalogue
 
 CACHE_FORMAT = 1

@@ -24,7 +24,7 @@ from langbench.env.dataset import load_episodes
 from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-from langbench.export.reader import dataset_splits
+from langbench.episodes.reader import dataset_splits
 from langbench.learn import bc, dagger, ppo
 from langbench.learn.agent import load_policy, observation_encoder
 from langbench.learn.encoders import SCRATCH, check_encoder_name

@@ -18,7 +18,7 @@ from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_facts, type_members
 from langbench.errors import LangbenchError
 from langbench.files import output_directory
-from langbench.export.reader import dataset_splits, read_episodes, split_shards
+from langbench.episodes.reader import dataset_splits, read_episodes, split_shards
 from langbench.logic import ground_quantifiers
 from langbench.pddl.model import GOAL_REACHED, DomainModel
 from langbench.planning.task import GoalTooLarge, to_dnf

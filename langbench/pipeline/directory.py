@@ -16,7 +16,8 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from langbench.episodes import ShardInfo
-from langbench.episodes.shards import SHARD_SUFFIX, sha256_file
+from langbench.episodes.names import SHARD_SUFFIX
+from langbench.episodes.shards import sha256_file
 from langbench.files import atomic_write
 from langbench.errors import LangbenchError
 from langbench.pipeline.executors import process_alive

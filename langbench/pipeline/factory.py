@@ -23,7 +23,7 @@ from langbench.grounding.space import LibrarySpace, library_space
 from langbench.logic import to_json, to_pddl
 from langbench.pipeline.held_back import held_back
 from langbench.pipeline.schedule import InstructionSchedule, family_weights
-from langbench.pipeline.splits import CategorySet, InstructionPolicy, SplitSpec, check_clutter_fits
+from langbench.episodes.splits import CategorySet, InstructionPolicy, SplitSpec, check_clutter_fits
 from langbench.planning.solve import Verdict, solve
 from langbench.resources import data_file
 from langbench.scenes import House, PlacedScene, house_set, receptacle_neighbours

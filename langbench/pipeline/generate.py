@@ -25,12 +25,9 @@ from langbench.pipeline.executors import ExecutorKind, check_reachable, run_jobs
 from langbench.pipeline.factory import World
 from langbench.pipeline.seeds import MAX_SEED
 from langbench.pipeline.shard import ShardJob, make_shard, process_world, split_schedule
-from langbench.pipeline.splits import SplitSpec
+from langbench.episodes.names import DEFAULT_SHARD_SIZE, MAX_SHARD_SIZE, MAX_SHARDS
+from langbench.episodes.splits import SplitSpec
 from langbench.scenes.geometry import meshes_digest
-
-DEFAULT_SHARD_SIZE = 500
-MAX_SHARD_SIZE = 10_000  # a shard's episodes are held in memory while it is built (about 65 KB each)
-MAX_SHARDS = 100_000  # shard files are numbered with five digits
 
 
 @dataclass(frozen=True)

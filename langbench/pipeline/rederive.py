@@ -15,11 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from langbench.episodes import Episode, Manifest
+from langbench.episodes.names import episode_id
 from langbench.errors import LangbenchError, Rejection, RejectionReason
 from langbench.pipeline.directory import RUN_SETTINGS_FILE
 from langbench.pipeline.factory import draft_episode, finish_episode
 from langbench.pipeline.shard import process_world, split_plan, split_schedule
-from langbench.pipeline.splits import SplitSpec, load_splits
+from langbench.episodes.splits import SplitSpec, load_splits
 from langbench.scenes.settling import settle_scenes
 
 
@@ -61,6 +62,6 @@ def rederive_episode(spec: SplitSpec, manifest: Manifest, seed: list[int], mesh_
         scene = settlement.outcome
         if isinstance(scene, Rejection):
             return scene
-        return finish_episode(plan, world, draft, scene, f"{spec.name}-{shard:05d}-{slot:05d}", seed)
+        return finish_episode(plan, world, draft, scene, episode_id(spec.name, shard, slot), seed)
     except Rejection as rejection:
         return rejection

@@ -25,7 +25,7 @@ import numpy as np
 
 from langbench.errors import LangbenchError
 from langbench.grounding.space import FamilySpace
-from langbench.pipeline.splits import InstructionPolicy
+from langbench.episodes.splits import InstructionPolicy
 from langbench.templates import Template
 
 MAX_EPISODES = 10_000_000  # per split run: the schedule holds a few bytes per episode

@@ -13,12 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from langbench.episodes import Episode
-from langbench.episodes.shards import SHARD_SUFFIX, encode_shard
+from langbench.episodes.names import episode_id, shard_file_name
+from langbench.episodes.shards import encode_shard
 from langbench.errors import LangbenchError, Rejection
 from langbench.pipeline.factory import SplitPlan, World, draft_episode, finish_episode
 from langbench.pipeline.schedule import InstructionSchedule
 from langbench.pipeline.seeds import attempt_seed, seed_record
-from langbench.pipeline.splits import SplitSpec
+from langbench.episodes.splits import SplitSpec
 from langbench.scenes.settling import AT_REST, settle_scenes
 
 ATTEMPTS_PER_EPISODE = 50  # bound on candidates per episode before a shard gives up
@@ -39,7 +40,7 @@ class ShardJob:
 
     @property
     def file_name(self) -> str:
-        return f"{self.spec.name}-{self.index:05d}{SHARD_SUFFIX}"
+        return shard_file_name(self.spec.name, self.index)
 
 
 @dataclass(frozen=True)
@@ -119,8 +120,7 @@ def make_shard(job: ShardJob) -> ShardOutput:
             try:
                 if isinstance(scene, Rejection):
                     raise scene
-                episode_id = f"{job.spec.name}-{job.index:05d}-{slot:05d}"
-                episodes[slot] = finish_episode(plan, world, draft, scene, episode_id, seed_record(sequence))
+                episodes[slot] = finish_episode(plan, world, draft, scene, episode_id(job.spec.name, job.index, slot), seed_record(sequence))
             except Rejection as rejection:
                 rejected(rejection)
     ordered = [episodes[slot] for slot in range(job.episodes)]

@@ -18,7 +18,7 @@ import numpy as np
 
 from langbench.env.evaluate import TOTAL, evaluation_splits
 from langbench.errors import LangbenchError
-from langbench.pipeline.splits import split_order
+from langbench.episodes.splits import split_order
 from langbench.report.runs import Run
 
 RESAMPLES = 10_000

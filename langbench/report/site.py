@@ -22,7 +22,7 @@ from langbench.env.llm.frames import CAMERA_NOTE_FOR, Observation
 from langbench.env.llm.prompt import Prompt
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-from langbench.export.reader import dataset_splits
+from langbench.episodes.reader import dataset_splits
 from langbench.files import earlier_output, output_directory
 from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
 from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, leaderboard, page

@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from langbench.episodes import ShardInfo
-from langbench.export.reader import PARQUET_SUFFIX, dataset_splits, read_episodes, split_manifest, split_shards
+from langbench.episodes.names import PARQUET_SUFFIX
+from langbench.episodes.reader import dataset_splits, read_episodes, split_manifest, split_shards
 from langbench.stats.reader import EpisodeFacts, episode_facts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
 from langbench.templates import load_library

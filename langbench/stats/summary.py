@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from langbench.pipeline.splits import split_order
+from langbench.episodes.splits import split_order
 
 SHOWN = 8  # entries of a top list printed on one line
 MIX_SHOWN = 3  # task types named in the compact table's mix column

@@ -8,12 +8,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode
-from langbench.episodes.shards import MANIFEST, sha256_file
+from langbench.episodes.names import MANIFEST
+from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
 from langbench.files import regular_size
-from langbench.export.reader import dataset_splits, read_episodes, split_manifest
+from langbench.episodes.reader import dataset_splits, read_episodes, split_manifest
 from langbench.pipeline.directory import holds_shards
-from langbench.pipeline.splits import train_splits
+from langbench.episodes.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene, TrainMemory
 from langbench.validate.provenance import PROVENANCE_CHECK, check_manifest, record_problem

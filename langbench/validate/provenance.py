@@ -15,15 +15,13 @@ from pathlib import Path
 
 from langbench.episodes import Episode, Manifest
 from langbench.episodes.schema import IMPORTED_DIGEST_PREFIX
-from langbench.episodes.shards import SHARD_SUFFIX
+from langbench.episodes.names import EPISODE_SUFFIXES, SHARD_SUFFIX, episode_id, shard_file_name
 from langbench.errors import LangbenchError
-from langbench.export.reader import PARQUET_SUFFIX
 from langbench.pipeline.directory import RUN_SETTINGS_FILE as RUN_SETTINGS
 from langbench.pipeline.seeds import split_key
 from langbench.resources import data_file
 from langbench.validate.report import ValidationReport
 
-SHARD_SUFFIXES = (SHARD_SUFFIX, PARQUET_SUFFIX)  # generated shards; an export's Parquet files
 MANIFEST_CHECK = "manifest"
 PROVENANCE_CHECK = "seed_record"
 
@@ -46,7 +44,7 @@ def manifest_problems(directory: Path, manifest: Manifest, digests: tuple[str, s
     listed = [shard.file for shard in manifest.shards]
     if len(set(listed)) != len(listed):
         problems.append("a shard is listed twice")
-    for path in sorted(p for suffix in SHARD_SUFFIXES for p in directory.glob(f"*{suffix}")):
+    for path in sorted(p for suffix in EPISODE_SUFFIXES for p in directory.glob(f"*{suffix}")):
         if path.name not in listed:
             problems.append(f"{path.name} is on disk but not listed in manifest.json")
     total = sum(shard.episodes for shard in manifest.shards)
@@ -54,8 +52,8 @@ def manifest_problems(directory: Path, manifest: Manifest, digests: tuple[str, s
         problems.append(f"episodes says {manifest.episodes} but its shards list {total}")
     if not is_imported(manifest):
         for index, shard in enumerate(manifest.shards):
-            suffix = next((s for s in SHARD_SUFFIXES if shard.file.endswith(s)), SHARD_SUFFIX)
-            wanted = f"{manifest.split}-{index:05d}{suffix}"
+            suffix = next((s for s in EPISODE_SUFFIXES if shard.file.endswith(s)), SHARD_SUFFIX)
+            wanted = shard_file_name(manifest.split, index, suffix)
             size = min(manifest.shard_size, manifest.episodes - index * manifest.shard_size)
             if shard.file != wanted:
                 problems.append(f"shard {index} is {shard.file}, expected {wanted}")
@@ -94,7 +92,7 @@ def record_problem(episode: Episode, manifest: Manifest, shard_index: int, slot:
         return f"split is {episode.split!r}, manifest says {manifest.split!r}"
     if is_imported(manifest):
         return None
-    wanted_id = f"{manifest.split}-{shard_index:05d}-{slot:05d}"
+    wanted_id = episode_id(manifest.split, shard_index, slot)
     if episode.episode_id != wanted_id:
         return f"episode_id should be {wanted_id} at its place in the split"
     wanted = [manifest.seed, split_key(manifest.split), shard_index, slot]

@@ -329,7 +329,7 @@ def test_seed_beyond_64_bits_is_refused_and_leaves_nothing(tmp_path: Path) -> No
     assert not out.exists()
     from langbench.errors import LangbenchError
     from langbench.pipeline.generate import GenerateSettings, generate_split
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
 
     with pytest.raises(LangbenchError, match="--seed"):
         generate_split(GenerateSettings(load_splits()["rephrasing"], 1, 2**64), out / "rephrasing")

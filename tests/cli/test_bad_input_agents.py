@@ -16,7 +16,7 @@ from click.testing import CliRunner
 from langbench.cli import cli
 from langbench.env.dataset import EpisodeStore
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 STOP_AGENT = """
     class Agent:

@@ -9,7 +9,7 @@ import pytest
 from langbench.episodes import Episode
 from langbench.env.dataset import EpisodeStore
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 
 @pytest.fixture(scope="session")

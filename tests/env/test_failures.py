@@ -19,7 +19,7 @@ from langbench.env.runlog import RunLog, read_records
 from langbench.env.trajectory import EndReason, FailureLabel, TrajectoryRecord
 from langbench.episodes import Episode
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 Script = Callable[[Episode], list[str]]
 

@@ -21,7 +21,7 @@ from langbench.env.explorer import ExplorerAgent
 from langbench.env.observe import Door
 from langbench.episodes import Episode
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.world import load_catalogue
 from langbench.world.layout import wall_neighbours
 

@@ -24,7 +24,7 @@ from langbench.cli import cli
 from langbench.env.llm.prompt import INSTRUCTION, Prompt
 from langbench.episodes import Episode
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.world import load_catalogue
 from langbench.env.llm.loopback import Answer, ChatServer, error, instruction_of
 from tests.env.llm_helpers import KEY, evaluate, report_of, stored_plans

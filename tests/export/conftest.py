@@ -13,7 +13,7 @@ import pytest
 
 from langbench.export.publish import export_dataset
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 os.environ["HF_DATASETS_OFFLINE"] = "1"
 os.environ["HF_HUB_OFFLINE"] = "1"

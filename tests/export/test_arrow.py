@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from langbench.episodes import read_shard
 from langbench.errors import ShardError
-from langbench.export.arrow import EPISODE_SCHEMA, episode_row, episodes_table, goal_nodes, nodes_goal, row_episode
+from langbench.episodes.arrow import EPISODE_SCHEMA, episode_row, episodes_table, goal_nodes, nodes_goal, row_episode
 from langbench.logic import Atom, Expr
 from tests.strategies import goal_trees
 

@@ -34,7 +34,7 @@ def test_validate_and_env_read_jsonl_without_the_export_extra(source_root: Path)
 
 def test_export_without_the_extra_names_what_to_install(source_root: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     for name in list(sys.modules):
-        if name.split(".")[0] == "pyarrow" or name.startswith(("langbench.export.publish", "langbench.export.parquet", "langbench.export.arrow")):
+        if name.split(".")[0] == "pyarrow" or name.startswith(("langbench.export.publish", "langbench.episodes.parquet", "langbench.episodes.arrow")):
             monkeypatch.delitem(sys.modules, name)
     monkeypatch.setitem(sys.modules, "pyarrow", None)
     result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(tmp_path / "out")], catch_exceptions=False)

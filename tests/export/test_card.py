@@ -14,7 +14,7 @@ from huggingface_hub import DatasetCard
 
 from langbench.cli import cli
 from langbench.episodes import read_manifest, read_shard
-from langbench.export.card import MANIFEST_FILE
+from langbench.episodes.card import MANIFEST_FILE
 from langbench.export.dataset_card import DEFAULT_NAME
 from tests.export.conftest import EVAL_SPLIT
 

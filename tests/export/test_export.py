@@ -19,8 +19,8 @@ from langbench.cli import cli
 from langbench.episodes import Episode, read_manifest, read_shard
 from langbench.errors import ShardError
 from langbench.export import publish
-from langbench.export.arrow import row_episode
-from langbench.export.card import read_card
+from langbench.episodes.arrow import row_episode
+from langbench.episodes.card import read_card
 from tests.export.conftest import EVAL_SPLIT
 
 PLAIN_FIELDS = ("episode_id", "schema_version", "split", "family", "phrasing_index", "instruction", "goal_pddl",
@@ -184,3 +184,13 @@ def test_a_publication_date_reaches_croissant_and_a_bad_one_is_a_user_error(sour
 def test_an_unknown_license_is_a_user_error(source_root: Path, tmp_path: Path) -> None:
     result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(tmp_path / "o"), "--license", "wtfpl"])
     assert result.exit_code == 2 and "unknown license 'wtfpl'" in result.output
+
+
+def test_format_chooses_the_file_format_and_an_unwritten_one_is_a_user_error(source_root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "o"
+    result = CliRunner().invoke(cli, ["export", str(source_root), "--out", str(out), "--format", "csv"])
+    assert result.exit_code == 2 and result.output.strip().splitlines() == [
+        "Error: --format: 'csv' is not a format export writes; it writes parquet"]
+    assert not out.exists()
+    with pytest.raises(ShardError, match="'jsonl' is not a format export writes"):
+        publish.export_dataset(source_root, out, file_format="jsonl")

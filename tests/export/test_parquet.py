@@ -10,8 +10,8 @@ import pytest
 
 from langbench.episodes import read_shard
 from langbench.errors import ShardError
-from langbench.export.arrow import episodes_table
-from langbench.export.parquet import encode_parquet, read_parquet, write_parquet
+from langbench.episodes.arrow import episodes_table
+from langbench.episodes.parquet import encode_parquet, read_parquet, write_parquet
 
 
 def test_written_files_read_back_and_encode_identically(source_root: Path, tmp_path: Path) -> None:

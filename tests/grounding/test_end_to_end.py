@@ -8,7 +8,7 @@ import pytest
 
 from langbench.episodes import read_shard
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import CategorySet, SplitSpec, load_splits
+from langbench.episodes.splits import CategorySet, SplitSpec, load_splits
 from langbench.templates import load_library
 from langbench.validate import validate_dataset
 

@@ -7,7 +7,7 @@ import pytest
 
 from langbench.grounding import ground_template
 from langbench.logic import placeholders
-from langbench.pipeline.splits import CategorySet, load_splits
+from langbench.episodes.splits import CategorySet, load_splits
 from langbench.templates import load_library
 
 LIBRARY = load_library()

@@ -8,7 +8,7 @@ import pytest
 
 from langbench.learn.train import Algo, TrainSettings, train  # the learn extra, which `make install` installs
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 EPISODES = 300
 

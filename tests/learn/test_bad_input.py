@@ -11,7 +11,7 @@ from click.testing import CliRunner, Result
 
 from langbench.cli import cli
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from tests.one_line import assert_one_line_error
 
 

@@ -22,7 +22,7 @@ from langbench.pddl import DOMAIN_FILE, DomainModel, episode_problem, export_dat
 from langbench.pddl.export import dataset_episodes, domain_text, is_compiled, problem_texts
 from langbench.pddl.model import ClosedWorldProblem
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.planning.solve import Verdict, replay, solve
 from langbench.planning.task import to_dnf
 from langbench.world import load_catalogue

@@ -13,7 +13,7 @@ import pytest
 
 from langbench.pipeline.executors import ExecutorKind
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 TRAIN = load_splits()["train"]
 

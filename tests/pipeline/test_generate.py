@@ -13,7 +13,7 @@ from langbench.pipeline import shard
 from langbench.pipeline.directory import LOCK, directory_lock
 from langbench.pipeline.generate import GenerateSettings, generate_split, shard_jobs
 from langbench.pipeline.shard import make_shard
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 TRAIN = load_splits()["train"]
 

@@ -17,7 +17,7 @@ from langbench.episodes import Episode, read_manifest, read_shard, write_manifes
 from langbench.grounding.space import pattern_key
 from langbench.grounding.surface import realise
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 from langbench.templates import load_library
 from langbench.validate import validate_dataset
 from langbench.validate.hygiene import layout_key

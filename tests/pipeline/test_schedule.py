@@ -20,7 +20,7 @@ from langbench.errors import LangbenchError
 from langbench.grounding.surface import realise
 from langbench.pipeline.factory import SplitPlan, World
 from langbench.pipeline.schedule import apportion, family_quotas
-from langbench.pipeline.splits import InstructionPolicy, load_splits
+from langbench.episodes.splits import InstructionPolicy, load_splits
 
 WORLD = World.load()
 SPLITS = load_splits()

@@ -8,7 +8,7 @@ import pytest
 
 from langbench.env.evaluate import aggregates, evaluation_splits, separate_splits
 from langbench.errors import LangbenchError
-from langbench.pipeline.splits import Aggregate, SplitRole, SplitSpec, load_splits, packaged_splits, split_order, train_splits
+from langbench.episodes.splits import Aggregate, SplitRole, SplitSpec, load_splits, packaged_splits, split_order, train_splits
 
 
 def test_the_packaged_file_gives_the_papers_groups() -> None:

@@ -196,7 +196,7 @@ def test_clutter_never_enters_the_search() -> None:
 def test_replan_check_flags_a_stored_plan_that_is_not_optimal(tmp_path) -> None:
     from langbench.episodes import read_manifest, read_shard
     from langbench.pipeline.generate import GenerateSettings, generate_split
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
     from langbench.validate.replan import replan_check
     from langbench.world import load_catalogue
 

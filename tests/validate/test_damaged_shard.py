@@ -14,7 +14,7 @@ from langbench.cli import cli
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file
 from langbench.pipeline.generate import GenerateSettings, generate_split
-from langbench.pipeline.splits import load_splits
+from langbench.episodes.splits import load_splits
 
 EVAL = "context"  # two families, so a missing shard leaves a family short of its scheduled share
 

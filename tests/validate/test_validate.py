@@ -168,7 +168,7 @@ def test_physics_recheck_fails_an_object_stored_off_its_rest_pose(episodes: list
 def two_seeds(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """A train split made with seed 1 and a new scenes split made with seed 2, under two roots."""
     from langbench.pipeline.generate import GenerateSettings, generate_split
-    from langbench.pipeline.splits import load_splits
+    from langbench.episodes.splits import load_splits
 
     train_root, eval_root = tmp_path_factory.mktemp("seed1"), tmp_path_factory.mktemp("seed2")
     specs = load_splits()

@@ -3,23 +3,27 @@
 Every command that reads a dataset (validate, stats, evaluate, render, export-pddl) and the env call these
 small hooks, so an export root (README.md card, <split>/*.parquet) or one of its split directories reads
 like a generated dataset: `dataset_splits` finds the splits, `split_manifest` and `split_shards` say what
-each holds, `shard_listing` finds one file's entry, `read_episodes` reads either kind of file. pyarrow is
-imported only when a Parquet file is actually read, so the base install needs nothing new.
+each holds, `shard_listing` finds one file's entry, `read_episodes` reads either kind of file as episodes
+and `read_lines` as the JSON lines a shard stores (what the env keeps). pyarrow is imported only when a
+Parquet file is actually read, so the base install needs nothing new.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TypeVar
 
-from langbench.episodes import Episode, Manifest, ShardInfo, read_manifest, read_shard
+from langbench.episodes.card import read_card
 from langbench.episodes.discovery import split_directories
-from langbench.episodes.shards import check_episode_count, episode_line, listed_shards, shard_entry, verified_bytes
+from langbench.episodes.names import PARQUET_SUFFIX
+from langbench.episodes.schema import Episode, Manifest, ShardInfo
+from langbench.episodes.shards import (check_episode_count, episode_line, listed_shards, read_manifest, read_shard,
+                                       shard_entry, shard_lines, verified_bytes)
+from langbench.episodes.splits import train_splits
 from langbench.errors import ShardError
-from langbench.export.card import read_card
-from langbench.pipeline.splits import train_splits
 
-PARQUET_SUFFIX = ".parquet"
+T = TypeVar("T")
 
 
 def exported_splits(directory: Path) -> dict[str, Path] | None:
@@ -74,24 +78,26 @@ def read_episodes(path: Path, expected: ShardInfo | None = None) -> Iterator[Epi
     """
     if path.suffix != PARQUET_SUFFIX:
         return read_shard(path, expected)
-    return _parquet_episodes(path, expected)
+    return _checked_parquet(path, expected, lambda episode: episode)
 
 
-def _parquet_episodes(path: Path, expected: ShardInfo | None) -> Iterator[Episode]:
-    from langbench.export.parquet import read_parquet
+def read_lines(path: Path, expected: ShardInfo | None = None) -> Iterator[bytes]:
+    """Each episode of a gzip JSONL shard or of an exported Parquet file as the JSON line a shard holds, unparsed.
+
+    With `expected` (its manifest or card entry) the bytes are checked first and the episode count at the end.
+    """
+    if path.suffix != PARQUET_SUFFIX:
+        return shard_lines(path, expected)
+    return _checked_parquet(path, expected, episode_line)
+
+
+def _checked_parquet(path: Path, expected: ShardInfo | None, convert: Callable[[Episode], T]) -> Iterator[T]:
+    from langbench.episodes.parquet import read_parquet
 
     if expected is not None:
         verified_bytes(path, expected)
     count = 0
     for count, episode in enumerate(read_parquet(path), start=1):
-        yield episode
+        yield convert(episode)
     if expected is not None:
         check_episode_count(path, count, expected)
-
-
-def episode_lines(path: Path) -> Iterator[bytes]:
-    """Each episode of an exported Parquet file as the JSON line a shard would hold."""
-    from langbench.export.parquet import read_parquet
-
-    for episode in read_parquet(path):
-        yield episode_line(episode)

@@ -15,22 +15,12 @@ from pathlib import Path
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError
 
-from langbench.episodes import Manifest, ShardInfo
-from langbench.episodes.schema import SplitMix
-from langbench.episodes.schema import SCHEMA_VERSION
+from langbench.episodes.schema import SCHEMA_VERSION, Manifest, ShardInfo, SplitMix
 from langbench.errors import ShardError
 
 CARD_FILE = "README.md"
 MANIFEST_FILE = "export_manifest.json"
 EXPORT_FORMAT = 2  # 1: the whole manifest inline in the card's header
-LICENSE_URLS = {
-    "mit": "https://spdx.org/licenses/MIT.html",
-    "apache-2.0": "https://spdx.org/licenses/Apache-2.0.html",
-    "cc-by-4.0": "https://spdx.org/licenses/CC-BY-4.0.html",
-    "cc-by-sa-4.0": "https://spdx.org/licenses/CC-BY-SA-4.0.html",
-    "cc-by-nc-4.0": "https://spdx.org/licenses/CC-BY-NC-4.0.html",
-    "cc0-1.0": "https://spdx.org/licenses/CC0-1.0.html",
-}
 
 
 class ExportedSplit(BaseModel):

@@ -14,7 +14,7 @@ from pydantic import ValidationError
 from langbench.episodes import Episode, ShardInfo
 from langbench.files import atomic_write
 from langbench.errors import LangbenchError, ShardError
-from langbench.export.arrow import EPISODE_SCHEMA, episodes_table, row_episode
+from langbench.episodes.arrow import EPISODE_SCHEMA, episodes_table, row_episode
 
 COMPRESSION = "zstd"  # read by pyarrow, pandas, polars, DuckDB, Spark and the Hugging Face viewer
 COMPRESSION_LEVEL = 9  # on a real 500-episode shard: 12% smaller than the default 3 for 0.2 ms more per episode
