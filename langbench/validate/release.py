@@ -20,7 +20,6 @@ from langbench.episodes.symbolic import episode_goal, episode_symbols, initial_f
 from langbench.importers.llarp_plan import optimal_plan, release_replay
 from langbench.logic import evaluate
 from langbench.planning.solve import replay
-from langbench.validate import hygiene
 from langbench.validate.checks import EPISODE_CHECKS, EpisodeCheck, check_plan
 from langbench.validate.hygiene import TrainMemory
 from langbench.validate.report import ValidationReport
@@ -28,12 +27,6 @@ from langbench.world import Catalogue
 
 RELEASE = "release_"  # the prefix of every release check: the same names as langbench's own hygiene checks
 START, PLAN = "goal_false_at_start", "plan_reaches_goal"
-GOAL_FALSE_AT_START = RELEASE + START
-PLAN_REACHES_GOAL = RELEASE + PLAN
-HELDOUT = RELEASE + hygiene.HELDOUT
-TRAIN_DISTINCT = RELEASE + hygiene.TRAIN_DISTINCT
-INSTRUCTIONS_UNSEEN = RELEASE + hygiene.INSTRUCTIONS_UNSEEN
-HOUSES_UNSEEN = RELEASE + hygiene.HOUSES_UNSEEN
 
 
 def is_imported(episode: Episode) -> bool:
