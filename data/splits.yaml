@@ -3,7 +3,9 @@
 # by an evaluation split except Train itself), and its objects from a category set
 # (training: the 28 training categories; heldout: the 5 Novel Objects categories; all).
 # `mix` weighs task types (each family's `type:`); a type's families share its weight equally,
-# a type left out gets no episodes; without a mix every family weighs the same.
+# a type at 0 gets no episodes; without a mix every family weighs the same. A mix lists every type
+# of the split's families (`langbench templates lint` reports one left out, which would silently
+# get no episodes).
 # `instructions`: `any` draws sentences freely; `spread` uses every sentence of a family before
 # any repeats, and spreads repeats evenly; `distinct` never repeats a sentence (families that run
 # out give their share to others; the manifest records how the mix moved); `disjoint_from_train`
@@ -85,7 +87,7 @@ splits:
     houses: test
     categories: heldout
     instructions: spread
-    mix: {move_from_to: 1, move_to: 1}
+    mix: {move_from_to: 1, move_to: 1, move_off: 0, move_two: 0, swap: 0, close: 0, open: 0, go_to: 0, find: 0}
   multiple_objects:
     role: evaluation
     aggregate: behavior_generalization

@@ -400,8 +400,7 @@ def templates_lint(directory: Path | None) -> None:
     from langbench.episodes.splits import load_splits
     from langbench.grounding.lint import lint_library
 
-    splits = {name: (spec.datasets, spec.categories.value) for name, spec in load_splits().items()}
-    findings = lint_library(directory, split_categories=splits)
+    findings = lint_library(directory, splits=load_splits())
     for finding in findings:
         click.echo(str(finding))
     click.echo(f"{len(findings)} problems" if findings else "OK: no problems")
@@ -414,14 +413,13 @@ def templates_lint(directory: Path | None) -> None:
 @json_option
 @user_errors
 def templates_count(directory: Path | None, as_json: bool) -> None:
-    """Count families and phrasings per split and the distinct instructions the train families can produce."""
+    """Count families and phrasings per split (those its mix gives episodes) and the distinct instructions the train families can produce."""
     from langbench.episodes.splits import load_splits
     from langbench.templates import load_library
     from langbench.grounding.space import library_counts
     from langbench.world import load_catalogue
 
-    splits = {name: spec.datasets for name, spec in load_splits().items()}
-    counts = library_counts(load_library(directory).templates, load_catalogue(), splits)
+    counts = library_counts(load_library(directory).templates, load_catalogue(), load_splits())
     if as_json:
         emit_json(counts)
         return

@@ -89,6 +89,15 @@ class SplitSpec(BaseModel):
         """The mix as task type -> weight, or None when every family weighs the same."""
         return dict(self.mix) if self.mix is not None else None
 
+    def unmixed(self, task_type: str) -> bool:
+        """Whether the split has a mix that does not list `task_type` (a type listed at 0 is left out on purpose)."""
+        return self.weights is not None and task_type not in self.weights
+
+    def gives_episodes(self, dataset: str, task_type: str) -> bool:
+        """Whether a family of this template dataset and task type gets episodes in the split: drawn on, and weighed above 0."""
+        weights = self.weights
+        return dataset in self.datasets and (weights is None or weights.get(task_type, 0.0) > 0)
+
     @field_validator("clutter")
     @classmethod
     def _clutter_range(cls, value: tuple[int, int]) -> tuple[int, int]:
@@ -182,7 +191,6 @@ def load_splits(path: Path | None = None) -> dict[str, SplitSpec]:
             error = exc.errors()[0]
             raise LangbenchError(f"{'.'.join(['splits', name, *map(str, error['loc'])])}: {error['msg']}", path) from None
     return splits
-
 
 
 @functools.cache

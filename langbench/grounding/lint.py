@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from langbench.domain import LOCATION, argument_kinds
+from langbench.episodes.splits import CategorySet, SplitSpec
 from langbench.grounding.bind import candidates, partners
 from langbench.grounding.referring import descriptions
 from langbench.grounding.space import pattern_key
@@ -220,13 +221,22 @@ def check_grammar(template: Template, parsed: ParsedFile, index: int) -> list[Fi
     return findings
 
 
-def lint_library(directory: Path | None = None, catalogue: Catalogue | None = None, split_categories: Mapping[str, tuple[tuple[str, ...], str]] | None = None) -> list[Finding]:
+def check_mixes(template: Template, splits: Mapping[str, SplitSpec], parsed: ParsedFile, index: int) -> list[Finding]:
+    """A family drawn on by a split whose mix leaves its task type out would silently get no episodes there."""
+    return [Finding(parsed.where("templates", index, "type"),
+                    f"split {name}'s mix does not list task type {template.type!r}, so family {template.family!r} would get "
+                    f"no episodes there: give the type a weight (0 leaves it out on purpose)")
+            for name, spec in sorted(splits.items()) if template.dataset in spec.datasets and spec.unmixed(template.type)]
+
+
+def lint_library(directory: Path | None = None, catalogue: Catalogue | None = None, splits: Mapping[str, SplitSpec] | None = None) -> list[Finding]:
     """Every problem of every template file below `directory` (the packaged library by default).
 
-    `split_categories` maps split name -> (its template datasets, its category set name); a split
-    that draws on train families with categories 'all' is reported ('heldout' is how Novel Objects
-    reuses the train phrasings).
+    With `splits` (data/splits.yaml), also what a split does with the families: a family whose task type
+    its split's mix leaves out, and a split that draws on train families with categories 'all'
+    ('heldout' is how Novel Objects reuses the train phrasings).
     """
+    splits = splits or {}
     catalogue = catalogue or load_catalogue()
     directory, files = template_files(directory)
     findings: list[Finding] = []
@@ -243,6 +253,7 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
             findings += [Finding(parsed.where("templates", index, "goal"), p) for p in check_goal(template, catalogue)]
             findings += check_constraints(template, catalogue, parsed, index)
             findings += check_grammar(template, parsed, index)
+            findings += check_mixes(template, splits, parsed, index)
             if template.dataset == TRAIN_DATASET:
                 findings += check_heldout(template, catalogue, parsed, index)
                 findings += check_no_for_all(template, parsed, index)
@@ -256,7 +267,7 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
                 if key in patterns.get(other, {}):
                     findings.append(Finding(here, f"phrasing is shared between train and evaluation (also at {patterns[other][key]}): {phrasing!r}"))
                 patterns.setdefault(side, {}).setdefault(key, here)
-    for split, (datasets, category_set) in sorted((split_categories or {}).items()):
-        if TRAIN_DATASET in datasets and category_set == "all":  # 'heldout' is Novel Objects: train phrasings, only new objects
+    for split, spec in sorted(splits.items()):
+        if TRAIN_DATASET in spec.datasets and spec.categories is CategorySet.ALL:  # 'heldout' is Novel Objects: train phrasings, only new objects
             findings.append(Finding(f"split {split}", "draws on train families with categories 'all'; held-out objects would fill train placeholders beside training ones"))
     return findings

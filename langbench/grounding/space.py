@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from langbench.episodes.splits import SplitSpec
 from langbench.errors import TemplateError
 from langbench.grounding.bind import candidates, partners
 from langbench.grounding.surface import sentence_case
@@ -161,18 +162,21 @@ def instruction_space(template: Template, catalogue: Catalogue, categories: tupl
 
 
 def library_counts(
-    templates: Sequence[Template], catalogue: Catalogue, splits: Mapping[str, Sequence[str]] | None = None
+    templates: Sequence[Template], catalogue: Catalogue, splits: Mapping[str, SplitSpec] | None = None
 ) -> dict[str, object]:
     """Families and phrasings in all and per split, and the exact number of distinct train sentences.
 
-    `splits` maps split name -> the template datasets it draws on (New Scenes reuses train's);
-    without it every dataset counts as its own split.
+    Per split (data/splits.yaml) only the families it gives episodes count: those of the template
+    datasets it draws on (New Scenes reuses train's) whose task type its mix weighs above 0. Without
+    `splits` every dataset counts as its own split.
     """
-    splits = splits if splits is not None else {t.dataset: (t.dataset,) for t in templates}
-    by_split = {}
-    for split, datasets in sorted(splits.items()):
-        members = [template for template in templates if template.dataset in datasets]
-        by_split[split] = {"families": len(members), "phrasings": sum(len(t.phrasings) for t in members)}
+    def tally(members: list[Template]) -> dict[str, int]:
+        return {"families": len(members), "phrasings": sum(len(t.phrasings) for t in members)}
+
+    if splits is None:
+        by_split = {dataset: tally([t for t in templates if t.dataset == dataset]) for dataset in sorted({t.dataset for t in templates})}
+    else:
+        by_split = {split: tally([t for t in templates if spec.gives_episodes(t.dataset, t.type)]) for split, spec in sorted(splits.items())}
     train = [template for template in templates if template.dataset == TRAIN_DATASET]
     return {
         "families": len(templates),

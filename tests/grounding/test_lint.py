@@ -8,6 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
+from langbench.episodes.splits import SplitSpec
 from langbench.grounding.lint import lint_library
 
 GOOD = """\
@@ -117,7 +118,7 @@ def test_held_out_categories_never_fill_a_train_placeholder(tmp_path: Path) -> N
     text = good().replace("object: {type: pickable_object}", "object: {type: orange}")
     found = findings_of(library(tmp_path, {"a.yaml": text}))
     assert any("would bind a held-out category" in f for f in found)
-    heldout_split = lint_library(library(tmp_path, {"a.yaml": good()}), split_categories={"train": (("train",), "all")})
+    heldout_split = lint_library(library(tmp_path, {"a.yaml": good()}), splits={"train": SplitSpec(name="train", datasets=("train",), categories="all")})
     assert [f.where for f in heldout_split] == ["split train"]
 
 
@@ -144,7 +145,7 @@ def test_cli_count_on_a_broken_library_is_one_line_exit_2(tmp_path: Path) -> Non
 def test_a_family_without_a_task_type_is_reported_at_its_entry(tmp_path: Path) -> None:
     found = findings_of(library(tmp_path, {"a.yaml": good().replace("    type: move_to\n", "")}))
     assert len(found) == 1 and found[0].startswith(f"{tmp_path / 'a.yaml'}:2: templates.0.type: ") and "required" in found[0].lower()
-    heldout_split = lint_library(library(tmp_path, {"a.yaml": good()}), split_categories={"novel": (("train",), "heldout")})
+    heldout_split = lint_library(library(tmp_path, {"a.yaml": good()}), splits={"novel": SplitSpec(name="novel", datasets=("train",), categories="heldout")})
     assert heldout_split == []  # Novel Objects: the train phrasings with held-out objects only
 
 

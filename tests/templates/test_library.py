@@ -60,7 +60,7 @@ def test_lint_is_clean_and_count_prints_the_promised_keys() -> None:
     assert data["phrasings"] == sum(len(t.phrasings) for t in LIBRARY)
     assert set(data["by_split"]) == DATASETS | {"new_scenes", "novel_objects"}
     assert data["by_split"]["train"]["families"] == len(LIBRARY.for_dataset("train"))
-    assert data["by_split"]["new_scenes"] == data["by_split"]["train"] == data["by_split"]["novel_objects"]
+    assert data["by_split"]["new_scenes"] == data["by_split"]["train"]  # novel_objects draws two of its types: tests/grounding/test_mix_lint.py
     assert data["distinct_train_instructions"] >= 150_000
 
 
