@@ -26,12 +26,12 @@ import numpy as np
 from langbench.errors import Rejection
 from langbench.domain import ObjectRequest
 from langbench.scenes import House, house_set
-from langbench.scenes.geometry import yaw_quaternion
 from langbench.scenes.house import HOUSE_SETS
 from langbench.scenes.physics import SCENES_PER_WORLD, BodySpec, PhysicsWorld
 from langbench.scenes.placement import Proposal, propose
 from langbench.scenes.settling import settle_scenes
 from langbench.scenes.recheck import FULL_SETTLE_STEPS, REST_DRIFT, REST_TILT
+from langbench.scenes.rest import compose
 from langbench.world import Catalogue, load_catalogue
 
 Sampler = Callable[[House, np.random.Generator], list[Proposal]]
@@ -55,7 +55,7 @@ def naive(house: House, catalogue: Catalogue, categories: tuple[str, ...], count
         numbering[category] += 1
         proposals.append(Proposal(f"{category}_{numbering[category]}", category, where.name, region.name,
                                   (round(x, 4) + 0.0, round(y, 4) + 0.0, round(region.z + half[2] + DROP, 4)), yaw,
-                                  yaw_quaternion(yaw), half, half[2]))
+                                  compose(yaw, (0.0, 0.0, 0.0, 1.0)), half, half[2]))  # upright, rounded as placement stores it
     return proposals
 
 

@@ -129,8 +129,8 @@ def meshes_digest(mesh_dir: Path | None) -> str | None:
 
 
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
-    """Rotation about z as an (x, y, z, w) quaternion, the order pybullet uses; no -0.0."""
-    return (0.0, 0.0, round(math.sin(yaw / 2), 6) + 0.0, round(math.cos(yaw / 2), 6) + 0.0)
+    """A turn of `yaw` radians about the vertical as an (x, y, z, w) quaternion, the order pybullet uses."""
+    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
 def quaternion_matrix(quaternion: tuple[float, float, float, float]) -> np.ndarray:

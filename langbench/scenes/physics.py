@@ -50,7 +50,7 @@ with _c_stdout_silenced((1, 2)):  # "pybullet build time: ..." is neither the co
     import pybullet
 
 from langbench.scenes.furniture import Design
-from langbench.scenes.geometry import CollisionKind, ShapeLibrary
+from langbench.scenes.geometry import CollisionKind, ShapeLibrary, yaw_quaternion
 from langbench.scenes.house import House, ReceptaclePlacement
 from langbench.world import Catalogue
 
@@ -83,10 +83,6 @@ class Settled:
     drop: float
     tilt: float
     speed: float
-
-
-def _quaternion(yaw: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
 def _up(q: Sequence[float]) -> tuple[float, float, float]:
@@ -184,7 +180,7 @@ class PhysicsWorld:
                 [pybullet.GEOM_BOX] * len(parts), halfExtents=[part.half for part in parts],
                 collisionFramePositions=[part.centre for part in parts], physicsClientId=self.client,
             )
-            poses = [((p.x, p.y, 0.0), _quaternion(p.yaw)) for _, p in users[key]]
+            poses = [((p.x, p.y, 0.0), yaw_quaternion(p.yaw)) for _, p in users[key]]
             created += zip(self._bodies(0, shape, poses), (slot for slot, _ in users[key]))
         return created
 
