@@ -3,7 +3,8 @@
 `open_regular` and `read_regular` read only regular files: a FIFO, a device (a symlink to /dev/zero)
 or a socket is refused from its stat, before it is opened, so no reader hangs or reads forever.
 
-`atomic_write` is the file-level protocol: a temporary sibling, flushed, renamed over the target.
+`written_aside` is the file-level protocol: a temporary sibling, flushed, renamed over the target;
+`atomic_write` writes bytes through it.
 `output_directory` is the directory-level one, for every command whose output is a directory
 (export, export-pddl, import-llarp, report): the command builds its files in a staging directory
 beside OUT; only when all of them are written are they moved into OUT, one rename each. OUT keeps a
@@ -69,23 +70,31 @@ def read_regular(path: Path, limit: int) -> bytes:
     return data
 
 
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write to a temporary sibling, flush to disk, then rename: readers never see half a file.
+@contextlib.contextmanager
+def written_aside(path: Path) -> Iterator[Path]:
+    """Yield a temporary sibling of `path` to write; when the body returns it is flushed to disk and renamed over `path`.
 
-    A failed write (full disk, read-only directory) removes the temporary file and raises a
-    LangbenchError naming the file that could not be written.
+    The one "write aside, then rename" protocol: readers never see half a file. The temporary name
+    ends in `path`'s suffix, for writers that choose the format by it (a PNG). A failed write (full
+    disk, read-only directory) removes the temporary file and raises a LangbenchError naming `path`.
     """
-    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}{path.suffix}")
     try:
-        with open(temporary, "wb") as handle:
-            handle.write(data)
-            handle.flush()
+        yield temporary
+        with open(temporary, "rb") as handle:
             os.fsync(handle.fileno())
         os.replace(temporary, path)
     except OSError as exc:
+        raise LangbenchError(f"cannot write this file ({exc.strerror or exc})", path) from None
+    finally:
         with contextlib.suppress(OSError):
             temporary.unlink(missing_ok=True)
-        raise LangbenchError(f"cannot write this file ({exc.strerror or exc})", path) from None
+
+
+def atomic_write(path: Path, data: bytes) -> None:
+    """Write `data` to `path` through `written_aside`: readers never see half a file."""
+    with written_aside(path) as temporary:
+        temporary.write_bytes(data)
 
 
 def earlier_output(out: Path, command: str) -> frozenset[str]:

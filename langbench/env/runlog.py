@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
@@ -25,8 +24,9 @@ from pydantic import ValidationError
 
 from langbench.env.trajectory import TrajectoryRecord
 from langbench.episodes.shards import read_manifest
-from langbench.errors import LangbenchError
 from langbench.episodes.reader import exported_manifest
+from langbench.errors import LangbenchError
+from langbench.files import atomic_write
 
 RUN_FILE = "run.json"
 TRAJECTORIES = "trajectories.jsonl"
@@ -80,7 +80,8 @@ class RunLog:
 
     def _write(self, totals: dict[str, Any]) -> None:
         settings = {**self.settings, SPENT: dict(totals)} if totals else self.settings
-        _write_json(self.directory / RUN_FILE, settings if self.options is None else {**self.options, RECORDED: settings})
+        written = settings if self.options is None else {**self.options, RECORDED: settings}
+        atomic_write(self.directory / RUN_FILE, (json.dumps(written, indent=2, sort_keys=True) + "\n").encode())
 
     def append(self, record: TrajectoryRecord) -> None:
         self._stream.write(record.line() + "\n")
@@ -97,12 +98,6 @@ def _settings_part(written: dict[str, Any]) -> dict[str, Any]:
     """The settings of a run.json, whether it has options at its top (under `recorded`) or not."""
     recorded = written.get(RECORDED)
     return recorded if isinstance(recorded, dict) else written
-
-
-def _write_json(path: Path, data: dict[str, Any]) -> None:
-    temporary = path.with_suffix(".json.tmp")
-    temporary.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-    os.replace(temporary, path)
 
 
 def read_written(directory: Path) -> dict[str, Any]:

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.errors import LangbenchError
+from langbench.files import written_aside
 from langbench.stats.counts import DatasetStats, top
 from langbench.stats.summary import ordered
 
@@ -76,6 +77,7 @@ def write_figures(stats: DatasetStats, directory: Path) -> list[Path]:
     ]
     paths = [directory / name for name in FIGURES]
     for figure, path in zip(figures, paths):
-        figure.savefig(path, dpi=120)
+        with written_aside(path) as temporary:
+            figure.savefig(temporary, dpi=120)
         plt.close(figure)
     return paths
