@@ -28,13 +28,14 @@ import argparse
 import json
 import math
 import multiprocessing
-import os
 import resource
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from langbench.files import atomic_write, written_aside
 
 PAPER = {  # success %, the paper's appendix Table 5
     "LSTM-Flan": {"total": 25, "behavior_generalization": 28, "paraphrastic_robustness": 23, "train": 98, "new_scenes": 95,
@@ -56,9 +57,7 @@ FULL = 150_000
 
 
 def _write(path: Path, text: str) -> None:
-    temporary = path.with_name(f".{path.name}.tmp")
-    temporary.write_text(text, encoding="utf-8")
-    os.replace(temporary, path)
+    atomic_write(path, text.encode("utf-8"))
 
 
 def _train_child(settings: dict[str, Any], queue: Any) -> None:
@@ -217,9 +216,9 @@ def _plot(out: Path, results: dict[str, dict[str, Any]], points: list[int]) -> N
         axis.set_title(TITLES[column])
         axis.legend()
     figure.tight_layout()
-    figure.savefig(out / ".curve.png.tmp.png", dpi=120)
+    with written_aside(out / "curve.png") as temporary:
+        figure.savefig(temporary, dpi=120)
     plt.close(figure)
-    os.replace(out / ".curve.png.tmp.png", out / "curve.png")
 
 
 def main() -> None:

@@ -11,7 +11,6 @@ arrays instead of replaying.
 from __future__ import annotations
 
 import io
-import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -26,8 +25,9 @@ from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.wrappers import ObservationEncoder, Vocabulary
 from langbench.episodes import Episode
 from langbench.episodes.shards import listed_shards
-from langbench.errors import LangbenchError, ShardError
 from langbench.episodes.reader import exported_manifest, read_episodes
+from langbench.errors import LangbenchError, ShardError
+from langbench.files import atomic_write
 from langbench.world import Catalogue, load_catalogue
 
 CACHE_FORMAT = 1
@@ -67,13 +67,11 @@ class Steps:
                    np.concatenate([p.label for p in parts]), list(table))
 
     def save(self, path: Path) -> None:
-        """Write atomically (a temporary file in the same directory, then rename)."""
+        """Write aside, then rename (files.atomic_write): a cache file is whole or absent."""
         buffer = io.BytesIO()
         np.savez(buffer, episode=self.episode, instruction=self.instruction, feedback=self.feedback, mask=self.mask,
                  label=self.label, texts=np.frombuffer(orjson.dumps(self.texts), np.uint8), **{f"view_{k}": v for k, v in self.view.items()})
-        temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        temporary.write_bytes(buffer.getvalue())
-        os.replace(temporary, path)
+        atomic_write(path, buffer.getvalue())
 
     @classmethod
     def load(cls, path: Path) -> "Steps":

@@ -23,6 +23,7 @@ import torch
 from langbench import __version__
 from langbench.env.wrappers import Vocabulary
 from langbench.errors import LangbenchError
+from langbench.files import atomic_write
 from langbench.learn.policy import PolicySpec
 
 RUN_FORMAT = 1
@@ -54,12 +55,6 @@ class RunConfig:
     def from_json(cls, data: Mapping[str, Any]) -> "RunConfig":
         return cls(data["algo"], int(data["seed"]), data["data"], int(data["episodes"]), PolicySpec(**data["policy"]),
                    tuple(data["action_names"]), data.get("init"), data["version"], int(data["format"]))
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    temporary.write_bytes(data)
-    os.replace(temporary, path)
 
 
 def _torch_bytes(state: Mapping[str, Any]) -> bytes:
@@ -115,7 +110,7 @@ class Run:
             raise LangbenchError(f"cannot read the checkpoint ({str(exc).splitlines()[0]})", self.path / CHECKPOINT) from None
 
     def save_checkpoint(self, state: Mapping[str, Any]) -> None:
-        _write_atomic(self.path / CHECKPOINT, _torch_bytes(state))
+        atomic_write(self.path / CHECKPOINT, _torch_bytes(state))
 
     def metrics(self) -> list[dict[str, str]]:
         with open(self.path / METRICS, encoding="utf-8", newline="") as stream:
@@ -127,10 +122,10 @@ class Run:
         writer = csv.DictWriter(buffer, fieldnames=list(header), lineterminator="\n")
         writer.writeheader()
         writer.writerows([*self.metrics(), *rows])
-        _write_atomic(self.path / METRICS, buffer.getvalue().encode("utf-8"))
+        atomic_write(self.path / METRICS, buffer.getvalue().encode("utf-8"))
 
     def write_file(self, name: str, data: bytes) -> None:
-        _write_atomic(self.path / name, data)
+        atomic_write(self.path / name, data)
 
 
 def _first_difference(ours: tuple[str, ...], theirs: tuple[str, ...]) -> str:
