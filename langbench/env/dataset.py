@@ -59,15 +59,19 @@ def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
 class EpisodeStore(Sequence[Episode]):
     """The episodes of one or more split directories as compressed JSON lines, parsed on access."""
 
-    def __init__(self, directories: Sequence[Path], verify: bool = True) -> None:
-        """`verify` checks each shard's sha256 and episode count against its manifest before keeping it."""
+    def __init__(self, directories: Sequence[Path], verify: bool = True, limit: int | None = None) -> None:
+        """`verify` checks each shard's sha256 and episode count against its manifest before keeping it;
+        `limit` keeps only the first episodes (a training run on the first N), reading no shard past them."""
         self._lines: list[bytes] = []
         self._where: list[tuple[Path, int]] = []
-        for directory in directories:
-            for path, expected in split_shards(directory, verify):
-                for number, line in enumerate(read_lines(path, expected), start=1):
-                    self._lines.append(zlib.compress(line, 1))
-                    self._where.append((path, number))
+        for path, expected in (shard for directory in directories for shard in split_shards(directory, verify)):
+            if limit is not None and len(self._lines) >= limit:
+                break
+            for number, line in enumerate(read_lines(path, expected), start=1):
+                self._lines.append(zlib.compress(line, 1))
+                self._where.append((path, number))
+        if limit is not None:
+            del self._lines[limit:], self._where[limit:]
 
     def __len__(self) -> int:
         return len(self._lines)

@@ -10,19 +10,18 @@ from __future__ import annotations
 
 import enum
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, overload
+from typing import Any
 
 import numpy as np
 import torch
 from gymnasium import spaces
 
 from langbench.env.actions import action_space_names
-from langbench.env.dataset import load_episodes
+from langbench.env.dataset import EpisodeStore
 from langbench.env.wrappers import Vocabulary, observer_lexicon
-from langbench.episodes import Episode
 from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
 from langbench.learn import bc, dagger, ppo
@@ -80,32 +79,6 @@ class TrainResult:
     metrics: list[dict[str, str]]
 
 
-class FirstEpisodes(Sequence[Episode]):
-    """The first `count` episodes of a store, parsed on access like the store itself."""
-
-    def __init__(self, episodes: Sequence[Episode], count: int) -> None:
-        self.episodes, self.count = episodes, count
-
-    def __len__(self) -> int:
-        return self.count
-
-    @overload
-    def __getitem__(self, index: int) -> Episode: ...
-
-    @overload
-    def __getitem__(self, index: slice) -> list[Episode]: ...
-
-    def __getitem__(self, index: int | slice) -> Episode | list[Episode]:
-        if isinstance(index, slice):
-            return [self[i] for i in range(*index.indices(self.count))]
-        if not 0 <= index < self.count:
-            raise IndexError(index)
-        return self.episodes[index]
-
-    def __iter__(self) -> Iterator[Episode]:
-        return (self.episodes[i] for i in range(self.count))
-
-
 def default_cache() -> Path:
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "langbench" / "replay"
 
@@ -115,6 +88,11 @@ def train_split(data: Path) -> Path:
     if "train" not in splits:
         raise LangbenchError(f"no train split here (it holds {', '.join(splits) or 'no split'}): train reads the train split", data)
     return splits["train"]
+
+
+def first_episodes(split: Path, count: int) -> EpisodeStore:
+    """The first `count` episodes of the train split, the ones a run on N episodes trains on; parsed on access."""
+    return EpisodeStore([split], limit=count)
 
 
 def _existing_run(out: Path) -> bool:
@@ -206,7 +184,7 @@ def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, 
                   progress: Progress | None) -> None:
     rounds, done = settings.epoch_budget, int(state["done"])
     aggregate = Steps.load(run.path / DAGGER_STEPS).rows(slice(0, int(state["aggregate"]))) if done else steps
-    episodes = FirstEpisodes(load_episodes(split), run.config.episodes)
+    episodes = first_episodes(split, run.config.episodes)
     rng = np.random.default_rng([settings.seed, done])
     for round_number in range(done, rounds):
         labelled, success = 0, float("nan")
@@ -233,7 +211,7 @@ def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, 
 
 def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, state: dict[str, Any], split: Path, catalogue: Any,
                progress: Progress | None) -> None:
-    episodes = FirstEpisodes(load_episodes(split), run.config.episodes)
+    episodes = first_episodes(split, run.config.episodes)
     model = ppo.make_model(run.config.policy, run.vocabulary, episodes, catalogue, settings.seed + int(state["done"]))
     ppo.load_into(model, state)
     model.num_timesteps = int(state["done"])
