@@ -185,7 +185,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
             terminated = True
             success = self.harder and holds(current.goal, state.facts) and not disturbed_objects(current.initial, state.facts, current.named)
         else:
-            failure = state.apply(act)
+            failure = state.apply(act.verb, act.argument)
             if failure is not None:
                 reward -= INVALID_PENALTY
                 terminated = self.harder

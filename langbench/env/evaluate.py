@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from langbench import __version__
+from langbench.domain import DOMAIN
 from langbench.env.agents import Agent, AgentFactory, is_privileged
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
@@ -95,7 +96,7 @@ class EpisodeOutcome:
 
     @property
     def efficiency(self) -> float:
-        return 1.0 - self.steps / MAX_STEPS if self.success else 0.0
+        return DOMAIN.efficiency(self.steps, self.success)
 
 
 @dataclass

@@ -27,18 +27,6 @@ from langbench.world import Catalogue
 
 TEXT_LENGTH = INSTRUCTION_MAX_LENGTH  # the one rule for instructions lives with the episode format
 CHARSET = INSTRUCTION_CHARSET
-_REASONS = {
-    Failure.NOT_IN_SCENE: "there is no {name} in this house",
-    Failure.AT_START: "walk to a receptacle first",
-    Failure.HAND_FULL: "your hand is full",
-    Failure.NOT_HERE: "no {noun} here",
-    Failure.CLOSED: "{here} is closed",
-    Failure.HAND_EMPTY: "you hold nothing",
-    Failure.NOT_THERE: "you are not at {target}",
-    Failure.DOES_NOT_OPEN: "{target} does not open",
-    Failure.ALREADY_OPEN: "{target} is already open",
-    Failure.ALREADY_CLOSED: "{target} is already closed",
-}
 Layout = Mapping[str, tuple[str | None, str | None]]  # receptacle -> (left, right), see world.layout
 
 
@@ -136,7 +124,7 @@ class Observer:
     def failure(self, action: Action, failure: Failure, state: SkillState) -> str:
         """'pick(knife) failed: no knife here.'"""
         argument = action.argument
-        reason = _REASONS[failure].format(
+        reason = failure.text.format(
             name=argument.replace("_", " "),
             noun=self.noun.get(argument, argument),
             target=self.place_noun.get(argument, argument),

@@ -1,52 +1,44 @@
-"""An indexed, mutable copy of the skill semantics of `domain.skills`, fast enough for RL.
+"""An indexed, mutable state that runs the standard skills fast enough for RL: the env steps it.
 
-`apply_skill` rebuilds a frozenset per step; here each receptacle keeps its objects by category
-in id order, so pick(category) is a dict lookup. The fact set is updated in place alongside, so
-the goal is still checked by `logic.holds` on facts. A fast path, kept for speed:
+The reference `domain.attempt_skill` reads the skill table at every step and rebuilds a frozenset;
+here each receptacle keeps its objects by category in id order, so pick(category) is a dict lookup.
+The fact set is updated in place alongside, so the goal is still checked by `logic.holds` on facts.
+A skill whose table entry is not the standard one (a copy of the table that changes or adds a
+skill) runs through `attempt_skill` instead. A fast path, kept for speed (bench/env.py):
 tests/env/test_state.py replays random action sequences through both, and
 tests/domain/test_fast_paths.py random states and skills (hypothesis); both require the same
-validity and the same facts at every step. There is one semantics, this is only its fast path.
+failure and the same facts at every step. There is one semantics, this is only its fast path.
 """
 
 from __future__ import annotations
 
-import enum
+from collections.abc import Callable
 
-from langbench.domain import HAND_EMPTY, START, SceneSymbols, held_object, robot_location
-from langbench.env.actions import Action, SkillKind
+from langbench.domain import DOMAIN, HAND_EMPTY, START, Domain, Failure, SceneSymbols, attempt_skill, held_object, robot_location
+from langbench.domain.table import SKILLS
 from langbench.logic import Fact
-
-
-class Failure(enum.Enum):
-    """Why a skill was invalid; the feedback line tells a language agent."""
-
-    NOT_IN_SCENE = "not_in_scene"
-    AT_START = "at_start"
-    HAND_FULL = "hand_full"
-    NOT_HERE = "not_here"
-    CLOSED = "closed"
-    HAND_EMPTY = "hand_empty"
-    NOT_THERE = "not_there"
-    DOES_NOT_OPEN = "does_not_open"
-    ALREADY_OPEN = "already_open"
-    ALREADY_CLOSED = "already_closed"
 
 
 class SkillState:
     """The robot's location, its hand, each receptacle's objects and each container's door, plus the facts."""
 
-    __slots__ = ("facts", "location", "held", "contents", "opened", "containers", "receptacles", "category")
+    __slots__ = ("facts", "location", "held", "contents", "opened", "containers", "receptacles", "category", "symbols", "domain", "fast")
 
-    def __init__(self, initial: frozenset[Fact], symbols: SceneSymbols) -> None:
-        self.facts: set[Fact] = set(initial)
-        self.location = robot_location(initial)
-        self.held = held_object(initial)
+    def __init__(self, initial: frozenset[Fact], symbols: SceneSymbols, domain: Domain = DOMAIN) -> None:
+        self.symbols, self.domain = symbols, domain
         self.containers = symbols.containers
         self.receptacles = frozenset(symbols.receptacles)
         self.category = symbols.object_category
-        shelves: dict[str, dict[str, list[str]]] = {name: {} for name in symbols.receptacles}
+        self.fast = _FAST if domain is DOMAIN else {name: run for name, run in _FAST.items() if _standard(domain, name)}
+        self._index(initial)
+
+    def _index(self, facts: frozenset[Fact]) -> None:
+        self.facts: set[Fact] = set(facts)
+        self.location = robot_location(facts)
+        self.held = held_object(facts)
+        shelves: dict[str, dict[str, list[str]]] = {name: {} for name in self.symbols.receptacles}
         self.opened: set[str] = set()
-        for fact in initial:
+        for fact in facts:
             if fact[0] == "on_top" or fact[0] == "inside":
                 shelves[fact[2]].setdefault(self.category[fact[1]], []).append(fact[1])
             elif fact[0] == "opened":
@@ -62,6 +54,7 @@ class SkillState:
         twin.facts = set(self.facts)
         twin.location, twin.held = self.location, self.held
         twin.containers, twin.receptacles, twin.category = self.containers, self.receptacles, self.category
+        twin.symbols, twin.domain, twin.fast = self.symbols, self.domain, self.fast
         twin.contents = {name: shelf.copy() for name, shelf in self.contents.items()}
         twin.opened = set(self.opened)
         return twin
@@ -73,56 +66,72 @@ class SkillState:
             return {}
         return self.contents[here]
 
-    def apply(self, action: Action) -> Failure | None:
+    def apply(self, verb: str, argument: str) -> Failure | None:
         """Execute one skill in place; on failure nothing changes and the reason is returned."""
-        kind, argument, here, facts = action.kind, action.argument, self.location, self.facts
-        if kind is SkillKind.NAV:
-            if argument not in self.receptacles:
-                return Failure.NOT_IN_SCENE
-            facts.discard(("robot_at", here))
-            facts.add(("robot_at", argument))
-            self.location = argument
-            return None
-        if kind is SkillKind.PICK:
-            if here == START:
-                return Failure.AT_START
-            if self.held is not None:
-                return Failure.HAND_FULL
-            if here in self.containers and here not in self.opened:
+        run = self.fast.get(verb)
+        if run is not None:
+            return run(self, argument)
+        outcome = attempt_skill(frozenset(self.facts), f"{verb}({argument})", self.symbols, self.domain)
+        if isinstance(outcome, Failure):
+            return outcome
+        self._index(outcome)
+        return None
+
+    def _nav(self, argument: str) -> Failure | None:
+        if argument not in self.receptacles:
+            return Failure.NOT_IN_SCENE
+        self.facts.discard(("robot_at", self.location))
+        self.facts.add(("robot_at", argument))
+        self.location = argument
+        return None
+
+    def _pick(self, argument: str) -> Failure | None:
+        here, facts = self.location, self.facts
+        if here == START:
+            return Failure.AT_START
+        if self.held is not None:
+            return Failure.HAND_FULL
+        if here in self.containers and here not in self.opened:
+            return Failure.CLOSED
+        shelf = self.contents[here]
+        ids = shelf.get(argument)
+        if not ids:
+            return Failure.NOT_HERE
+        obj = ids[0]
+        if len(ids) > 1:
+            shelf[argument] = ids[1:]
+        else:
+            del shelf[argument]
+        facts.discard(("inside" if here in self.containers else "on_top", obj, here))
+        facts.discard(HAND_EMPTY)
+        facts.add(("holding", obj))
+        self.held = obj
+        return None
+
+    def _place(self, argument: str) -> Failure | None:
+        held, here, facts = self.held, self.location, self.facts
+        if held is None:
+            return Failure.HAND_EMPTY
+        if argument != here:
+            return Failure.NOT_THERE if argument in self.receptacles else Failure.NOT_IN_SCENE
+        if here in self.containers:
+            if here not in self.opened:
                 return Failure.CLOSED
-            shelf = self.contents[here]
-            ids = shelf.get(argument)
-            if not ids:
-                return Failure.NOT_HERE
-            obj = ids[0]
-            if len(ids) > 1:
-                shelf[argument] = ids[1:]
-            else:
-                del shelf[argument]
-            facts.discard(("inside" if here in self.containers else "on_top", obj, here))
-            facts.discard(HAND_EMPTY)
-            facts.add(("holding", obj))
-            self.held = obj
-            return None
-        if kind is SkillKind.PLACE:
-            held = self.held
-            if held is None:
-                return Failure.HAND_EMPTY
-            if argument != here:
-                return Failure.NOT_THERE if argument in self.receptacles else Failure.NOT_IN_SCENE
-            if here in self.containers:
-                if here not in self.opened:
-                    return Failure.CLOSED
-                facts.add(("inside", held, here))
-            else:
-                facts.add(("on_top", held, here))
-            facts.discard(("holding", held))
-            facts.add(HAND_EMPTY)
-            shelf, category = self.contents[here], self.category[held]
-            shelf[category] = tuple(sorted((*shelf.get(category, ()), held)))
-            self.held = None
-            return None
-        return self._door(kind is SkillKind.OPEN, argument)
+            facts.add(("inside", held, here))
+        else:
+            facts.add(("on_top", held, here))
+        facts.discard(("holding", held))
+        facts.add(HAND_EMPTY)
+        shelf, category = self.contents[here], self.category[held]
+        shelf[category] = tuple(sorted((*shelf.get(category, ()), held)))
+        self.held = None
+        return None
+
+    def _open(self, argument: str) -> Failure | None:
+        return self._door(True, argument)
+
+    def _close(self, argument: str) -> Failure | None:
+        return self._door(False, argument)
 
     def _door(self, opening: bool, argument: str) -> Failure | None:
         if argument not in self.receptacles:
@@ -141,3 +150,14 @@ class SkillState:
         else:
             self.opened.discard(argument)
         return None
+
+
+# The fast path of each standard skill; a table whose entry differs (or whose receptacle kinds do) uses attempt_skill.
+_FAST: dict[str, Callable[[SkillState, str], Failure | None]] = {
+    "nav": SkillState._nav, "pick": SkillState._pick, "place": SkillState._place, "open": SkillState._open, "close": SkillState._close,
+}
+_STANDARD = {skill.name: skill for skill in SKILLS}
+
+
+def _standard(domain: Domain, name: str) -> bool:
+    return domain.skill(name) == _STANDARD[name] and domain.kinds == DOMAIN.kinds

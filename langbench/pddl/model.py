@@ -1,13 +1,13 @@
-"""The household domain as a unified-planning model: types from the catalogue, the skills as actions.
+"""The household domain as a unified-planning model: types from the catalogue, the skill table's skills as actions.
 
-Its fluents are the predicate table of `langbench.domain.predicates`, with the same argument kinds.
+Its fluents are the domain's predicate table (`langbench.domain.predicates`), with the same argument kinds.
 
 Concepts across layers: a catalogue category is a PDDL type under its group under
 pickable_object; a receptacle is a surface or a container under receptacle, itself under
 location (the robot's start pose is the one location that is no receptacle). The actions are
-the lifted form of `langbench.planning.task.ground_actions`: nav, pick / place on surfaces,
-pick_inside / place_inside on open containers, open, close. nav(r, r) is allowed in the lifted
-form; it changes nothing, so no optimal plan contains it.
+the skill table's lifted skills (`domain.lifted_skills`), the same table `planning/task.py` grounds:
+nav, pick / place on surfaces, pick_inside / place_inside on open containers, open, close. nav(r, r)
+is allowed in the lifted form; it changes nothing, so no optimal plan contains it.
 
 A goal that is not a conjunction of facts is compiled the way planning/task.py does it: each
 disjunct of its normal form is a zero-argument reach_goal action adding `goal_reached`, and a
@@ -24,13 +24,15 @@ from unified_planning.environment import Environment
 from unified_planning.model import Fluent, FNode, InstantaneousAction, Object, Parameter, Problem
 from unified_planning.model.types import Type
 
-from langbench.domain import LOCATION, PREDICATES, START
+from langbench.domain import DOMAIN, LOCATION, START, Domain, lifted_skills
+from langbench.domain.skills import spoken_skill
 from langbench.logic import Fact
 from langbench.planning.task import Literal
 from langbench.world import Catalogue
 from langbench.world.catalogue import PICKABLE, RECEPTACLE, ReceptacleKind
 
 GOAL_REACHED = "goal_reached"
+REACH_GOAL = "reach_goal_"
 COMPLEMENT = "not_"
 
 class ClosedWorldProblem(Problem):
@@ -48,10 +50,11 @@ class ClosedWorldProblem(Problem):
 
 @dataclass
 class DomainModel:
-    """The lifted domain in its own unified-planning environment, built once from the catalogue."""
+    """The lifted domain in its own unified-planning environment, built once from the catalogue and the skill table."""
 
     catalogue: Catalogue
     env: Environment = field(default_factory=Environment)
+    domain: Domain = DOMAIN
     types: dict[str, Type] = field(init=False)
     fluents: dict[str, Fluent] = field(init=False)
 
@@ -70,14 +73,14 @@ class DomainModel:
         self.types = types
         self.fluents = {
             name: Fluent(name, None, self._params(signature, types), self.env)
-            for name, signature in PREDICATES.items()
+            for name, signature in self.domain.predicates.items()
         }
 
     def _params(self, signature: tuple[tuple[str, str], ...], types: Mapping[str, Type]) -> list[Parameter]:
         return [Parameter(name, types[t], self.env) for name, t in signature]
 
     def complement(self, predicate: str) -> Fluent:
-        signature = PREDICATES[predicate]
+        signature = self.domain.predicates[predicate]
         return Fluent(COMPLEMENT + predicate, None, self._params(signature, self.types), self.env)
 
     def actions(self, complemented: frozenset[str] = frozenset()) -> list[InstantaneousAction]:
@@ -90,40 +93,15 @@ class DomainModel:
             if predicate in complements:
                 action.add_effect(complements[predicate](*args), not value)
 
-        surface, container = t[ReceptacleKind.SURFACE.value], t[ReceptacleKind.CONTAINER.value]
-        nav = InstantaneousAction("nav", _env=self.env, source=t[LOCATION], target=t[RECEPTACLE])
-        source, target = nav.parameters
-        nav.add_precondition(f["robot_at"](source))
-        effect(nav, "robot_at", (source,), False)
-        effect(nav, "robot_at", (target,), True)
-        result = [nav]
-        for suffix, where, kind in (("", "on_top", surface), ("_inside", "inside", container)):
-            params = {"o": t[PICKABLE], PREDICATES[where][1][0]: kind}  # named as the predicate names them
-            pick = InstantaneousAction("pick" + suffix, _env=self.env, **params)
-            obj, at = pick.parameters
-            for condition in (f["robot_at"](at), f[where](obj, at), f["hand_empty"]()):
-                pick.add_precondition(condition)
-            place = InstantaneousAction("place" + suffix, _env=self.env, **params)
-            held, to = place.parameters
-            place.add_precondition(f["robot_at"](to))
-            place.add_precondition(f["holding"](held))
-            if kind is container:
-                pick.add_precondition(f["opened"](at))
-                place.add_precondition(f["opened"](to))
-            effect(pick, where, (obj, at), False)
-            effect(pick, "hand_empty", (), False)
-            effect(pick, "holding", (obj,), True)
-            effect(place, "holding", (held,), False)
-            effect(place, where, (held, to), True)
-            effect(place, "hand_empty", (), True)
-            result += [pick, place]
-        for name, before, after in (("open", "closed", "opened"), ("close", "opened", "closed")):
-            action = InstantaneousAction(name, _env=self.env, c=container)
-            (at,) = action.parameters
-            action.add_precondition(f["robot_at"](at))
-            action.add_precondition(f[before](at))
-            effect(action, before, (at,), False)
-            effect(action, after, (at,), True)
+        result = []
+        for lifted in lifted_skills(self.domain):
+            action = InstantaneousAction(lifted.name, _env=self.env, **{name: t[kind] for name, kind in lifted.parameters})
+            parameters = {name: parameter for (name, _), parameter in zip(lifted.parameters, action.parameters)}
+            for fact in lifted.pre:
+                action.add_precondition(f[fact[0]](*(parameters[name] for name in fact[1:])))
+            for facts, value in ((lifted.delete, False), (lifted.add, True)):
+                for fact in facts:
+                    effect(action, fact[0], tuple(parameters[name] for name in fact[1:]), value)
             result.append(action)
         return result
 
@@ -145,7 +123,7 @@ class DomainModel:
         for obj, category in object_category.items():
             objects[obj] = Object(obj, self.types[category], self.env)
         problem.add_objects(objects.values())
-        clauses = [kept for clause in clauses if (kept := _decided(clause, initial, objects, self.types)) is not None]
+        clauses = [kept for clause in clauses if (kept := _decided(clause, initial, objects, self.types, self.domain)) is not None]
         clauses = _located(clauses, (START, *receptacle_kind))
         plain = len(clauses) == 1 and all(literal.positive for literal in clauses[0])
         negated = {lit.fact for clause in clauses for lit in clause if not lit.positive}
@@ -167,7 +145,7 @@ class DomainModel:
         reached = Fluent(GOAL_REACHED, None, [], self.env)
         problem.add_fluent(reached, default_initial_value=False)
         for index, clause in enumerate(clauses):
-            action = InstantaneousAction(f"reach_goal_{index}", _env=self.env)
+            action = InstantaneousAction(f"{REACH_GOAL}{index}", _env=self.env)
             for literal in sorted(clause, key=lambda lit: (lit.fact, lit.positive)):
                 args = [objects[a] for a in literal.fact[1:]]
                 fluent = self.fluents[literal.fact[0]] if literal.positive else complements[literal.fact[0]]
@@ -183,18 +161,13 @@ class DomainModel:
 
 
 
-def skill_of(action: str, args: Sequence[str], object_category: Mapping[str, str]) -> str | None:
+def skill_of(action: str, args: Sequence[str], object_category: Mapping[str, str], domain: Domain = DOMAIN) -> str | None:
     """The agent's skill for one step of a plan over this domain; None for a compiled goal's reach_goal step."""
-    if action == "nav":
-        return f"nav({args[1]})"
-    if action in ("pick", "pick_inside"):
-        return f"pick({object_category[args[0]]})"
-    if action in ("place", "place_inside"):
-        return f"place({args[1]})"
-    if action in ("open", "close"):
-        return f"{action}({args[0]})"
-    if action.startswith("reach_goal_"):
+    if action.startswith(REACH_GOAL):
         return None
+    for lifted in lifted_skills(domain):
+        if lifted.name == action:
+            return spoken_skill(lifted.skill, dict(zip((name for name, _ in lifted.parameters), args)), object_category)
     raise ValueError(f"not an action of the langbench domain: {action!r}")
 
 
@@ -220,20 +193,20 @@ def _located(clauses: list[frozenset[Literal]], locations: Sequence[str]) -> lis
 
 
 def _decided(
-    clause: Iterable[Literal], initial: frozenset[Fact], objects: Mapping[str, Object], types: Mapping[str, Type],
+    clause: Iterable[Literal], initial: frozenset[Fact], objects: Mapping[str, Object], types: Mapping[str, Type], domain: Domain,
 ) -> frozenset[Literal] | None:
     """The clause without literals no action can change (decided by the start state), None if one is false."""
     kept = set()
     for literal in clause:
-        if _expressible(literal.fact, objects, types):
+        if _expressible(literal.fact, objects, types, domain):
             kept.add(literal)
         elif (literal.fact in initial) != literal.positive:
             return None
     return frozenset(kept)
 
 
-def _expressible(fact: Fact, objects: Mapping[str, Object], types: Mapping[str, Type]) -> bool:
-    signature = PREDICATES.get(fact[0])
+def _expressible(fact: Fact, objects: Mapping[str, Object], types: Mapping[str, Type], domain: Domain) -> bool:
+    signature = domain.predicates.get(fact[0])
     if signature is None or len(signature) != len(fact) - 1:
         return False
     kinds = (types[type_name] for _, type_name in signature)

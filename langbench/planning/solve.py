@@ -10,14 +10,14 @@ from dataclasses import dataclass
 from pyperplan.heuristics.lm_cut import LmCutHeuristic
 from pyperplan.search import astar_search
 
-from langbench.domain import SceneSymbols, apply_skill
+from langbench.domain import DOMAIN, Domain, SceneSymbols, apply_skill
 from langbench.errors import RejectionReason
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.logic.evaluate import holds
 from langbench.planning.search import SkillTask
 from langbench.planning.task import GoalTooLarge, build_task, relevant_objects, to_dnf
 
-MAX_STEPS = 32
+MAX_STEPS = DOMAIN.budget
 
 logging.getLogger("pyperplan").setLevel(logging.WARNING)
 
@@ -49,12 +49,12 @@ class PlanResult:
 
 
 def replay(
-    skills: tuple[str, ...], initial: frozenset[Fact], symbols: SceneSymbols
+    skills: tuple[str, ...], initial: frozenset[Fact], symbols: SceneSymbols, domain: Domain = DOMAIN,
 ) -> list[frozenset[Fact]] | None:
     """The states along a skill sequence (initial first), or None if some skill is invalid."""
     states = [initial]
     for skill in skills:
-        after = apply_skill(states[-1], skill, symbols)
+        after = apply_skill(states[-1], skill, symbols, domain)
         if after is None:
             return None
         states.append(after)
@@ -68,6 +68,7 @@ def solve(
     members: Mapping[str, tuple[str, ...]],
     max_steps: int = MAX_STEPS,
     prune: bool = True,
+    domain: Domain = DOMAIN,
 ) -> PlanResult:
     """A* over the agent's skills with an admissible bound: the plan is optimal in the number of skills.
 
@@ -75,8 +76,11 @@ def solve(
     a search that finds nothing within max_steps means TOO_LONG when some disjunct is
     consistent (every consistent disjunct is reachable in this domain), UNSOLVABLE otherwise.
     Subgoals are the facts each step of the plan makes true, replayed through the same skill
-    semantics the environment executes.
+    semantics the environment executes. The compact search knows the standard skills only; a
+    table that changes or adds one is searched as its STRIPS task (`solve_with_pyperplan`, unpruned).
     """
+    if not domain.is_standard:
+        return solve_with_pyperplan(goal, initial, symbols, members, max_steps, prune=False, domain=domain)
     grounded = ground_quantifiers(goal, members)  # once: the start check, normal form, pruning and replay share it
     if holds(grounded, initial):
         return PlanResult(Verdict.ALREADY_TRUE)
@@ -91,7 +95,7 @@ def solve(
     skills = task.search(max_steps)
     if skills is None:
         return PlanResult(Verdict.TOO_LONG)
-    return _checked(skills, grounded, initial, symbols)
+    return _checked(skills, grounded, initial, symbols, domain)
 
 
 def solve_with_pyperplan(
@@ -101,13 +105,14 @@ def solve_with_pyperplan(
     members: Mapping[str, tuple[str, ...]],
     max_steps: int = MAX_STEPS,
     prune: bool = True,
+    domain: Domain = DOMAIN,
 ) -> PlanResult:
-    """The reference path: the instance-level STRIPS task searched by pyperplan's A* with LM-cut."""
+    """The reference path: the table's instance-level STRIPS task searched by pyperplan's A* with LM-cut."""
     grounded = ground_quantifiers(goal, members)
     if holds(grounded, initial):
         return PlanResult(Verdict.ALREADY_TRUE)
     try:
-        task, actions = build_task(goal, initial, symbols, members, prune=prune)
+        task, actions = build_task(goal, initial, symbols, members, prune=prune, domain=domain)
     except GoalTooLarge:
         return PlanResult(Verdict.GOAL_TOO_LARGE)
     operators = astar_search(task, LmCutHeuristic(task))
@@ -116,12 +121,13 @@ def solve_with_pyperplan(
     skills = tuple(actions[op.name].skill for op in operators if op.name in actions)
     if len(skills) > max_steps:
         return PlanResult(Verdict.TOO_LONG)
-    return _checked(skills, grounded, initial, symbols)
+    return _checked(skills, grounded, initial, symbols, domain)
 
 
-def _checked(skills: tuple[str, ...], grounded: Expr, initial: frozenset[Fact], symbols: SceneSymbols) -> PlanResult:
+def _checked(skills: tuple[str, ...], grounded: Expr, initial: frozenset[Fact], symbols: SceneSymbols,
+             domain: Domain = DOMAIN) -> PlanResult:
     """The plan with its subgoals if it replays to a state where the grounded goal holds, else AMBIGUOUS_PLAN."""
-    states = replay(skills, initial, symbols)
+    states = replay(skills, initial, symbols, domain)
     if states is None or not holds(grounded, states[-1]):
         return PlanResult(Verdict.AMBIGUOUS_PLAN)
     subgoals = tuple(tuple(sorted(after - before)) for before, after in zip(states, states[1:]))

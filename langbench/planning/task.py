@@ -1,6 +1,7 @@
 """Build the episode's STRIPS task in memory for pyperplan, with the goal compiled to ground literals.
 
-Concepts across layers: a goal tree (logic/) is grounded over the objects present and turned
+Concepts across layers: the operators are the skill table grounded (`domain.ground_skills`); a
+goal tree (logic/) is grounded over the objects present and turned
 into disjunctive normal form; each disjunct becomes a `reach-goal` operator whose
 preconditions are the disjunct and whose add effect is the single task goal, so alternatives (exists, or) need no
 special search. Negated facts are tracked by complement facts "(not-on_top a b)" that every
@@ -11,13 +12,12 @@ and the model the PDDL files (langbench/pddl/) mirror.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
 from pyperplan.task import Operator, Task
 
-from langbench.domain import HAND_EMPTY, START, SceneSymbols
+from langbench.domain import DOMAIN, Domain, GroundSkill, SceneSymbols, ground_skills
 from langbench.logic import And, Atom, Expr, Fact, Not, ground_quantifiers
 
 GOAL_FACT = "(goal-reached)"
@@ -82,57 +82,6 @@ def _minimal(clauses: list[frozenset[Literal]]) -> list[frozenset[Literal]]:
     return [clause for clause in unique if clause in minimal]
 
 
-@dataclass(frozen=True, slots=True)
-class GroundAction:
-    """An instance-level STRIPS operator; `skill` is the agent's name for it, e.g. pick(apple)."""
-
-    name: str
-    skill: str
-    pre: frozenset[Fact]
-    add: frozenset[Fact]
-    delete: frozenset[Fact]
-
-
-def ground_actions(symbols: SceneSymbols, objects: Iterable[str]) -> list[GroundAction]:
-    """Every nav / pick / place / open / close operator over the given objects and the scene's receptacles."""
-    actions = []
-    for source, target in itertools.product((START, *symbols.receptacles), symbols.receptacles):
-        if source != target:
-            actions.append(GroundAction(
-                f"nav({source},{target})", f"nav({target})",
-                frozenset({("robot_at", source)}), frozenset({("robot_at", target)}),
-                frozenset({("robot_at", source)}),
-            ))
-    for obj, receptacle in itertools.product(objects, symbols.receptacles):
-        category = symbols.object_category[obj]
-        at = ("robot_at", receptacle)
-        if receptacle in symbols.containers:
-            where: Fact = ("inside", obj, receptacle)
-            access = {("opened", receptacle)}
-        else:
-            where = ("on_top", obj, receptacle)
-            access = set()
-        actions.append(GroundAction(
-            f"pick({obj},{receptacle})", f"pick({category})",
-            frozenset({at, where, HAND_EMPTY, *access}), frozenset({("holding", obj)}),
-            frozenset({where, HAND_EMPTY}),
-        ))
-        actions.append(GroundAction(
-            f"place({obj},{receptacle})", f"place({receptacle})",
-            frozenset({at, ("holding", obj), *access}), frozenset({where, HAND_EMPTY}),
-            frozenset({("holding", obj)}),
-        ))
-    for container in symbols.containers:
-        at = ("robot_at", container)
-        for skill, before, after in (("open", "closed", "opened"), ("close", "opened", "closed")):
-            actions.append(GroundAction(
-                f"{skill}({container})", f"{skill}({container})",
-                frozenset({at, (before, container)}), frozenset({(after, container)}),
-                frozenset({(before, container)}),
-            ))
-    return actions
-
-
 def relevant_objects(grounded: Expr, symbols: SceneSymbols) -> list[str]:
     """Objects that can matter to a goal grounded over the scene: the rest is clutter no optimal plan touches.
 
@@ -166,11 +115,12 @@ def build_task(
     symbols: SceneSymbols,
     members: Mapping[str, tuple[str, ...]],
     prune: bool = True,
-) -> tuple[Task, dict[str, GroundAction]]:
-    """The pyperplan Task for reaching `goal` from `initial`, and its operators by name."""
+    domain: Domain = DOMAIN,
+) -> tuple[Task, dict[str, GroundSkill]]:
+    """The pyperplan Task for reaching `goal` from `initial` with the table's skills, and its operators by name."""
     grounded = ground_quantifiers(goal, members)
     objects = relevant_objects(grounded, symbols) if prune else sorted(symbols.object_category)
-    actions = ground_actions(symbols, objects)
+    actions = ground_skills(symbols, objects, domain)
     clauses = to_dnf(grounded)
     negated = {lit.fact for clause in clauses for lit in clause if not lit.positive}
 

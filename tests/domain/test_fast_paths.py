@@ -1,16 +1,17 @@
-"""The fast paths agree with the one reference, `domain.apply_skill`, on random states and skills.
+"""The fast paths agree with the one reference, the skill table read by `domain.attempt_skill`, on random states and skills.
 
-Two layers re-implement the skills for speed: the environment's indexed SkillState (env/state.py)
-and the search's compact states (planning/search.py). Hypothesis draws scenes, consistent states
-(robot anywhere, hand empty or full, doors open or shut) and skills, the absent ones included.
+Three layers re-implement the standard skills for speed: `apply_skill` on frozen fact sets
+(domain/fast.py), the environment's indexed SkillState (env/state.py) and the search's compact
+states (planning/search.py). Hypothesis draws scenes, consistent states (robot anywhere, hand empty
+or full, doors open or shut) and skills, the absent ones included.
 """
 
 from __future__ import annotations
 
 from hypothesis import given, settings, strategies as st
 
-from langbench.domain import HAND_EMPTY, START, SceneSymbols, apply_skill
-from langbench.env.actions import parse_action
+from langbench.domain import HAND_EMPTY, START, Failure, SceneSymbols, attempt_skill, parse_skill
+from langbench.domain.fast import FAST
 from langbench.env.state import SkillState
 from langbench.logic import Fact
 from langbench.planning.clauses import HELD, NOWHERE, State
@@ -50,17 +51,35 @@ def skills(symbols: SceneSymbols) -> st.SearchStrategy[str]:
     )
 
 
+def apply_skill(facts: frozenset[Fact], skill: str, symbols: SceneSymbols) -> frozenset[Fact] | None:
+    """The reference transition, None for a failure."""
+    outcome = attempt_skill(facts, skill, symbols)
+    return None if isinstance(outcome, Failure) else outcome
+
+
 @settings(max_examples=300, deadline=None)
 @given(st.data())
-def test_the_env_state_follows_apply_skill(data: st.DataObject) -> None:
+def test_the_env_state_follows_the_table(data: st.DataObject) -> None:
+    """The same failure (the feedback line's reason) and the same facts, step after step."""
     facts, symbols = data.draw(scenes())
     state = SkillState(facts, symbols)
     for skill in data.draw(st.lists(skills(symbols), min_size=1, max_size=6)):
-        expected = apply_skill(facts, skill, symbols)
-        failure = state.apply(parse_action(0, skill))
-        assert (failure is None) == (expected is not None), (skill, failure)
-        facts = expected if expected is not None else facts
+        expected = attempt_skill(facts, skill, symbols)
+        failure = state.apply(*parse_skill(skill))
+        assert failure == (expected if isinstance(expected, Failure) else None), skill
+        facts = facts if isinstance(expected, Failure) else expected
         assert frozenset(state.facts) == facts, skill
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_the_frozen_fast_path_follows_the_table(data: st.DataObject) -> None:
+    facts, symbols = data.draw(scenes())
+    for skill in data.draw(st.lists(skills(symbols), min_size=1, max_size=6)):
+        name, argument = parse_skill(skill)
+        expected = apply_skill(facts, skill, symbols)
+        assert FAST[name](facts, argument, symbols) == expected, skill
+        facts = expected or facts
 
 
 def _facts_of(task: SkillTask, state: State, symbols: SceneSymbols) -> frozenset[Fact]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from langbench.domain import apply_skill
+from langbench.domain import apply_skill, parse_skill
 from langbench.env.actions import SkillKind, build_actions, parse_action
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
@@ -31,7 +31,7 @@ def test_fast_path_matches_apply_skill_on_random_sequences(env_episodes: list[Ep
             pool = useful if rng.random() < 0.9 else actions
             action = pool[int(rng.integers(len(pool)))]
             expected = apply_skill(facts, action.name, symbols)
-            failure = state.apply(action)
+            failure = state.apply(action.verb, action.argument)
             assert (failure is None) == (expected is not None), (episode.episode_id, action.name, failure)
             if expected is not None:
                 facts = expected
@@ -50,6 +50,6 @@ def test_pick_takes_the_smallest_id_like_apply_skill(env_episodes: list[Episode]
                 state = SkillState(facts, symbols)
                 for skill in (f"nav({receptacle})", f"open({receptacle})", f"pick({category})"):
                     expected = apply_skill(facts, skill, symbols)
-                    assert (state.apply(parse_action(0, skill)) is None) == (expected is not None)
+                    assert (state.apply(*parse_skill(skill)) is None) == (expected is not None)
                     facts = expected or facts
                 assert frozenset(state.facts) == facts

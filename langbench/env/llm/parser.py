@@ -15,19 +15,20 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from langbench.domain import STOP
+from langbench.domain import DOMAIN, STOP, Domain
 from langbench.world import Catalogue
+from langbench.world.catalogue import PICKABLE
 
 _CALL = re.compile(r"\b([A-Za-z_][A-Za-z_0-9]*)\s*\(\s*([^()\n]*?)\s*\)|\bSTOP\b")
 _COMMENT = re.compile(r"(#|//).*$", re.MULTILINE)
 _KEYWORD = re.compile(r"^[a-z_]+\s*=\s*")
 _ARTICLE = re.compile(r"^(the|a|an)_")
-VERBS = {
-    "nav": "nav", "navigate": "nav", "navigate_to": "nav", "go_to": "nav", "goto": "nav", "move_to": "nav", "walk_to": "nav",
-    "pick": "pick", "pick_up": "pick", "pickup": "pick", "grab": "pick",
-    "place": "place", "place_on_recep": "place", "place_on": "place", "place_in": "place", "put": "place",
-    "open": "open", "close": "close", "stop": STOP,
-}
+
+
+def verbs(domain: Domain = DOMAIN) -> dict[str, str]:
+    """Every verb a model may write -> the skill it means: each skill's name, its taught verb and its other verbs, and stop."""
+    found = {verb: skill.name for skill in domain.skills for verb in (skill.name, skill.taught_verb, *skill.verbs)}
+    return {**found, "stop": STOP}
 
 
 @dataclass(frozen=True)
@@ -51,8 +52,11 @@ def normalize(name: str) -> str:
 class SkillParser:
     """Maps answers to the action names of one action space, knowing every receptacle's and object's names."""
 
-    def __init__(self, catalogue: Catalogue, action_names: Sequence[str]) -> None:
+    def __init__(self, catalogue: Catalogue, action_names: Sequence[str], domain: Domain = DOMAIN) -> None:
         self.actions = frozenset(action_names)
+        self.verbs = verbs(domain)
+        self.by_category = {skill.name for skill in domain.skills if skill.kind(skill.named) == PICKABLE}  # pick(apple) names a category
+        self.in_verb = tuple(f"{skill.name}_" for skill in domain.skills if skill.verb_names_argument)
         self.receptacles = {normalize(key): name for name, r in catalogue.receptacles.items() for key in (name, r.noun)}
         self.objects = {normalize(key): name for name, c in catalogue.categories.items() for key in (name, c.noun, c.plural_noun)}
 
@@ -71,15 +75,15 @@ class SkillParser:
 
     def _skill(self, verb: str, argument: str) -> str | None:
         verb = verb.lower()
-        kind = VERBS.get(verb)
-        if kind is None and verb.startswith(("open_", "close_")):
+        kind = self.verbs.get(verb)
+        if kind is None and verb.startswith(self.in_verb):
             kind, _, suffix = verb.partition("_")
             argument = argument or suffix  # open_fridge() names its receptacle; open_cabinet("x") its argument
         if kind is None:
             return None
         if kind == STOP:
             return STOP if not argument else None
-        names = self.objects if kind == "pick" else self.receptacles
+        names = self.objects if kind in self.by_category else self.receptacles
         target = names.get(normalize(argument))
         skill = f"{kind}({target})"
         return skill if target is not None and skill in self.actions else None

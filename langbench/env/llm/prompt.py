@@ -3,7 +3,9 @@
 A prompt template is text with `$receptacles`, `$containers`, `$objects` and `$actions` placeholders
 (Python's string.Template), rendered per episode into the system message; the instruction follows
 as the first user message. Names are written as the instruction writes them ("black table"), and
-every skill taught maps to an action of the environment's action space (tests hold the two to it).
+every skill taught maps to an action of the environment's action space (tests hold the two to it):
+the skill lines are the skill table's (domain/table.py), one per skill the house has entities for,
+and the budget is the table's.
 """
 
 from __future__ import annotations
@@ -13,13 +15,15 @@ import string
 from dataclasses import dataclass
 from pathlib import Path
 
+from langbench.domain import DOMAIN, Domain, entities
 from langbench.episodes import Episode
+from langbench.episodes.symbolic import episode_symbols
 from langbench.errors import LangbenchError
 from langbench.world import Catalogue
 
 PLACEHOLDERS = ("receptacles", "containers", "objects", "actions")
 
-DEFAULT_TEMPLATE = """\
+DEFAULT_TEMPLATE = f"""\
 You control a household robot through a handful of high-level skills. Answer every message with a
 plan: the skills to run, in order, one per line, and nothing else.
 
@@ -33,7 +37,7 @@ What the skills require:
 - The containers ($containers) must be opened before you pick from them or place into them, and the robot must stand at a container to open or close it.
 - You may not know where an object is. Then look for it: navigate to receptacles you have not visited yet, opening the closed containers on the way.
 - Leave every container as the instruction asks; close one again only if told to.
-- Write STOP when the instruction is done. You have 32 skills in all.
+- Write STOP when the instruction is done. You have {DOMAIN.budget} skills in all.
 
 Receptacles: $receptacles.
 Objects that may be in the house: $objects.
@@ -103,17 +107,12 @@ class Prompt:
         fixed = "\n".join((self.template, INSTRUCTION, AFTER_FAILURE, AFTER_PLAN, AFTER_FORMAT_ERROR))
         return hashlib.sha256(fixed.encode()).hexdigest()
 
-    def messages(self, episode: Episode, catalogue: Catalogue, camera: str = "") -> list[dict[str, str]]:
+    def messages(self, episode: Episode, catalogue: Catalogue, camera: str = "", domain: Domain = DOMAIN) -> list[dict[str, str]]:
         """The system prompt rendered for this episode's house, then the instruction; `camera` is appended to the system prompt."""
         receptacles = [catalogue.receptacles[r.name] for r in episode.receptacles]
         containers = [r.noun for r in receptacles if r.opens]
-        actions = [
-            "navigate(receptacle): walk to a receptacle",
-            "pick(object): pick up an object at the receptacle you stand at",
-            "place(receptacle): put down what you hold at the receptacle you stand at",
-        ]
-        if containers:
-            actions += ["open(container): open the container you stand at", "close(container): close the container you stand at"]
+        symbols = episode_symbols(episode)
+        actions = [skill.teach for skill in domain.skills if entities(skill.kind(skill.named), symbols)]
         actions.append("STOP: end the episode")
         values = {
             "receptacles": ", ".join(r.noun for r in receptacles),
