@@ -1,7 +1,7 @@
 """The predicates of the domain and the kind of entity each argument names: the one table.
 
 Templates' goals are linted against it (grounding/lint.py), the PDDL model declares its fluents
-from it (pddl/model.py). The kinds follow the skills (domain/skills.py): an object rests on top
+from it (pddl/model.py). The kinds follow the skills (domain/table.py): an object rests on top
 of a surface or inside a container, never the other way, and the robot stands at a location,
 which is a receptacle or its start pose.
 """

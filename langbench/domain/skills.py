@@ -113,7 +113,8 @@ def attempt_skill(facts: frozenset[Fact], skill: str, symbols: SceneSymbols, dom
     for condition in entry.pre:
         bindings = [found for partial in bindings for found in scope.bind(condition.fact, partial)]
         if not bindings:
-            assert condition.failure is not None, f"{name}: a binding condition failed: {condition.fact}"
+            if condition.failure is None:
+                raise ValueError(f"{skill}: the state has no fact for {condition.fact} (every state has one)")
             return condition.failure
     chosen = bindings[0]  # every parameter is named or bound by a condition (tests/domain/test_table.py)
     deleted = {f for pattern in entry.delete for f in _expand(pattern, chosen, symbols, domain)}
@@ -166,10 +167,10 @@ class _Scope:
 def apply_skill(facts: frozenset[Fact], skill: str, symbols: SceneSymbols, domain: Domain = DOMAIN) -> frozenset[Fact] | None:
     """The state after `skill`, or None when the skill is invalid here (a no-op with a penalty).
 
-    The benchmark's own table runs through its hand-written fast path (domain/fast.py), any other through `attempt_skill`.
+    The benchmark's own skills run through their hand-written fast path (domain/fast.py), any other through `attempt_skill`.
     """
-    if domain.is_standard:
-        name, argument = parse_skill(skill)
+    name, argument = parse_skill(skill, domain)
+    if name in FAST and name in domain.standard_skills:
         return FAST[name](facts, argument, symbols)
     outcome = attempt_skill(facts, skill, symbols, domain)
     return None if isinstance(outcome, Failure) else outcome

@@ -138,6 +138,7 @@ RECEPTACLE_KINDS: Mapping[str, KindRules] = {
     SURFACE: KindRules("on_top", (), ""),
     CONTAINER: KindRules("inside", ("opened",), "_inside"),
 }
+STANDARD = {skill.name: skill for skill in SKILLS}
 BUDGET = 32  # skills an episode may take; the planner proves every goal reachable within it
 
 
@@ -158,9 +159,16 @@ class Domain:
         return {skill.name: skill for skill in self.skills}
 
     @functools.cached_property
-    def is_standard(self) -> bool:
-        """Whether the skills and kinds are the benchmark's own: what the fast paths implement."""
-        return self.skills == SKILLS and self.kinds == RECEPTACLE_KINDS
+    def standard_skills(self) -> frozenset[str]:
+        """The skills whose rows are the benchmark's own (SKILLS), with its receptacle kinds: those a fast path may run.
+
+        A fast path runs the skills of this set it implements; tests hold it to the rows, so a row
+        edited in SKILLS fails them until the fast path follows, and a row added runs through the table.
+        The fast paths know surfaces and containers only: with another receptacle kind, none applies.
+        """
+        if self.kinds != RECEPTACLE_KINDS or set(self.kinds) != {SURFACE, CONTAINER}:
+            return frozenset()
+        return frozenset(skill.name for skill in self.skills if STANDARD.get(skill.name) == skill)
 
     def skill(self, name: str) -> Skill | None:
         return self.by_name.get(name)

@@ -14,7 +14,7 @@ from langbench.domain import DOMAIN, Domain, SceneSymbols, apply_skill
 from langbench.errors import RejectionReason
 from langbench.logic import Expr, Fact, ground_quantifiers
 from langbench.logic.evaluate import holds
-from langbench.planning.search import SkillTask
+from langbench.planning.search import SkillTask, searchable
 from langbench.planning.task import GoalTooLarge, build_task, relevant_objects, to_dnf
 
 MAX_STEPS = DOMAIN.budget
@@ -66,7 +66,7 @@ def solve(
     initial: frozenset[Fact],
     symbols: SceneSymbols,
     members: Mapping[str, tuple[str, ...]],
-    max_steps: int = MAX_STEPS,
+    max_steps: int | None = None,
     prune: bool = True,
     domain: Domain = DOMAIN,
 ) -> PlanResult:
@@ -79,8 +79,9 @@ def solve(
     semantics the environment executes. The compact search knows the standard skills only; a
     table that changes or adds one is searched as its STRIPS task (`solve_with_pyperplan`, unpruned).
     """
-    if not domain.is_standard:
+    if not searchable(domain):
         return solve_with_pyperplan(goal, initial, symbols, members, max_steps, prune=False, domain=domain)
+    max_steps = domain.budget if max_steps is None else max_steps
     grounded = ground_quantifiers(goal, members)  # once: the start check, normal form, pruning and replay share it
     if holds(grounded, initial):
         return PlanResult(Verdict.ALREADY_TRUE)
@@ -103,7 +104,7 @@ def solve_with_pyperplan(
     initial: frozenset[Fact],
     symbols: SceneSymbols,
     members: Mapping[str, tuple[str, ...]],
-    max_steps: int = MAX_STEPS,
+    max_steps: int | None = None,
     prune: bool = True,
     domain: Domain = DOMAIN,
 ) -> PlanResult:
@@ -119,7 +120,7 @@ def solve_with_pyperplan(
     if operators is None:
         return PlanResult(Verdict.UNSOLVABLE)
     skills = tuple(actions[op.name].skill for op in operators if op.name in actions)
-    if len(skills) > max_steps:
+    if len(skills) > (domain.budget if max_steps is None else max_steps):
         return PlanResult(Verdict.TOO_LONG)
     return _checked(skills, grounded, initial, symbols, domain)
 
