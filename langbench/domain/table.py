@@ -98,7 +98,7 @@ class KindRules:
     suffix: str  # appended to the name of a lifted PDDL action that works on this kind
 
 
-def _hand_to(verb: str, before: str, after: str, already: Failure) -> Skill:
+def _door_skill(verb: str, before: str, after: str, already: Failure) -> Skill:
     """open and close: at the container, its door from `before` to `after`."""
     return Skill(
         verb, (("c", CONTAINER),), "c",
@@ -131,8 +131,8 @@ SKILLS: tuple[Skill, ...] = (
         "place(receptacle): put down what you hold at the receptacle you stand at",
         ("place_on_recep", "place_on", "place_in", "put"),
     ),
-    _hand_to("open", "closed", "opened", Failure.ALREADY_OPEN),
-    _hand_to("close", "opened", "closed", Failure.ALREADY_CLOSED),
+    _door_skill("open", "closed", "opened", Failure.ALREADY_OPEN),
+    _door_skill("close", "opened", "closed", Failure.ALREADY_CLOSED),
 )
 RECEPTACLE_KINDS: Mapping[str, KindRules] = {
     SURFACE: KindRules("on_top", (), ""),

@@ -1,11 +1,11 @@
-"""The env's indexed fast path agrees with domain.skills.apply_skill, step by step: one semantics."""
+"""The env's indexed fast path agrees with the skill table (domain.attempt_skill), step by step: one semantics."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from langbench.domain import apply_skill, parse_skill
-from langbench.env.actions import SkillKind, build_actions, parse_action
+from langbench.domain import Failure, attempt_skill, parse_skill
+from langbench.env.actions import SkillKind, build_actions
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
 from langbench.episodes.symbolic import episode_symbols, initial_facts
@@ -14,7 +14,7 @@ from langbench.world import load_catalogue
 STEPS = 400
 
 
-def test_fast_path_matches_apply_skill_on_random_sequences(env_episodes: list[Episode]) -> None:
+def test_fast_path_matches_the_table_on_random_sequences(env_episodes: list[Episode]) -> None:
     catalogue = load_catalogue()
     actions = [a for a in build_actions(catalogue) if a.kind is not SkillKind.STOP]
     rng = np.random.default_rng(0)
@@ -30,10 +30,10 @@ def test_fast_path_matches_apply_skill_on_random_sequences(env_episodes: list[Ep
         for _ in range(STEPS):
             pool = useful if rng.random() < 0.9 else actions
             action = pool[int(rng.integers(len(pool)))]
-            expected = apply_skill(facts, action.name, symbols)
+            expected = attempt_skill(facts, action.name, symbols)
             failure = state.apply(action.verb, action.argument)
-            assert (failure is None) == (expected is not None), (episode.episode_id, action.name, failure)
-            if expected is not None:
+            assert failure == (expected if isinstance(expected, Failure) else None), (episode.episode_id, action.name)
+            if not isinstance(expected, Failure):
                 facts = expected
                 valid += 1
             assert frozenset(state.facts) == facts, (episode.episode_id, action.name)
@@ -41,7 +41,7 @@ def test_fast_path_matches_apply_skill_on_random_sequences(env_episodes: list[Ep
     assert valid > STEPS * len(env_episodes) // 4, "the sequences should mostly exercise valid skills"
 
 
-def test_pick_takes_the_smallest_id_like_apply_skill(env_episodes: list[Episode]) -> None:
+def test_pick_takes_the_smallest_id_like_the_table(env_episodes: list[Episode]) -> None:
     for episode in env_episodes:
         symbols = episode_symbols(episode)
         for receptacle in {obj.receptacle for obj in episode.objects}:
@@ -49,7 +49,7 @@ def test_pick_takes_the_smallest_id_like_apply_skill(env_episodes: list[Episode]
                 facts = initial_facts(episode)
                 state = SkillState(facts, symbols)
                 for skill in (f"nav({receptacle})", f"open({receptacle})", f"pick({category})"):
-                    expected = apply_skill(facts, skill, symbols)
-                    assert (state.apply(*parse_skill(skill)) is None) == (expected is not None)
-                    facts = expected or facts
+                    expected = attempt_skill(facts, skill, symbols)
+                    assert state.apply(*parse_skill(skill)) == (expected if isinstance(expected, Failure) else None)
+                    facts = facts if isinstance(expected, Failure) else expected
                 assert frozenset(state.facts) == facts
