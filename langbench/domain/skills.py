@@ -146,7 +146,10 @@ class _Scope:
     def bind(self, fact: Pattern, binding: dict[str, str]) -> list[dict[str, str]]:
         """Every extension of `binding` to the pattern's free parameters that makes it true."""
         free = [name for name in dict.fromkeys(fact[1:]) if name not in binding]
-        holds = lambda trial: _holds(fact, trial, self.facts, self.symbols, self.domain)  # noqa: E731
+
+        def holds(trial: dict[str, str]) -> bool:
+            return _holds(fact, trial, self.facts, self.symbols, self.domain)
+
         if not free:
             return [binding] if holds(binding) else []
         if fact[0] in KINDS or fact[0] == REACHES:
