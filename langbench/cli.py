@@ -434,9 +434,9 @@ def templates_count(directory: Path | None, as_json: bool) -> None:
 @click.option("--index", type=click.IntRange(min=0), default=0, show_default=True, help="Episode number within the shard, from 0.")
 @click.option("--out", type=click.Path(path_type=Path, dir_okay=False), required=True, help="PNG file to write.")
 @click.option("--view", type=click.Choice(["top", "ego"]), default="top", show_default=True,
-              help="top: plan with route and caption; ego: the robot's view, the env's RGB camera (what the agent sees).")
+              help="top: plan with route and caption; ego: the robot's views side by side, the env's camera (what the agent receives).")
 @click.option("--at", "at", default=None, help="ego only: receptacle the robot stands at [default: its start pose].")
-@click.option("--size", type=click.IntRange(min=16, max=4096), default=None, help="ego only: side of the square frame in pixels, like the env's rgb_size [default: 336].")
+@click.option("--size", type=click.IntRange(min=16, max=4096), default=None, help="ego only: side of each square view in pixels, like the env's rgb_size [default: 336].")
 @click.option("--meshes", type=click.Path(path_type=Path, file_okay=False), default=None,
               help="Directory of real meshes (<category>.obj or .glb) drawn instead of the primitives.")
 @no_verify_option
@@ -452,8 +452,9 @@ def render(shard: Path, index: int, out: Path, view: str, at: str | None, size: 
     episode = next(islice(read_episodes(shard, None if no_verify else shard_listing(shard)), index, None), None)
     if episode is None:
         raise UserError(f"{shard}: --index {index} is past the last episode")
-    render_episode(episode, load_catalogue(), out, View(view), at, meshes, size)
-    click.echo(f"{episode.episode_id} -> {out}")
+    labels = render_episode(episode, load_catalogue(), out, View(view), at, meshes, size)
+    shown = f" ({len(labels)} view{'s, left to right' if len(labels) > 1 else ''}: {'; '.join(labels)})" if labels else ""
+    click.echo(f"{episode.episode_id} -> {out}{shown}")
 
 
 @cli.command("import-llarp")

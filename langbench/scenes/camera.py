@@ -1,7 +1,9 @@
-"""The one camera of a house: pybullet's TinyRenderer view of what the robot sees where it stands.
+"""The one camera of a house: pybullet's TinyRenderer views of what the robot sees where it stands.
 
-The environment's RGB observation (`rgb_size`, 336 px by default) and `langbench render --view ego`
-are both this camera, in the palette of scenes/palette.py, so a rendered picture is what the agent sees.
+The environment's RGB observation (`rgb_size`, 336 px by default), env.views() and `langbench render
+--view ego` are all this camera, in the palette of scenes/palette.py, so a rendered picture is what
+the agent sees. Where it stands the camera takes the overview (`frame`, the RGB observation), then
+close-ups of the objects the overview draws too small (`frames`; which views: scenes/views.py).
 
 Furniture is drawn as built (scenes/furniture.py: the sink's basin, the fridge's shelves, the
 drawer's tray, legs, backrests); objects are their category models (scenes/models.py), in their
@@ -21,20 +23,23 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+import trimesh
 
 from langbench.domain import START
-from langbench.scenes.framing import BASIN_PITCH, CONTAINER_PITCH, FIELD_OF_VIEW, SURFACE_PITCH, Shot, box_corners, frame
+from langbench.scenes.framing import BASIN_PITCH, CONTAINER_PITCH, FIELD_OF_VIEW, STEEP_PITCH, SURFACE_PITCH, TURN, Shot, box_corners, frame, view_axes
 from langbench.scenes.furniture import Design, Part, SupportRegion, design
 from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
 from langbench.scenes.models import visual_model
 from langbench.scenes.palette import DOOR, FLOOR, object_colour, receptacle_colour
 from langbench.scenes.physics import _c_stdout_silenced, pybullet
+from langbench.scenes.views import Boxes, Direction, Target, close_up_label, close_ups, heading, hull_area, silhouette_area
 from langbench.world import Catalogue
 
 DEFAULT_SIZE = 336  # the frame side the vision-language protocol sends; learned policies may ask for 128
 _HIDDEN = (0.0, 0.0, -10.0)
 _UPRIGHT = (0.0, 0.0, 0.0, 1.0)
 SPACING = 0.02  # metres kept free around an object the agent places
+_SAMPLE_GRID = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], dtype=np.float64)
 LIGHT = {"lightAmbientCoeff": 0.65, "lightDiffuseCoeff": 0.45, "lightSpecularCoeff": 0.02}
 
 
@@ -56,12 +61,22 @@ class ObjectLike(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
+class View:
+    """One view the camera takes where the robot stands: its shot, what it shows in words, and the objects it was taken for."""
+
+    shot: Shot
+    label: str  # "the whole sofa", "close-up of the fridge's top shelf, left": never the objects' names
+    members: tuple[str, ...]  # object ids the view was planned for (every listed object in the overview)
+
+
+@dataclass(frozen=True, slots=True)
 class Frame:
-    """One rendered view: the picture and, when asked for, which object each pixel shows."""
+    """One rendered view: the picture, what it shows in words and, when asked for, which object each pixel shows."""
 
     rgb: np.ndarray  # height x width x 3, uint8
     objects: tuple[str, ...] = ()  # object ids, indexed by `labels`
     labels: np.ndarray | None = None  # height x width: index into `objects`, -1 where no object is drawn (segment=True)
+    label: str = ""  # the view's label
 
     def pixels(self) -> dict[str, int]:
         """Object id -> how many pixels it covers (objects drawn nowhere are left out)."""
@@ -109,6 +124,10 @@ class HouseCamera:
         self._opened: set[str] = set()
         self._receptacles: dict[str, ReceptacleLike] = {}
         self._designs: dict[str, Design] = {}
+        self._models: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # category -> its drawn triangles and their normals, object frame
+        self._hulls: dict[str, np.ndarray] = {}  # category -> the vertices of its drawn model's convex hull, object frame
+        self._areas: dict[tuple[str, str, tuple, Direction], tuple[float, float]] = {}  # (object, location, pose, direction) -> its silhouette and hull areas along that axis
+        self._planned: tuple[tuple, tuple[View, ...]] | None = None  # the last views planned, by what they were planned from
         self._projection = pybullet.computeProjectionMatrixFOV(FIELD_OF_VIEW, self.width / self.height, 0.05, 20.0)
 
     def close(self) -> None:
@@ -129,8 +148,9 @@ class HouseCamera:
     def load(self, receptacles: Sequence[ReceptacleLike], objects: Sequence[ObjectLike]) -> None:
         """Rebuild the scene for a new episode."""
         pybullet.resetSimulation(physicsClientId=self.client)
-        for table in (self._visual, self._bodies, self._owner, self._where, self._pose, self._category, self._doors):
+        for table in (self._visual, self._bodies, self._owner, self._where, self._pose, self._category, self._doors, self._areas):
             table.clear()
+        self._planned = None
         self._receptacles = {r.name: r for r in receptacles}
         self._designs = {r.name: design(self.catalogue.receptacles[r.name]) for r in receptacles}
         self._opened = {r.name for r in receptacles if r.opened}
@@ -165,6 +185,9 @@ class HouseCamera:
             parts = [(self.shapes.shape(obj.category).mesh, object_colour(spec.colour))]
         else:
             parts = [(part.mesh, part.colour) for part in visual_model(spec)]
+        if obj.category not in self._models:
+            self._models[obj.category] = (np.vstack([mesh.triangles for mesh, _ in parts]), np.vstack([mesh.face_normals for mesh, _ in parts]))
+            self._hulls[obj.category] = trimesh.convex.convex_hull(np.vstack([mesh.vertices for mesh, _ in parts])).vertices
         bodies = []
         for index, (mesh, colour) in enumerate(parts):
             key = (obj.category, index)
@@ -208,8 +231,17 @@ class HouseCamera:
         return self.frame(location, where, opened).rgb
 
     def frame(self, location: str, where: Mapping[str, str | None], opened: Set[str], segment: bool = False) -> Frame:
-        """Like `render`; with `segment`, also the pixels and box each object covers (pybullet's segmentation mask)."""
-        opened = opened & {location}
+        """Like `render`; with `segment`, also the pixels each object covers (pybullet's segmentation mask)."""
+        self._arrange(where, opened & {location})
+        return self._draw(self._shot(location), segment)
+
+    def frames(self, location: str, where: Mapping[str, str | None], opened: Set[str], segment: bool = False) -> tuple[Frame, ...]:
+        """Every view from `location` (scenes/views.py): the overview `frame` draws, then close-ups of what it draws too small."""
+        self._arrange(where, opened & {location})
+        return tuple(self._draw(view.shot, segment, view.label) for view in self.views(location))
+
+    def _arrange(self, where: Mapping[str, str | None], opened: Set[str]) -> None:
+        """Move the bodies to `where` (object -> receptacle, None when held) and show the doors of `opened` open."""
         for obj, receptacle in where.items():
             if self._where.get(obj) == receptacle:
                 continue
@@ -220,7 +252,8 @@ class HouseCamera:
         for name in self._opened ^ opened:
             self._show_door(name, name not in opened)
         self._opened = set(opened)
-        shot = self._shot(location)
+
+    def _draw(self, shot: Shot, segment: bool, label: str = "") -> Frame:
         view = pybullet.computeViewMatrix(shot.eye, shot.target, (0.0, 0.0, 1.0))
         flags = 0 if segment else pybullet.ER_NO_SEGMENTATION_MASK
         light = tuple(e - t for e, t in zip(shot.eye, shot.target))
@@ -229,7 +262,7 @@ class HouseCamera:
             lightDirection=(light[0], light[1], light[2] + 1.0), flags=flags, physicsClientId=self.client, **LIGHT)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3].copy()
         if not segment:
-            return Frame(rgb)
+            return Frame(rgb, label=label)
         objects = tuple(self._bodies)
         index = {obj: i for i, obj in enumerate(objects)}
         lookup = np.full(max(self._owner, default=0) + 2, -1, dtype=np.int32)
@@ -237,7 +270,91 @@ class HouseCamera:
             lookup[body] = index[obj]
         bodies = np.asarray(mask, dtype=np.int64).reshape(self.height, self.width)
         labels = np.where((bodies >= 0) & (bodies < len(lookup)), lookup[np.clip(bodies, 0, len(lookup) - 1)], -1)
-        return Frame(rgb, objects, labels)
+        return Frame(rgb, objects, labels, label)
+
+    def views(self, location: str) -> tuple[View, ...]:
+        """The views from `location` as the bodies stand now: the overview, then its close-ups, top level first, left to right.
+
+        A closed container gets no close-ups: the number of views must not tell what is inside.
+        """
+        receptacle = self._receptacles.get(location)
+        shown = sorted(o for o, at in self._where.items() if at == location)
+        key = (location, location in self._opened, tuple((o, self._pose[o]) for o in shown))
+        if self._planned is not None and self._planned[0] == key:
+            return self._planned[1]
+        overview = self._shot(location)
+        if receptacle is None or location == START:
+            views: tuple[View, ...] = (View(overview, "the room from above", ()),)
+        elif receptacle.kind == "container" and location not in self._opened:
+            views = (View(overview, f"the whole {self._noun(location)}", ()),)
+        else:
+            views = (View(overview, f"the whole {self._noun(location)}", tuple(shown)), *self._close_ups(receptacle, shown, overview))
+        self._planned = (key, views)
+        return views
+
+    def _close_ups(self, receptacle: ReceptacleLike, shown: Sequence[str], overview: Shot) -> list[View]:
+        plan = self._designs[receptacle.name]
+        front = (-math.sin(receptacle.yaw), math.cos(receptacle.yaw))
+        solids = self._solids(receptacle, shown)
+        targets = [Target(self._corners(o), self._samples(o), k, lambda direction, sight, o=o: self._area(o, receptacle.name, front, direction, sight))
+                   for k, o in enumerate(shown)]
+        heights = sorted({region.z for region in plan.regions})
+        right = view_axes(front, SURFACE_PITCH)[1]
+        centre = np.asarray(self._local(receptacle, 0.0, 0.0, 0.0))
+
+        def level(obj: str) -> int:  # the highest support level at or below the object's bottom
+            bottom = float(self._corners(obj)[:, 2].min()) - receptacle.position[2]
+            return max([k for k, z in enumerate(heights) if z <= bottom + 0.02], default=0)
+
+        views = []
+        for members, direction, shot in close_ups(targets, solids, overview, front, self._directions(receptacle, plan)):
+            levels = [level(shown[i]) for i in members]
+            offset = float((np.asarray(shot.target) - centre) @ right) / (receptacle.size[0] / 2)
+            label = close_up_label(self._noun(receptacle.name), levels, len(heights), offset, direction[1])
+            views.append((-max(levels), offset, View(shot, label, tuple(shown[i] for i in members))))
+        return [view for *_, view in sorted(views, key=lambda entry: entry[:2])]
+
+    def _directions(self, receptacle: ReceptacleLike, plan: Design) -> list[Direction]:
+        """Where close-ups may look from, the overview's direction first: steeper over surfaces and rims, steeper or
+        shallower into containers, then turned to either side."""
+        first = self._pitch(receptacle, plan)
+        pitches = (first, first + 15.0, first - 15.0) if receptacle.kind == "container" else tuple(dict.fromkeys((first, BASIN_PITCH, STEEP_PITCH)))
+        return [(pitch, 0.0) for pitch in pitches] + [(pitch, turn) for pitch in pitches[:2] for turn in (TURN, -TURN)]
+
+    def _solids(self, receptacle: ReceptacleLike, shown: Sequence[str]) -> Boxes:
+        """The boxes that may hide a shown object: those objects' own boxes (in `shown` order), then the receptacle's drawn parts."""
+        plan = self._designs[receptacle.name]
+        parts = [part for part in plan.parts if receptacle.name not in self._opened or plan.door is None or not _front_panel(part, plan.door)]
+        if plan.door is not None and receptacle.name not in self._opened:
+            parts.append(plan.door)
+        turn = quaternion_matrix(_quaternion(receptacle.yaw))
+        centres = [self._pose[o][0] for o in shown] + [self._local(receptacle, *part.centre) for part in parts]
+        rotations = [quaternion_matrix(self._pose[o][1]) for o in shown] + [turn] * len(parts)
+        halves = [np.asarray(self.catalogue.categories[self._category[o]].size) / 2 for o in shown] + [part.half for part in parts]
+        return Boxes(np.asarray(centres, dtype=np.float64), np.asarray(rotations, dtype=np.float64), np.asarray(halves, dtype=np.float64))
+
+    def _samples(self, obj: str) -> np.ndarray:
+        """27 points inside an object: a 3 x 3 x 3 grid over the middle 60% of its box."""
+        position, orientation = self._pose[obj]
+        half = np.asarray(self.catalogue.categories[self._category[obj]].size) / 2
+        return (_SAMPLE_GRID * 0.6 * half) @ quaternion_matrix(orientation).T + np.asarray(position)
+
+    def _area(self, obj: str, location: str, front: tuple[float, float], direction: Direction, sight: np.ndarray) -> float:
+        """An object's silhouette seen along `sight`: its model's, rasterised along the line of sight from `direction`
+        (cached), scaled by how its convex hull's silhouette changes from there to `sight`."""
+        position, orientation = self._pose[obj]
+        key = (obj, location, (position, orientation), direction)
+        rotation = quaternion_matrix(orientation)
+        hull = self._hulls[self._category[obj]] @ rotation.T
+        axes = view_axes(heading(front, direction[1]), direction[0])
+        if key not in self._areas:
+            triangles, normals = self._models[self._category[obj]]
+            self._areas[key] = (silhouette_area(triangles @ rotation.T, normals @ rotation.T, *axes), hull_area(hull, axes[0]))
+        exact, along_axis = self._areas[key]
+        return exact * hull_area(hull, sight) / along_axis if along_axis > 0 else 0.0
+
+    def _noun(self, receptacle: str) -> str:
+        return self.catalogue.receptacles[receptacle].noun
 
     def _show_door(self, name: str, shut: bool) -> None:
         r, plan = self._receptacles[name], self._designs[name]

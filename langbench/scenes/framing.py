@@ -20,6 +20,8 @@ MIN_DISTANCE = 0.55  # metres from the centre of what is shown
 SURFACE_PITCH = 45.0  # degrees below the horizontal: tables, counters, the sofa
 CONTAINER_PITCH = 25.0  # into a fridge's shelves or a drawer's tray, under its roof
 BASIN_PITCH = 70.0  # over a rim: objects in the sink's basin sit 0.2 m below it
+STEEP_PITCH = 85.0  # a close-up nearly straight down: an object tucked against a rim or behind a neighbour
+TURN = 35.0  # degrees a close-up may turn from the receptacle's front, to see past a neighbour or along a wall
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,11 +37,7 @@ def frame(points: np.ndarray, front: tuple[float, float], pitch: float, fov: flo
     """The shot looking at `points` (n x 3, world) from the side `front` (unit x, y) points to, `pitch` degrees down."""
     low, high = points.min(axis=0), points.max(axis=0)
     target = (low + high) / 2
-    p = math.radians(pitch)
-    forward = np.array([-front[0] * math.cos(p), -front[1] * math.cos(p), -math.sin(p)])
-    right = np.cross(forward, (0.0, 0.0, 1.0))
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
+    forward, right, up = view_axes(front, pitch)
     offsets = points - target
     depth = offsets @ forward
     slope = math.tan(math.radians(fov) / 2) * FILL
@@ -47,6 +45,15 @@ def frame(points: np.ndarray, front: tuple[float, float], pitch: float, fov: flo
     distance = max(min_distance, float(needed.max()))
     eye = target - distance * forward
     return Shot(tuple(float(v) for v in eye), tuple(float(v) for v in target))  # type: ignore[arg-type]
+
+
+def view_axes(front: tuple[float, float], pitch: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The unit line of sight, image right and image up of a camera facing back along `front`, `pitch` degrees down."""
+    p = math.radians(pitch)
+    forward = np.array([-front[0] * math.cos(p), -front[1] * math.cos(p), -math.sin(p)])
+    right = np.cross(forward, (0.0, 0.0, 1.0))
+    right /= np.linalg.norm(right)
+    return forward, right, np.cross(right, forward)
 
 
 def box_corners(centre: np.ndarray, rotation: np.ndarray, half: np.ndarray) -> np.ndarray:

@@ -1,11 +1,13 @@
-"""How legible the camera's frames are: how large each object the robot should see is drawn, and whether crops tell categories apart.
+"""How legible the camera's views are: how large each object the robot should see is drawn, and whether crops tell categories apart.
 
 A survey stands the camera at every receptacle of each episode's start state that holds objects
-(containers opened, as after open()), and reads pybullet's segmentation mask: the pixels each
-object the symbolic view lists there covers, and its crop. A simple classifier (a colour
-histogram and shape moments of the mask, 5 nearest standardised neighbours, numpy only) trained on some
-episodes and scored on others says whether the crops carry their category. bench/vision.py prints
-the figures for a few hundred episodes; a test holds a small sample to the same promise.
+(containers opened, as after open()), takes every view the agent would receive there (the
+overview and its close-ups, scenes/views.py) and reads pybullet's segmentation mask: the pixels
+each object the symbolic view lists covers in its best view (the one drawing it largest), which
+view that is, and its crop there. A simple classifier (a colour histogram and shape moments of the
+mask, 5 nearest standardised neighbours, numpy only) trained on some episodes and scored on others
+says whether the crops carry their category. bench/vision.py prints the figures for a few hundred
+episodes; a test holds a small sample to the same promise.
 """
 
 from __future__ import annotations
@@ -18,42 +20,59 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from langbench.scenes.camera import HouseCamera
+from langbench.scenes.views import MIN_PIXELS, REFERENCE_SIZE
 from langbench.world import Catalogue
 
 if TYPE_CHECKING:
     from langbench.episodes import Episode
 
-MIN_PIXELS = 150  # every listed object should cover at least this many pixels at 336 px
 HISTOGRAM_LEVELS = 4  # per colour channel: 64 bins
 
 
 @dataclass(frozen=True, slots=True)
 class Sighting:
-    """One object the robot should see where it stands: where, what, how many pixels, and its crop's features."""
+    """One object the robot should see where it stands: where, what, its pixels in its best view, which view, and its crop's features."""
 
     episode: int
     receptacle: str
     category: str
-    pixels: int
+    pixels: int  # in the view that draws it largest
+    view: int  # that view's place among the views (0: the overview)
     features: np.ndarray | None  # None when the object is drawn nowhere
+
+
+@dataclass(frozen=True, slots=True)
+class Stand:
+    """One place the survey stood: the views taken there and their labels."""
+
+    episode: int
+    receptacle: str
+    labels: tuple[str, ...]
 
 
 @dataclass
 class Survey:
-    """Every sighting of a set of episodes."""
+    """Every sighting and every stand of a set of episodes."""
 
     sightings: list[Sighting] = field(default_factory=list)
+    stands: list[Stand] = field(default_factory=list)
 
-    def table(self, key: str) -> dict[str, tuple[int, float, float, int]]:
-        """Per receptacle or category: (objects, share hidden, share under MIN_PIXELS, median pixels)."""
-        groups: dict[str, list[int]] = defaultdict(list)
+    def table(self, key: str) -> dict[str, tuple[int, float, float, int, float]]:
+        """Per receptacle or category: (objects, share hidden, share under MIN_PIXELS, median pixels, share best seen in a close-up)."""
+        groups: dict[str, list[Sighting]] = defaultdict(list)
         for sighting in self.sightings:
-            groups[getattr(sighting, key)].append(sighting.pixels)
+            groups[getattr(sighting, key)].append(sighting)
         rows = {}
-        for name, pixels in sorted(groups.items()):
-            values = np.asarray(pixels)
-            rows[name] = (len(values), float((values == 0).mean()), float((values < MIN_PIXELS).mean()), int(np.median(values)))
+        for name, group in sorted(groups.items()):
+            values = np.asarray([s.pixels for s in group])
+            close = float(np.mean([s.view > 0 for s in group]))
+            rows[name] = (len(values), float((values == 0).mean()), float((values < MIN_PIXELS).mean()), int(np.median(values)), close)
         return rows
+
+    def views(self, receptacle: str | None = None) -> tuple[float, int]:
+        """Views per stand (at `receptacle`, or anywhere): mean and most."""
+        counts = [len(s.labels) for s in self.stands if receptacle in (None, s.receptacle)]
+        return (float(np.mean(counts)), max(counts)) if counts else (0.0, 0)
 
     @property
     def hidden_share(self) -> float:
@@ -87,8 +106,8 @@ def crop_features(rgb: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return np.concatenate([histogram * 4.0, np.asarray([*shape, elongation, fill])])
 
 
-def survey(episodes: Iterable["Episode"], catalogue: Catalogue, size: int = 336) -> Survey:
-    """Sightings of every object at every occupied receptacle of each episode's start, containers opened."""
+def survey(episodes: Iterable["Episode"], catalogue: Catalogue, size: int = REFERENCE_SIZE) -> Survey:
+    """Sightings of every object at every occupied receptacle of each episode's start, containers opened, in every view."""
     camera = HouseCamera(catalogue, size)
     result = Survey()
     try:
@@ -99,12 +118,14 @@ def survey(episodes: Iterable["Episode"], catalogue: Catalogue, size: int = 336)
                 listed = [obj for obj in episode.objects if obj.receptacle == receptacle.name]
                 if not listed:
                     continue
-                frame = camera.frame(receptacle.name, where, {receptacle.name}, segment=True)
-                pixels = frame.pixels()
+                frames = camera.frames(receptacle.name, where, {receptacle.name}, segment=True)
+                result.stands.append(Stand(number, receptacle.name, tuple(f.label for f in frames)))
+                pixels = [frame.pixels() for frame in frames]
                 for obj in listed:
-                    count = pixels.get(obj.id, 0)
-                    features = crop_features(frame.rgb, frame.mask(obj.id)) if count else None
-                    result.sightings.append(Sighting(number, receptacle.name, obj.category, count, features))
+                    view = max(range(len(frames)), key=lambda k: (pixels[k].get(obj.id, 0), -k))
+                    count = pixels[view].get(obj.id, 0)
+                    features = crop_features(frames[view].rgb, frames[view].mask(obj.id)) if count else None
+                    result.sightings.append(Sighting(number, receptacle.name, obj.category, count, view, features))
     finally:
         camera.close()
     return result

@@ -1,8 +1,9 @@
 """Pictures of an episode: a top-down plan (matplotlib) and the robot's RGB view (the env's camera).
 
 The plan draws the house from its seeded plan (walls, furniture parts) and the objects at their
-stored, settled poses. The ego view is scenes/camera.py's HouseCamera, the very camera of the
-environment's RGB observation, so it shows what an agent standing there sees. Both use the one
+stored, settled poses. The ego picture is scenes/camera.py's HouseCamera, the very camera of the
+environment's observation: every view an agent standing there receives (env.views(): the overview,
+then its close-ups), side by side in one PNG. Both use the one
 palette of scenes/palette.py.
 """
 
@@ -23,7 +24,7 @@ from langbench.logic import from_json
 from langbench.logic.expr import atoms
 from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
 from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, house_set
-from langbench.scenes.camera import HouseCamera
+from langbench.scenes.camera import Frame, HouseCamera
 from langbench.scenes.palette import object_colour, receptacle_colour
 from langbench.world import Catalogue
 
@@ -32,7 +33,8 @@ if TYPE_CHECKING:
 
     from langbench.episodes import Episode
 
-EGO_SIZE = 336  # side of `render --view ego` by default: the env's own frame (rgb_size)
+EGO_SIZE = 336  # side of each view of `render --view ego` by default: the env's own frame (rgb_size)
+VIEW_GAP = 4  # white columns between the views of an ego picture
 ROUTE = (0.85, 0.1, 0.45)
 MARK = (0.0, 0.55, 0.95)  # the ring around objects the instruction is about
 LABEL_POINTS = 8
@@ -227,11 +229,11 @@ def render_top(episode: "Episode", catalogue: Catalogue, out: Path, shapes: Shap
     pyplot.close(figure)
 
 
-def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, size: int | tuple[int, int] = EGO_SIZE,
-               shapes: ShapeLibrary | None = None) -> np.ndarray:
-    """The environment camera's view (height x width x 3) of the episode's start state, from `at` or the start pose.
+def ego_views(episode: "Episode", catalogue: Catalogue, at: str | None = None, size: int | tuple[int, int] = EGO_SIZE,
+              shapes: ShapeLibrary | None = None) -> tuple[Frame, ...]:
+    """The environment camera's views of the episode's start state, from `at` or the start pose: what env.views() gives there.
 
-    The same pixels as the env's RGB observation of that state at that size; `shapes` draws real meshes.
+    The first is the env's RGB observation of that state at that size; `shapes` draws real meshes.
     """
     names = [r.name for r in episode.receptacles]
     if at is not None and at not in names:
@@ -241,24 +243,40 @@ def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, 
         camera.load(episode.receptacles, episode.objects)
         where: dict[str, str | None] = {obj.id: obj.receptacle for obj in episode.objects}
         opened = {r.name for r in episode.receptacles if r.opened}
-        return camera.render(START if at is None else at, where, opened)
+        return camera.frames(START if at is None else at, where, opened)
     finally:
         camera.close()
 
 
+def side_by_side(frames: tuple[Frame, ...]) -> np.ndarray:
+    """Views in one picture, left to right in the order the agent gets them, VIEW_GAP white columns apart."""
+    gap = np.full((frames[0].rgb.shape[0], VIEW_GAP, 3), 255, dtype=np.uint8)
+    columns = [part for frame in frames for part in (gap, frame.rgb)][1:]
+    return np.concatenate(columns, axis=1)
+
+
+def ego_pixels(episode: "Episode", catalogue: Catalogue, at: str | None = None, size: int | tuple[int, int] = EGO_SIZE,
+               shapes: ShapeLibrary | None = None) -> np.ndarray:
+    """The picture `render --view ego` writes: `ego_views` side by side."""
+    return side_by_side(ego_views(episode, catalogue, at, size, shapes))
+
+
 def render_ego(episode: "Episode", catalogue: Catalogue, out: Path, shapes: ShapeLibrary | None, at: str | None = None,
-               size: int = EGO_SIZE) -> None:
-    """The robot's RGB view as a PNG: the env's camera, `size` pixels square."""
+               size: int = EGO_SIZE) -> tuple[str, ...]:
+    """What the agent receives as one PNG: the env camera's views, `size` pixels square each, side by side; returns their labels."""
     from matplotlib import image
 
-    image.imsave(out, ego_pixels(episode, catalogue, at, size, shapes))
+    frames = ego_views(episode, catalogue, at, size, shapes)
+    image.imsave(out, side_by_side(frames))
+    return tuple(frame.label for frame in frames)
 
 
 def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: View, at: str | None = None,
-                   mesh_dir: Path | None = None, size: int | None = None) -> None:
+                   mesh_dir: Path | None = None, size: int | None = None) -> tuple[str, ...]:
     """Write one picture of an episode to `out` (PNG); `mesh_dir` draws the real meshes the episode was made with.
 
-    `size` (ego only) is the side of the square frame, EGO_SIZE by default.
+    `size` (ego only) is the side of each square view, EGO_SIZE by default. Returns the labels of the
+    ego views drawn, left to right (none for the plan).
     """
     if view is View.TOP and at is not None:
         raise LangbenchError("--at only applies to --view ego")
@@ -270,11 +288,13 @@ def render_episode(episode: "Episode", catalogue: Catalogue, out: Path, view: Vi
     ego_shapes = shapes if mesh_dir is not None else None  # without real meshes, the env's own primitives
     temporary = out.with_name(f".{out.stem}.tmp-{os.getpid()}{out.suffix}")
     try:
+        labels: tuple[str, ...] = ()
         if view is View.TOP:
             render_top(episode, catalogue, temporary, shapes)
         else:
-            render_ego(episode, catalogue, temporary, ego_shapes, at, size or EGO_SIZE)
+            labels = render_ego(episode, catalogue, temporary, ego_shapes, at, size or EGO_SIZE)
         os.replace(temporary, out)
+        return labels
     except OSError as exc:
         raise LangbenchError(f"cannot write the picture ({exc.strerror})", out) from None
     finally:

@@ -1,50 +1,21 @@
 """The camera shows what the robot should see: objects in the sink's basin, on the fridge's top shelf, in an open drawer.
 
-Objects are put exactly where the furniture models say they rest (scenes/furniture.py), and pybullet's
-segmentation mask says how many pixels of each the frame shows.
+Objects are put exactly where the furniture models say they rest (scenes/furniture.py; the `stage`
+fixture of conftest.py), and pybullet's segmentation mask says how many pixels of each the frame shows.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-from pathlib import Path
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pytest
 
-from langbench.episodes import read_shard
 from langbench.scenes.camera import HouseCamera
-from langbench.scenes.furniture import design
-from langbench.scenes.legibility import MIN_PIXELS
+from langbench.scenes.views import MIN_PIXELS
 from langbench.scenes.models import MODELS, visual_model
 from langbench.world import Catalogue
-
-
-@dataclass(frozen=True)
-class Placed:
-    id: str
-    category: str
-    receptacle: str
-    position: tuple[float, float, float]
-    orientation: tuple[float, float, float, float]
-
-
-def _scene(small_train: Path, catalogue: Catalogue, receptacle: str, region: str, categories: tuple[str, ...]) -> tuple[list, list[Placed]]:
-    """The receptacles of a generated episode, and `categories` side by side on `region` of `receptacle`, turned with it."""
-    episode = next(e for e in read_shard(sorted(small_train.glob("*.jsonl.gz"))[0]) if receptacle in {r.name for r in e.receptacles})
-    r = next(r for r in episode.receptacles if r.name == receptacle)
-    support = next(s for s in design(catalogue.receptacles[receptacle]).regions if s.name == region)
-    cos, sin = math.cos(r.yaw), math.sin(r.yaw)
-    turn = (0.0, 0.0, math.sin(r.yaw / 2), math.cos(r.yaw / 2))
-    placed = []
-    for k, category in enumerate(categories):
-        x = support.cx + (k - (len(categories) - 1) / 2) * 0.8 * support.half_x
-        y, z = support.cy, support.z + catalogue.categories[category].size[2] / 2
-        world = (r.position[0] + cos * x - sin * y, r.position[1] + sin * x + cos * y, r.position[2] + z)
-        placed.append(Placed(f"shown_{category}_{k}", category, receptacle, world, turn))
-    others = [o for o in episode.objects if o.receptacle != receptacle]
-    return list(episode.receptacles), [*placed, *others]
 
 
 @pytest.mark.parametrize(("receptacle", "region", "categories"), [
@@ -52,9 +23,9 @@ def _scene(small_train: Path, catalogue: Catalogue, receptacle: str, region: str
     ("fridge", "shelf_2", ("plum", "can", "lego")),  # the top shelf
     ("left_drawer", "tray", ("padlock", "spoon", "lemon")),
 ])
-def test_objects_in_basin_top_shelf_and_open_drawer_are_each_seen(small_train: Path, catalogue: Catalogue, receptacle: str,
+def test_objects_in_basin_top_shelf_and_open_drawer_are_each_seen(stage: Callable[..., Any], catalogue: Catalogue, receptacle: str,
                                                                   region: str, categories: tuple[str, ...]) -> None:
-    receptacles, objects = _scene(small_train, catalogue, receptacle, region, categories)
+    receptacles, objects = stage(receptacle, region, categories)
     camera = HouseCamera(catalogue, 336)
     try:
         camera.load(receptacles, objects)
@@ -68,8 +39,8 @@ def test_objects_in_basin_top_shelf_and_open_drawer_are_each_seen(small_train: P
         assert shut.get(f"shown_{category}_{k}", 0) == 0  # a closed door hides what is inside
 
 
-def test_the_screwdriver_is_drawn_longer_than_it_is_tall(small_train: Path, catalogue: Catalogue) -> None:
-    receptacles, objects = _scene(small_train, catalogue, "brown_table", "top", ("screwdriver",))
+def test_the_screwdriver_is_drawn_longer_than_it_is_tall(stage: Callable[..., Any], catalogue: Catalogue) -> None:
+    receptacles, objects = stage("brown_table", "top", ("screwdriver",))
     camera = HouseCamera(catalogue, 336)
     try:
         camera.load(receptacles, objects)
