@@ -20,7 +20,7 @@ import numbers
 from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -47,6 +47,9 @@ IMAGE_SIZE = 336  # default rgb_size: the frame side the vision-language protoco
 MIN_IMAGE_SIZE = 16
 COMPILED_CACHE = 1024  # compiled episodes kept (about 80 KB each); an evaluation split fits whole
 
+if TYPE_CHECKING:
+    from langbench.scenes.camera import Frame
+
 Observation = dict[str, Any]
 
 
@@ -58,9 +61,10 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
     Every info carries the feedback line and the reset info the action names (`skills`), so an agent
     needs no private knowledge of the action space. Only with `privileged=True` (oracles, imitation
     learning) does the reset info also carry the solution: the stored `plan`, `goal` and `subgoals`.
-    With `rgb=True` the observation holds the robot's camera frame, `rgb_size` pixels square (336 by
-    default, what a vision-language model is sent; 128 suits a learned policy); `list_objects=False`
-    leaves the objects seen out of the feedback line, so they must be found in the frame.
+    With `rgb=True` the observation holds the robot's camera overview, `rgb_size` pixels square (336 by
+    default; 128 suits a learned policy); `views()` gives it with the close-ups a vision-language model
+    is sent. `list_objects=False` leaves the objects seen out of the feedback line, so they must be
+    found in the pictures.
     """
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 2}
@@ -105,7 +109,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._steps = 0
         self._progress = 0
         self._feedback = ""
-        self._image: np.ndarray | None = None  # the last frame; None when the state changed since
+        self._image: np.ndarray | None = None  # the last overview; None when the state changed since
+        self._views: tuple[Frame, ...] | None = None  # the last views; None when the state changed since
         self._ended: tuple[bool, bool, dict[str, Any]] | None = None  # (terminated, truncated, info) once the episode is over
         self._closed = False
 
@@ -139,7 +144,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._progress = 0
         self._ended = None
         self._feedback = self.observer.describe(self._state, current.layout, self.list_objects)
-        self._image = None
+        self._image = self._views = None
         if self._camera is not None or self.rgb or self.render_mode == "rgb_array":
             self._load_camera(current.episode)
         episode = current.episode
@@ -201,7 +206,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
             feedback = f"{feedback} {self.observer.failure(act, failure, state)}"
         self._feedback = feedback
         if failure is None and act.kind is not SkillKind.STOP:
-            self._image = None
+            self._image = self._views = None
         info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress, "feedback": feedback,
                 "disturbed": disturbed_objects(current.initial, state.facts, current.named)}
         if terminated or truncated:
@@ -243,16 +248,35 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self._camera.load(episode.receptacles, episode.objects)
 
     def _frame(self) -> np.ndarray:
-        """The current view; invalid skills and STOP change nothing, so their frame is the last one, copied."""
-        if self._image is not None:
-            return self._image.copy()
+        """The current overview; invalid skills and STOP change nothing, so their frame is the last one, copied."""
+        if self._image is None:
+            self._image = self._camera.render(*self._camera_state())
+        return self._image.copy()
+
+    def views(self) -> tuple[Frame, ...]:
+        """Every view of the current state, what a vision-language agent is sent (scenes/views.py), `rgb_size` pixels square.
+
+        The overview (the `rgb` observation) comes first, then close-ups of the objects it draws
+        under 150 px at 336 px, at most MAX_VIEWS in all; each Frame has its picture (`rgb`) and
+        says what it shows (`label`). The views depend on the state, never on `rgb_size`.
+        """
+        self._check_open("views()")
+        if self._current is None:
+            raise LangbenchError("call reset() before views()")
+        if self._camera is None:
+            self._load_camera(self._current.episode)
+        if self._views is None:
+            self._views = self._camera.frames(*self._camera_state())
+        return self._views
+
+    def _camera_state(self) -> tuple[str, dict[str, str | None], frozenset[str]]:
+        """Where the robot stands, where each object is (None: held) and which containers are open."""
         state = self._state
         assert state is not None
         where: dict[str, str | None] = {obj: receptacle for receptacle, shelf in state.contents.items() for ids in shelf.values() for obj in ids}
         if state.held is not None:
             where[state.held] = None
-        self._image = self._camera.render(state.location, where, state.opened)
-        return self._image.copy()
+        return state.location, where, frozenset(state.opened)
 
     def render(self) -> str | np.ndarray | None:
         self._check_open("render()")

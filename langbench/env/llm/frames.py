@@ -1,11 +1,14 @@
 """Camera frames for vision-language models: what a message carries (`--observation`), PNG parts, and where logs keep them.
 
 The paper's ZS-Flamingo and the peers used for VLMs (EmbodiedBench, BALROG) send the current frame
-as a base64 PNG in an OpenAI `image_url` part. `text` sends today's feedback line; `image` sends the
-frame with every feedback message and leaves the objects seen out of the line (the model must find
-them in the picture); `both` sends the full line and the frame. Only the last `history` frames of a
-conversation are sent; earlier ones become a short text note. A trajectory record names its frames
-by digest; the frames themselves are written once per episode under the log directory
+as a base64 PNG in an OpenAI `image_url` part. Our camera takes one or more views per step (the
+overview, then close-ups of objects it draws too small: env.views()); each is sent as its own
+image part after a text part saying what it shows ("View 2 of 3: close-up of the sofa, left.").
+`text` sends today's feedback line; `image` sends the views with every feedback message and
+leaves the objects seen out of the line (the model must find them in the pictures); `both` sends
+the full line and the views. Only the views of the last `history` steps (messages) of a
+conversation are sent; earlier ones become a short text note each. A trajectory record names its
+frames by digest; the frames themselves are written once per episode under the log directory
 (`frames/<split>/<episode id>/<digest>.png`), not inside every record.
 """
 
@@ -16,6 +19,7 @@ import enum
 import hashlib
 import io
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +30,7 @@ from langbench.errors import LangbenchError, install_hint
 
 FRAME_SCHEME = "frame:"  # an image part in a stored conversation: frame:<digest>, the PNG is in the frames directory
 DROPPED = "(an earlier camera frame, no longer shown)"
+VIEW_LINE = "View {number} of {count}: {label}."
 FRAMES_DIR = "frames"
 
 
@@ -64,11 +69,15 @@ def digest(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()[:16]
 
 
-def user_message(text: str, frame: str | None) -> dict[str, Any]:
-    """A user message: plain text, or text and a reference to a stored frame."""
-    if frame is None:
+def user_message(text: str, views: Sequence[tuple[str, str]] = ()) -> dict[str, Any]:
+    """A user message: plain text, or text and, per view (label, digest), a line naming it and a reference to its stored frame."""
+    if not views:
         return {"role": "user", "content": text}
-    return {"role": "user", "content": [{"type": "text", "text": text}, {"type": "image_url", "image_url": {"url": FRAME_SCHEME + frame}}]}
+    parts: list[dict[str, Any]] = [{"type": "text", "text": text}]
+    for number, (label, frame) in enumerate(views, 1):
+        parts += [{"type": "text", "text": VIEW_LINE.format(number=number, count=len(views), label=label)},
+                  {"type": "image_url", "image_url": {"url": FRAME_SCHEME + frame}}]
+    return {"role": "user", "content": parts}
 
 
 def _frame_of(part: dict[str, Any]) -> str | None:
@@ -77,14 +86,14 @@ def _frame_of(part: dict[str, Any]) -> str | None:
 
 
 def outgoing(messages: list[dict[str, Any]], frames: dict[str, bytes], history: int) -> tuple[list[dict[str, Any]], list[str]]:
-    """The messages as sent: the last `history` frame references as base64 PNG data URLs, older ones a text note.
+    """The messages as sent: the frames of the last `history` messages that carry frames as base64 PNG data URLs, older ones a text note.
 
     Returns the messages and the digests of the frames they carry, oldest first.
     """
-    referenced = [f for m in messages if isinstance(m["content"], list) for part in m["content"] if (f := _frame_of(part))]
-    keep = set(range(len(referenced) - history, len(referenced)))
-    sent, carried, seen = [], [], 0
-    for message in messages:
+    with_frames = [k for k, m in enumerate(messages) if isinstance(m["content"], list) and any(_frame_of(part) for part in m["content"])]
+    keep = set(with_frames[len(with_frames) - history:])
+    sent, carried = [], []
+    for number, message in enumerate(messages):
         if not isinstance(message["content"], list):
             sent.append(message)
             continue
@@ -93,14 +102,12 @@ def outgoing(messages: list[dict[str, Any]], frames: dict[str, bytes], history: 
             frame = _frame_of(part)
             if frame is None:
                 parts.append(part)
-                continue
-            if seen in keep:
+            elif number in keep:
                 url = "data:image/png;base64," + base64.b64encode(frames[frame]).decode("ascii")
                 parts.append({"type": "image_url", "image_url": {"url": url}})
                 carried.append(frame)
             else:
                 parts.append({"type": "text", "text": DROPPED})
-            seen += 1
         sent.append({**message, "content": parts})
     return sent, carried
 

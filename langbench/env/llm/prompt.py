@@ -67,11 +67,12 @@ AFTER_FAILURE = "{feedback} Give a new plan from here."
 AFTER_PLAN = "{feedback} The plan has ended but the instruction is not done yet. Give a new plan from here."
 AFTER_FORMAT_ERROR = "I could not read a skill in your answer. Write one skill per line, such as navigate(sofa) or pick(apple). {feedback}"
 CAMERA_NOTE = (
-    "\n\nWith the instruction and with every message after it you get a picture from the robot's camera. At a receptacle it "
-    "shows that receptacle and the objects on it or in it (inside a container only while the container is open); at the "
-    "start it shows the room from above."
+    "\n\nWith the instruction and with every message after it you get pictures from the robot's camera, each after a line "
+    "saying what it shows. At a receptacle the first shows that receptacle and the objects on it or in it (inside a "
+    "container only while the container is open); close-ups of parts of it follow where objects are small. At the start "
+    "one picture shows the room from above."
 )
-FIND_IN_PICTURE = " The messages do not list the objects the robot sees: find them in the picture."
+FIND_IN_PICTURE = " The messages do not list the objects the robot sees: find them in the pictures."
 
 
 @dataclass(frozen=True)

@@ -37,8 +37,8 @@ async def play_episode(
 
     The record's `messages` is the conversation after the system prompt (run.json holds its template);
     request i sent the system prompt and the first `requests[i].sent - 1` of them. With `seeing` image
-    or both (`env` made with rgb=True), the instruction and every feedback message carry the current
-    frame; the record names frames by digest (`requests[i].frames`, sent with request i) and `frames`,
+    or both, the instruction and every feedback message carry the current step's views (env.views());
+    the record names frames by digest (`requests[i].frames`, sent with request i) and `frames`,
     when given, receives their PNGs by digest. Requests carry `seed`; a BudgetExhausted from the client
     goes through: the episode is not finished and has no record.
     """
@@ -48,16 +48,19 @@ async def play_episode(
     action_index = {name: i for i, name in enumerate(env.action_names)}
     pictures: dict[str, bytes] = {} if frames is None else frames
 
-    def frame_of(current: dict[str, Any]) -> str | None:
+    def views() -> list[tuple[str, str]]:
+        """The current step's views as (label, digest), their PNGs kept in `pictures`."""
         if not seeing.sends_frames:
-            return None
-        data = png(current["rgb"])
-        name = digest(data)
-        pictures.setdefault(name, data)
-        return name
+            return []
+        named = []
+        for view in env.views():
+            data = png(view.rgb)
+            named.append((view.label, digest(data)))
+            pictures.setdefault(named[-1][1], data)
+        return named
 
     messages: list[dict[str, Any]] = list(prompt.messages(episode, env.catalogue, CAMERA_NOTE_FOR[seeing]))
-    messages[-1] = user_message(messages[-1]["content"], frame_of(observation))
+    messages[-1] = user_message(messages[-1]["content"], views())
     requests: list[RequestRecord] = []
     format_errors = retries = 0
     done, gave_up = False, None
@@ -91,7 +94,7 @@ async def play_episode(
                 follow = AFTER_FAILURE
                 break
         if not done and protocol is Protocol.REPLAN:
-            messages.append(user_message(follow.format(feedback=observation["feedback"]), frame_of(observation)))
+            messages.append(user_message(follow.format(feedback=observation["feedback"]), views()))
     return recorder.finish(
         gave_up=gave_up, messages=[Message(**m) for m in messages[1:]], requests=requests, format_errors=format_errors,
         retries=retries, prompt_tokens=sum(r.prompt_tokens for r in requests),

@@ -146,8 +146,8 @@ async def _run_split(directory: Path, shared: _Run) -> SplitResult:
             shared.on_episode()
     envs: asyncio.Queue[LanguageRearrangementEnv] = asyncio.Queue()
     for _ in range(min(run.concurrency, len(pending))):
-        envs.put_nowait(LanguageRearrangementEnv(store, harder=run.harder, catalogue=shared.catalogue, rgb=run.observation.sends_frames,
-                                                 rgb_size=run.image_size, list_objects=run.observation.lists_objects))
+        envs.put_nowait(LanguageRearrangementEnv(store, harder=run.harder, catalogue=shared.catalogue, rgb_size=run.image_size,
+                                                 list_objects=run.observation.lists_objects))  # the frames sent are env.views()
     parser = SkillParser(shared.catalogue, action_space_names(shared.catalogue))
 
     async def play(index: int, repeat: int) -> None:
