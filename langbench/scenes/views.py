@@ -3,15 +3,15 @@
 The overview frames a receptacle and every object on or in it (scenes/framing.py), but a frame that
 holds objects 1.5 m apart draws a 3 cm strawberry in a few dozen pixels, and a shelf board, a
 basin's rim or a neighbour may stand in front of an object. So the views are planned from the
-listed objects' models and poses and the receptacle's solid parts alone: an object's silhouette
-seen along the line of sight (its model's front faces, rasterised flat) times (focal length /
-depth)^2, times the share of sight lines to points inside it that no box (a furniture part, another
-object's box) cuts, predicts the pixels it covers at REFERENCE_SIZE. The objects the overview would
-draw under MIN_PIXELS x MARGIN get close-ups from the overview's heading: each from the first of a
-few pitches that shows it, then grouped, tightest first, while one shot still draws every member
-large enough. The plan never depends on the size frames are drawn at, so a 128 px observation
-shows the same views as a 336 px one. Pure numpy: the camera (scenes/camera.py) draws the shots
-and names them.
+listed objects' models and poses and the receptacle's solid parts alone. An object's predicted
+pixels at REFERENCE_SIZE are its silhouette across its own sight line (its model's front faces,
+rasterised flat) scaled by distance and angle off the optical axis, times the squared share of
+sight lines to points inside it that no box (a furniture part, another object's box) cuts. The
+objects the overview would draw under MIN_PIXELS x MARGIN get close-ups, each from the first of a
+few directions that shows it, then grouped, tightest first, while one shot still draws every
+member large enough. The plan never depends on the size frames are drawn at, so a 128 px
+observation shows the same views as a 336 px one. numpy and scipy only: the camera
+(scenes/camera.py) draws the shots and names them.
 """
 
 from __future__ import annotations
