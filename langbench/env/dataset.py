@@ -15,7 +15,7 @@ from typing import overload
 
 import orjson
 
-from langbench.domain import SceneSymbols, goal_objects, text_fact
+from langbench.domain import DOMAIN, Domain, SceneSymbols, goal_objects, text_fact
 from langbench.env.state import SkillState
 from langbench.episodes import Episode
 from langbench.episodes.reader import dataset_splits, read_lines, split_shards
@@ -41,7 +41,7 @@ class CompiledEpisode:
     named: frozenset[str]  # what the grounded goal mentions: moving any other object disturbs it
 
 
-def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
+def compile_episode(episode: Episode, catalogue: Catalogue, domain: Domain = DOMAIN) -> CompiledEpisode:
     initial, symbols = initial_facts(episode), episode_symbols(episode)
     goal = ground_quantifiers(episode_goal(episode), type_members(episode, catalogue))
     return CompiledEpisode(
@@ -50,7 +50,7 @@ def compile_episode(episode: Episode, catalogue: Catalogue) -> CompiledEpisode:
         initial=initial,
         symbols=symbols,
         subgoals=tuple(frozenset(text_fact(text) for text in step) for step in episode.subgoals),
-        start=SkillState(initial, symbols),
+        start=SkillState(initial, symbols, domain),
         layout=wall_neighbours({r.name: (r.position[0], r.position[1], r.yaw) for r in episode.receptacles}),
         named=goal_objects(goal),
     )

@@ -26,7 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from langbench.domain import disturbed_objects
+from langbench.domain import DOMAIN, Domain, disturbed_objects
 from langbench.env.actions import SkillKind, build_actions
 from langbench.env.dataset import CompiledEpisode, compile_episode, load_episodes
 from langbench.env.observe import TEXT_LENGTH, Observer
@@ -64,7 +64,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
     With `rgb=True` the observation holds the robot's camera overview, `rgb_size` pixels square (336 by
     default; 128 suits a learned policy); `views()` gives it with the close-ups a vision-language model
     is sent. `list_objects=False` leaves the objects seen out of the feedback line, so they must be
-    found in the pictures.
+    found in the pictures. `domain` is the skill table the actions and transitions come from (the
+    standard one unless a researcher adds a skill).
     """
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 2}
@@ -80,6 +81,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         privileged: bool = False,
         rgb_size: int = IMAGE_SIZE,
         list_objects: bool = True,
+        domain: Domain = DOMAIN,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise LangbenchError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
@@ -93,7 +95,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         self.privileged = privileged
         self.rgb = rgb
         self.render_mode = render_mode
-        self.actions = build_actions(self.catalogue)
+        self.domain = domain
+        self.actions = build_actions(self.catalogue, domain)
         self.action_names = tuple(action.name for action in self.actions)
         self.action_space = spaces.Discrete(len(self.actions))
         self.observer = Observer(self.catalogue)
@@ -123,7 +126,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         problem = instruction_problem(episode.instruction)
         if problem is not None:
             raise LangbenchError(f"{problem} (the Text observation holds {TEXT_LENGTH} printable ASCII characters)", episode.episode_id)
-        compiled = self._compiled[index] = compile_episode(episode, self.catalogue)
+        compiled = self._compiled[index] = compile_episode(episode, self.catalogue, self.domain)
         if len(self._compiled) > self.cache_size:
             self._compiled.popitem(last=False)
         return compiled

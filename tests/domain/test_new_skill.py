@@ -2,8 +2,8 @@
 
 wipe needs the robot at the receptacle with its hand empty and makes clean(receptacle) true. The
 copy of the table is passed to each derived model; no file of the package knows wipe, yet the
-planner plans with it, the PDDL domain holds it, the env's state executes it (with the feedback
-line's reasons) and the prompt teaches it.
+planner plans with it, the PDDL domain holds it, the env's state and the Gymnasium env execute it
+(with the feedback line's reasons) and the prompt teaches it.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from pyperplan.pddl.parser import Parser
 from pyperplan.search import astar_search
 
 from langbench.domain import DOMAIN, HAND_EMPTY, PREDICATES, START, Condition, Failure, SceneSymbols, Skill, action_space_names
+from langbench.env import LanguageRearrangementEnv
 from langbench.env.actions import build_actions
 from langbench.env.llm.parser import SkillParser
 from langbench.env.llm.prompt import Prompt
@@ -94,6 +95,19 @@ def test_the_env_executes_it() -> None:
     for skill in PLAN[3:]:
         assert state.apply(actions[skill].verb, actions[skill].argument) is None, skill
     assert holds(GOAL, frozenset(state.facts)) and state.location == "sofa" and state.visible() == {"apple": ("apple_1",), "cup": ("cup_1",)}
+
+
+def test_the_gym_env_steps_it(episode: Episode) -> None:
+    env = LanguageRearrangementEnv([episode], domain=WITH_WIPE)
+    env.reset(options={"episode_index": 0})
+    here = env.facts()
+    receptacle = sorted(r.name for r in episode.receptacles if ("robot_at", r.name) not in here)[0]
+    _, _, _, _, info = env.step(env.action_names.index(f"wipe({receptacle})"))
+    assert f"wipe({receptacle}) failed: you are not at the" in info["feedback"]  # the table's precondition, in the env
+    env.step(env.action_names.index(f"nav({receptacle})"))
+    _, _, _, _, info = env.step(env.action_names.index(f"wipe({receptacle})"))
+    assert ("clean", receptacle) in env.facts() and "failed" not in info["feedback"]
+    assert not any("wipe(" in name for name in LanguageRearrangementEnv([episode]).action_names)
 
 
 def test_the_prompt_teaches_it_and_the_parser_reads_it(episode: Episode) -> None:
