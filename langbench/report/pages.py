@@ -9,6 +9,7 @@ from __future__ import annotations
 from html import escape
 from typing import Any
 
+from langbench.domain import DOMAIN
 from langbench.env.evaluate import TITLES, TOTAL, Evaluation, aggregates
 from langbench.env.trajectory import FailureLabel, TrajectoryRecord
 from langbench.report.paper import COLUMNS, PAPER_ROWS
@@ -81,7 +82,7 @@ def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str]) -> str:
             cells.append(f"<td>{row.success[i]:g}{spread}{efficiency}</td>")
         rows.append(f'<tr class="paper"><td class="text">paper: {escape(row.method)}</td>{"".join(cells)}</tr>')
     return (f'<table><thead><tr><th class="text">run</th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
-            "<p><small>Ours: success % &plusmn; standard error over episodes; eff = the paper's efficiency 1 - steps/32 for a success, 0 "
+            f"<p><small>Ours: success % &plusmn; standard error over episodes; eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
             "for a failure. Paper rows (Szot et al., appendix Table 5 and the efficiency table): mean &plusmn; standard deviation over 3 "
             "training seeds where given, for reference; they were measured in Habitat, not here.</small></p>")
 
