@@ -9,10 +9,6 @@ A user's class runs in its own process (env/sandbox.py), so it cannot read the e
 
 from __future__ import annotations
 
-import importlib
-import inspect
-import os
-import sys
 from collections.abc import Sequence
 from typing import Any, Protocol
 
@@ -20,7 +16,7 @@ import numpy as np
 
 from langbench.env.actions import STOP
 from langbench.env.explorer import ExplorerAgent
-from langbench.env.sandbox import DEFAULT_STEP_TIMEOUT, AgentProcess, SandboxedFactory
+from langbench.env.sandbox import DEFAULT_STEP_TIMEOUT, AgentProcess, SandboxedFactory, load_agent_class
 from langbench.errors import LangbenchError
 
 Observation = dict[str, Any]
@@ -86,30 +82,9 @@ def agent_factory(spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT) 
         if not sandboxed.process.privileged:
             return sandboxed
         sandboxed.close()  # it declares that it reads the solution: nothing to keep from it
-    try:
-        factory = getattr(import_from_cwd(module_name), class_name)
-    except (ImportError, AttributeError) as exc:
-        raise LangbenchError(f"cannot load agent {spec!r}: {exc}") from None
-    return check_agent_class(spec, factory)
-
-
-def check_agent_class(spec: str, factory: Any) -> AgentFactory:
-    """`factory` if it is a class with reset() and act(), else a one-line LangbenchError saying what it is."""
-    missing = [method for method in ("reset", "act") if not callable(getattr(factory, method, None))]
-    if not inspect.isclass(factory) or missing:
-        what = f"a class without {' and '.join(m + '()' for m in missing)}" if inspect.isclass(factory) else f"not a class ({type(factory).__name__})"
-        raise LangbenchError(f"agent {spec!r} is {what}: an agent is a class Agent(action_names, rng) with reset(observation, info) and act(observation) -> int")
-    return factory  # type: ignore[no-any-return]
+    return load_agent_class(spec)  # type: ignore[return-value]
 
 
 def is_privileged(factory: AgentFactory) -> bool:
     """Whether the agent declares that it reads the solution (the plan, goal and subgoals)."""
     return getattr(factory, "privileged", False) is True
-
-
-def import_from_cwd(module_name: str) -> Any:
-    """Import as `python -m` would: the current directory stays on the path, so the agent's own lazy imports work too."""
-    cwd = os.getcwd()
-    if cwd not in sys.path and "" not in sys.path:
-        sys.path.insert(0, cwd)
-    return importlib.import_module(module_name)

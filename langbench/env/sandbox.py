@@ -20,6 +20,8 @@ and leaves the evaluator's observation and info untouched whatever the agent doe
 from __future__ import annotations
 
 import enum
+import importlib
+import inspect
 import multiprocessing
 import numbers
 import os
@@ -86,9 +88,25 @@ def _agent_traceback(exc: BaseException) -> str:
     return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__.tb_next if exc.__traceback__ else None))
 
 
-def _load(spec: str) -> type:
-    from langbench.env.agents import check_agent_class, import_from_cwd
+def import_from_cwd(module_name: str) -> Any:
+    """Import as `python -m` would: the current directory stays on the path, so the agent's own lazy imports work too."""
+    cwd = os.getcwd()
+    if cwd not in sys.path and "" not in sys.path:
+        sys.path.insert(0, cwd)
+    return importlib.import_module(module_name)
 
+
+def check_agent_class(spec: str, factory: Any) -> type:
+    """`factory` if it is a class with reset() and act(), else a one-line LangbenchError saying what it is."""
+    missing = [method for method in ("reset", "act") if not callable(getattr(factory, method, None))]
+    if not inspect.isclass(factory) or missing:
+        what = f"a class without {' and '.join(m + '()' for m in missing)}" if inspect.isclass(factory) else f"not a class ({type(factory).__name__})"
+        raise LangbenchError(f"agent {spec!r} is {what}: an agent is a class Agent(action_names, rng) with reset(observation, info) and act(observation) -> int")
+    return factory
+
+
+def load_agent_class(spec: str) -> type:
+    """The class "module:Class" names, imported as `python -m` would; a one-line LangbenchError if it is not an agent class."""
     module_name, _, class_name = spec.partition(":")
     try:
         factory = getattr(import_from_cwd(module_name), class_name)
@@ -109,7 +127,7 @@ def _serve(connection: Connection) -> None:
         call, arguments = message[0], message[1:]
         try:
             if call is Call.LOAD:
-                factory = _load(*arguments)
+                factory = load_agent_class(*arguments)
                 result: Any = getattr(factory, "privileged", False) is True
             elif call is Call.BUILD:
                 try:
