@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from langbench.env.evaluate import evaluate_dataset, standard_error
 from langbench.files import atomic_write, written_aside
 
 PAPER = {  # success %, the paper's appendix Table 5
@@ -85,7 +86,6 @@ def train_run(settings: dict[str, Any]) -> dict[str, Any]:
 
 
 def evaluate_run(run: Path, data: Path, fresh: Path, episodes: int) -> dict[str, Any]:
-    from langbench.env.evaluate import evaluate_dataset
     from langbench.learn.agent import learned_agent_factory
 
     started = time.perf_counter()
@@ -150,7 +150,7 @@ def _cell(values: list[float]) -> str:
     if not values:
         return "not yet measured"
     mean = 100 * float(np.mean(values))
-    return f"{mean:.0f} ± {100 * float(np.std(values, ddof=1)) / math.sqrt(len(values)):.0f}" if len(values) > 1 else f"{mean:.0f}"
+    return f"{mean:.0f} ± {100 * standard_error(values):.0f}" if len(values) > 1 else f"{mean:.0f}"
 
 
 def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: list[int], baseline: dict[str, float] | None) -> str:
