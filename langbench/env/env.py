@@ -36,7 +36,6 @@ from langbench.episodes.schema import instruction_problem
 from langbench.errors import LangbenchError
 from langbench.logic import Fact
 from langbench.logic.evaluate import holds
-from langbench.planning.solve import MAX_STEPS
 from langbench.world import Catalogue, load_catalogue
 
 SUCCESS_REWARD = 10.0
@@ -191,7 +190,6 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         success = terminated = False
         if act.kind is SkillKind.STOP:
             terminated = True
-            success = self.harder and holds(current.goal, state.facts) and not disturbed_objects(current.initial, state.facts, current.named)
         else:
             failure = state.apply(act.verb, act.argument)
             if failure is not None:
@@ -201,9 +199,12 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
                 reward += SUBGOAL_REWARD * self._advance(current, state)
                 if not self.harder and holds(current.goal, state.facts):
                     success = terminated = True
+        disturbed = disturbed_objects(current.initial, state.facts, current.named)  # once a step: the info, and the harder STOP
+        if act.kind is SkillKind.STOP:
+            success = self.harder and holds(current.goal, state.facts) and not disturbed
         if success:
             reward += SUCCESS_REWARD
-        truncated = not terminated and self._steps >= MAX_STEPS
+        truncated = not terminated and self._steps >= self.domain.budget
         feedback = self.observer.describe(state, current.layout, self.list_objects)
         if failure is not None:
             feedback = f"{feedback} {self.observer.failure(act, failure, state)}"
@@ -211,7 +212,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
         if failure is None and act.kind is not SkillKind.STOP:
             self._image = self._views = None
         info = {"success": success, "invalid": failure is not None, "failure": failure, "steps": self._steps, "subgoals_reached": self._progress, "feedback": feedback,
-                "disturbed": disturbed_objects(current.initial, state.facts, current.named)}
+                "disturbed": disturbed}
         if terminated or truncated:
             self._ended = (terminated, truncated, {**info, "invalid": False, "failure": None})
         return self._observe(), reward, terminated, truncated, info

@@ -110,6 +110,13 @@ def test_the_gym_env_steps_it(episode: Episode) -> None:
     assert not any("wipe(" in name for name in LanguageRearrangementEnv([episode]).action_names)
 
 
+def test_the_gym_env_ends_at_the_tables_budget(episode: Episode) -> None:
+    env = LanguageRearrangementEnv([episode], domain=dataclasses.replace(WITH_WIPE, budget=3))
+    env.reset(options={"episode_index": 0})
+    wipe = env.action_names.index(f"wipe({episode.receptacles[0].name})")
+    assert [env.step(wipe)[3] for _ in range(3)] == [False, False, True]
+
+
 def test_the_prompt_teaches_it_and_the_parser_reads_it(episode: Episode) -> None:
     system = Prompt.load(None).messages(episode, CATALOGUE, domain=WITH_WIPE)[0]["content"]
     assert "- wipe(receptacle): wipe the receptacle you stand at\n- STOP" in system
