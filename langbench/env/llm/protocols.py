@@ -20,7 +20,6 @@ from langbench.env.llm.parser import SkillParser
 from langbench.env.llm.prompt import AFTER_FAILURE, AFTER_FORMAT_ERROR, AFTER_PLAN, Prompt
 from langbench.env.recording import EpisodeRecorder
 from langbench.env.trajectory import Message, RequestRecord, TrajectoryRecord
-from langbench.planning.solve import MAX_STEPS
 
 
 class Protocol(enum.Enum):
@@ -59,12 +58,12 @@ async def play_episode(
             pictures.setdefault(named[-1][1], data)
         return named
 
-    messages: list[dict[str, Any]] = list(prompt.messages(episode, env.catalogue, CAMERA_NOTE_FOR[seeing]))
+    messages: list[dict[str, Any]] = list(prompt.messages(episode, env.catalogue, CAMERA_NOTE_FOR[seeing], env.domain))
     messages[-1] = user_message(messages[-1]["content"], views())
     requests: list[RequestRecord] = []
     format_errors = retries = 0
     done, gave_up = False, None
-    max_requests = 1 if protocol is Protocol.PLAN else MAX_STEPS
+    max_requests = 1 if protocol is Protocol.PLAN else env.domain.budget
     while not done and len(requests) < max_requests:
         sent, carried = outgoing(messages, pictures, image_history)
         try:
