@@ -117,6 +117,7 @@ class _Episode:
     def __init__(self, compiled: CompiledEpisode, skills: Sequence[str]) -> None:
         self.objects = set(compiled.symbols.object_category)
         self.goal = compiled.goal
+        self.named = compiled.named  # every entity any branch of the goal names
         self.states = replay(compiled.initial, compiled.symbols, skills)
         self.skills = skills
         self.symbols = compiled.symbols
@@ -136,10 +137,6 @@ class _Episode:
 
     def object_parts(self, branch: int) -> list[Expr]:
         return [part for part in self.branches[branch] if self.mentions_object(part)]
-
-    def goal_objects(self) -> set[str]:
-        """Every object any branch of the goal names."""
-        return {arg for atom in atoms(self.goal) for arg in atom.args if arg in self.objects}
 
     def allowed(self, obj: str) -> tuple[set[str], set[str]]:
         """Where the active branch wants `obj` (on or in), and where it must not be."""
@@ -185,7 +182,6 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
         if held is not None:
             when = "at the start" if held == 0 else f"after {d.step_text(held - 1)}"
             return FailureLabel.DISTURBED, f"The goal part {_part_text(part)} held {when} but not at the end."
-    goal_objects = d.goal_objects()
     for i, skill in enumerate(d.skills):
         before, after = d.states[i], d.states[i + 1]
         if not skill.startswith("place(") or before == after:
@@ -193,11 +189,11 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
         obj = next(fact[1] for fact in before if fact[0] == "holding")
         receptacle = robot_location(after)
         wanted, banned = d.allowed(obj)
-        if obj in goal_objects and (wanted or banned) and (receptacle in banned or (wanted and receptacle not in wanted)):
+        if obj in d.named and (wanted or banned) and (receptacle in banned or (wanted and receptacle not in wanted)):
             asked = f"it asks for the {' or the '.join(map(_words, sorted(wanted)))}" if wanted else f"it must leave the {_words(receptacle)}"
             return FailureLabel.WRONG_RECEPTACLE, f"{d.step_text(i)} put {obj} on the {_words(receptacle)}, where the goal does not allow it ({asked})."
     for i in range(len(d.skills)):
-        stray = disturbed_objects(d.states[i], d.states[i + 1], goal_objects)  # the harder variant's rule, step by step
+        stray = disturbed_objects(d.states[i], d.states[i + 1], d.named)  # the harder variant's rule, step by step
         if stray:
             return FailureLabel.WRONG_OBJECT, f"{d.step_text(i)} moved {stray[0]}, which the goal does not name."
     parts = d.object_parts(d.active)
