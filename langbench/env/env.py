@@ -254,7 +254,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
     def _frame(self) -> np.ndarray:
         """The current overview; invalid skills and STOP change nothing, so their frame is the last one, copied."""
         if self._image is None:
-            self._image = self._camera.render(*self._camera_state())
+            self._image = self._views[0].rgb if self._views is not None else self._camera.render(*self._camera_state())
         return self._image.copy()
 
     def views(self) -> tuple[Frame, ...]:
@@ -271,6 +271,7 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
             self._load_camera(self._current.episode)
         if self._views is None:
             self._views = self._camera.frames(*self._camera_state())
+            self._image = self._views[0].rgb  # the overview: the `rgb` observation of this state, drawn once
         return self._views
 
     def _camera_state(self) -> tuple[str, dict[str, str | None], frozenset[str]]:

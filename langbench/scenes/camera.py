@@ -28,7 +28,7 @@ import trimesh
 from langbench.domain import START
 from langbench.scenes.framing import BASIN_PITCH, CONTAINER_PITCH, FIELD_OF_VIEW, STEEP_PITCH, SURFACE_PITCH, TURN, Shot, box_corners, frame, view_axes
 from langbench.scenes.furniture import Design, Part, SupportRegion, design
-from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
+from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix, yaw_quaternion
 from langbench.scenes.models import visual_model
 from langbench.scenes.palette import DOOR, FLOOR, object_colour, receptacle_colour
 from langbench.scenes.physics import _c_stdout_silenced, pybullet
@@ -62,11 +62,10 @@ class ObjectLike(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class View:
-    """One view the camera takes where the robot stands: its shot, what it shows in words, and the objects it was taken for."""
+    """One view the camera takes where the robot stands: its shot, and what it shows in words."""
 
     shot: Shot
     label: str  # "the whole sofa", "close-up of the fridge's top shelf, left": never the objects' names
-    members: tuple[str, ...]  # object ids the view was planned for (every listed object in the overview)
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,10 +88,6 @@ class Frame:
         """Where `obj` is drawn (height x width booleans)."""
         assert self.labels is not None, "render with segment=True"
         return self.labels == self.objects.index(obj)
-
-
-def _quaternion(yaw: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
 def _front_panel(part: Part, door: Part) -> bool:
@@ -140,7 +135,7 @@ class HouseCamera:
 
     def _box(self, half: tuple[float, float, float], rgb: tuple[float, float, float], position: tuple[float, float, float], yaw: float) -> int:
         shape = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half, rgbaColor=(*rgb, 1.0), physicsClientId=self.client)
-        return pybullet.createMultiBody(0, -1, shape, basePosition=position, baseOrientation=_quaternion(yaw), physicsClientId=self.client)
+        return pybullet.createMultiBody(0, -1, shape, basePosition=position, baseOrientation=yaw_quaternion(yaw), physicsClientId=self.client)
 
     def _part(self, r: ReceptacleLike, part: Part, rgb: tuple[float, float, float]) -> int:
         return self._box(part.half, rgb, self._local(r, *part.centre), r.yaw)
@@ -284,11 +279,11 @@ class HouseCamera:
             return self._planned[1]
         overview = self._shot(location)
         if receptacle is None or location == START:
-            views: tuple[View, ...] = (View(overview, "the room from above", ()),)
+            views: tuple[View, ...] = (View(overview, "the room from above"),)
         elif receptacle.kind == "container" and location not in self._opened:
-            views = (View(overview, f"the whole {self._noun(location)}", ()),)
+            views = (View(overview, f"the whole {self._noun(location)}"),)
         else:
-            views = (View(overview, f"the whole {self._noun(location)}", tuple(shown)), *self._close_ups(receptacle, shown, overview))
+            views = (View(overview, f"the whole {self._noun(location)}"), *self._close_ups(receptacle, shown, overview))
         self._planned = (key, views)
         return views
 
@@ -311,7 +306,7 @@ class HouseCamera:
             levels = [level(shown[i]) for i in members]
             offset = float((np.asarray(shot.target) - centre) @ right) / (receptacle.size[0] / 2)
             label = close_up_label(self._noun(receptacle.name), levels, len(heights), offset, direction[1])
-            views.append((-max(levels), offset, View(shot, label, tuple(shown[i] for i in members))))
+            views.append((-max(levels), offset, View(shot, label)))
         return [view for *_, view in sorted(views, key=lambda entry: entry[:2])]
 
     def _directions(self, receptacle: ReceptacleLike, plan: Design) -> list[Direction]:
@@ -327,7 +322,7 @@ class HouseCamera:
         parts = [part for part in plan.parts if receptacle.name not in self._opened or plan.door is None or not _front_panel(part, plan.door)]
         if plan.door is not None and receptacle.name not in self._opened:
             parts.append(plan.door)
-        turn = quaternion_matrix(_quaternion(receptacle.yaw))
+        turn = quaternion_matrix(yaw_quaternion(receptacle.yaw))
         centres = [self._pose[o][0] for o in shown] + [self._local(receptacle, *part.centre) for part in parts]
         rotations = [quaternion_matrix(self._pose[o][1]) for o in shown] + [turn] * len(parts)
         halves = [np.asarray(self.catalogue.categories[self._category[o]].size) / 2 for o in shown] + [part.half for part in parts]
@@ -363,7 +358,7 @@ class HouseCamera:
             parts.append(plan.door)
         for body, part in zip(self._doors.get(name, ()), parts):
             if shut:
-                self._move(body, self._local(r, *part.centre), _quaternion(r.yaw))
+                self._move(body, self._local(r, *part.centre), yaw_quaternion(r.yaw))
             else:
                 self._move(body, _HIDDEN, _UPRIGHT)
 

@@ -13,6 +13,7 @@ import pytest
 from langbench.episodes import read_shard
 from langbench.scenes import House, house_library
 from langbench.scenes.furniture import design
+from langbench.scenes.geometry import yaw_quaternion
 from langbench.scenes.physics import PhysicsWorld
 from langbench.world import Catalogue, load_catalogue
 
@@ -52,7 +53,7 @@ def stage(small_train: Path, catalogue: Catalogue) -> Callable[..., tuple[list[A
         r = next(r for r in episode.receptacles if r.name == receptacle)
         support = next(s for s in design(catalogue.receptacles[receptacle]).regions if s.name == region)
         cos, sin = math.cos(r.yaw), math.sin(r.yaw)
-        turn = (0.0, 0.0, math.sin(r.yaw / 2), math.cos(r.yaw / 2))
+        turn = yaw_quaternion(r.yaw)
         placed = []
         for k, category in enumerate(categories):
             x = support.cx + (k - (len(categories) - 1) / 2) * spread * support.half_x * (2 / max(len(categories) - 1, 2))
