@@ -12,7 +12,7 @@ from langbench.episodes.names import MANIFEST
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
 from langbench.files import regular_size
-from langbench.episodes.reader import dataset_splits, read_episodes, split_manifest
+from langbench.episodes.reader import dataset_splits, read_episodes, split_manifest, split_shards
 from langbench.pipeline.directory import holds_shards
 from langbench.episodes.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
@@ -151,12 +151,8 @@ def remember_train(root: Path, memory: TrainMemory) -> int:
     for split, directory in dataset_splits(root).items():
         if split not in train:
             continue
-        manifest = split_manifest(directory)
-        for shard in manifest.shards:
-            path = directory / shard.file
-            if not path.exists() or sha256_file(path) != shard.sha256:
-                raise ShardError("--against: shard missing or its sha256 differs from the manifest", path)
-            for episode in read_episodes(path):
+        for path, shard in split_shards(directory):
+            for episode in read_episodes(path, shard):  # checked against its manifest entry first
                 memory.remember(episode)
                 found += 1
     if not found:
