@@ -50,7 +50,7 @@ def test_a_closed_container_gets_no_close_ups(stage: Callable[..., Any], catalog
     finally:
         camera.close()
     assert len(shut) == 1  # how many views there are must not tell what is inside
-    assert len(opened) >= 1 and all("fridge" in f.label for f in opened)
+    assert len(opened) > 1 and all("fridge" in f.label for f in opened)  # open, the same shelf gets its close-ups
 
 
 def test_the_views_do_not_depend_on_the_frame_size(stage: Callable[..., Any], catalogue: Catalogue) -> None:
