@@ -23,7 +23,7 @@ from langbench.errors import LangbenchError
 from langbench.logic import from_json
 from langbench.logic.expr import atoms
 from langbench.scenes.geometry import ShapeLibrary, quaternion_matrix
-from langbench.scenes.house import HOUSE_SETS, House, ReceptaclePlacement, house_set
+from langbench.scenes.house import House, ReceptaclePlacement, house_by_id
 from langbench.scenes.camera import Frame, HouseCamera
 from langbench.scenes.palette import object_colour, receptacle_colour
 from langbench.world import Catalogue
@@ -50,10 +50,9 @@ class View(str, enum.Enum):
 
 def episode_house(episode: "Episode", catalogue: Catalogue) -> House:
     """The seeded house an episode was made in; an unknown id is an error naming it."""
-    for name in HOUSE_SETS:
-        for house in house_set(name, catalogue):
-            if house.house_id == episode.house_id:
-                return house
+    house = house_by_id(episode.house_id, catalogue)
+    if house is not None:
+        return house
     raise LangbenchError(f"episode {episode.episode_id}: house {episode.house_id!r} is not in the house library")
 
 

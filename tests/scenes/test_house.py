@@ -6,7 +6,7 @@ import math
 from collections import Counter
 
 from langbench.scenes import HOUSE_SETS, House, Wall, house_set, receptacle_neighbours
-from langbench.scenes.house import APPROACH, generate_house
+from langbench.scenes.house import APPROACH, generate_house, house_by_id
 from langbench.world import Catalogue
 
 
@@ -105,3 +105,10 @@ def test_a_relative_phrase_names_exactly_one_receptacle(houses: tuple[House, ...
         wall_runs = Counter(p.wall for p in house.receptacles.values())
         with_neighbours = sum(1 for pair in neighbours.values() if pair != (None, None))
         assert with_neighbours == sum(n for n in wall_runs.values() if n > 1)
+
+
+def test_a_house_by_its_id_is_the_one_its_set_holds(catalogue: Catalogue) -> None:
+    for name in HOUSE_SETS:
+        first = house_set(name, catalogue)[0]
+        assert house_by_id(first.house_id, catalogue) == first
+    assert house_by_id("house_999", catalogue) is None and house_by_id("house_7", catalogue) is None
