@@ -166,7 +166,7 @@ class Domain:
         edited in SKILLS fails them until the fast path follows, and a row added runs through the table.
         The fast paths know surfaces and containers only: with another receptacle kind, none applies.
         """
-        if self.kinds != RECEPTACLE_KINDS or set(self.kinds) != {SURFACE, CONTAINER}:
+        if self.kinds != RECEPTACLE_KINDS:
             return frozenset()
         return frozenset(skill.name for skill in self.skills if STANDARD.get(skill.name) == skill)
 

@@ -1,4 +1,4 @@
-"""The episode store: every episode of a split or a root, parsed on access, errors that name shard:line."""
+"""The episode store: every episode of a split or a root (or its first N), parsed on access, errors that name shard:line."""
 
 from __future__ import annotations
 
@@ -53,3 +53,20 @@ def test_small_compiled_cache_still_replays_plans(env_split: Path, env_episodes:
                 info = env.step(env.action_names.index(skill))[4]
             assert info["success"]
     assert len(env._compiled) == 2
+
+
+@pytest.mark.parametrize("limit", [0, 3, 4, 5, 12, 50])
+def test_the_first_episodes_in_order(small_train: Path, limit: int) -> None:
+    everything = EpisodeStore([small_train])
+    first = EpisodeStore([small_train], limit=limit)
+    assert [e.episode_id for e in first] == [e.episode_id for e in everything][:limit]
+
+
+def test_no_shard_past_the_limit_is_read(small_train: Path, tmp_path: Path) -> None:
+    split = tmp_path / "train"
+    shutil.copytree(small_train, split)
+    shards = sorted(split.glob("*.jsonl.gz"))
+    shards[-1].write_bytes(b"damaged")  # a reader that opened it would fail its sha256 check
+    assert len(EpisodeStore([split], limit=4)) == 4
+    with pytest.raises(ShardError):
+        EpisodeStore([split])
