@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from langbench.domain.facts import START
@@ -93,14 +93,19 @@ def _holds(fact: Pattern, binding: Mapping[str, str], facts: frozenset[Fact], sy
     return (predicate, *values) in facts
 
 
+def _spell(predicate: str, values: Sequence[str], rules_of: Callable[[str], KindRules]) -> list[Fact]:
+    """The facts `predicate(values)` stands for: rests and reaches in the words of their receptacle's kind (`rules_of`)."""
+    if predicate == RESTS:
+        return [(rules_of(values[1]).rests, *values)]
+    if predicate == REACHES:
+        return [(need, values[0]) for need in rules_of(values[0]).reach]
+    return [(predicate, *values)]
+
+
 def _expand(fact: Pattern, binding: Mapping[str, str], symbols: SceneSymbols, domain: Domain) -> list[Fact]:
     """The ground facts a pattern stands for under `binding`: rests and reaches read the receptacle's kind."""
-    values = tuple(binding[name] for name in fact[1:])
-    if fact[0] == RESTS:
-        return [(domain.kinds[receptacle_kind(values[1], symbols)].rests, *values)]  # type: ignore[index]
-    if fact[0] == REACHES:
-        return [(need, values[0]) for need in domain.kinds[receptacle_kind(values[0], symbols)].reach]  # type: ignore[index]
-    return [(fact[0], *values)]
+    return _spell(fact[0], [binding[name] for name in fact[1:]],
+                  lambda receptacle: domain.kinds[receptacle_kind(receptacle, symbols)])  # type: ignore[index]
 
 
 def attempt_skill(facts: frozenset[Fact], skill: str, symbols: SceneSymbols, domain: Domain = DOMAIN) -> frozenset[Fact] | Failure:
@@ -275,11 +280,7 @@ def lifted_skills(domain: Domain = DOMAIN) -> list[LiftedSkill]:
                     raise ValueError(f"{skill.name}: condition {condition.fact} is narrower than the parameter's kind")
 
             def spelled(pattern: Pattern) -> list[Fact]:
-                if pattern[0] == RESTS:
-                    return [(domain.kinds[typed[pattern[2]]].rests, *pattern[1:])]
-                if pattern[0] == REACHES:
-                    return [(need, pattern[1]) for need in domain.kinds[typed[pattern[1]]].reach]
-                return [pattern]
+                return _spell(pattern[0], pattern[1:], lambda parameter: domain.kinds[typed[parameter]])
 
             result.append(LiftedSkill(
                 skill.name + "".join(domain.kinds[kind].suffix for kind in kinds), skill, tuple(typed.items()),
