@@ -166,15 +166,19 @@ def close_ups(targets: Sequence[Target], solids: Boxes, overview: Shot, front: t
 
     groups: dict[tuple[int, ...], tuple[Direction, Shot]] = {}
     for i, target in enumerate(targets):
-        if fits((i,), overview, directions[0]):
+        in_overview = predicted_pixels(target, overview, directions[0], solids)
+        if in_overview >= need:
             continue
-        tried = [(direction, shot_of((i,), direction)) for direction in directions]
-        chosen = next(((d, shot) for d, shot in tried if fits((i,), shot, d)), None)
-        if chosen is None:
-            chosen = max(tried, key=lambda entry: predicted_pixels(target, entry[1], entry[0], solids))
-            if predicted_pixels(target, chosen[1], chosen[0], solids) <= predicted_pixels(target, overview, directions[0], solids):
-                continue  # no close-up shows it better than the overview
-        groups[(i,)] = chosen
+        tried: list[tuple[float, Direction, Shot]] = []  # each direction's shot of it alone, until one draws it large enough
+        for direction in directions:
+            shot = shot_of((i,), direction)
+            tried.append((predicted_pixels(target, shot, direction, solids), direction, shot))
+            if tried[-1][0] >= need:
+                break
+        pixels, direction, shot = tried[-1] if tried[-1][0] >= need else max(tried, key=lambda entry: entry[0])
+        if pixels <= in_overview:
+            continue  # no close-up shows it better than the overview
+        groups[(i,)] = (direction, shot)
     merged: dict[tuple[tuple[int, ...], Direction], Shot] = {}
     while len(groups) > 1:
         forced = len(groups) >= MAX_VIEWS
