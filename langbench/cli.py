@@ -12,7 +12,7 @@ from typing import Any
 import click
 
 from langbench import __version__
-from langbench.cli_llm import LLM_OPTIONS, config_of, evaluate_model, incomplete, llm_options, load_config
+from langbench.cli_llm import LLM_OPTIONS, FiniteFloat, config_of, evaluate_model, incomplete, llm_options, load_config
 from langbench.episodes.names import DEFAULT_SHARD_SIZE, MAX_SHARD_SIZE
 from langbench.errors import LangbenchError, install_hint
 from langbench.pipeline.executors import ExecutorKind
@@ -200,7 +200,7 @@ def option_given(context: click.Context, param: click.Parameter) -> bool:
 @click.option("--harder", is_flag=True, help="The harder variant: an invalid skill ends the episode and success needs STOP.")
 @click.option("--seed", type=click.IntRange(min=0, max=2**32 - 1), default=None, help="Seed of the agent's random choices [default: 0], and sent with every request of --agent llm [default: none].")
 @click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Write run.json and one trajectory record per episode (trajectories.jsonl) here, for any agent; rerunning with the same directory resumes.")
-@click.option("--step-timeout", type=click.FloatRange(min=0.0, min_open=True), default=60.0, show_default=True,
+@click.option("--step-timeout", type=FiniteFloat(min=0.0, min_open=True), default=60.0, show_default=True,
               help="Seconds a module:Class agent (run in its own process) may take for one reset() or act().")
 @click.option("--checkpoint", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent learned: the run directory `langbench train` wrote.")
 @click.option("--sample", is_flag=True, help="--agent learned: draw each skill from the policy instead of taking the most likely one (greedy, the default).")

@@ -6,6 +6,7 @@ click's `default_map`, so the command line wins; `config_of` writes the options 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,17 @@ class EnumChoice(click.Choice):
         """click's __init__ sets the choices; ours come from the enum."""
 
 
+class FiniteFloat(click.FloatRange):
+    """A float option in a range that refuses NaN and infinity, which every bound lets through (NaN compares false),
+    from the command line and from --config alike (click converts default_map values with the option's type)."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
+
 LLM_OPTIONS: set[str] = set()  # the parameter names of the language-model options, filled by llm_options
 CONFIG_LEFT_OUT = frozenset({"config", "log_dir", "as_json"})  # where a run writes is not part of the run
 
@@ -50,26 +62,26 @@ def llm_options(command: Callable[..., Any]) -> Callable[..., Any]:
         click.option("--base-url", default=None, help="The OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 [default: $OPENAI_BASE_URL, else OpenAI]."),
         click.option("--api-key-env", default="OPENAI_API_KEY", show_default=True, help="Environment variable holding the API key (a local server needs none); the key is never written anywhere."),
         click.option("--protocol", type=EnumChoice("langbench.env.llm.protocols", "Protocol"), default="replan", show_default=True, help="plan = one whole plan per episode (ZS-LLaMA); replan = new plans after feedback (ZS-ChatGPT)."),
-        click.option("--temperature", type=click.FloatRange(min=0.0), default=0.0, show_default=True, help="Sampling temperature."),
+        click.option("--temperature", type=FiniteFloat(min=0.0), default=0.0, show_default=True, help="Sampling temperature."),
         click.option("--repeats", type=click.IntRange(min=1), default=1, show_default=True, help="Play every episode K times, repeat r sending seed SEED+r (SEED 0 if --seed is not given); success is the mean over repeats, with standard errors over repeats and over episodes."),
         click.option("--concurrency", type=click.IntRange(min=1), default=8, show_default=True, help="Episodes in flight at once; the results do not depend on it."),
         click.option("--prompt", "prompt_file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="Your own prompt template ($receptacles, $containers, $objects, $actions) [default: the built-in one]."),
         click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Answer repeated requests from a reply cache in this directory (a SQLite file, shared safely by concurrent runs) [default: no cache]."),
         click.option("--cache-mode", type=EnumChoice("langbench.env.llm.cache", "CacheMode"), default="read-write", show_default=True, help="read-write: use and fill the cache; read-only: use it, never change it; refresh: ask again and replace."),
         click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="Tries per request on timeouts, connection errors, 429, 5xx and malformed replies before the episode counts as given up."),
-        click.option("--retry-delay", type=click.FloatRange(min=0.0), default=1.0, show_default=True, help="Seconds before the first retry; doubles each time, with jitter (a Retry-After header is waited at least)."),
-        click.option("--timeout", type=click.FloatRange(min=0.1), default=120.0, show_default=True, help="Seconds one request may take, from sending it to the last byte of its reply."),
+        click.option("--retry-delay", type=FiniteFloat(min=0.0), default=1.0, show_default=True, help="Seconds before the first retry; doubles each time, with jitter (a Retry-After header is waited at least)."),
+        click.option("--timeout", type=FiniteFloat(min=0.1), default=120.0, show_default=True, help="Seconds one request may take, from sending it to the last byte of its reply."),
         click.option("--max-tokens", type=click.IntRange(min=1), default=None, help="The most tokens one reply may have [default: the server's]."),
         click.option("--stream", is_flag=True, help="Ask for replies as a stream of events (for servers that only stream); the result is the same."),
-        click.option("--requests-per-minute", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Send at most this many requests a minute, across all episodes in flight [default: no limit]."),
-        click.option("--tokens-per-minute", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Spend at most about this many tokens a minute, across all episodes in flight [default: no limit]."),
+        click.option("--requests-per-minute", type=FiniteFloat(min=0.0, min_open=True), default=None, help="Send at most this many requests a minute, across all episodes in flight [default: no limit]."),
+        click.option("--tokens-per-minute", type=FiniteFloat(min=0.0, min_open=True), default=None, help="Spend at most about this many tokens a minute, across all episodes in flight [default: no limit]."),
         click.option("--max-total-tokens", type=click.IntRange(min=1), default=None, help="Stop before the run's prompt + completion tokens could pass N; finished episodes are kept and a rerun with a larger N resumes."),
-        click.option("--price-input", type=click.FloatRange(min=0.0), default=None, help="Price per million prompt tokens: each split and the run get a cost."),
+        click.option("--price-input", type=FiniteFloat(min=0.0), default=None, help="Price per million prompt tokens: each split and the run get a cost."),
         click.option("--observation", type=EnumChoice("langbench.env.llm.frames", "Observation"), default="text", show_default=True,
                      help="text = the feedback line; image = the robot's camera frame (base64 PNG image_url part) with every feedback message, the objects seen left out of the line, as for a vision-language model; both = line and frame."),
         click.option("--image-history", type=click.IntRange(min=1), default=1, show_default=True, help="Camera frames kept in the conversation (--observation image|both)."),
         click.option("--image-size", type=click.IntRange(min=16, max=1024), default=336, show_default=True, help="Side of the frames sent, in pixels (--observation image|both)."),
-        click.option("--price-output", type=click.FloatRange(min=0.0), default=None, help="Price per million completion tokens (with --price-input)."),
+        click.option("--price-output", type=FiniteFloat(min=0.0), default=None, help="Price per million completion tokens (with --price-input)."),
     ]
     before = len(getattr(command, "__click_params__", []))
     for option in reversed(options):

@@ -97,6 +97,16 @@ def atomic_write(path: Path, data: bytes) -> None:
         temporary.write_bytes(data)
 
 
+def inside(root: Path, relative: str) -> Path:
+    """`root / relative` for a file a command writes under its output; LangbenchError when the path would leave
+    root (absolute, or through '..'). Readers already hold ids and split names to their forms (episodes/names.py):
+    this is the writers' own guard."""
+    path = PurePosixPath(relative)
+    if not path.parts or path.is_absolute() or ".." in path.parts:
+        raise LangbenchError(f"{relative!r} would be written outside the output directory", root)
+    return root / path
+
+
 def earlier_output(out: Path, command: str) -> frozenset[str]:
     """The files an earlier `command` wrote into OUT (relative POSIX paths); empty for an absent or empty OUT.
 

@@ -127,22 +127,29 @@ def read_records(directory: Path) -> list[TrajectoryRecord]:
 
 
 def _read(path: Path, truncate: bool) -> Iterator[TrajectoryRecord]:
-    """The records of a log; a bad line is one error naming file:line, except a torn last line, which is dropped."""
+    """The records of a log; a bad line is one error naming file:line, except a torn last line (no newline), which is dropped.
+
+    A play (split, episode, repeat) is logged once: a repeated one would count the episode again, so it is refused.
+    """
     if not path.exists():
         return
     good = 0
+    seen: set[Key] = set()
     with path.open("rb") as stream:
         for number, line in enumerate(stream, start=1):
-            record = None
-            if line.endswith(b"\n"):
-                try:
-                    record = TrajectoryRecord.model_validate_json(line)
-                except ValidationError:
-                    record = None
-            if record is None:
-                if stream.read(1):
-                    raise LangbenchError("not a trajectory record; use another --log-dir", f"{path}:{number}")
+            if not line.endswith(b"\n"):
                 break  # the torn last line of a killed run
+            try:
+                record = TrajectoryRecord.model_validate_json(line)
+            except ValidationError as exc:
+                error = exc.errors()[0]
+                field = ".".join(str(part) for part in error["loc"])
+                detail = f"{field}: {error['msg']}" if field else error["msg"]
+                raise LangbenchError(f"not a trajectory record ({detail}); use another --log-dir", f"{path}:{number}") from None
+            if record.key in seen:
+                raise LangbenchError(f"repeats the record of split {record.split}, episode {record.episode_id}, repeat {record.repeat} "
+                                     "(a log holds each play once); use another --log-dir", f"{path}:{number}")
+            seen.add(record.key)
             good += len(line)
             yield record
     if truncate:

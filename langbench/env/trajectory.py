@@ -20,6 +20,7 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from langbench.episodes.names import EPISODE_ID_PATTERN, SPLIT_NAME_PATTERN
 
 
 class FailureLabel(str, enum.Enum):
@@ -114,9 +115,9 @@ class TrajectoryRecord(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    split: str
-    episode_id: str
-    repeat: int = 0
+    split: str = Field(pattern=SPLIT_NAME_PATTERN)  # split and episode id become path parts of what report writes
+    episode_id: str = Field(pattern=EPISODE_ID_PATTERN)
+    repeat: int = Field(default=0, ge=0)
     instruction: str
     house_id: str
     goal_pddl: str

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from langbench.episodes.names import MANIFEST
+from langbench.episodes.names import MANIFEST, SHARD_RECORD_SUFFIX, SHARD_SUFFIX
 from langbench.episodes.shards import read_manifest
 from langbench.errors import ShardError
 
@@ -31,3 +31,16 @@ def split_directories(directory: Path, first: Sequence[str] = ()) -> dict[str, P
         raise ShardError("no manifest.json here nor in any subdirectory: not a langbench dataset", directory)
     rank = {name: position for position, name in enumerate(first)}
     return dict(sorted(found.items(), key=lambda item: (rank.get(item[0], len(rank)), item[0])))
+
+
+def holds_shards(directory: Path) -> bool:
+    """Whether any shard or shard record of a generate run is in the directory."""
+    return any(directory.glob(f"*{SHARD_SUFFIX}")) or any(directory.glob(f".*{SHARD_RECORD_SUFFIX}"))
+
+
+def unlisted_split_directories(root: Path) -> list[Path]:
+    """Subdirectories of a dataset root that hold shards (or shard records) but no manifest.json: unfinished or damaged splits."""
+    if (root / MANIFEST).is_file() or not root.is_dir():
+        return []
+    return [child for child in sorted(root.iterdir())
+            if child.is_dir() and not (child / MANIFEST).exists() and holds_shards(child)]

@@ -3,14 +3,25 @@
 A generated split `<split>/` holds `manifest.json` and shards `<split>-NNNNN.jsonl.gz`, numbered from 0;
 the episode in slot S of shard N is `<split>-NNNNN-SSSSS` (`llarp-<split>-NNNNN` when imported). An export writes each shard again as
 `<split>-NNNNN.parquet`. The generator, the importer, rederive and validate's provenance checks all
-name things through these functions, so a name they write is a name the others expect.
+name things through these functions, so a name they write is a name the others expect. Every reader
+holds a split name and an episode id to these forms (`SPLIT_NAME_PATTERN`, `EPISODE_ID_PATTERN`, in the episode and
+trajectory schemas), because both become path parts of what evaluate and report write.
 """
 
 from __future__ import annotations
 
+import re
+
+SPLIT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")  # an identifier: a directory name, never '/', '..' or a space
+# Anchored for pydantic's `pattern` (a Rust regex, which searches, and whose `$` is the end of the text):
+# a split name, and an episode id as generated (<split>-NNNNN-SSSSS) or imported (llarp-<split>-NNNNN).
+SPLIT_NAME_PATTERN = rf"^{SPLIT_NAME.pattern}$"
+EPISODE_ID_PATTERN = rf"^(?:{SPLIT_NAME.pattern}-\d{{5}}-\d{{5}}|llarp-{SPLIT_NAME.pattern}-\d{{5,}})$"
+
 MANIFEST = "manifest.json"
 SHARD_SUFFIX = ".jsonl.gz"
 PARQUET_SUFFIX = ".parquet"
+SHARD_RECORD_SUFFIX = ".done.json"  # generate's record beside a finished shard: .<shard file>.done.json
 EPISODE_SUFFIXES = (SHARD_SUFFIX, PARQUET_SUFFIX)  # the files that hold episodes: generated shards, exported Parquet
 
 DEFAULT_SHARD_SIZE = 500  # episodes per shard unless --shard-size says otherwise; the importer's too

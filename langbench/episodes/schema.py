@@ -7,6 +7,8 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from langbench.episodes.names import EPISODE_ID_PATTERN, SPLIT_NAME_PATTERN
+
 SCHEMA_VERSION = 1
 
 
@@ -59,8 +61,8 @@ class Episode(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     schema_version: int = SCHEMA_VERSION
-    episode_id: str
-    split: str
+    episode_id: str = Field(pattern=EPISODE_ID_PATTERN, description="<split>-NNNNN-SSSSS (llarp-<split>-NNNNN when imported); a path part of what evaluate and report write")
+    split: str = Field(pattern=SPLIT_NAME_PATTERN)
     family: str
     phrasing_index: int
     instruction: str

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import enum
 import functools
-import re
 from pathlib import Path
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from langbench.episodes.names import SPLIT_NAME
 from langbench.errors import LangbenchError
 from langbench.resources import data_file
 
@@ -104,7 +104,6 @@ class SplitSpec(BaseModel):
         return check_clutter_range(value)
 
 
-SPLIT_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 ALL_SPLITS = "all"  # generate --split all
 
 

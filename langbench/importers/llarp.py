@@ -184,7 +184,8 @@ def family(goal: Expr) -> str:
 
 def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.ndarray, catalogue: Catalogue,
                     index: int) -> tuple[Episode, dict[str, Any]]:
-    """One release episode as a langbench Episode (split and id still to assign), and what the report keeps about it."""
+    """One release episode as a langbench Episode (split and id still to assign: a placeholder of the same form holds
+    their place), and what the report keeps about it."""
     objects, ids = _objects(raw, names, transforms)
     start = [str(fact) for fact in raw.get("start_preds") or []]
     receptacles = _receptacles(catalogue, start)
@@ -195,7 +196,7 @@ def convert_episode(raw: dict[str, Any], names: dict[int, str], transforms: np.n
             raise ReleaseFormatError(f"{field} is {type(raw[field]).__name__}, not a string")
     scene = Path(raw["scene_id"]).name.removesuffix(".scene_instance.json")
     episode = Episode(
-        episode_id="", split="", family=family(goal), phrasing_index=-1,
+        episode_id=imported_episode_id("release", index), split="release", family=family(goal), phrasing_index=-1,
         instruction=raw["instruction"], binding=_binding(dict(raw.get("sampled_entities") or {}), catalogue),
         goal=to_json(goal), goal_pddl=to_pddl(goal), house_id=f"replicacad/{scene}",
         receptacles=receptacles, objects=objects, plan=[], subgoals=[], seed=[],

@@ -16,7 +16,8 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from langbench.episodes import ShardInfo
-from langbench.episodes.names import SHARD_SUFFIX
+from langbench.episodes.discovery import holds_shards
+from langbench.episodes.names import SHARD_RECORD_SUFFIX
 from langbench.episodes.shards import sha256_file
 from langbench.files import atomic_write
 from langbench.errors import LangbenchError
@@ -58,7 +59,7 @@ def create_directory(directory: Path) -> None:
 
 
 def _record_path(directory: Path, job: ShardJob) -> Path:
-    return directory / f".{job.file_name}.done.json"
+    return directory / f".{job.file_name}{SHARD_RECORD_SUFFIX}"
 
 
 def save_shard(directory: Path, job: ShardJob, output: ShardOutput) -> ShardRecord:
@@ -123,11 +124,6 @@ def directory_lock(directory: Path) -> Iterator[None]:
         yield
     finally:
         path.unlink(missing_ok=True)
-
-
-def holds_shards(directory: Path) -> bool:
-    """Whether any shard or shard record of a run is in the directory."""
-    return any(directory.glob(f"*{SHARD_SUFFIX}")) or any(directory.glob(".*.done.json"))
 
 
 def claim_directory(directory: Path, settings: RunSettings) -> None:

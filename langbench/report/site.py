@@ -23,7 +23,7 @@ from langbench.env.llm.prompt import Prompt
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
-from langbench.files import earlier_output, output_directory
+from langbench.files import earlier_output, inside, output_directory
 from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
 from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, leaderboard, page
 from langbench.report.runs import Run, load_run
@@ -87,7 +87,7 @@ def _houses(house_ids: set[str], catalogue: Catalogue, site: Path) -> dict[str, 
         house = house_by_id(house_id, catalogue)
         if house is None:
             raise LangbenchError(f"house {house_id!r} is not in the house library")
-        render_house(house, catalogue, site / "houses" / f"{house_id}.png")
+        render_house(house, catalogue, inside(site, f"houses/{house_id}.png"))
         houses[house_id] = house
     return houses
 
@@ -104,7 +104,7 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
     splits = [s for s in order if s in present] + sorted(present - set(order))
     for split in splits:
         rates = [(name, e.splits[split].success_rate, e.splits[split].success_se) for name, e in evaluations if split in e.splits]
-        split_chart(split, rates, site / "charts" / f"{split}.png")
+        split_chart(split, rates, inside(site, f"charts/{split}.png"))
         files.append(f"charts/{split}.png")
     houses = _houses({episode.house_id for episode in episodes.values()}, catalogue, site)
     files += [f"houses/{house_id}.png" for house_id in sorted(houses)]
@@ -123,8 +123,9 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
                       + route_svg(house, background, objects, [s.skill for s in record.steps if s.valid], "the agent's route", AGENT_COLOUR))
             system = (Prompt(template).messages(episode, catalogue, camera)[0]["content"]
                       if template and record.messages is not None else None)
-            (site / link).parent.mkdir(parents=True, exist_ok=True)
-            (site / link).write_text(episode_page(run.name, record, panels, system, "../../../index.html"), encoding="utf-8")
+            target = inside(site, link)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(episode_page(run.name, record, panels, system, "../../../index.html"), encoding="utf-8")
             files.append(link)
             rows.append((run.name, link, record))
             if on_episode is not None:

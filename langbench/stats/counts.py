@@ -15,8 +15,10 @@ from pathlib import Path
 from typing import Any
 
 from langbench.episodes import ShardInfo
-from langbench.episodes.names import PARQUET_SUFFIX
+from langbench.episodes.discovery import unlisted_split_directories
+from langbench.episodes.names import MANIFEST, PARQUET_SUFFIX
 from langbench.episodes.reader import dataset_splits, read_episodes, split_manifest, split_shards
+from langbench.errors import ShardError
 from langbench.stats.reader import EpisodeFacts, episode_facts, fast_facts, validated_facts
 from langbench.stats.text import FUNCTION_WORDS, Tokenizer, load_tokenizer, noun_lexicon, verb_lexicon, words
 from langbench.templates import load_library
@@ -174,7 +176,12 @@ def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue
     receptacles = frozenset(catalogue.receptacles)
     counters: dict[str, SplitCounter] = {}
     library_types = {template.family: template.type for template in load_library()}
-    for split, path in dataset_splits(directory).items():
+    splits = dataset_splits(directory)
+    unlisted = unlisted_split_directories(directory)
+    if unlisted:  # a split left out would change the totals in silence
+        raise ShardError(f"holds shards but no {MANIFEST} (an interrupted generate? rerun it to finish): stats counts every split or none",
+                         unlisted[0])
+    for split, path in splits.items():
         manifest = split_manifest(path)
         family_types = {**library_types, **(manifest.mix.family_types if manifest.mix else {})}
         counter = counters[split] = SplitCounter(split, family_types=family_types)

@@ -8,12 +8,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from langbench.episodes import Episode
-from langbench.episodes.names import MANIFEST
+from langbench.episodes.discovery import unlisted_split_directories
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError, ShardError
 from langbench.files import regular_size
 from langbench.episodes.reader import dataset_splits, read_episodes, split_manifest, split_shards
-from langbench.pipeline.directory import holds_shards
 from langbench.episodes.splits import train_splits
 from langbench.validate.checks import EPISODE_CHECKS, REPLAN_CHECK, check_optimal
 from langbench.validate.hygiene import SplitHygiene, TrainMemory
@@ -28,14 +27,6 @@ if TYPE_CHECKING:
 
 PHYSICS_CHECK = "physics"
 SPLIT_DIRECTORY_CHECK = "split_directory"
-
-
-def unlisted_split_directories(root: Path) -> list[Path]:
-    """Subdirectories of a dataset root that hold shards (or shard records) but no manifest.json: unfinished splits."""
-    if (root / MANIFEST).is_file() or not root.is_dir():
-        return []
-    return [child for child in sorted(root.iterdir())
-            if child.is_dir() and not (child / MANIFEST).exists() and holds_shards(child)]
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from typing import Any
 import pytest
 
 from langbench.env.llm.loopback import Answer, ChatServer, Raw, completion, error, events, instruction_of
-from langbench.env.llm.reply import MAX_TEXT
+from langbench.env.llm.reply import MAX_TEXT, read_body
 from langbench.episodes import Episode
 from tests.env.llm_helpers import KEY, evaluate, report_of, stored_plans, trajectories
 
@@ -150,6 +150,34 @@ def test_a_reasoning_reply_reads_the_plan_from_content_and_empty_content_is_a_fo
     for record in trajectories(tmp_path / "log"):
         assert record["requests"][0]["skills"] == [] and record["requests"][0]["reasoning"] == musing
         assert record["messages"][2]["content"].startswith("I could not read a skill")  # after the instruction and the empty answer
+
+
+@pytest.mark.parametrize("streamed", [False, True])
+@pytest.mark.parametrize("opened", ["<think>", ""])  # "": the chat template opened the block in the prompt (DeepSeek-R1)
+def test_thinking_inside_the_content_is_logged_as_reasoning_and_not_read_as_the_plan(
+        env_root: Path, env_episodes: list[Episode], tmp_path: Path, streamed: bool, opened: str) -> None:
+    plans = stored_plans(env_episodes)
+    musing = "Maybe pick(apple) first? No: nav(sofa), then STOP."  # every line a skill, were it parsed
+
+    def respond(body: dict[str, Any]) -> Answer:
+        content = f"{opened}\n{musing}\n</think>\n" + "\n".join(plans[instruction_of(body)])
+        return events(content) if streamed else Raw(body_with(content=content))
+
+    with ChatServer(respond) as server:
+        report = report_of(evaluate(server, env_root, "--json", "--max-episodes", "3", "--protocol", "plan", "--log-dir", str(tmp_path / "log")))
+    assert report["splits"]["train"]["success_rate"] == 1.0 and report["splits"]["train"]["format_errors"] == 0
+    by_instruction = {e.episode_id: e for e in env_episodes}
+    for record in trajectories(tmp_path / "log"):
+        request = record["requests"][0]
+        assert request["reasoning"] == musing and "think>" not in request["reply"]
+        assert request["skills"][:len(by_instruction[record["episode_id"]].plan)] == by_instruction[record["episode_id"]].plan
+
+
+def test_an_unclosed_think_block_is_all_reasoning() -> None:
+    answer = read_body(json.dumps({"choices": [{"message": {"content": "nav(sofa)\n<think>pick(apple) and then"}}]}).encode())
+    assert (answer.text.strip(), answer.reasoning) == ("nav(sofa)", "pick(apple) and then")
+    both = read_body(json.dumps({"choices": [{"message": {"content": "<THINK>a</THINK>nav(sofa)", "reasoning_content": "r"}}]}).encode())
+    assert (both.text, both.reasoning) == ("nav(sofa)", "r\na")
 
 
 def test_every_episode_given_up_exits_non_zero_and_says_so(env_root: Path) -> None:

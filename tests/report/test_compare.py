@@ -13,6 +13,7 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.env.trajectory import EndReason, TrajectoryRecord
+from langbench.episodes.names import episode_id
 from langbench.report.compare import compare_runs, mcnemar_exact, paired_bootstrap
 from langbench.report.runs import Run
 
@@ -22,7 +23,7 @@ B = [0, 0, 0, 1, 0, 1, 1, 0]
 
 def record(split: str, number: int, success: bool) -> TrajectoryRecord:
     moment = datetime(2026, 1, 1, tzinfo=timezone.utc)
-    return TrajectoryRecord(split=split, episode_id=f"{split}-{number}", instruction="x", house_id="house_000", goal_pddl="(x)",
+    return TrajectoryRecord(split=split, episode_id=episode_id(split, 0, number), instruction="x", house_id="house_000", goal_pddl="(x)",
                             reference_steps=2, subgoals=2, steps=[], steps_taken=0, success=success,
                             end=EndReason.SUCCESS if success else EndReason.STOP, subgoals_reached=0, goal_facts=[],
                             started=moment, finished=moment)
@@ -67,7 +68,7 @@ def test_compare_rows_and_total() -> None:
     assert list(rows) == ["rephrasing", "context", "total"]
     rephrasing = rows["rephrasing"]
     assert (rephrasing.success_a, rephrasing.success_b, rephrasing.p_value) == (5 / 8, 3 / 8, pytest.approx(10 / 16))
-    assert rephrasing.only_a == ["rephrasing-0", "rephrasing-1", "rephrasing-2"] and rephrasing.only_b == ["rephrasing-5"]
+    assert rephrasing.only_a == [episode_id("rephrasing", 0, slot) for slot in range(3)] and rephrasing.only_b == [episode_id("rephrasing", 0, 5)]
     total = rows["total"]  # the mean of the split rates, McNemar over the pooled discordant episodes (6 only A, 1 only B)
     assert total.success_a == pytest.approx((5 / 8 + 1) / 2) and total.success_b == pytest.approx((3 / 8 + 1 / 4) / 2)
     assert total.p_value == pytest.approx(2 * (1 + 7) / 2**7) and len(total.only_a) == 6

@@ -17,6 +17,7 @@ from langbench.cli import cli
 from langbench.stats import dataset_stats
 from langbench.stats.counts import histogram_summary
 from langbench.stats.text import words
+from tests.one_line import assert_one_line_error
 from tests.validate.helpers import load_episodes, write_split
 
 
@@ -71,6 +72,16 @@ def test_dataset_root_reports_every_split(small_train: Path, tmp_path: Path) -> 
     got = stats_json(str(tmp_path))
     assert sorted(got) == ["novel_objects", "train"]
     assert got["train"]["episodes"] == 5 and got["novel_objects"]["episodes"] == 7
+
+
+def test_a_split_without_its_manifest_fails_in_one_line_as_validate_does(small_train: Path, tmp_path: Path) -> None:
+    episodes = load_episodes(small_train)
+    write_split(tmp_path / "train", "train", episodes[:5])
+    (write_split(tmp_path / "novel_objects", "novel_objects", episodes[5:]) / "manifest.json").unlink()
+    for command in ("stats", "validate"):
+        result = CliRunner().invoke(cli, [command, str(tmp_path)], catch_exceptions=False)
+        assert result.exit_code != 0 and "novel_objects" in result.output and "no manifest.json" in result.output, result.output
+    assert_one_line_error(CliRunner().invoke(cli, ["stats", str(tmp_path)], catch_exceptions=False), "novel_objects: holds shards but no manifest.json")
 
 
 def test_tokenizer_file_trained_here_counts_its_tokens(small_train: Path, tmp_path: Path) -> None:

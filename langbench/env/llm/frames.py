@@ -27,6 +27,7 @@ import numpy as np
 
 from langbench.env.llm.prompt import CAMERA_NOTE, FIND_IN_PICTURE
 from langbench.errors import LangbenchError, install_hint
+from langbench.files import inside
 
 FRAME_SCHEME = "frame:"  # an image part in a stored conversation: frame:<digest>, the PNG is in the frames directory
 DROPPED = "(an earlier camera frame, no longer shown)"
@@ -116,7 +117,7 @@ def save_frames(log_dir: Path, split: str, episode_id: str, frames: dict[str, by
     """Write an episode's frames once each, atomically (temporary file, then rename)."""
     if not frames:
         return
-    directory = log_dir / FRAMES_DIR / split / episode_id
+    directory = inside(log_dir, f"{FRAMES_DIR}/{split}/{episode_id}")
     try:
         directory.mkdir(parents=True, exist_ok=True)
         for name, data in frames.items():

@@ -2,8 +2,10 @@
 
 A body is a chat completion (JSON) or a stream of them (server-sent events, `data: {...}` lines up to
 `data: [DONE]`, which streaming-only servers send even when asked for one object). The plan is read from
-the message's `content`; a reasoning model's `reasoning_content` (or `reasoning`) is kept apart, so an
-empty content is an answer without a skill (a format error for the caller), never a crash. Each way a
+the message's `content`; a reasoning model's `reasoning_content` (or `reasoning`) is kept apart, and so
+is the text of `<think>...</think>` blocks inside the content (servers that leave the model's thinking in
+it), so that no skill named while thinking is read as the plan; an empty content is an answer without a
+skill (a format error for the caller), never a crash. Each way a
 body can be wrong (not UTF-8, not JSON, `choices` not a list, no `message`, `content` an int, token counts
 that are not integers, a stream cut off before its end) is a `MalformedReply` naming what was wrong.
 """
@@ -11,12 +13,16 @@ that are not integers, a stream cut off before its end) is a `MalformedReply` na
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from typing import Any
 
 MAX_BODY = 4 * 1024 * 1024  # bytes of one reply body read at most; a larger one is malformed
 MAX_TEXT = 8_000  # characters of a reply kept, sent back and logged (a plan of 32 skills needs under 1,000)
 REASONING_FIELDS = ("reasoning_content", "reasoning")
+THINK_BLOCK = re.compile(r"<think>(.*?)(?:</think>|\Z)", re.DOTALL | re.IGNORECASE)  # an unclosed block (a reply cut by
+# max_tokens) runs to the end
+THINK_END = re.compile(r"</think>", re.IGNORECASE)
 
 
 class MalformedReply(Exception):
@@ -107,9 +113,30 @@ def _answer(objects: list[dict[str, Any]], streamed: bool) -> Answer:
             prompt_tokens, completion_tokens = _tokens(usage)
     if not saw_choice:
         raise MalformedReply("the reply has no choice")
-    content = "".join(texts)
-    return Answer(content[:MAX_TEXT], "".join(reasoning)[:MAX_TEXT], prompt_tokens, completion_tokens, finish,
+    content, thought = split_thinking("".join(texts))
+    reasoning_text = "\n".join(part for part in ("".join(reasoning), thought) if part)
+    return Answer(content[:MAX_TEXT], reasoning_text[:MAX_TEXT], prompt_tokens, completion_tokens, finish,
                   len(content) if len(content) > MAX_TEXT else 0)
+
+
+def split_thinking(content: str) -> tuple[str, str]:
+    """The content without its `<think>...</think>` blocks, and their text: the plan, and the reasoning to log apart.
+
+    A `</think>` with no `<think>` before it closes a block the chat template opened in the prompt (as
+    DeepSeek-R1's does), so everything before it is thinking too.
+    """
+    thoughts = []
+    end = THINK_END.search(content)
+    if end is not None and "<think>" not in content[:end.start()].lower():
+        thoughts.append(content[:end.start()])
+        content = content[end.end():]
+
+    def keep(match: re.Match[str]) -> str:
+        thoughts.append(match.group(1))
+        return ""
+
+    content = THINK_BLOCK.sub(keep, content)
+    return content, "\n".join(text.strip() for text in thoughts if text.strip())
 
 
 def _text(message: dict[str, Any], field: str) -> str:
