@@ -7,6 +7,7 @@ click's `default_map`, so the command line wins; `config_of` writes the options 
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -148,7 +149,7 @@ def evaluate_model(data: Path, splits: tuple[str, ...], max_episodes: int | None
                  Observation(observation), image_history, image_size)
     try:
         with tqdm(unit="ep", desc=model, disable=None, dynamic_ncols=True) as bar:
-            return evaluate_llm(data, run, splits, log_dir, on_episode=bar.update)
+            return evaluate_llm(data, run, splits, log_dir, on_episode=bar.update, on_note=lambda line: bar.write(line, file=sys.stderr))
     except KeyboardInterrupt:
         kept = f"the finished episodes are in {log_dir}: rerun the same command to resume" if log_dir else "nothing was kept (no --log-dir)"
         click.echo(f"interrupted: {kept}", err=True)

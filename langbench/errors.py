@@ -16,10 +16,14 @@ def install_hint(extra: str) -> str:
 class LangbenchError(Exception):
     """A user-facing failure: bad input, a corrupt file, an impossible request.
 
-    `where` names the place (file, file:line, shard, field) so that the message fits one line.
+    `where` names the place (file, file:line, shard, field) so that the message fits one line. An error can be
+    rebuilt from itself, `type(error)(error)`, as Gymnasium's async vector env re-raises a worker's error, and
+    keeps its message and place (pickling, the other half of that trip, keeps the attributes).
     """
 
-    def __init__(self, message: str, where: str | Path | None = None) -> None:
+    def __init__(self, message: str | LangbenchError, where: str | Path | None = None) -> None:
+        if isinstance(message, LangbenchError):
+            message, where = message.message, message.where if where is None else where
         self.message = message
         self.where = str(where) if where is not None else None
         super().__init__(self.__str__())
@@ -82,9 +86,9 @@ class Rejection(Exception):
 class AgentError(LangbenchError):
     """An agent under evaluation that failed: raised, exited, timed out or died; `agent_traceback` is its own code's traceback."""
 
-    def __init__(self, message: str, agent_traceback: str = "") -> None:
+    def __init__(self, message: str | LangbenchError, agent_traceback: str = "") -> None:
         super().__init__(message)
-        self.agent_traceback = agent_traceback
+        self.agent_traceback = agent_traceback or getattr(message, "agent_traceback", "")
 
 
 class ModelServerError(LangbenchError):

@@ -44,6 +44,7 @@ INVALID_PENALTY = 0.1
 STEP_PENALTY = 0.01
 IMAGE_SIZE = 336  # default rgb_size: the frame side the vision-language protocol sends (learned policies may ask for 128)
 MIN_IMAGE_SIZE = 16
+MAX_IMAGE_SIZE = 4096  # a 48 MiB frame, as large as `render --size` draws; the side is squared, so it needs a bound
 COMPILED_CACHE = 1024  # compiled episodes kept (about 80 KB each); an evaluation split fits whole
 
 if TYPE_CHECKING:
@@ -84,8 +85,8 @@ class LanguageRearrangementEnv(gym.Env[Observation, np.int64]):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise LangbenchError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
-        if not isinstance(rgb_size, int) or rgb_size < MIN_IMAGE_SIZE:
-            raise LangbenchError(f"rgb_size must be an integer of at least {MIN_IMAGE_SIZE} pixels, not {rgb_size!r}")
+        if not isinstance(rgb_size, int) or isinstance(rgb_size, bool) or not MIN_IMAGE_SIZE <= rgb_size <= MAX_IMAGE_SIZE:
+            raise LangbenchError(f"rgb_size must be an integer from {MIN_IMAGE_SIZE} to {MAX_IMAGE_SIZE} pixels, not {rgb_size!r}")
         self.catalogue = catalogue or load_catalogue()
         self.rgb_size = rgb_size
         self.list_objects = list_objects

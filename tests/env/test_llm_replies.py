@@ -122,6 +122,32 @@ def test_a_streaming_only_server(env_root: Path, env_episodes: list[Episode]) ->
     assert train["success_rate"] == 1.0 and train["prompt_tokens"] == 11 * 4 and train["completion_tokens"] == 5 * 4
 
 
+@pytest.mark.parametrize("streamed", [True, False])
+def test_a_reply_cut_mid_body_is_a_failed_request_not_a_traceback(env_root: Path, env_episodes: list[Episode], tmp_path: Path,
+                                                                  streamed: bool) -> None:
+    plans = stored_plans(env_episodes)
+    doomed = env_episodes[0].instruction
+    calls: dict[str, int] = {}
+
+    def respond(body: dict[str, Any]) -> Answer:
+        instruction = instruction_of(body)
+        calls[instruction] = calls.get(instruction, 0) + 1
+        whole = events("\n".join(plans[instruction])) if streamed else Raw(json.dumps(completion("\n".join(plans[instruction]))).encode())
+        if instruction == doomed or calls[instruction] == 1:  # the first episode always, the others on their first try
+            return Raw(whole.body, whole.content_type, cut=len(whole.body) // 2)
+        return whole
+
+    with ChatServer(respond) as server:
+        result = evaluate(server, env_root, "--json", "--protocol", "plan", "--max-episodes", "3", "--max-tries", "2",
+                          "--retry-delay", "0", *(["--stream"] if streamed else []), "--log-dir", str(tmp_path / "log"))
+    assert "Traceback" not in result.output + result.stderr
+    report = report_of(result, exit_code=3)
+    assert report["splits"]["train"]["gave_up"] == 1 and report["splits"]["train"]["success_rate"] == pytest.approx(2 / 3, abs=1e-4)
+    assert sum(report["run"]["failed_requests"].values()) == 4 and report["run"]["requests_sent"] == 6
+    reason = {r["episode_id"]: r.get("gave_up") for r in trajectories(tmp_path / "log")}[env_episodes[0].episode_id]
+    assert reason.startswith("gave up after 2 tries: the reply was cut off") and "RemoteProtocolError" in reason
+
+
 def test_a_stream_sent_unasked_is_read_as_a_reply(env_root: Path, env_episodes: list[Episode]) -> None:
     plans = stored_plans(env_episodes)
     with ChatServer(lambda body: events("\n".join(plans[instruction_of(body)]))) as server:

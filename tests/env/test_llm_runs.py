@@ -5,8 +5,10 @@ Every test talks to a real chat server on 127.0.0.1 (langbench.env.llm.loopback)
 
 from __future__ import annotations
 
+import asyncio
 import json
 import os
+import signal
 import sqlite3
 import subprocess
 import sys
@@ -18,6 +20,7 @@ import numpy as np
 import pytest
 
 from langbench.env.llm.cache import CACHE_FILE, CacheMode, ReplyCache
+from langbench.env.llm.limits import RateLimit
 from langbench.env.llm.loopback import Answer, ChatServer, completion, instruction_of
 from langbench.env.llm.reply import Answer as Reply
 from langbench.episodes import Episode
@@ -227,3 +230,38 @@ def test_two_processes_write_one_cache_at_once(tmp_path: Path) -> None:
     cache = ReplyCache(tmp_path, CacheMode.READ_ONLY)
     assert all(cache.get(f"{name}-{i}") == Reply(f"nav(sofa) {i}", "", i, 1, "stop") for name in "ab" for i in range(300))
     assert cache.hits == 600
+
+
+def test_a_rate_limit_wait_over_a_minute_is_said_when_it_starts() -> None:
+    async def second_request(rate: RateLimit, larger: int) -> None:
+        await rate.acquire(1)  # the first goes at once
+        rate.correct(1, 1 + larger)  # its reply reports `larger` tokens more than estimated
+        waiting = asyncio.create_task(rate.acquire(1))
+        await asyncio.sleep(0.05)
+        assert not waiting.done()
+        waiting.cancel()
+
+    for requests, tokens, larger, said in [(0.001, None, 0, "--requests-per-minute 0.001: waiting 1,000.0 minutes"),
+                                           (59, None, 0, None), (None, 1.0, 100, "--tokens-per-minute 1: waiting 101.0 minutes"),
+                                           (None, 120.0, 100, None)]:
+        notes: list[str] = []
+        asyncio.run(second_request(RateLimit(requests, tokens, notes.append), larger))
+        assert notes == ([f"{said} before the next request"] if said else []), notes
+
+
+def test_the_long_wait_is_one_line_on_stderr(env_root: Path, env_episodes: list[Episode], tmp_path: Path) -> None:
+    plans = stored_plans(env_episodes)
+    with ChatServer(lambda body: "\n".join(plans[instruction_of(body)])) as server:
+        command = [sys.executable, "-m", "langbench", "evaluate", "--agent", "llm", "--model", "scripted", "--data", str(env_root),
+                   "--protocol", "plan", "--concurrency", "1", "--requests-per-minute", "0.5", "--base-url", server.url]
+        process = subprocess.Popen(command, env={**os.environ, "PYTHONPATH": str(Path.cwd())}, stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)
+        assert process.stderr is not None
+        lines = []
+        for line in process.stderr:
+            lines.extend(part for part in line.replace("\r", "\n").splitlines() if part.strip() and "ep/s" not in part and "ep [" not in part)
+            if lines:
+                break
+        process.send_signal(signal.SIGINT)
+        process.communicate(timeout=60)
+    assert lines[0] == "--requests-per-minute 0.5: waiting 2.0 minutes before the next request" and len(server.bodies) == 1

@@ -14,6 +14,7 @@ are scrubbed of it.
 from __future__ import annotations
 
 import asyncio
+import importlib
 import os
 import time
 from collections import Counter
@@ -91,12 +92,20 @@ def _openai() -> Any:
     return openai
 
 
+def _transport_error(openai: Any) -> type[Exception]:
+    """The base error of the HTTP library under openai (httpx, or the fork this openai release ships with): a body
+    cut off while it is read raises that library's error, which openai does not wrap."""
+    transport = importlib.import_module(openai.DefaultAsyncHttpxClient.__mro__[1].__module__.partition(".")[0])
+    return transport.TransportError
+
+
 class ChatClient:
     """Sends chat requests for many episodes at once over one AsyncOpenAI connection pool."""
 
     def __init__(self, settings: ClientSettings, cache: ReplyCache | None = None, rate: RateLimit | None = None,
                  budget: TokenBudget | None = None) -> None:
         openai = _openai()
+        self._cut_off = _transport_error(openai)
         self.settings = settings
         self.cache, self.rate, self.budget = cache, rate or RateLimit(), budget or TokenBudget(None)
         self._key = os.environ.get(settings.api_key_env, "")
@@ -196,6 +205,9 @@ class ChatClient:
             raise GaveUp(f"HTTP {exc.status_code}: {self._said(exc)}", 0) from None
         except openai.APIError as exc:
             raise _Retry(self.scrub(f"{type(exc).__name__}: {exc}")[:300]) from None
+        except self._cut_off as exc:  # the connection died with the body (or the stream) unfinished
+            self._answered = True
+            raise _Retry(self.scrub(f"the reply was cut off: {type(exc).__name__}: {exc}")[:300]) from None
 
     async def _exchange(self, body: dict[str, Any]) -> Answer:
         """Send `body` and read the whole reply, at most MAX_BODY bytes of it."""

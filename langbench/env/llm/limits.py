@@ -7,13 +7,18 @@ flow from a bucket refilled at `tokens_per_minute / 60` a second that starts emp
 `TokenBudget` stops a run before its total (prompt + completion, finished episodes read back from the
 log included) could pass `max_total_tokens`: a request is not sent when the tokens spent, those
 reserved by requests in flight and the largest request seen so far would together exceed it.
+A wait longer than `LONG_WAIT` is said (through `on_long_wait`, one line) when it starts: a rate of 0.001 a
+minute would otherwise hold a run for 1,000 minutes in silence.
 """
 
 from __future__ import annotations
 
 import asyncio
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
+
+LONG_WAIT = 60.0  # seconds: a longer wait of the rate limits is said when it starts
 
 
 def estimate_tokens(characters: int, max_tokens: int | None) -> int:
@@ -27,6 +32,7 @@ class RateLimit:
 
     requests_per_minute: float | None = None
     tokens_per_minute: float | None = None
+    on_long_wait: Callable[[str], None] | None = None  # gets one line for each wait longer than LONG_WAIT
 
     def __post_init__(self) -> None:
         self._next_request = 0.0
@@ -41,14 +47,19 @@ class RateLimit:
                 now = time.monotonic()
                 wait = self._next_request - now
                 if wait > 0:
-                    await asyncio.sleep(wait)
+                    await self._wait(wait, f"--requests-per-minute {self.requests_per_minute:g}")
                 self._next_request = max(now, self._next_request) + 60.0 / self.requests_per_minute
             if self.tokens_per_minute:
                 self._refill()
                 if self._tokens < 0:  # in debt after a reply larger than estimated: wait until it is paid back
-                    await asyncio.sleep(-self._tokens / (self.tokens_per_minute / 60.0))
+                    await self._wait(-self._tokens / (self.tokens_per_minute / 60.0), f"--tokens-per-minute {self.tokens_per_minute:g}")
                     self._refill()
                 self._tokens -= tokens
+
+    async def _wait(self, seconds: float, rate: str) -> None:
+        if seconds > LONG_WAIT and self.on_long_wait is not None:
+            self.on_long_wait(f"{rate}: waiting {seconds / 60:,.1f} minutes before the next request")
+        await asyncio.sleep(seconds)
 
     def correct(self, estimated: int, actual: int) -> None:
         """Charge the difference between what a request was thought to cost and what its reply reported."""

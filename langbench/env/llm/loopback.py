@@ -20,12 +20,14 @@ from typing import Any
 
 @dataclass(frozen=True)
 class Raw:
-    """A 200 reply sent byte for byte: `drip` seconds between single bytes plays a server that trickles."""
+    """A 200 reply sent byte for byte: `drip` seconds between single bytes plays a server that trickles; `cut` bytes
+    of it, then the connection closed (its Content-Length still the whole body's), one that dies mid-body."""
 
     body: bytes
     content_type: str = "application/json"
     drip: float = 0.0
     headers: dict[str, str] = field(default_factory=dict)
+    cut: int | None = None
 
 
 Answer = str | Raw | tuple[int, dict[str, Any]] | tuple[int, dict[str, Any], dict[str, str]]
@@ -91,18 +93,24 @@ class ChatServer:
                     time.sleep(server.latency)
                 answer = server.respond(body)
                 if isinstance(answer, Raw):
-                    self._send(200, answer.body, answer.content_type, answer.headers, answer.drip)
+                    self._send(200, answer.body, answer.content_type, answer.headers, answer.drip, answer.cut)
                     return
                 status, payload, *extra = (200, completion(answer)) if isinstance(answer, str) else answer
                 self._send(status, json.dumps(payload).encode(), "application/json", extra[0] if extra else {}, 0.0)
 
-            def _send(self, status: int, data: bytes, content_type: str, headers: dict[str, str], drip: float) -> None:
+            def _send(self, status: int, data: bytes, content_type: str, headers: dict[str, str], drip: float,
+                      cut: int | None = None) -> None:
                 self.send_response(status)
                 for name, value in headers.items():
                     self.send_header(name, value)
                 self.send_header("Content-Type", content_type)
                 self.send_header("Content-Length", str(len(data)))
                 self.end_headers()
+                if cut is not None:
+                    self.wfile.write(data[:cut])
+                    self.wfile.flush()
+                    self.close_connection = True  # the server closes the socket with the body unfinished
+                    return
                 if not drip:
                     self.wfile.write(data)
                     return

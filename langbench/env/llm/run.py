@@ -77,13 +77,14 @@ class LLMRun:
 
 def evaluate_llm(
     data: Path, run: LLMRun, splits: Sequence[str] = (), log_dir: Path | None = None,
-    catalogue: Catalogue | None = None, on_episode: Callable[[], None] | None = None,
+    catalogue: Catalogue | None = None, on_episode: Callable[[], None] | None = None, on_note: Callable[[str], None] | None = None,
 ) -> Evaluation:
-    """Evaluate the model on each split of `data` (or those in `splits`); `on_episode` ticks a progress bar.
+    """Evaluate the model on each split of `data` (or those in `splits`); `on_episode` ticks a progress bar, `on_note`
+    gets a line to show the user (a rate limit's long wait).
 
     `Evaluation.run` says what the run sent, read from the cache, and left unfinished (a token budget).
     """
-    return asyncio.run(_evaluate(data, run, splits, log_dir, catalogue or load_catalogue(), on_episode))
+    return asyncio.run(_evaluate(data, run, splits, log_dir, catalogue or load_catalogue(), on_episode, on_note))
 
 
 @dataclass
@@ -100,11 +101,11 @@ class _Run:
 
 
 async def _evaluate(data: Path, run: LLMRun, splits: Sequence[str], log_dir: Path | None,
-                    catalogue: Catalogue, on_episode: Callable[[], None] | None) -> Evaluation:
+                    catalogue: Catalogue, on_episode: Callable[[], None] | None, on_note: Callable[[str], None] | None) -> Evaluation:
     directories = select_splits(data, splits)
     cache = ReplyCache(run.cache, run.cache_mode) if run.cache is not None else None
     budget = TokenBudget(run.max_total_tokens)
-    client = ChatClient(run.client, cache, RateLimit(*run.rate), budget)
+    client = ChatClient(run.client, cache, RateLimit(*run.rate, on_long_wait=on_note), budget)
     shared = _Run(run, client, budget, catalogue, None, on_episode)
     evaluation = Evaluation(prices=run.prices)
     try:
