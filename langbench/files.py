@@ -12,6 +12,7 @@ record of the files the command wrote (`.langbench-output.json`), so a rerun rep
 removes those of its earlier run it no longer writes, and leaves everything else alone (`.git`,
 `.gitattributes`, a user's own files). A non-empty OUT that holds no record of the same command (VCS
 metadata such as `.git` does not count) is refused in one line: it is someone's data.
+`writer_lock` keeps a second generate out of a split directory, and a second train out of a run.
 """
 
 from __future__ import annotations
@@ -105,6 +106,54 @@ def inside(root: Path, relative: str) -> Path:
     if not path.parts or path.is_absolute() or ".." in path.parts:
         raise LangbenchError(f"{relative!r} would be written outside the output directory", root)
     return root / path
+
+
+def process_alive(pid: int) -> bool:
+    """Whether process `pid` still exists (signal 0 checks without sending; on Windows it would send Ctrl-C)."""
+    if os.name == "nt":
+        return True  # there a pool worker's watch of its parent (pipeline/executors.py) is the only test
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@contextlib.contextmanager
+def writer_lock(path: Path, command: str) -> Iterator[None]:
+    """One `command` writing an output at a time: the lock file `path` holds the writer's pid, a dead one's is taken over."""
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            break
+        except FileExistsError:
+            try:
+                holder = int(path.read_text().strip() or 0)
+            except (OSError, ValueError):
+                holder = 0
+            if holder and process_alive(holder):
+                raise LangbenchError(
+                    f"another langbench {command} (pid {holder}) is writing here; remove {path.name} if it is not", path.parent
+                ) from None
+            path.unlink(missing_ok=True)
+        except OSError as exc:
+            raise LangbenchError(f"cannot write here ({exc.strerror})", path.parent) from None
+    else:
+        raise LangbenchError("cannot take the lock", path)
+    try:
+        try:
+            os.write(fd, str(os.getpid()).encode())
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        path.unlink(missing_ok=True)
+        raise LangbenchError(f"cannot write here ({exc.strerror})", path) from None
+    try:
+        yield
+    finally:
+        path.unlink(missing_ok=True)
 
 
 def earlier_output(out: Path, command: str) -> frozenset[str]:

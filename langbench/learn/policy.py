@@ -23,6 +23,7 @@ from torch import nn
 from langbench.learn.encoders import text_module
 
 TEXT_KEYS = ("instruction", "feedback")
+MAX_SIZE = 4096  # a layer's width or a token length past this is not a config.json any run wrote (64 and 128 are)
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,18 @@ class PolicySpec:
     hidden: int = 64
     head: int = 128
     learning_rate: float = 1e-3
+
+    def __post_init__(self) -> None:
+        """Refuse what no run writes (a negative, zero or absurd size, a rate that is not in (0, 1]) before a layer is built of it."""
+        if not isinstance(self.text_encoder, str):
+            raise ValueError(f"policy.text_encoder is {self.text_encoder!r}, not a name")
+        for name in ("instruction_length", "feedback_length", "embed", "hidden", "head"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= MAX_SIZE:
+                raise ValueError(f"policy.{name} is {value!r}, not an integer from 1 to {MAX_SIZE:,}")
+        rate = self.learning_rate
+        if not isinstance(rate, (int, float)) or isinstance(rate, bool) or not 0 < rate <= 1:
+            raise ValueError(f"policy.learning_rate is {rate!r}, not a number in (0, 1]")
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)

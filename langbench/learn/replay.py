@@ -3,14 +3,20 @@
 Each step is recorded as the agent would perceive it at that point (its symbolic view, its memory, its
 action mask, the instruction and the feedback line) with the plan's skill as the label. The texts are
 kept as strings (indices into `Steps.texts`) so that the cache does not depend on a run's vocabulary.
-Every shard's steps are cached once on disk under its sha256 (`CACHE_FORMAT` and the package version in
-the name), written atomically, so a second run on the same data, any seed or episode count, reads
-arrays instead of replaying.
+Every shard's steps are cached once on disk, written atomically, so a second run on the same data, any
+seed or episode count, reads arrays instead of replaying. A cache file is keyed by the shard's sha256
+(checked against the shard on every run, cached or not), the package version and the observation
+encoder's layout, and holds a digest of its arrays and its key: a file edited, truncated or put under
+another key is refused by name. Refused, not rebuilt: the steps are the labels a policy learns, so a
+changed file is a fact to see (the cache is shared by every run) rather than to paper over; deleting
+it is the one-word fix, and the next run replays the shard again.
 """
 
 from __future__ import annotations
 
+import hashlib
 import io
+import zipfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -24,13 +30,14 @@ from langbench import __version__
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.wrappers import ObservationEncoder, Vocabulary
 from langbench.episodes import Episode
-from langbench.episodes.shards import listed_shards
+from langbench.episodes.shards import listed_shards, verified_bytes
 from langbench.episodes.reader import exported_manifest, read_episodes
 from langbench.errors import LangbenchError, ShardError
 from langbench.files import atomic_write
 from langbench.world import Catalogue, load_catalogue
 
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2  # 2: a digest in every file, the encoder in the key
+DIGEST = "digest"  # the member of a step file that holds the sha256 of the others and of its key
 VIEW_KEYS = ("location", "holding", "visible", "opened", "left", "right", "visited", "last_action")
 
 
@@ -66,18 +73,46 @@ class Steps:
                    {k: np.concatenate([p.view[k] for p in parts]) for k in VIEW_KEYS}, np.concatenate([p.mask for p in parts]),
                    np.concatenate([p.label for p in parts]), list(table))
 
-    def save(self, path: Path) -> None:
-        """Write aside, then rename (files.atomic_write): a cache file is whole or absent."""
+    def save(self, path: Path, key: str = "") -> None:
+        """Write aside, then rename (files.atomic_write): a step file is whole or absent, with the digest of its arrays and `key`."""
+        arrays = dict(episode=self.episode, instruction=self.instruction, feedback=self.feedback, mask=self.mask,
+                      label=self.label, texts=np.frombuffer(orjson.dumps(self.texts), np.uint8), **{f"view_{k}": v for k, v in self.view.items()})
         buffer = io.BytesIO()
-        np.savez(buffer, episode=self.episode, instruction=self.instruction, feedback=self.feedback, mask=self.mask,
-                 label=self.label, texts=np.frombuffer(orjson.dumps(self.texts), np.uint8), **{f"view_{k}": v for k, v in self.view.items()})
+        np.savez(buffer, **arrays, **{DIGEST: np.frombuffer(steps_digest(arrays, key).encode(), np.uint8)})
         atomic_write(path, buffer.getvalue())
 
     @classmethod
-    def load(cls, path: Path) -> "Steps":
-        with np.load(path) as data:
-            return cls(data["episode"], data["instruction"], data["feedback"], {k: data[f"view_{k}"] for k in VIEW_KEYS},
-                       data["mask"], data["label"], orjson.loads(data["texts"].tobytes()))
+    def load(cls, path: Path, key: str = "") -> "Steps":
+        """The steps of a file `save` wrote under `key`; LangbenchError naming it when it is damaged, edited or another key's."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {name: data[name] for name in data.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise LangbenchError(f"not a whole step file ({type(exc).__name__}): delete it and the next run replays it again", path) from None
+        digest = arrays.pop(DIGEST, np.zeros(0, np.uint8)).tobytes().decode("ascii", "replace")
+        if digest != steps_digest(arrays, key):
+            raise LangbenchError("its digest does not match its steps or its key: the file was edited, damaged or copied from "
+                                 "another shard; delete it and the next run replays it again", path)
+        return cls(arrays["episode"], arrays["instruction"], arrays["feedback"], {k: arrays[f"view_{k}"] for k in VIEW_KEYS},
+                   arrays["mask"], arrays["label"], orjson.loads(arrays["texts"].tobytes()))
+
+
+def steps_digest(arrays: dict[str, np.ndarray], key: str) -> str:
+    """sha256 over a step file's key and each array's name, dtype, shape and bytes, in name order."""
+    digest = hashlib.sha256(key.encode())
+    for name in sorted(arrays):
+        array = np.ascontiguousarray(arrays[name])
+        digest.update(f"\0{name}\0{array.dtype.str}\0{array.shape}\0".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
+
+
+def encoder_digest(encoder: ObservationEncoder) -> str:
+    """sha256 of what fixes a step's arrays: each view's shape and dtype, the action names, the receptacle and category order."""
+    layout = {"views": {key: [list(encoder.space[key].shape), str(encoder.space[key].dtype)] for key in VIEW_KEYS},
+              "actions": [action.name for action in encoder.actions], "receptacles": list(encoder.observer.receptacle_index),
+              "categories": list(encoder.observer.category_index)}
+    return hashlib.sha256(orjson.dumps(layout, option=orjson.OPT_SORT_KEYS)).hexdigest()
 
 
 class StepRecorder:
@@ -119,7 +154,9 @@ def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogu
         observation, info = env.reset(options={"episode_index": number})
         encoder.reset()
         success = False
-        for skill in info["plan"]:
+        for step, skill in enumerate(info["plan"], start=1):
+            if skill not in index:
+                raise ShardError(f"stored plan step {step} is {skill!r}, not a skill of the action space", info["episode_id"])
             action = index[skill]
             recorder.add(first + number, observation, encoder.view(observation), encoder.action_mask(observation), action)
             observation, _, _, _, step = env.step(action)
@@ -130,10 +167,10 @@ def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogu
     return recorder.steps(encoder)
 
 
-def _replay_shard(path: Path, first: int, target: Path) -> int:
+def _replay_shard(path: Path, first: int, target: Path, key: str) -> int:
     """Worker: replay one shard into its cache file; returns the episodes replayed."""
     episodes = list(read_episodes(path))
-    replay_episodes(episodes, first, load_catalogue()).save(target)
+    replay_episodes(episodes, first, load_catalogue()).save(target, key)
     return len(episodes)
 
 
@@ -145,17 +182,23 @@ def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int 
     wanted = available if episodes is None else episodes
     if wanted > available:
         raise LangbenchError(f"--episodes {wanted}: the train split holds {available} episodes", split)
-    cache.mkdir(parents=True, exist_ok=True)
-    plan: list[tuple[Path, int, Path]] = []
+    try:
+        cache.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LangbenchError(f"cannot create the step cache ({exc.strerror})", cache) from None
+    encoder = encoder_digest(ObservationEncoder(load_catalogue(), Vocabulary(())))
+    plan: list[tuple[Path, int, Path, str]] = []
     first = 0
     for path, entry in shards:
         assert entry is not None
         if first >= wanted:
             break
-        plan.append((path, first, cache / f"v{__version__}-f{CACHE_FORMAT}-{entry.sha256[:24]}.npz"))
+        verified_bytes(path, entry)  # cached or not: the steps stand for these bytes
+        key = f"{entry.sha256} {__version__} {CACHE_FORMAT} {encoder}"
+        plan.append((path, first, cache / f"v{__version__}-f{CACHE_FORMAT}-{entry.sha256[:24]}-e{encoder[:12]}.npz", key))
         first += entry.episodes
     missing = [item for item in plan if not item[2].exists()]
-    done = sum(min(wanted, f + e.episodes) - f for (p, f, t), (_, e) in zip(plan, shards) if t.exists())
+    done = sum(min(wanted, f + e.episodes) - f for (p, f, t, k), (_, e) in zip(plan, shards) if t.exists())
     if on_progress:
         on_progress(done, wanted)
     if missing:
@@ -168,5 +211,5 @@ def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int 
         finally:
             if pool:
                 pool.shutdown(cancel_futures=True)
-    steps = Steps.concat([Steps.load(target) for _, _, target in plan])
+    steps = Steps.concat([Steps.load(target, key) for _, _, target, key in plan])
     return steps.rows(steps.episode < wanted)

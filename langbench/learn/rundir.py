@@ -44,6 +44,10 @@ class RunConfig:
     version: str = __version__
     format: int = RUN_FORMAT
 
+    def __post_init__(self) -> None:
+        if self.seed < 0 or self.episodes < 0:
+            raise ValueError(f"seed {self.seed} and episodes {self.episodes} must be at least 0")
+
     def identity(self) -> dict[str, Any]:
         return {"algo": self.algo, "seed": self.seed, "data": self.data, "episodes": self.episodes,
                 "policy": self.policy.to_json(), "init": self.init}

@@ -1,8 +1,9 @@
 """`langbench train`: open or create the run directory, then run BC, DAgger or PPO to its budget, checkpointing as it goes.
 
 Everything that can refuse the input (no train split, an unknown or unreachable text encoder, an
---init run of another version or action space, an --out that holds something else) is checked
-before the run directory exists, so a refused command leaves nothing behind. Rerunning the same
+--init run of another version or action space, an --out that holds something else or lies under a
+file) is checked before the run directory exists, so a refused command leaves nothing behind; a
+second train into the same --out while one runs is refused by a lock beside it. Rerunning the same
 command resumes from the last checkpoint; a run asked for other settings is refused.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 import enum
 import os
 from collections.abc import Callable
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,6 +26,7 @@ from langbench.env.dataset import EpisodeStore
 from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
+from langbench.files import writer_lock
 from langbench.learn import bc, dagger, ppo
 from langbench.learn.agent import load_policy, observation_encoder
 from langbench.learn.encoders import SCRATCH, check_encoder_name
@@ -106,7 +109,26 @@ def _existing_run(out: Path) -> bool:
 
 
 def train(settings: TrainSettings, progress: Progress | None = None) -> TrainResult:
-    """Train (or resume) the run at settings.out; see the module docstring for what is refused before anything is written."""
+    """Train (or resume) the run at settings.out, one train at a time; see the module docstring for what is refused
+    before anything is written."""
+    with _run_lock(settings.out):
+        return _train(settings, progress)
+
+
+def _run_lock(out: Path) -> AbstractContextManager[None]:
+    """The lock beside --out that keeps a second train out of the run while one writes it (generate's lock, files.writer_lock)."""
+    out = out.absolute()
+    above = next((parent for parent in out.parents if parent.exists()), None)
+    if above is not None and not above.is_dir():
+        raise LangbenchError(f"is under {above}, which is not a directory: choose another --out", out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LangbenchError(f"cannot create the directory of --out ({exc.strerror})", out) from None
+    return writer_lock(out.parent / f".{out.name}.lock", "train")
+
+
+def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     check_encoder_name(settings.text_encoder)
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     split = train_split(settings.data)

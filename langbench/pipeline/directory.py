@@ -8,9 +8,7 @@ the shards that are not complete. Every write is a temporary file renamed into p
 from __future__ import annotations
 
 import hashlib
-import os
-from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 from pydantic import BaseModel
@@ -19,9 +17,8 @@ from langbench.episodes import ShardInfo
 from langbench.episodes.discovery import holds_shards
 from langbench.episodes.names import SHARD_RECORD_SUFFIX
 from langbench.episodes.shards import sha256_file
-from langbench.files import atomic_write
+from langbench.files import atomic_write, writer_lock
 from langbench.errors import LangbenchError
-from langbench.pipeline.executors import process_alive
 from langbench.pipeline.shard import ShardJob, ShardOutput
 
 LOCK = ".langbench.lock"
@@ -90,40 +87,9 @@ def remove_temporaries(directory: Path) -> None:
         stale.unlink()
 
 
-@contextmanager
-def directory_lock(directory: Path) -> Iterator[None]:
-    """One generate per directory; a lock left by a killed process (dead pid) is taken over."""
-    path = directory / LOCK
-    for _ in range(2):
-        try:
-            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-            break
-        except FileExistsError:
-            try:
-                holder = int(path.read_text().strip() or 0)
-            except (OSError, ValueError):
-                holder = 0
-            if holder and process_alive(holder):
-                raise LangbenchError(
-                    f"another langbench generate (pid {holder}) is writing here; remove {LOCK} if it is not", directory
-                ) from None
-            path.unlink(missing_ok=True)
-        except OSError as exc:
-            raise LangbenchError(f"cannot write here ({exc.strerror})", directory) from None
-    else:
-        raise LangbenchError("cannot take the directory lock", path)
-    try:
-        try:
-            os.write(fd, str(os.getpid()).encode())
-        finally:
-            os.close(fd)
-    except OSError as exc:
-        path.unlink(missing_ok=True)
-        raise LangbenchError(f"cannot write here ({exc.strerror})", path) from None
-    try:
-        yield
-    finally:
-        path.unlink(missing_ok=True)
+def directory_lock(directory: Path) -> AbstractContextManager[None]:
+    """One generate per directory (files.writer_lock, the lock `train` takes too)."""
+    return writer_lock(directory / LOCK, "generate")
 
 
 def claim_directory(directory: Path, settings: RunSettings) -> None:

@@ -16,6 +16,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import TypeVar
 
 from langbench.errors import LangbenchError, install_hint
+from langbench.files import process_alive
 
 Job = TypeVar("Job")
 Result = TypeVar("Result")
@@ -29,19 +30,6 @@ class ExecutorKind(str, enum.Enum):
 
 PARENT_POLL_SECONDS = 0.5  # how often a worker checks that the process that started it is still there
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h): a signal the kernel sends when the parent dies
-
-
-def process_alive(pid: int) -> bool:
-    """Whether process `pid` still exists (signal 0 checks without sending; on Windows it would send Ctrl-C)."""
-    if os.name == "nt":
-        return True  # there the change of parent below is the only test
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _watch_parent(pid: int, parent: int) -> None:

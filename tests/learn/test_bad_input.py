@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import gzip
 import json
+import os
 import shutil
 from pathlib import Path
 
@@ -86,3 +88,64 @@ def test_train_and_evaluate_through_the_cli(learn_root: Path, bc_run: Path, tmp_
     result = run("evaluate", "--agent", "learned", "--checkpoint", bc_run, "--data", learn_root, "--max-episodes", 5, "--json")
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["splits"]["train"]["episodes"] == 5
+
+
+def test_an_out_under_a_file(learn_root: Path, tmp_path: Path) -> None:
+    (tmp_path / "a_file").write_text("not a directory")
+    for out in (tmp_path / "a_file" / "run", tmp_path / "a_file" / "deeper" / "run"):
+        assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--workers", 1), "a_file", "not a directory")
+    assert (tmp_path / "a_file").read_text() == "not a directory"
+
+
+def test_a_second_train_into_the_same_out_is_refused_while_one_runs(learn_root: Path, bc_run: Path, tmp_path: Path) -> None:
+    from langbench.files import writer_lock
+
+    out = tmp_path / "run"
+    with writer_lock(tmp_path / ".run.lock", "train"):  # what the first train holds while it runs
+        assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--episodes", 20, "--workers", 1),
+                              f"another langbench train (pid {os.getpid()})", ".run.lock")
+    assert not out.exists()
+    (tmp_path / ".run.lock").write_text("999999999")  # the lock of a killed train is taken over
+    result = run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--episodes", 20, "--epochs", 1, "--workers", 1)
+    assert result.exit_code == 0, result.output
+    assert not (tmp_path / ".run.lock").exists()
+
+
+def test_a_stored_plan_with_an_unknown_skill(learn_root: Path, tmp_path: Path) -> None:
+    from langbench.episodes import read_manifest, write_manifest
+    from langbench.episodes.shards import sha256_file
+
+    root = tmp_path / "data"
+    shutil.copytree(learn_root, root)
+    manifest = read_manifest(root / "train")
+    shard = root / "train" / manifest.shards[0].file
+    lines = gzip.decompress(shard.read_bytes()).splitlines(keepends=True)
+    episode = json.loads(lines[3])
+    episode["plan"][0] = "teleport(sofa)"
+    lines[3] = json.dumps(episode, sort_keys=True).encode() + b"\n"
+    shard.write_bytes(gzip.compress(b"".join(lines), mtime=0))
+    manifest.shards[0].sha256, manifest.shards[0].bytes = sha256_file(shard), shard.stat().st_size
+    write_manifest(root / "train", manifest)
+    out = tmp_path / "run"
+    for workers in (1, 2):
+        assert_one_line_error(run("train", "--algo", "bc", "--data", root, "--out", out, "--episodes", 20, "--workers", workers),
+                              episode["episode_id"], "'teleport(sofa)', not a skill")
+    assert nothing_written(out)
+
+
+@pytest.mark.parametrize("field, value", [("embed", -1), ("hidden", 10**9), ("head", 0), ("instruction_length", 2**40),
+                                          ("learning_rate", float("nan")), ("learning_rate", -0.1), ("embed", True)])
+def test_absurd_or_negative_sizes_in_config_json(learn_root: Path, bc_run: Path, tmp_path: Path, field: str, value: object) -> None:
+    copy = _tampered(bc_run, tmp_path, "policy", lambda policy: {**policy, field: value})
+    assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", copy, "--data", learn_root, "--max-episodes", 1),
+                          "config.json", f"policy.{field}")
+    out = tmp_path / "from_it"
+    assert_one_line_error(run("train", "--algo", "ppo", "--data", learn_root, "--out", out, "--init", copy, "--steps", 64), f"policy.{field}")
+    assert nothing_written(out)
+
+
+@pytest.mark.parametrize("field", ["episodes", "seed"])
+def test_negative_counts_in_config_json(learn_root: Path, bc_run: Path, tmp_path: Path, field: str) -> None:
+    copy = _tampered(bc_run, tmp_path, field, -5)
+    assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", copy, "--data", learn_root, "--max-episodes", 1),
+                          "config.json", "must be at least 0")
