@@ -88,11 +88,12 @@ class Steps:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {name: data[name] for name in data.files}
         except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-            raise LangbenchError(f"not a whole step file ({type(exc).__name__}): delete it and the next run replays it again", path) from None
+            said = str(exc).splitlines()[:1]
+            raise LangbenchError(f"not a whole step file ({': '.join([type(exc).__name__, *said])})", path) from None
         digest = arrays.pop(DIGEST, np.zeros(0, np.uint8)).tobytes().decode("ascii", "replace")
         if digest != steps_digest(arrays, key):
-            raise LangbenchError("its digest does not match its steps or its key: the file was edited, damaged or copied from "
-                                 "another shard; delete it and the next run replays it again", path)
+            raise LangbenchError("its digest does not match its steps or its key: the file was edited, damaged or written for "
+                                 "another shard", path)
         return cls(arrays["episode"], arrays["instruction"], arrays["feedback"], {k: arrays[f"view_{k}"] for k in VIEW_KEYS},
                    arrays["mask"], arrays["label"], orjson.loads(arrays["texts"].tobytes()))
 
@@ -154,9 +155,9 @@ def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogu
         observation, info = env.reset(options={"episode_index": number})
         encoder.reset()
         success = False
-        for step, skill in enumerate(info["plan"], start=1):
+        for position, skill in enumerate(info["plan"], start=1):
             if skill not in index:
-                raise ShardError(f"stored plan step {step} is {skill!r}, not a skill of the action space", info["episode_id"])
+                raise ShardError(f"stored plan step {position} is {skill!r}, not a skill of the action space", info["episode_id"])
             action = index[skill]
             recorder.add(first + number, observation, encoder.view(observation), encoder.action_mask(observation), action)
             observation, _, _, _, step = env.step(action)
@@ -172,6 +173,13 @@ def _replay_shard(path: Path, first: int, target: Path, key: str) -> int:
     episodes = list(read_episodes(path))
     replay_episodes(episodes, first, load_catalogue()).save(target, key)
     return len(episodes)
+
+
+def _cached(target: Path, key: str) -> Steps:
+    try:
+        return Steps.load(target, key)
+    except LangbenchError as exc:
+        raise LangbenchError(f"{exc.message}; delete it and the next run replays that shard", exc.where) from None
 
 
 def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int = 1,
@@ -211,5 +219,5 @@ def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int 
         finally:
             if pool:
                 pool.shutdown(cancel_futures=True)
-    steps = Steps.concat([Steps.load(target, key) for _, _, target, key in plan])
+    steps = Steps.concat([_cached(target, key) for _, _, target, key in plan])
     return steps.rows(steps.episode < wanted)

@@ -1,7 +1,8 @@
 """A chat client over the official `openai` package that survives real servers.
 
-Timeouts, connection errors, 429, 5xx and malformed HTTP 200 bodies are retried with exponential backoff
-and full jitter (a `Retry-After` header is waited at least), at most `max_tries` times per request; then
+Timeouts, connection errors, 429, 5xx, malformed HTTP 200 bodies and bodies (or streams) cut off before
+their end are retried with exponential backoff and full jitter (a `Retry-After` header is waited at
+least), at most `max_tries` times per request; then
 the request gives up with a reason (the episode fails, the run goes on). `timeout` bounds a whole
 request, body included, so a server that drips one byte at a time cannot hold it. Bad credentials, an
 unknown model or a missing endpoint stop the run at once with `ModelServerError`, and so does a server
