@@ -17,6 +17,7 @@ import pytest
 from click.testing import CliRunner, Result
 
 from langbench.cli import cli
+from langbench.env.llm.frames import save_frames
 from langbench.env.runlog import TRAJECTORIES
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file
@@ -86,6 +87,21 @@ def test_a_report_of_good_runs_writes_only_under_its_output(runs: dict[str, Path
     assert written and all(out in path.parents for path in written)
     listed = json.loads((out / "report.json").read_text())["files"]
     assert {out / name for name in listed} | {out / "report.json", out / ".langbench-output.json"} == written
+
+
+def test_evaluate_writes_only_under_its_log_dir(small_train: Path, tmp_path: Path) -> None:
+    before = every_file(tmp_path)
+    log = tmp_path / "runs" / "log"
+    assert run("evaluate", "--agent", "explorer", "--data", str(small_train), "--log-dir", str(log)).exit_code == 0
+    written = every_file(tmp_path) - before
+    assert {path.name for path in written} == {"run.json", TRAJECTORIES} and all(log in path.parents for path in written)
+
+
+@pytest.mark.parametrize("split, episode_id", [("train", ESCAPES[0]), ("..", "train-00000-00001"), ("train", "x/../../../y")])
+def test_frames_are_never_written_outside_the_log(tmp_path: Path, split: str, episode_id: str) -> None:
+    with pytest.raises(LangbenchError, match="outside the output directory"):
+        save_frames(tmp_path / "log", split, episode_id, {"f" * 64: b"png"})
+    assert every_file(tmp_path) == set()
 
 
 @pytest.mark.parametrize("relative", ["../x", "a/../../x", "/etc/x", ""])
