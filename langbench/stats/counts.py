@@ -168,7 +168,8 @@ def dataset_stats(directory: Path, tokenizer_file: Path | None = None, catalogue
     """Stream every shard of a split directory, of every split under a dataset root, or of an export (Parquet).
 
     `validated=True` parses each line into the pydantic Episode (slower; the benchmark's baseline).
-    `verify` checks each shard's sha256 and episode count against the manifest first.
+    `verify` checks each shard's sha256 and episode count against the manifest first. A root holding a split
+    directory with shards and no manifest is refused (validate fails it too): its split would be left out.
     """
     catalogue = catalogue or load_catalogue()
     tokenizer = load_tokenizer(tokenizer_file)
