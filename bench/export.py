@@ -32,7 +32,7 @@ os.environ["HF_HUB_OFFLINE"] = "1"
 import datasets  # noqa: E402
 
 from langbench.episodes import Episode, read_manifest, read_shard, write_manifest, write_shard  # noqa: E402
-from langbench.episodes.names import DEFAULT_SHARD_SIZE as SHARD, shard_file_name  # noqa: E402
+from langbench.episodes.names import DEFAULT_SHARD_SIZE as SHARD, episode_id, shard_file_name  # noqa: E402
 from langbench.export.publish import export_dataset  # noqa: E402
 from langbench.pipeline.generate import GenerateSettings, generate_split  # noqa: E402
 from langbench.episodes.splits import load_splits  # noqa: E402
@@ -48,7 +48,7 @@ def replicate(seed_dir: Path, out: Path, episodes: int) -> None:
     out.mkdir(parents=True)
     shards = []
     for index in range(0, episodes, SHARD):
-        batch = [originals[k % len(originals)].model_copy(update={"episode_id": f"{manifest.split}-bench-{k:07d}"})
+        batch = [originals[k % len(originals)].model_copy(update={"episode_id": episode_id(manifest.split, index // SHARD, k - index)})
                  for k in range(index, min(episodes, index + SHARD))]
         shards.append(write_shard(out / shard_file_name(manifest.split, index // SHARD), batch))
     write_manifest(out, manifest.model_copy(update={"episodes": episodes, "shard_size": SHARD, "shards": shards}))

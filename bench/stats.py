@@ -26,7 +26,7 @@ from pathlib import Path
 import orjson
 
 from langbench.episodes import Manifest, ShardInfo, read_manifest, write_manifest
-from langbench.episodes.names import DEFAULT_SHARD_SIZE as SHARD, shard_file_name
+from langbench.episodes.names import DEFAULT_SHARD_SIZE as SHARD, episode_id, shard_file_name
 from langbench.episodes.shards import sha256_file
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
@@ -47,7 +47,7 @@ def replicate(seed_dir: Path, out: Path, episodes: int) -> None:
         body = bytearray()
         for k in range(index, index + count):
             record = dict(records[k % len(records)])
-            record["episode_id"] = f"train-bench-{k:07d}"
+            record["episode_id"] = episode_id("train", index // SHARD, k - index)
             record["instruction"] = f"{record['instruction']} ({k // len(records)})"
             body += orjson.dumps(record, option=orjson.OPT_SORT_KEYS) + b"\n"
         path = out / shard_file_name("train", index // SHARD)
