@@ -1,9 +1,10 @@
-"""A run directory: config.json that rebuilds the policy, vocabulary.json, checkpoint.pt and metrics.csv.
+"""A run directory: config.json that rebuilds the policy, vocabulary.json, checkpoint.safetensors and metrics.csv.
 
 A new run is assembled in a hidden sibling with its first checkpoint (step 0) and renamed into place,
 so RUN is either absent or complete; every later write goes to a temporary file that is renamed over
 the old one. Opening a run refuses, in one line, a directory that is not a run, a checkpoint written
-by another langbench version or run format, and one trained for another action space.
+by another langbench version or run format, and one trained for another action space. The checkpoint
+is data only (learn/checkpoint.py); a pickled `checkpoint.pt` of format 1 is refused unread.
 """
 
 from __future__ import annotations
@@ -18,16 +19,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import torch
-
 from langbench import __version__
 from langbench.env.wrappers import Vocabulary
 from langbench.errors import LangbenchError
 from langbench.files import atomic_write
+from langbench.learn import checkpoint
 from langbench.learn.policy import PolicySpec
 
-RUN_FORMAT = 1
-CONFIG, VOCABULARY, CHECKPOINT, METRICS = "config.json", "vocabulary.json", "checkpoint.pt", "metrics.csv"
+RUN_FORMAT = 2  # 2: checkpoint.safetensors (1 was a pickled checkpoint.pt)
+CONFIG, VOCABULARY, CHECKPOINT, METRICS = "config.json", "vocabulary.json", "checkpoint.safetensors", "metrics.csv"
+PICKLED_CHECKPOINT = "checkpoint.pt"
 
 
 @dataclass(frozen=True)
@@ -57,12 +58,6 @@ class RunConfig:
                    tuple(data["action_names"]), data.get("init"), data["version"], int(data["format"]))
 
 
-def _torch_bytes(state: Mapping[str, Any]) -> bytes:
-    buffer = io.BytesIO()
-    torch.save(dict(state), buffer)
-    return buffer.getvalue()
-
-
 class Run:
     """An open run directory."""
 
@@ -70,14 +65,14 @@ class Run:
         self.path, self.config, self.vocabulary = path, config, vocabulary
 
     @classmethod
-    def create(cls, path: Path, config: RunConfig, vocabulary: Vocabulary, checkpoint: Mapping[str, Any], header: Sequence[str]) -> "Run":
+    def create(cls, path: Path, config: RunConfig, vocabulary: Vocabulary, state: Mapping[str, Any], header: Sequence[str]) -> "Run":
         """Write a complete run (config, vocabulary, step-0 checkpoint, empty metrics) next to `path`, then rename it in."""
         staging = path.with_name(f".{path.name}.staging")
         shutil.rmtree(staging, ignore_errors=True)
         staging.mkdir(parents=True)
         (staging / CONFIG).write_text(json.dumps(config.to_json(), indent=2) + "\n", encoding="utf-8")
         (staging / VOCABULARY).write_text(json.dumps(vocabulary.to_json()) + "\n", encoding="utf-8")
-        (staging / CHECKPOINT).write_bytes(_torch_bytes(checkpoint))
+        (staging / CHECKPOINT).write_bytes(checkpoint.encode(state))
         (staging / METRICS).write_text(",".join(header) + "\n", encoding="utf-8")
         if path.exists():
             path.rmdir()  # only ever an empty directory here (the caller checked)
@@ -95,6 +90,9 @@ class Run:
             raise LangbenchError(f"not a langbench run directory (no {Path(exc.filename).name})", path) from None
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
             raise LangbenchError(f"{CONFIG} or {VOCABULARY} is not a run's ({type(exc).__name__}: {exc})", path) from None
+        if (path / PICKLED_CHECKPOINT).exists() and not (path / CHECKPOINT).exists():
+            raise LangbenchError(f"{PICKLED_CHECKPOINT} is a pickle, which could run code as it loads, and is not read: train it again "
+                                 f"(runs now keep {CHECKPOINT})", path / PICKLED_CHECKPOINT)
         if config.format != RUN_FORMAT or config.version != __version__:
             raise LangbenchError(f"checkpoint written by langbench {config.version} (run format {config.format}); this is langbench "
                                  f"{__version__} (run format {RUN_FORMAT}): train it again", path / CONFIG)
@@ -104,13 +102,11 @@ class Run:
         return cls(path, config, vocabulary)
 
     def checkpoint(self) -> dict[str, Any]:
-        try:
-            return torch.load(self.path / CHECKPOINT, map_location="cpu", weights_only=False)
-        except (OSError, RuntimeError, EOFError) as exc:
-            raise LangbenchError(f"cannot read the checkpoint ({str(exc).splitlines()[0]})", self.path / CHECKPOINT) from None
+        """The last checkpoint's state (tensors and JSON values only: reading it runs no code)."""
+        return checkpoint.read(self.path / CHECKPOINT)
 
     def save_checkpoint(self, state: Mapping[str, Any]) -> None:
-        atomic_write(self.path / CHECKPOINT, _torch_bytes(state))
+        checkpoint.write(self.path / CHECKPOINT, state)
 
     def metrics(self) -> list[dict[str, str]]:
         with open(self.path / METRICS, encoding="utf-8", newline="") as stream:

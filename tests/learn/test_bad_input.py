@@ -68,9 +68,9 @@ def test_a_checkpoint_of_another_action_space_or_version(learn_root: Path, bc_ru
 def test_a_run_directory_asked_for_other_settings_or_an_unrelated_directory(learn_root: Path, bc_run: Path, tmp_path: Path) -> None:
     copy = tmp_path / "copy"
     shutil.copytree(bc_run, copy)
-    before = (copy / "checkpoint.pt").read_bytes()
+    before = (copy / "checkpoint.safetensors").read_bytes()
     assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", copy, "--seed", 9, "--epochs", 41, "--workers", 1), "another seed")
-    assert (copy / "checkpoint.pt").read_bytes() == before
+    assert (copy / "checkpoint.safetensors").read_bytes() == before
     unrelated = tmp_path / "notes"
     unrelated.mkdir()
     (unrelated / "todo.txt").write_text("keep me")
