@@ -1,16 +1,12 @@
-"""A user's agent in its own process: it sees its observation and info, never the evaluator's memory.
+"""A user's agent in its own process: it sees its observation and info, never the evaluator's memory or files.
 
 An agent given as `module:Class` could otherwise walk `gc.get_objects()` or the caller's stack
-frames to the Episode and replay its plan. Here the class is imported and run in a child started
-with the `spawn` method (a fresh interpreter, not a fork of ours, so nothing of the evaluator's
-memory is in it). The protocol is one message per call over a pipe:
-
-    parent -> child                          child -> parent
-    (LOAD, spec)                             (OK, privileged: bool)
-    (BUILD, action_names, rng)               (OK, None)
-    (RESET, observation, info)               (OK, None)
-    (ACT, observation)                       (OK, returned value)
-    any                                      (FAILED, Failure)   the call raised or exited
+frames to the Episode and replay its plan. Here the class is imported and run in a fresh interpreter
+(env/agent_worker.py), sealed where the kernel allows (env/seal.py: its own namespaces, no dataset,
+no network), bounded in memory and processes, and killed with its whole process group at the end.
+The two processes exchange data only, JSON frames over two pipes (env/frames.py), one answer per
+call, and every answer is checked here before it is believed (`read_reply`): nothing an agent sends
+can run code in the evaluator.
 
 The same boundary bounds every call in time (`step_timeout`), turns `sys.exit` inside the agent
 into an agent error, keeps the agent's `print` off our stdout (the child's stdout is its stderr),
@@ -20,26 +16,29 @@ and leaves the evaluator's observation and info untouched whatever the agent doe
 from __future__ import annotations
 
 import enum
+import fcntl
 import importlib
 import inspect
-import multiprocessing
-import numbers
+import json
 import os
 import signal
+import subprocess
 import sys
-import traceback
+import threading
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
-from multiprocessing.connection import Connection
 from typing import Any
 
 import numpy as np
 
+from langbench.env import frames
+from langbench.env.seal import Containment, bounded, launch, make_undumpable
 from langbench.errors import AgentError, LangbenchError
 
 DEFAULT_STEP_TIMEOUT = 60.0  # seconds one reset() or act() may take
 LOAD_TIMEOUT = 120.0  # seconds importing and building the agent may take (a model may load then), at least
+WORKER = ("-m", "langbench.env.agent_worker")
 
 
 class Call(enum.Enum):
@@ -47,11 +46,6 @@ class Call(enum.Enum):
     BUILD = "build"
     RESET = "reset"
     ACT = "act"
-
-
-class Reply(enum.Enum):
-    OK = "ok"
-    FAILED = "failed"
 
 
 @dataclass(frozen=True)
@@ -66,7 +60,7 @@ class Failure:
 
 @dataclass(frozen=True)
 class Shown:
-    """A returned value that does not cross the pipe as itself, kept as its repr for the error message."""
+    """A returned value that did not cross the pipe as an integer, kept as its repr for the error message."""
 
     text: str
 
@@ -74,18 +68,31 @@ class Shown:
         return self.text
 
 
-def _portable(value: Any) -> Any:
-    """What act() returned, as a value the parent can check without running any of the agent's code."""
-    if type(value) in (int, float, str, bool, type(None)):
+class BadReply(Exception):
+    """An answer that is not one the protocol allows."""
+
+
+def read_reply(call: Call, reply: Any) -> Any:
+    """What an answer means, checked field by field: the value for OK, a Failure, or BadReply."""
+    if not isinstance(reply, dict) or len(reply) != 1:
+        raise BadReply("an answer is an object of one key")
+    (key, value), = reply.items()
+    if key == "failed":
+        fields = {"summary": str, "detail": str, "traceback": str, "ours": bool}
+        if not isinstance(value, dict) or set(value) != set(fields) or any(type(value[k]) is not t for k, t in fields.items()):
+            raise BadReply("a failure is {summary, detail, traceback, ours}")
+        return Failure(**value)
+    if call is Call.ACT and key == "shown" and isinstance(value, str):
+        return Shown(value[:200])
+    if key != "ok":
+        raise BadReply(f"an answer of kind {key[:40]!r}")
+    if call is Call.LOAD and isinstance(value, dict) and set(value) == {"privileged"} and type(value["privileged"]) is bool:
+        return value["privileged"]
+    if call in (Call.BUILD, Call.RESET) and value is None:
+        return None
+    if call is Call.ACT and type(value) is int:
         return value
-    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
-        return int(value)
-    return Shown(repr(value)[:200])
-
-
-def _agent_traceback(exc: BaseException) -> str:
-    """The traceback from the agent's frames on: the child loop's own frame is left out."""
-    return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__.tb_next if exc.__traceback__ else None))
+    raise BadReply(f"{str(value)[:60]!r} is not an answer to {call.value}")
 
 
 def import_from_cwd(module_name: str) -> Any:
@@ -115,100 +122,99 @@ def load_agent_class(spec: str) -> type:
     return check_agent_class(spec, factory)
 
 
-def _serve(connection: Connection) -> None:
-    """The child's loop: answer each call until the parent hangs up."""
-    agent: Any = None
-    factory: Any = None
-    while True:
+def _stop(process: subprocess.Popen[bytes], descriptors: tuple[int, int], previous: Any) -> None:
+    """Close the pipes, kill the agent's whole process group (sealed: its PID namespace goes with it), reap it."""
+    for fd in descriptors:
         try:
-            message = connection.recv()
-        except (EOFError, OSError):
-            return
-        call, arguments = message[0], message[1:]
-        try:
-            if call is Call.LOAD:
-                factory = load_agent_class(*arguments)
-                result: Any = getattr(factory, "privileged", False) is True
-            elif call is Call.BUILD:
-                try:
-                    agent = factory(*arguments)
-                except TypeError as exc:
-                    raise LangbenchError(f"cannot build agent as Agent(action_names, rng): {exc}") from None
-                result = None
-            elif call is Call.RESET:
-                agent.reset(*arguments)
-                result = None
-            else:
-                result = _portable(agent.act(*arguments))
-        except LangbenchError as exc:
-            connection.send((Reply.FAILED, Failure(str(exc), ours=True)))
-            continue
-        except SystemExit as exc:
-            connection.send((Reply.FAILED, Failure(f"called sys.exit({exc.code!r})", traceback=_agent_traceback(exc))))
-            continue
-        except BaseException as exc:  # the agent's own error, whatever it is, is reported, never our crash
-            detail = (str(exc).splitlines() or [""])[0][:300]
-            connection.send((Reply.FAILED, Failure(f"raised {type(exc).__name__}", detail, _agent_traceback(exc))))
-            continue
-        connection.send((Reply.OK, result))
+            os.close(fd)
+        except OSError:
+            pass
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    process.wait()
+    if previous is not None and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, previous)
 
 
-def child_main(connection: Connection) -> None:
-    """Entry point of the agent's process: its prints go to stderr, Ctrl-C is the parent's to handle."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.dup2(2, 1)
-    sys.stdout = sys.stderr
-    sys.argv = ["langbench-agent"]  # the evaluator's command line (its --data) is not the agent's to read
-    _serve(connection)
-
-
-def _stop(process: Any, connection: Connection) -> None:
-    connection.close()
-    process.join(timeout=2)
-    if process.is_alive():
-        process.kill()
-        process.join()
+def _terminated(signum: int, frame: Any) -> None:
+    raise AgentError("the evaluator was sent SIGTERM while an agent ran (an unsealed agent may send it); stopped, the log resumes")
 
 
 class AgentProcess:
     """The parent's side: one child per agent spec, calls answered in order, each within its time bound."""
 
-    def __init__(self, spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT) -> None:
+    def __init__(self, spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT, containment: Containment = Containment()) -> None:
         self.spec = spec
         self.step_timeout = step_timeout
-        context = multiprocessing.get_context("spawn")
-        self._connection, child = context.Pipe()
-        self._process = context.Process(target=child_main, args=(child,), daemon=True, name=f"agent {spec}")
-        self._process.start()
-        child.close()
-        self._finalizer = weakref.finalize(self, _stop, self._process, self._connection)
-        self.privileged: bool = self.call(Call.LOAD, (spec,), "loading")
+        self.containment = containment
+        started = launch(spec, (*WORKER, "3", "4"), containment)
+        self.sealed = started.sealed
+        make_undumpable()
+        to_child, from_parent = os.pipe()
+        to_parent, from_child = os.pipe()
+        self._send_fd, self._receive_fd = from_parent, to_parent
 
-    def call(self, call: Call, arguments: tuple[Any, ...], where: str) -> Any:
+        limit = bounded(containment, started.sealed)
+
+        def wire() -> None:  # in the child: the worker reads fd 3 and writes fd 4, whatever numbers the pipes got here
+            high = [fcntl.fcntl(fd, fcntl.F_DUPFD, 10) for fd in (to_child, from_child)]
+            for target, fd in zip((3, 4), high):
+                os.dup2(fd, target)
+            limit()
+
+        try:
+            self._process = subprocess.Popen(started.argv, cwd=started.cwd, env=started.env, stdin=subprocess.DEVNULL,
+                                             pass_fds=(3, 4), preexec_fn=wire, start_new_session=True)
+        except OSError as exc:
+            raise LangbenchError(f"cannot start the process of agent {spec!r} ({exc.strerror})") from None
+        finally:
+            os.close(to_child)
+            os.close(from_child)
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _terminated)
+        self._finalizer = weakref.finalize(self, _stop, self._process, (self._send_fd, self._receive_fd), previous)
+        self.privileged: bool = self.call(Call.LOAD, {"spec": spec}, "loading")
+
+    def call(self, call: Call, arguments: dict[str, Any], where: str) -> Any:
         """Send one call and wait for its answer; an AgentError naming the agent and `where` if it fails."""
-        if not self._process.is_alive():
+        if self._process.poll() is not None:
             raise AgentError(f"agent {self.spec!r}: its process has ended ({where})")
         timeout = self.step_timeout if call in (Call.RESET, Call.ACT) else max(self.step_timeout or 0.0, LOAD_TIMEOUT)
         try:
-            self._connection.send((call, *arguments))
-            answered = self._connection.poll(timeout)
-            reply, payload = self._connection.recv() if answered else (None, None)
-        except (EOFError, OSError, BrokenPipeError):
-            self._process.join(timeout=2)
+            frames.send(self._send_fd, {"call": call.value, **arguments})
+            payload = read_reply(call, frames.receive(self._receive_fd, frames.MAX_REPLY, timeout))
+        except (EOFError, OSError):
+            code = self._died()
             self.close()
-            raise AgentError(f"agent {self.spec!r}: its process ended {where} (exit code {self._process.exitcode})") from None
-        if reply is None:
-            self._process.kill()  # it is still busy in the agent's code: no point waiting for it
+            raise AgentError(f"agent {self.spec!r}: its process ended {where} (exit code {code})") from None
+        except frames.FrameTimeout:
             self.close()
-            raise AgentError(f"agent {self.spec!r} did not answer within {timeout:g} s {where} (--step-timeout)")
-        if reply is Reply.FAILED:
+            raise AgentError(f"agent {self.spec!r} did not answer within {timeout:g} s {where} (--step-timeout)") from None
+        except (frames.FrameError, BadReply) as exc:
+            self.close()
+            raise AgentError(f"agent {self.spec!r} broke the protocol {where}: {exc}") from None
+        if isinstance(payload, Failure):
+            self.close()
             if payload.ours:
-                self.close()
                 raise LangbenchError(payload.summary.replace("cannot build agent as", f"cannot build agent {self.spec!r} as"))
-            self.close()
             detail = f": {payload.detail}" if payload.detail else ""
-            raise AgentError(f"agent {self.spec!r} {payload.summary} {where}{detail}", payload.traceback)
+            hint = f" (--agent-memory {self.containment.memory / 2**30:g} GiB)" if payload.summary == "raised MemoryError" else ""
+            raise AgentError(f"agent {self.spec!r} {payload.summary} {where}{detail}{hint}", payload.traceback)
         return payload
+
+    def _died(self) -> str:
+        """The child's exit code once it has ended (a signal as its name), waiting a moment for it."""
+        try:
+            code = self._process.wait(timeout=2)
+        except subprocess.TimeoutExpired:
+            return "none yet"
+        if code < 0:
+            name = signal.Signals(-code).name
+            return f"{code}, {name}" + (f"; --agent-memory is {self.containment.memory / 2**30:g} GiB" if name in ("SIGKILL", "SIGSEGV", "SIGABRT") else "")
+        return str(code)
 
     def close(self) -> None:
         self._finalizer()
@@ -221,24 +227,27 @@ class SandboxedAgent:
         self.process = process
         self.episode_id = ""
         self.steps = 0
-        process.call(Call.BUILD, (tuple(action_names), rng), "building it as Agent(action_names, rng)")
+        process.call(Call.BUILD, {"action_names": list(action_names), "rng": json.dumps(rng.bit_generator.state)},
+                     "building it as Agent(action_names, rng)")
 
     def reset(self, observation: dict[str, Any], info: dict[str, Any]) -> None:
         self.episode_id, self.steps = str(info.get("episode_id", "")), 0
-        self.process.call(Call.RESET, (observation, info), f"in reset() of episode {self.episode_id}")
+        self.process.call(Call.RESET, {"observation": frames.pack_observation(observation), "info": info},
+                          f"in reset() of episode {self.episode_id}")
 
     def act(self, observation: dict[str, Any]) -> Any:
         self.steps += 1
-        return self.process.call(Call.ACT, (observation,), f"in act() at step {self.steps} of episode {self.episode_id}")
+        return self.process.call(Call.ACT, {"observation": frames.pack_observation(observation)},
+                                 f"in act() at step {self.steps} of episode {self.episode_id}")
 
 
 class SandboxedFactory:
     """An AgentFactory for a `module:Class` agent: one child process, a fresh agent in it per split."""
 
-    privileged = False
-
     def __init__(self, process: AgentProcess) -> None:
         self.process = process
+        self.privileged = process.privileged  # the agent's own declaration that it reads the solution
+        self.sealed = process.sealed
 
     def __call__(self, action_names: Sequence[str], rng: np.random.Generator) -> SandboxedAgent:
         return SandboxedAgent(self.process, action_names, rng)

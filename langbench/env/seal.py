@@ -1,0 +1,186 @@
+"""Where an agent's process runs: sealed off from the evaluator's files, processes and network, and bounded.
+
+Sealed (the default wherever the kernel allows it), the agent runs under bubblewrap (`bwrap`,
+Debian's `bubblewrap`, the sandbox Flatpak uses): in its own user, mount, PID, IPC, UTS and network
+namespaces, it sees the Python installation, langbench's package and its own module read-only, a
+private /tmp, a /proc of its own processes only, and nothing else: not the dataset, not the
+evaluator's working directory or command line, no network unless asked. Unsealed, it runs as the
+same user beside us (what `sealed: false` records). Either way it is the leader of its own process
+group (killed whole at the end), with its address space (`memory`) and process count bounded by
+rlimits, and the evaluator makes itself non-dumpable so its memory cannot be read through /proc.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import enum
+import functools
+import importlib.machinery
+import os
+import resource
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import langbench
+from langbench.errors import LangbenchError
+from langbench.resources import resource_dir
+
+DEFAULT_MEMORY = 4 << 30  # bytes of address space an agent's process may map (--agent-memory)
+MAX_PROCESSES = 512  # processes and threads an agent may run at once, sealed (RLIMIT_NPROC)
+PR_SET_DUMPABLE = 4
+SYSTEM_DIRECTORIES = ("/usr", "/bin", "/sbin", "/lib", "/lib32", "/lib64")
+NETWORK_FILES = ("/etc/resolv.conf", "/etc/hosts", "/etc/nsswitch.conf", "/etc/ssl", "/etc/ca-certificates")
+
+
+class Seal(enum.Enum):
+    """Whether to seal the agent: where possible (AUTO), or refuse to run unsealed (REQUIRED), or never (OFF)."""
+
+    AUTO = "auto"
+    REQUIRED = "required"
+    OFF = "off"
+
+
+@dataclass(frozen=True)
+class Containment:
+    """How an agent's process is run: sealed or not, with or without network, within what bounds."""
+
+    seal: Seal = Seal.AUTO
+    network: bool = False
+    memory: int = DEFAULT_MEMORY
+    processes: int = MAX_PROCESSES
+    hidden: tuple[Path, ...] = ()  # never shown, even inside a directory the agent sees (the dataset, the log)
+
+
+@dataclass(frozen=True)
+class Launch:
+    """The command that starts the worker, where, with what environment, and whether it is sealed."""
+
+    argv: list[str]
+    cwd: str
+    env: dict[str, str] | None
+    sealed: bool
+
+
+@functools.cache
+def unsealable() -> str | None:
+    """Why this machine cannot seal an agent (no bwrap, or the kernel refuses the namespaces), or None if it can."""
+    bwrap = shutil.which("bwrap")
+    if bwrap is None:
+        return "bubblewrap (bwrap) is not installed (Debian: apt-get install bubblewrap)"
+    probe = [bwrap, *_namespaces(network=False), *_python_view(), "--", sys.executable, "-S", "-c", ""]
+    try:
+        done = subprocess.run(probe, stdin=subprocess.DEVNULL, capture_output=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return f"bwrap could not run ({exc})"
+    if done.returncode:
+        return f"the kernel refused bwrap's namespaces ({(done.stderr.decode(errors='replace').strip().splitlines() or ['?'])[-1]})"
+    return None
+
+
+def _namespaces(network: bool) -> list[str]:
+    own = ["--unshare-user", "--unshare-pid", "--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try",
+           "--uid", "65534", "--gid", "65534", "--die-with-parent", "--new-session"]
+    return own if network else [*own, "--unshare-net"]
+
+
+def _python_view() -> list[str]:
+    """The system libraries and the Python installation read-only, a fresh /proc, /dev and /tmp."""
+    args: list[str] = []
+    for directory in SYSTEM_DIRECTORIES:
+        if os.path.islink(directory):
+            args += ["--symlink", os.readlink(directory), directory]
+        elif os.path.isdir(directory):
+            args += ["--ro-bind", directory, directory]
+    for prefix in sorted({sys.base_prefix, sys.prefix, sys.exec_prefix, sys.base_exec_prefix}):
+        args += ["--ro-bind", prefix, prefix]
+    return [*args, "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp"]
+
+
+def agent_home(spec: str) -> tuple[Path, list[Path]]:
+    """The directory on the path that holds the agent's top-level module, and what of it the agent sees.
+
+    Found as `python -m` would (the current directory first) without importing anything: a package is
+    seen whole, a single-file module alone (not the directory around it, which may hold the data).
+    """
+    top = spec.partition(":")[0].partition(".")[0]
+    found = importlib.machinery.PathFinder.find_spec(top, [os.getcwd(), *(entry or os.getcwd() for entry in sys.path)])
+    if found is None:
+        raise LangbenchError(f"cannot load agent {spec!r}: no module named {top!r} in the current directory or on the path")
+    if found.submodule_search_locations:
+        shown = [Path(location) for location in found.submodule_search_locations]
+    elif found.origin:
+        shown = [Path(found.origin)]
+    else:
+        raise LangbenchError(f"cannot load agent {spec!r}: {top!r} is a built-in module, not an agent")
+    return shown[0].parent, shown
+
+
+def _resources() -> list[Path]:
+    """The catalogue and templates langbench reads, file by file (in a checkout, data/ also holds generated datasets)."""
+    data = resource_dir("data")
+    return [resource_dir("templates"), *sorted(path for path in data.iterdir() if path.is_file())]
+
+
+def launch(spec: str, worker: Sequence[str], containment: Containment) -> Launch:
+    """How to start the worker for `spec`: under bwrap when sealing is possible (and not OFF), else as a plain child."""
+    reason = unsealable() if containment.seal is not Seal.OFF else "--no-seal"
+    if reason is not None:
+        if containment.seal is Seal.REQUIRED:
+            raise LangbenchError(f"--sealed: this machine cannot seal the agent: {reason}")
+        return Launch([sys.executable, *worker], os.getcwd(), None, False)
+    root, shown = agent_home(spec)
+    package = Path(langbench.__file__).resolve().parent
+    visible = [*shown, package, *_resources()]
+    args = [shutil.which("bwrap") or "bwrap", *_namespaces(containment.network), *_python_view()]
+    for path in visible:
+        args += ["--ro-bind", str(path), str(path)]
+    if containment.network:
+        for path in NETWORK_FILES:
+            args += ["--ro-bind-try", path, path]
+    for hidden in {path.resolve() for path in containment.hidden}:
+        if any(hidden.is_relative_to(path) and hidden != path for path in visible):
+            args += ["--tmpfs", str(hidden)] if hidden.is_dir() else ["--ro-bind", "/dev/null", str(hidden)]
+    path = os.pathsep.join(dict.fromkeys([str(root), str(package.parent)]))
+    env = {"PATH": "/usr/bin:/bin", "HOME": "/tmp", "LANG": "C.UTF-8", "PYTHONPATH": path, "PYTHONDONTWRITEBYTECODE": "1"}
+    args += ["--clearenv", *(item for key, value in env.items() for item in ("--setenv", key, value)), "--chdir", str(root)]
+    return Launch([*args, "--", sys.executable, *worker], "/", env, True)
+
+
+def bounded(containment: Containment, sealed: bool) -> Callable[[], None]:
+    """What the child runs before exec: its address space and processes bounded, no core dumps.
+
+    RLIMIT_NPROC counts every process and thread of the user: sealed, that is the agent's own user
+    namespace; unsealed, the user's processes already running are added (root is exempt from it).
+    """
+    processes = containment.processes + (0 if sealed else _user_tasks())
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (containment.memory, containment.memory))
+        resource.setrlimit(resource.RLIMIT_NPROC, (processes, processes))
+        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+
+    return limit
+
+
+def _user_tasks() -> int:
+    """The processes and threads our user runs now, as RLIMIT_NPROC counts them."""
+    count, uid = 0, os.getuid()
+    for entry in os.scandir("/proc"):
+        try:
+            if entry.name.isdigit() and entry.stat().st_uid == uid:
+                count += len(os.listdir(f"/proc/{entry.name}/task"))
+        except OSError:  # it ended while we counted
+            continue
+    return count
+
+
+def make_undumpable() -> None:
+    """PR_SET_DUMPABLE 0: a process of the same user can no longer ptrace us or read our /proc/self/mem."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_DUMPABLE, 0, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: nothing to set
+        pass
