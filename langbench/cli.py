@@ -202,6 +202,11 @@ def option_given(context: click.Context, param: click.Parameter) -> bool:
 @click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Write run.json and one trajectory record per episode (trajectories.jsonl) here, for any agent; rerunning with the same directory resumes.")
 @click.option("--step-timeout", type=click.FloatRange(min=0.0, min_open=True), default=60.0, show_default=True,
               help="Seconds a module:Class agent (run in its own process) may take for one reset() or act().")
+@click.option("--sealed", is_flag=True, help="module:Class: refuse to run the agent unsealed (sealing is the default wherever the kernel allows it).")
+@click.option("--no-seal", is_flag=True, help="module:Class: run the agent unsealed, as our user beside us (the run records sealed: false).")
+@click.option("--agent-network", is_flag=True, help="module:Class: let the sealed agent reach the network (e.g. its own model server).")
+@click.option("--agent-memory", type=click.FloatRange(min=0.0625, max=4096), default=4.0, show_default=True,
+              help="module:Class: GiB of address space the agent's process may map.")
 @click.option("--checkpoint", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent learned: the run directory `langbench train` wrote.")
 @click.option("--sample", is_flag=True, help="--agent learned: draw each skill from the policy instead of taking the most likely one (greedy, the default).")
 @llm_options
@@ -209,12 +214,12 @@ def option_given(context: click.Context, param: click.Parameter) -> bool:
 @json_option
 @user_errors
 def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
-             log_dir: Path | None, step_timeout: float, checkpoint: Path | None, sample: bool, no_verify: bool, as_json: bool,
-             **llm: Any) -> None:
+             log_dir: Path | None, step_timeout: float, sealed: bool, no_seal: bool, agent_network: bool, agent_memory: float,
+             checkpoint: Path | None, sample: bool, no_verify: bool, as_json: bool, **llm: Any) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total.
 
-    --model through --price-output go with --agent llm only, --checkpoint and --sample with --agent learned.
-    With --agent llm, exits 3 (after the table) when some episode gave up or the token budget stopped the
+    --model through --price-output go with --agent llm only, --checkpoint and --sample with --agent learned,
+    --sealed through --agent-memory with a module:Class agent. With --agent llm, exits 3 (after the table) when some episode gave up or the token budget stopped the
     run, 130 after Ctrl-C (the log resumes).
     """
     context = click.get_current_context()
@@ -222,12 +227,26 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         given = [p.opts[0] for p in context.command.params if p.name in names and option_given(context, p)]
         if agent != owner and given:
             raise UserError(f"{given[0]} goes with --agent {owner} only")
+    sealing = [p.opts[0] for p in context.command.params if p.name in SEALING_OPTIONS and option_given(context, p)]
+    if sealing and ":" not in agent:
+        raise UserError(f"{sealing[0]} goes with a module:Class agent only (langbench's own agents run in its process)")
+    if sealed and no_seal:
+        raise UserError("--sealed and --no-seal contradict each other")
     if agent != "llm":
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset
+        from langbench.env.sandbox import SandboxedFactory
+        from langbench.env.seal import Containment, Seal
 
-        result = evaluate_dataset(data, learned_agent(checkpoint, sample) if agent == "learned" else agent_factory(agent, step_timeout), harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
-                                  agent_name=agent, verify=not no_verify, log_dir=log_dir)
+        containment = Containment(Seal.REQUIRED if sealed else Seal.OFF if no_seal else Seal.AUTO, agent_network, int(agent_memory * 2**30),
+                                  hidden=tuple(path for path in (data, log_dir) if path is not None))
+        factory = learned_agent(checkpoint, sample) if agent == "learned" else agent_factory(agent, step_timeout, containment)
+        try:
+            result = evaluate_dataset(data, factory, harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
+                                      agent_name=agent, verify=not no_verify, log_dir=log_dir)
+        finally:
+            if isinstance(factory, SandboxedFactory):
+                factory.close()  # the agent's process group goes now, not at exit
     else:
         result = evaluate_model(data, splits, max_episodes, harder, seed, not no_verify, config_of(context), log_dir=log_dir, **llm)
     emit_json(result.to_json()) if as_json else click.echo(result.table())
@@ -274,6 +293,9 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
         emit_json(comparison.to_json())
     else:
         click.echo(comparison.table())
+
+
+SEALING_OPTIONS = ("sealed", "no_seal", "agent_network", "agent_memory")
 
 
 def learned_agent(checkpoint: Path | None, sample: bool) -> Any:

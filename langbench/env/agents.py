@@ -4,7 +4,9 @@ An agent is any class built as `Agent(action_names, rng)` with `reset(observatio
 at the start of each episode and `act(observation) -> int` (an action index) once per step. Agents
 see what any policy sees; only a class that sets `privileged = True` (the oracle) is handed the
 stored plan, goal and subgoals in the reset info, and a run with one is marked privileged.
-A user's class runs in its own process (env/sandbox.py), so it cannot read the evaluator's memory.
+A user's class runs in its own process (env/sandbox.py), sealed where the kernel allows (env/seal.py),
+so it can read neither the evaluator's memory nor the dataset's files; a privileged one too, so that
+nothing it does can change how its run is marked.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from langbench.env.actions import STOP
 from langbench.env.explorer import ExplorerAgent
 from langbench.env.sandbox import DEFAULT_STEP_TIMEOUT, AgentProcess, SandboxedFactory, load_agent_class
+from langbench.env.seal import Containment
 from langbench.errors import LangbenchError
 
 Observation = dict[str, Any]
@@ -65,12 +68,12 @@ class OracleAgent:
 BASELINES: dict[str, AgentFactory] = {"random": RandomAgent, "oracle": OracleAgent, "explorer": ExplorerAgent}
 
 
-def agent_factory(spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT) -> AgentFactory:
+def agent_factory(spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT, containment: Containment = Containment()) -> AgentFactory:
     """A baseline by name, or any importable "module:Class" built as Class(action_names, rng).
 
     The module is looked up in the current directory first, as `python -m` would. A class outside
-    langbench that does not declare `privileged = True` is loaded and run in its own process
-    (env/sandbox.py), each reset() and act() within `step_timeout` seconds (None: no bound).
+    langbench is loaded and run in its own process (env/sandbox.py) as `containment` says, each
+    reset() and act() within `step_timeout` seconds (None: no bound).
     """
     if spec in BASELINES:
         return BASELINES[spec]
@@ -78,13 +81,15 @@ def agent_factory(spec: str, step_timeout: float | None = DEFAULT_STEP_TIMEOUT) 
     if not module_name or not class_name:
         raise LangbenchError(f"unknown agent {spec!r}: use {', '.join(BASELINES)}, llm or module:Class")
     if module_name.partition(".")[0] != "langbench":
-        sandboxed = SandboxedFactory(AgentProcess(spec, step_timeout))
-        if not sandboxed.process.privileged:
-            return sandboxed
-        sandboxed.close()  # it declares that it reads the solution: nothing to keep from it
+        return SandboxedFactory(AgentProcess(spec, step_timeout, containment))
     return load_agent_class(spec)  # type: ignore[return-value]
 
 
 def is_privileged(factory: AgentFactory) -> bool:
     """Whether the agent declares that it reads the solution (the plan, goal and subgoals)."""
     return getattr(factory, "privileged", False) is True
+
+
+def is_sealed(factory: AgentFactory) -> bool | None:
+    """Whether a user's agent ran sealed (env/seal.py); None for langbench's own agents, which run in our process."""
+    return factory.sealed if isinstance(factory, SandboxedFactory) else None

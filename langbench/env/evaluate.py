@@ -24,7 +24,7 @@ import numpy as np
 
 from langbench import __version__
 from langbench.domain import DOMAIN
-from langbench.env.agents import Agent, AgentFactory, is_privileged
+from langbench.env.agents import Agent, AgentFactory, is_privileged, is_sealed
 from langbench.env.dataset import load_episodes
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.recording import EpisodeRecorder
@@ -45,6 +45,10 @@ LEGEND = (
     "N instances: \"all the X\" episodes whose goal covers N objects; with one, the standard variant ends as soon as\n"
     "it is moved, so only --harder (success needs STOP) tests \"all\" whole."
 )
+
+
+SEALED = {True: "sealed: the agent ran in its own namespaces and saw neither the dataset nor the evaluator.",
+          False: "not sealed: the agent ran as our user beside the evaluator and could have read the dataset (--sealed requires it)."}
 
 
 def aggregates() -> dict[str, tuple[str, ...]]:
@@ -197,6 +201,7 @@ class SplitResult:
 class Evaluation:
     splits: dict[str, SplitResult] = field(default_factory=dict)
     privileged: bool = False  # the agent was handed the stored plan, goal and subgoals
+    sealed: bool | None = None  # a user's agent ran sealed (env/seal.py) or not; None: langbench's own agent, in our process
     prices: tuple[float, float] | None = None  # per million prompt and completion tokens: each split gets a cost
     run: dict[str, Any] | None = None  # what a language-model run reports besides the scores (cache, budget, requests)
 
@@ -233,6 +238,7 @@ class Evaluation:
                 splits[name]["cost"] = round(cost, 6)
         data = {
             "privileged": self.privileged,
+            "sealed": self.sealed,
             "splits": splits,
             "aggregate": {name: self.aggregate(name) for name in (*aggregates(), TOTAL)},
         }
@@ -285,6 +291,8 @@ class Evaluation:
                         + ", ".join(f"{name} {count}" for name, count in disturbed.items()))
         if self.privileged:
             rows.append("privileged: the agent was handed the stored plan, goal and subgoals.")
+        if self.sealed is not None:
+            rows.append(SEALED[self.sealed])
         legend = [LEGEND]
         if repeated:
             legend.append("se rep: the standard error of the success rate over the repeats' means; episodes counts every repeat.")
@@ -374,10 +382,10 @@ def evaluate_dataset(
     run.json and one trajectory record per episode there, and resumes a run it holds.
     """
     catalogue = catalogue or load_catalogue()
-    privileged = is_privileged(factory)
-    evaluation = Evaluation(privileged=privileged)
+    privileged, sealed = is_privileged(factory), is_sealed(factory)
+    evaluation = Evaluation(privileged=privileged, sealed=sealed)
     directories = select_splits(data, splits)
-    settings = {"agent": agent_name, "harder": harder, "seed": seed, "privileged": privileged, "max_episodes": max_episodes}
+    settings = {"agent": agent_name, "harder": harder, "seed": seed, "privileged": privileged, "sealed": sealed, "max_episodes": max_episodes}
     log = RunLog(log_dir, run_settings(data, directories, settings)) if log_dir is not None else None
     try:
         for name, directory in directories.items():

@@ -101,22 +101,22 @@ def _python_view() -> list[str]:
 
 
 def agent_home(spec: str) -> tuple[Path, list[Path]]:
-    """The directory on the path that holds the agent's top-level module, and what of it the agent sees.
+    """The directory on the path that holds the agent's top-level module, and the directories of it the agent sees.
 
-    Found as `python -m` would (the current directory first) without importing anything: a package is
-    seen whole, a single-file module alone (not the directory around it, which may hold the data).
+    Found as `python -m` would (the current directory first) without importing anything: a package's
+    directory, or the directory of a single-file module (its neighbours may be imported too).
     """
     top = spec.partition(":")[0].partition(".")[0]
     found = importlib.machinery.PathFinder.find_spec(top, [os.getcwd(), *(entry or os.getcwd() for entry in sys.path)])
     if found is None:
         raise LangbenchError(f"cannot load agent {spec!r}: no module named {top!r} in the current directory or on the path")
     if found.submodule_search_locations:
-        shown = [Path(location) for location in found.submodule_search_locations]
-    elif found.origin:
-        shown = [Path(found.origin)]
-    else:
+        shown = [Path(location).resolve() for location in found.submodule_search_locations]
+        return shown[0].parent, shown
+    if not found.origin or not os.path.isfile(found.origin):
         raise LangbenchError(f"cannot load agent {spec!r}: {top!r} is a built-in module, not an agent")
-    return shown[0].parent, shown
+    home = Path(found.origin).resolve().parent
+    return home, [home]
 
 
 def _resources() -> list[Path]:
@@ -141,8 +141,8 @@ def launch(spec: str, worker: Sequence[str], containment: Containment) -> Launch
     if containment.network:
         for path in NETWORK_FILES:
             args += ["--ro-bind-try", path, path]
-    for hidden in {path.resolve() for path in containment.hidden}:
-        if any(hidden.is_relative_to(path) and hidden != path for path in visible):
+    for hidden in sorted({path.resolve() for path in containment.hidden}):
+        if any(hidden.is_relative_to(path) for path in visible):  # the dataset beside the agent: an empty directory there
             args += ["--tmpfs", str(hidden)] if hidden.is_dir() else ["--ro-bind", "/dev/null", str(hidden)]
     path = os.pathsep.join(dict.fromkeys([str(root), str(package.parent)]))
     env = {"PATH": "/usr/bin:/bin", "HOME": "/tmp", "LANG": "C.UTF-8", "PYTHONPATH": path, "PYTHONDONTWRITEBYTECODE": "1"}

@@ -21,10 +21,20 @@ class Run:
     records: list[TrajectoryRecord] = field(default_factory=list)
 
     @property
+    def sealed(self) -> bool | None:
+        """Whether a user's agent ran sealed (run.json's `sealed`; a run from before sealing was not); None for langbench's own."""
+        sealed = self.settings.get("sealed")
+        if isinstance(sealed, bool):
+            return sealed
+        agent = str(self.settings.get("agent", ""))
+        return False if "sealed" not in self.settings and ":" in agent and not agent.startswith("langbench.") else None
+
+    @property
     def name(self) -> str:
-        """What the run is called in tables: the model for a language-model run, else the agent, and the directory."""
+        """What the run is called on every page: the model or agent, the directory, and whether a user's agent was sealed."""
         agent = self.settings.get("model") or self.settings.get("agent", "?")
-        return f"{agent} ({self.directory.name})"
+        sealing = {True: ", sealed", False: ", not sealed", None: ""}[self.sealed]
+        return f"{agent} ({self.directory.name}{sealing})"
 
     def by_key(self) -> dict[tuple[str, str], TrajectoryRecord]:
         """Records by (split, episode id)."""
@@ -32,7 +42,7 @@ class Run:
 
     def evaluation(self) -> Evaluation:
         """The same per-split and aggregate figures evaluate printed, from the records."""
-        evaluation = Evaluation(privileged=bool(self.settings.get("privileged", False)))
+        evaluation = Evaluation(privileged=bool(self.settings.get("privileged", False)), sealed=self.sealed)
         for record in self.records:
             evaluation.splits.setdefault(record.split, SplitResult()).outcomes.append(EpisodeOutcome.of(record))
         return evaluation

@@ -131,7 +131,7 @@ def test_a_user_agent_gets_no_solution_but_skills_and_feedback(split: Path, tmp_
             def __init__(self, action_names, rng):
                 self.index = {name: i for i, name in enumerate(action_names)}
             def reset(self, observation, info):
-                with open("seen.json", "w") as record:  # the agent runs in its own process: it tells us through a file
+                with open("seen.json", "w") as record:  # its own process, unsealed (sealed, its directory is read-only): a file tells us
                     json.dump(sorted(info), record)
                 assert list(info["skills"]) == list(self.index) and info["feedback"] == observation["feedback"]
                 self.queue = [self.index[s] for s in (*info.get("plan", ()), "STOP")][::-1]
@@ -140,15 +140,15 @@ def test_a_user_agent_gets_no_solution_but_skills_and_feedback(split: Path, tmp_
         class DeclaredCheat(Cheat):
             privileged = True
     """)
-    code, output = run(split, f"{module}:Cheat", "--json")
+    code, output = run(split, f"{module}:Cheat", "--json", "--no-seal")
     assert code == 0, output
     report = json.loads(output)
     assert report["splits"]["train"]["success_rate"] == 0.0 and report["privileged"] is False
     assert json.loads((tmp_path / "seen.json").read_text()) == ["episode_id", "feedback", "skills", "split"]
-    code, output = run(split, f"{module}:DeclaredCheat", "--json")
+    code, output = run(split, f"{module}:DeclaredCheat", "--json", "--no-seal")
     report = json.loads(output)
     assert report["splits"]["train"]["success_rate"] == 1.0 and report["privileged"] is True
-    code, table = run(split, f"{module}:DeclaredCheat")
+    code, table = run(split, f"{module}:DeclaredCheat", "--no-seal")
     assert "privileged: the agent was handed the stored plan" in table
 
 

@@ -20,7 +20,8 @@ def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episod
     result = CliRunner().invoke(cli, ["evaluate", "--agent", "oracle", "--data", str(env_root), "--json"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     report = json.loads(result.output)
-    assert set(report) == {"privileged", "splits", "aggregate"} and report["privileged"] is True
+    assert set(report) == {"privileged", "sealed", "splits", "aggregate"} and report["privileged"] is True
+    assert report["sealed"] is None  # langbench's own agent, in our process: nothing to seal
     train = report["splits"]["train"]
     efficiencies = [1 - len(e.plan) / MAX_STEPS for e in env_episodes]
     assert train == {
