@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env import frames
-from langbench.env.seal import Containment, bounded, launch, make_undumpable
+from langbench.env.seal import Containment, PidsCgroup, bounded, launch, make_undumpable
 from langbench.errors import AgentError, LangbenchError
 
 DEFAULT_STEP_TIMEOUT = 60.0  # seconds one reset() or act() may take
@@ -122,8 +122,8 @@ def load_agent_class(spec: str) -> type:
     return check_agent_class(spec, factory)
 
 
-def _stop(process: subprocess.Popen[bytes], descriptors: tuple[int, int], previous: Any) -> None:
-    """Close the pipes, kill the agent's whole process group (sealed: its PID namespace goes with it), reap it."""
+def _stop(process: subprocess.Popen[bytes], descriptors: tuple[int, int], cgroup: PidsCgroup | None, previous: Any) -> None:
+    """Close the pipes, kill the agent's process group and cgroup (sealed: its PID namespace goes with it), reap it."""
     for fd in descriptors:
         try:
             os.close(fd)
@@ -133,7 +133,11 @@ def _stop(process: subprocess.Popen[bytes], descriptors: tuple[int, int], previo
         os.killpg(process.pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
+    if cgroup is not None:
+        cgroup.kill()
     process.wait()
+    if cgroup is not None:
+        cgroup.remove()
     if previous is not None and threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, previous)
 
@@ -157,17 +161,22 @@ class AgentProcess:
         self._send_fd, self._receive_fd = from_parent, to_parent
 
         limit = bounded(containment, started.sealed)
+        cgroup = PidsCgroup.create(containment.processes)
 
         def wire() -> None:  # in the child: the worker reads fd 3 and writes fd 4, whatever numbers the pipes got here
             high = [fcntl.fcntl(fd, fcntl.F_DUPFD, 10) for fd in (to_child, from_child)]
             for target, fd in zip((3, 4), high):
                 os.dup2(fd, target)
+            if cgroup is not None:
+                cgroup.join()
             limit()
 
         try:
             self._process = subprocess.Popen(started.argv, cwd=started.cwd, env=started.env, stdin=subprocess.DEVNULL,
                                              pass_fds=(3, 4), preexec_fn=wire, start_new_session=True)
         except OSError as exc:
+            if cgroup is not None:
+                cgroup.remove()
             raise LangbenchError(f"cannot start the process of agent {spec!r} ({exc.strerror})") from None
         finally:
             os.close(to_child)
@@ -175,7 +184,7 @@ class AgentProcess:
         previous = None
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGTERM, _terminated)
-        self._finalizer = weakref.finalize(self, _stop, self._process, (self._send_fd, self._receive_fd), previous)
+        self._finalizer = weakref.finalize(self, _stop, self._process, (self._send_fd, self._receive_fd), cgroup, previous)
         self.privileged: bool = self.call(Call.LOAD, {"spec": spec}, "loading")
 
     def call(self, call: Call, arguments: dict[str, Any], where: str) -> Any:

@@ -16,11 +16,14 @@ import ctypes
 import enum
 import functools
 import importlib.machinery
+import itertools
 import os
 import resource
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -176,6 +179,84 @@ def _user_tasks() -> int:
         except OSError:  # it ended while we counted
             continue
     return count
+
+
+class PidsCgroup:
+    """A pids cgroup of the agent's own, where we may make one: its process count bounded, all of it killed at the end.
+
+    Unlike a process group, which `setsid` leaves, and RLIMIT_NPROC, which root is exempt from, a
+    cgroup holds every descendant. Made under the cgroup v1 pids hierarchy, or under ours in cgroup v2
+    when the pids controller is delegated to it; elsewhere `create` gives None and the rlimits stand alone.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    @classmethod
+    def create(cls, limit: int) -> PidsCgroup | None:
+        for parent in _pids_parents():
+            path = parent / f"langbench-agent-{os.getpid()}-{next(_COUNTER)}"
+            try:
+                path.mkdir()
+            except OSError:
+                continue
+            try:
+                (path / "pids.max").write_text(str(limit))
+                return cls(path)
+            except OSError:
+                path.rmdir()
+        return None
+
+    def join(self) -> None:
+        """Move the calling process in (from the child, before it runs anything)."""
+        (self.path / "cgroup.procs").write_text(str(os.getpid()))
+
+    def kill(self) -> None:
+        """SIGKILL everything in it until it is empty (a bounded number of rounds)."""
+        for _ in range(100):
+            try:
+                pids = [int(pid) for pid in (self.path / "cgroup.procs").read_text().split()]
+            except OSError:
+                return
+            if not pids:
+                return
+            for pid in pids:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+            time.sleep(0.01)
+
+    def remove(self) -> None:
+        """Remove it once empty (its last processes may take a moment to be reaped)."""
+        for _ in range(100):
+            try:
+                self.path.rmdir()
+                return
+            except FileNotFoundError:
+                return
+            except OSError:
+                self.kill()
+                time.sleep(0.01)
+
+
+_COUNTER = itertools.count()
+
+
+def _pids_parents() -> list[Path]:
+    """Where a pids cgroup of ours could go: our cgroup in the v1 pids hierarchy, or our v2 cgroup."""
+    parents = []
+    try:
+        lines = Path("/proc/self/cgroup").read_text().splitlines()
+    except OSError:
+        return []
+    for line in lines:
+        _, controllers, path = line.split(":", 2)
+        if "pids" in controllers.split(","):
+            parents.append(Path("/sys/fs/cgroup/pids") / path.lstrip("/"))
+        elif controllers == "" and Path("/sys/fs/cgroup/cgroup.controllers").exists():
+            parents.append(Path("/sys/fs/cgroup") / path.lstrip("/"))
+    return parents
 
 
 def make_undumpable() -> None:
