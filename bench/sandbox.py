@@ -1,11 +1,13 @@
 """The cost of running an agent in its own process: the explorer stepped through evaluate in our process
-(the baseline) against the same explorer behind the sandbox's pipe, one message per reset() and act().
+(the baseline) against the same explorer behind the sandbox's pipe (JSON frames, one per reset() and
+act()), unsealed and sealed (bubblewrap, where this machine allows it).
 
     python bench/sandbox.py [--episodes 40] [--repeats 5]
 
-Both runs play the same episodes with the same evaluate loop; the ratio is per environment step,
+All runs play the same episodes with the same evaluate loop; the ratio is per environment step,
 agent and env included, and the difference is what one round trip to the agent's process costs.
-The process's start (a fresh interpreter) is paid once per evaluation and reported apart.
+The process's start (a fresh interpreter, sealed: in new namespaces) is paid once per evaluation
+and reported apart.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from pathlib import Path
 from langbench.env.agents import ExplorerAgent
 from langbench.env.evaluate import evaluate_dataset
 from langbench.env.sandbox import AgentProcess, SandboxedFactory
+from langbench.env.seal import Containment, Seal, unsealable
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 
@@ -42,19 +45,24 @@ def main() -> None:
         directory = Path(tmp) / "train"
         generate_split(GenerateSettings(load_splits()["train"], args.episodes, seed=1, workers=1, shard_size=args.episodes), directory)
         seconds_per_step(directory, ExplorerAgent, 1)  # warm: shards read, caches filled
-        started = time.perf_counter()
-        process = AgentProcess(EXPLORER)
-        start_cost = time.perf_counter() - started
-        sandboxed = SandboxedFactory(process)
-        seconds_per_step(directory, sandboxed, 1)
+        kinds = {"unsealed": Seal.OFF} if unsealable() else {"unsealed": Seal.OFF, "sealed": Seal.REQUIRED}
+        processes, starts = {}, {}
+        for kind, sealing in kinds.items():
+            started = time.perf_counter()
+            processes[kind] = AgentProcess(EXPLORER, containment=Containment(sealing))
+            starts[kind] = time.perf_counter() - started
+            seconds_per_step(directory, SandboxedFactory(processes[kind]), 1)
         base, steps = seconds_per_step(directory, ExplorerAgent, args.repeats)
-        child, _ = seconds_per_step(directory, sandboxed, args.repeats)
-        process.close()
-    print(f"{args.episodes} episodes, {steps} steps per evaluation, {args.repeats} evaluations each")
-    print(f"{'explorer':<36}{'us/step':>10}{'x baseline':>12}")
+        child = {kind: seconds_per_step(directory, SandboxedFactory(process), args.repeats)[0] for kind, process in processes.items()}
+        for process in processes.values():
+            process.close()
+    print(f"{args.episodes} episodes, {steps} steps per evaluation, {args.repeats} evaluations each"
+          + (f"; not sealed here: {unsealable()}" if unsealable() else ""))
+    print(f"{'explorer':<36}{'us/step':>10}{'x baseline':>12}{'start s':>10}")
     print(f"{'in our process (baseline)':<36}{base * 1e6:>10.1f}{1.0:>12.2f}")
-    print(f"{'in its own process (sandbox)':<36}{child * 1e6:>10.1f}{child / base:>12.2f}")
-    print(f"one round trip costs {(child - base) * 1e6:.1f} us per step; starting the agent's process {start_cost:.2f} s once")
+    for kind, seconds in child.items():
+        print(f"{'in its own process, ' + kind:<36}{seconds * 1e6:>10.1f}{seconds / base:>12.2f}{starts[kind]:>10.2f}")
+        print(f"  one round trip {kind} costs {(seconds - base) * 1e6:.1f} us per step")
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import socket
 import subprocess
 import sys
 import textwrap
@@ -241,3 +242,26 @@ def test_sealed_refuses_a_machine_that_cannot_seal(project: Path, monkeypatch: p
     assert result.exit_code == 0 and json.loads(result.output)["sealed"] is False  # the default runs it, and says so
     assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", "explorer", "--data", "data", "--sealed"]),
                           "--sealed goes with a module:Class agent only")
+
+
+def test_a_sealed_agent_reaches_the_network_only_when_asked(project: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    with socket.create_server(("127.0.0.1", 0)) as server:  # a model server the agent would call
+        spec = agent(project, "caller", f"""
+            import socket
+            class Agent:
+                def __init__(self, action_names, rng):
+                    self.stop = list(action_names).index("STOP")
+                    try:
+                        socket.create_connection(("127.0.0.1", {server.getsockname()[1]}), timeout=5).close()
+                        self.reached = True
+                    except OSError:
+                        self.reached = False
+                def reset(self, observation, info):
+                    pass
+                def act(self, observation):
+                    return self.stop if self.reached else "unreachable"
+        """) + ":Agent"
+        monkeypatch.chdir(project)
+        assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data"]), "returned 'unreachable' at step 1")
+        result = CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data", "--agent-network", "--json"])
+        assert result.exit_code == 0 and json.loads(result.output)["sealed"] is True, result.output
