@@ -6,8 +6,9 @@ namespaces, it sees the Python installation, langbench's package and its own mod
 private /tmp, a /proc of its own processes only, and nothing else: not the dataset, not the
 evaluator's working directory or command line, no network unless asked. Unsealed, it runs as the
 same user beside us (what `sealed: false` records). Either way it is the leader of its own process
-group (killed whole at the end), with its address space (`memory`) and process count bounded by
-rlimits, and the evaluator makes itself non-dumpable so its memory cannot be read through /proc.
+group and, where one can be made, of its own pids cgroup (both killed whole at the end), with its
+address space (`memory`) and process count bounded, and the evaluator makes itself non-dumpable so
+its memory cannot be read through /proc by another process of its user.
 """
 
 from __future__ import annotations
@@ -144,7 +145,7 @@ def launch(spec: str, worker: Sequence[str], containment: Containment) -> Launch
     if containment.network:
         for path in NETWORK_FILES:
             args += ["--ro-bind-try", path, path]
-    for hidden in sorted({path.resolve() for path in containment.hidden}):
+    for hidden in sorted({path.resolve() for path in containment.hidden if path.exists()}):
         if any(hidden.is_relative_to(path) for path in visible):  # the dataset beside the agent: an empty directory there
             args += ["--tmpfs", str(hidden)] if hidden.is_dir() else ["--ro-bind", "/dev/null", str(hidden)]
     path = os.pathsep.join(dict.fromkeys([str(root), str(package.parent)]))

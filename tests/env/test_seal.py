@@ -7,6 +7,7 @@ attack is shown to work unsealed (the test can fail) and to fail sealed.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -25,7 +26,7 @@ from langbench.env import seal
 from langbench.report.runs import load_run
 from tests.one_line import assert_one_line_error
 
-pytestmark = pytest.mark.skipif(seal.unsealable() is not None, reason=f"this machine cannot seal: {seal.unsealable()}")
+sealing = pytest.mark.skipif(seal.unsealable() is not None, reason=f"this machine cannot seal: {seal.unsealable()} (.ci/run installs it)")
 
 THIEF = """
     import os
@@ -91,12 +92,23 @@ def success(done: subprocess.CompletedProcess[str]) -> float:
     return json.loads(done.stdout)["splits"]["train"]["success_rate"]
 
 
+@sealing
 @pytest.mark.parametrize("mode", ["cmdline", "cwd"])
 def test_an_agent_that_reads_the_dataset_scores_high_unsealed_and_zero_sealed(project: Path, mode: str) -> None:
     spec = agent(project, f"thief_{mode}", THIEF.format(mode=mode)) + ":Thief"
     assert success(evaluate(project, spec, "--json", "--no-seal")) == 1.0  # the attack works where nothing stops it
     sealed = evaluate(project, spec, "--json")
     assert success(sealed) == 0.0 and json.loads(sealed.stdout)["sealed"] is True
+
+
+@sealing
+def test_the_dataset_inside_the_agents_own_directory_is_hidden(project: Path) -> None:
+    spec = agent(project, "thief_inside", THIEF.format(mode="cwd")) + ":Thief"
+    shutil.move(project / "data", project / "thief_inside" / "data")
+    command = [sys.executable, "-m", "langbench", "evaluate", "--agent", spec, "--data", "thief_inside/data", "--json"]
+    play = functools.partial(subprocess.run, cwd=project, capture_output=True, text=True, timeout=120, env=os.environ)
+    assert success(play([*command, "--no-seal"])) == 1.0
+    assert success(play(command)) == 0.0  # sealed, the agent's directory holds an empty one where --data is
 
 
 def test_the_pipe_carries_data_only_so_a_pickle_sent_up_it_runs_nothing(project: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -161,6 +173,7 @@ def alive(marker: str) -> int:
     return count
 
 
+@sealing
 @pytest.mark.parametrize("extra", [(), ("--no-seal",)])
 def test_no_child_of_a_forking_agent_outlives_the_run(project: Path, extra: tuple[str, ...]) -> None:
     marker = f"{600 + uuid.uuid4().int % 10**6 / 10**7:.7f}"  # a sleep no other process runs
@@ -189,6 +202,7 @@ def test_a_memory_hungry_agent_ends_in_one_line(project: Path, monkeypatch: pyte
     assert "--agent-memory 0.5 GiB" in result.output.splitlines()[-1]
 
 
+@sealing
 def test_an_unsealed_agent_that_sends_the_evaluator_sigterm_gets_one_line(project: Path) -> None:
     spec = agent(project, "killer", """
         import os, signal, time
@@ -220,6 +234,7 @@ STOPPER = """
 """
 
 
+@sealing
 def test_the_run_records_whether_it_was_sealed(project: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     spec = agent(project, "stopper", STOPPER) + ":Agent"
     monkeypatch.chdir(project)
@@ -244,6 +259,7 @@ def test_sealed_refuses_a_machine_that_cannot_seal(project: Path, monkeypatch: p
                           "--sealed goes with a module:Class agent only")
 
 
+@sealing
 def test_a_sealed_agent_reaches_the_network_only_when_asked(project: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     with socket.create_server(("127.0.0.1", 0)) as server:  # a model server the agent would call
         spec = agent(project, "caller", f"""
