@@ -221,7 +221,7 @@ class AgentProcess:
         except subprocess.TimeoutExpired:
             return "none yet"
         if code < 0:
-            name = signal.Signals(-code).name
+            name = signal.Signals(-code).name if -code in signal.valid_signals() else "a signal"
             return f"{code}, {name}" + (f"; --agent-memory is {self.containment.memory / 2**30:g} GiB" if name in ("SIGKILL", "SIGSEGV", "SIGABRT") else "")
         return str(code)
 

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import torch
+
 from langbench import __version__
 from langbench.env.wrappers import Vocabulary
 from langbench.errors import LangbenchError
@@ -102,8 +104,14 @@ class Run:
         return cls(path, config, vocabulary)
 
     def checkpoint(self) -> dict[str, Any]:
-        """The last checkpoint's state (tensors and JSON values only: reading it runs no code)."""
-        return checkpoint.read(self.path / CHECKPOINT)
+        """The last checkpoint's state (tensors and JSON values only: reading it runs no code), its fields checked."""
+        state = checkpoint.read(self.path / CHECKPOINT)
+        policy, done = state.get("policy"), state.get("done")
+        if not isinstance(policy, dict) or not all(isinstance(value, torch.Tensor) for value in policy.values()):
+            raise LangbenchError("the checkpoint holds no policy (a table of tensors under 'policy')", self.path / CHECKPOINT)
+        if type(done) is not int or done < 0 or not isinstance(state.get("algo"), str) or not isinstance(state.get("optimizer"), (dict, type(None))):
+            raise LangbenchError("the checkpoint's algo, done or optimizer is not one train writes", self.path / CHECKPOINT)
+        return state
 
     def save_checkpoint(self, state: Mapping[str, Any]) -> None:
         checkpoint.write(self.path / CHECKPOINT, state)

@@ -86,3 +86,13 @@ def test_a_malicious_pickle_checkpoint_runs_nothing(learn_root: Path, bc_run: Pa
         assert_one_line_error(run("train", "--algo", "ppo", "--data", learn_root, "--out", tmp_path / f"from_{run_dir.name}",
                                   "--init", run_dir, "--steps", 64), needle)
         assert not target.exists()
+
+
+def test_a_checkpoint_whose_fields_are_not_trains_is_one_line(learn_root: Path, bc_run: Path, tmp_path: Path) -> None:
+    for name, state in (("no_policy", {"algo": "bc", "policy": 3, "optimizer": None, "done": 1}),
+                        ("negative_done", {"algo": "bc", "policy": {}, "optimizer": None, "done": -4})):
+        copy = tmp_path / name
+        shutil.copytree(bc_run, copy)
+        checkpoint.write(copy / "checkpoint.safetensors", state)
+        assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", copy, "--data", learn_root, "--max-episodes", 1),
+                              "checkpoint.safetensors: the checkpoint")
