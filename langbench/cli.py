@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -232,6 +233,8 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         raise UserError(f"{sealing[0]} goes with a module:Class agent only (langbench's own agents run in its process)")
     if sealed and no_seal:
         raise UserError("--sealed and --no-seal contradict each other")
+    if not math.isfinite(agent_memory):  # click's FloatRange lets NaN through its bounds
+        raise UserError(f"--agent-memory must be a finite number of GiB, not {agent_memory}")
     if agent != "llm":
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset

@@ -247,7 +247,7 @@ def test_the_run_records_whether_it_was_sealed(project: Path, monkeypatch: pytes
         assert load_run(log).name == f"{spec} ({log.name}, {'sealed' if sealed else 'not sealed'})"  # on every report page
 
 
-def test_sealed_refuses_a_machine_that_cannot_seal(project: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_sealed_refuses_a_machine_that_cannot_seal_and_the_options_refuse_nonsense(project: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     spec = agent(project, "stopper", STOPPER) + ":Agent"
     monkeypatch.chdir(project)
     monkeypatch.setattr(seal, "unsealable", lambda: "bubblewrap (bwrap) is not installed")
@@ -257,6 +257,8 @@ def test_sealed_refuses_a_machine_that_cannot_seal(project: Path, monkeypatch: p
     assert result.exit_code == 0 and json.loads(result.output)["sealed"] is False  # the default runs it, and says so
     assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", "explorer", "--data", "data", "--sealed"]),
                           "--sealed goes with a module:Class agent only")
+    for extra, says in ((("--sealed", "--no-seal"), "contradict"), (("--agent-memory", "nan"), "--agent-memory must be a finite")):
+        assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data", *extra]), says)
 
 
 @sealing
