@@ -174,10 +174,10 @@ class AgentProcess:
         try:
             self._process = subprocess.Popen(started.argv, cwd=started.cwd, env=started.env, stdin=subprocess.DEVNULL,
                                              pass_fds=(3, 4), preexec_fn=wire, start_new_session=True)
-        except OSError as exc:
+        except (OSError, subprocess.SubprocessError) as exc:
             if cgroup is not None:
                 cgroup.remove()
-            raise LangbenchError(f"cannot start the process of agent {spec!r} ({exc.strerror})") from None
+            raise LangbenchError(f"cannot start the process of agent {spec!r} ({getattr(exc, 'strerror', None) or exc})") from None
         finally:
             os.close(to_child)
             os.close(from_child)

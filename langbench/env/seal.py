@@ -163,9 +163,10 @@ def bounded(containment: Containment, sealed: bool) -> Callable[[], None]:
     processes = containment.processes + (0 if sealed else _user_tasks())
 
     def limit() -> None:
-        resource.setrlimit(resource.RLIMIT_AS, (containment.memory, containment.memory))
-        resource.setrlimit(resource.RLIMIT_NPROC, (processes, processes))
-        resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
+        for kind, value in ((resource.RLIMIT_AS, containment.memory), (resource.RLIMIT_NPROC, processes), (resource.RLIMIT_CORE, 0)):
+            hard = resource.getrlimit(kind)[1]
+            value = value if hard == resource.RLIM_INFINITY else min(value, hard)  # never above what we may set
+            resource.setrlimit(kind, (value, value))
 
     return limit
 
@@ -196,7 +197,8 @@ class PidsCgroup:
     @classmethod
     def create(cls, limit: int) -> PidsCgroup | None:
         for parent in _pids_parents():
-            path = parent / f"langbench-agent-{os.getpid()}-{next(_COUNTER)}"
+            _sweep(parent)
+            path = parent / f"{PREFIX}{os.getpid()}-{next(_COUNTER)}"
             try:
                 path.mkdir()
             except OSError:
@@ -236,12 +238,26 @@ class PidsCgroup:
                 return
             except FileNotFoundError:
                 return
-            except OSError:
+            except OSError:  # killed processes not yet reaped by whoever inherited them: swept by a later create
                 self.kill()
                 time.sleep(0.01)
 
 
 _COUNTER = itertools.count()
+PREFIX = "langbench-agent-"
+
+
+def _sweep(parent: Path) -> None:
+    """Remove the empty cgroups of evaluators that have ended (an agent's last processes were reaped after it stopped waiting)."""
+    try:
+        stale = [path for path in parent.glob(f"{PREFIX}*") if not Path(f"/proc/{path.name[len(PREFIX):].partition('-')[0]}").exists()]
+    except OSError:
+        return
+    for path in stale:
+        try:
+            path.rmdir()  # refused while anything is still in it
+        except OSError:
+            continue
 
 
 def _pids_parents() -> list[Path]:
