@@ -98,6 +98,7 @@ class ExplorerAgent:
         self.finally_close: list[str] = []
         self.branch: tuple[str, bool, list[str]] | None = None  # (container, first named state is open, objects)
         self.relations: dict[str, tuple[str, str]] = {}  # placeholder destination -> (side, anchor receptacle)
+        self.sources: list[str] = []  # receptacles the instruction names as where an object lies
         self.doors: dict[str, bool] = {}  # container -> open, as last seen there
         self.last = ""
 
@@ -120,6 +121,7 @@ class ExplorerAgent:
             return
         source_of = source_mentions(text, places, objects)
         sources = list(dict.fromkeys(name for at, name in places if source_of[at] is not None))
+        self.sources = sources
         self.pending = list(dict.fromkeys(name for _, _, name in objects))
         self.every = bool(re.search(r"\b(all|every)\b", text)) or any(
             re.search(rf"\b{re.escape(self.category_phrases[c][1])}\b", text) for c in self.pending
@@ -166,12 +168,16 @@ class ExplorerAgent:
         for relative, (side, anchor) in list(self.relations.items()):
             if location != anchor and anchor not in self.explored:
                 return f"nav({anchor})"
-            neighbour = int(observation[side])
-            found = self.receptacles[neighbour - 1] if neighbour else self.receptacles[0]
+            found = self._neighbour(observation, side)
             self.destination = {c: found if goal == relative else goal for c, goal in self.destination.items()}
             self.order = [name for name in self.order if name != found] + [found]
             del self.relations[relative]
         return None
+
+    def _neighbour(self, observation: Observation, side: str) -> str:
+        """The receptacle standing on `side` ("left" or "right") of where the robot stands (the first one if none)."""
+        neighbour = int(observation[side])
+        return self.receptacles[neighbour - 1] if neighbour else self.receptacles[0]
 
     def _choose(self, observation: Observation) -> str:
         location = self.receptacles[observation["location"] - 1] if observation["location"] else None

@@ -11,7 +11,7 @@ from langbench.domain import ObjectRequest
 from langbench.errors import Rejection, RejectionReason
 from langbench.grounding.house_view import GroundingContext
 from langbench.grounding.referring import describe
-from langbench.grounding.spatial import position_phrase
+from langbench.grounding.spatial import position_phrase, position_phrases
 from langbench.grounding.surface import Forms, realise
 from langbench.logic import And, Atom, Expr, substitute
 from langbench.templates import Refer, Template
@@ -63,12 +63,17 @@ def bind(
     context: GroundingContext,
     fixed: Mapping[str, str],
 ) -> dict[str, str]:
-    """Fill the placeholders `fixed` leaves open, in declaration order, uniformly under the constraints."""
+    """Fill the placeholders `fixed` leaves open, in declaration order, uniformly under the constraints.
+
+    A receptacle named by its position comes last and only from those a direction word can pick out
+    once the others are bound (`spatial.position_phrases`): its anchor's other neighbour must be free.
+    """
     binding = dict(fixed)
     for name, entity in fixed.items():
         if entity in catalogue.receptacles and entity not in context.receptacles:
             raise Rejection(RejectionReason.NOT_IN_HOUSE, f"{template.family}.{name}={entity}")
-    for name in template.placeholders:
+    by_position = [name for name, p in template.placeholders.items() if p.refer is Refer.POSITION]
+    for name in [n for n in template.placeholders if n not in by_position] + by_position:
         if name in binding:
             continue
         taken = {binding[other] for other in partners(template, name) if other in binding}
@@ -76,6 +81,11 @@ def bind(
             entity for entity in candidates(template, name, catalogue, categories)
             if entity not in taken and (entity in context.receptacles or entity not in catalogue.receptacles)
         ]
+        if name in by_position:
+            held = set(binding.values())
+            pool = [entity for entity in pool if position_phrases(entity, catalogue, context, held)]
+            if not pool:
+                raise Rejection(RejectionReason.NO_NEIGHBOUR, f"{template.family}.{name}")
         if not pool:
             raise Rejection(RejectionReason.NO_CANDIDATES, f"{template.family}.{name}")
         binding[name] = pool[int(rng.integers(len(pool)))]
@@ -99,7 +109,8 @@ def _referring_forms(
             named[name] = description.forms()
             rivals |= description.rivals
         elif placeholder.refer is Refer.POSITION:
-            phrase = position_phrase(entity, catalogue, context, rng)
+            taken = {binding[other] for other in template.placeholders if other != name}
+            phrase = position_phrase(entity, catalogue, context, rng, taken)
             if phrase is None:
                 raise Rejection(RejectionReason.NO_NEIGHBOUR, f"{template.family}.{name}={entity}")
             named[name] = {None: phrase}

@@ -58,13 +58,26 @@ def test_described_object_is_the_only_fit_in_the_scene(template, catalogue, cont
 
 
 def test_position_phrases_name_exactly_one_receptacle(catalogue, context) -> None:  # type: ignore[no-untyped-def]
-    assert position_phrases("left_counter", catalogue, context) == [
-        "surface to the right of the fridge", "surface to the left of the sink",
-    ]
+    # right of the fridge would pick it out too, but nothing stands left of the fridge: the direction would not decide
+    assert position_phrases("left_counter", catalogue, context) == ["surface to the left of the sink"]
     owners: dict[str, str] = {}
     for receptacle in catalogue.receptacles:
         for phrase in position_phrases(receptacle, catalogue, context):
             assert owners.setdefault(phrase, receptacle) == receptacle
+
+
+def test_an_anchor_serves_only_when_its_other_neighbour_fits_the_words_too(catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    """The sink stands between two counters; the tv stand between the sofa and the black table (both surfaces)."""
+    assert position_phrases("right_counter", catalogue, context) == ["surface to the right of the sink"]
+    assert position_phrases("right_counter", catalogue, context, taken={"left_counter"}) == []  # the rival is the source
+    assert position_phrases("left_drawer", catalogue, context) == []  # right_counter's other side is a surface, not a container
+    for receptacle in catalogue.receptacles:
+        for phrase in position_phrases(receptacle, catalogue, context):
+            side, anchor_noun = phrase.split(" to the ")[1].split(" of the ")
+            anchor = next(n for n in context.receptacles if catalogue.noun(n) == anchor_noun)
+            left, right = context.neighbours[anchor]
+            other = right if side == "left" else left
+            assert other is not None and catalogue.receptacle_type(other) == catalogue.receptacle_type(receptacle)
 
 
 def test_spatial_template_rejects_a_receptacle_without_neighbours(catalogue) -> None:  # type: ignore[no-untyped-def]
