@@ -43,7 +43,9 @@ LEGEND = (
     f"efficiency: the paper's 1 - steps/{MAX_STEPS} for a success, 0 for a failure, averaged over episodes.\n"
     "k/n sets: the aggregate is the mean over the k of its n datasets present in --data.\n"
     "N instances: \"all the X\" episodes whose goal covers N objects; with one, the standard variant ends as soon as\n"
-    "it is moved, so only --harder (success needs STOP) tests \"all\" whole."
+    "it is moved, so only --harder (success needs STOP) tests \"all\" whole.\n"
+    "clean: successes that also left every object the goal does not name on the receptacle it started on, in %\n"
+    "(carrying everything to the one receptacle named is a success of the paper's protocol, never a clean one)."
 )
 
 
@@ -98,6 +100,11 @@ class EpisodeOutcome:
     def efficiency(self) -> float:
         return DOMAIN.efficiency(self.steps, self.success)
 
+    @property
+    def clean_success(self) -> bool:
+        """A success that moved nothing the goal does not name off its starting receptacle (issue 34)."""
+        return self.success and not self.disturbed
+
 
 @dataclass
 class SplitResult:
@@ -126,6 +133,14 @@ class SplitResult:
     def success_se(self) -> float:
         """Over episodes: the standard error of the per-episode success rates (each averaged over its repeats)."""
         return standard_error(self._means(lambda o: float(o.success), lambda o: o.episode_id))
+
+    @property
+    def clean_success_rate(self) -> float:
+        return float(np.mean([o.clean_success for o in self.outcomes])) if self.outcomes else 0.0
+
+    @property
+    def clean_success_se(self) -> float:
+        return standard_error(self._means(lambda o: float(o.clean_success), lambda o: o.episode_id))
 
     @property
     def success_se_repeats(self) -> float:
@@ -177,6 +192,7 @@ class SplitResult:
         """The split's figures; `episodes` counts every play (episodes x repeats)."""
         data = {
             "success_rate": round(self.success_rate, 4), "success_rate_se": round(self.success_se, 4),
+            "clean_success_rate": round(self.clean_success_rate, 4), "clean_success_rate_se": round(self.clean_success_se, 4),
             "efficiency": round(self.efficiency, 4), "efficiency_se": round(self.efficiency_se, 4),
             "episodes": self.episodes, "format_errors": self.count("format_errors"),
             "prompt_tokens": self.count("prompt_tokens"), "completion_tokens": self.count("completion_tokens"),
@@ -221,6 +237,8 @@ class Evaluation:
         return {
             "success_rate": round(float(np.mean([r.success_rate for r in results])), 4),
             "success_rate_se": mean_se([r.success_se for r in results]),
+            "clean_success_rate": round(float(np.mean([r.clean_success_rate for r in results])), 4),
+            "clean_success_rate_se": mean_se([r.clean_success_se for r in results]),
             "efficiency": round(float(np.mean([r.efficiency for r in results])), 4),
             "efficiency_se": mean_se([r.efficiency_se for r in results]),
             "splits": members,
@@ -247,10 +265,11 @@ class Evaluation:
         extra = f"{'se rep':>7}" if repeated else ""
         extra += f"{'format errors':>15}{'tokens':>11}{'cached':>8}{'gave up':>9}" if model else ""
         extra += f"{'cost':>10}" if model and self.prices is not None else ""
-        rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'efficiency':>12}{'se':>7}{'episodes':>10}{extra}"]
+        rows = [f"{'dataset':<30}{'success':>9}{'se':>6}{'clean':>8}{'se':>6}{'efficiency':>12}{'se':>7}{'episodes':>10}{extra}"]
 
         def row(label: str, summary: dict[str, Any], episodes: str, result: SplitResult | None = None) -> None:
             line = (f"{label:<30}{100 * summary['success_rate']:>8.1f}%{100 * summary['success_rate_se']:>6.1f}"
+                    f"{100 * summary['clean_success_rate']:>7.1f}%{100 * summary['clean_success_rate_se']:>6.1f}"
                     f"{summary['efficiency']:>12.3f}{summary['efficiency_se']:>7.3f}{episodes:>10}")
             if repeated:
                 line += f"{100 * result.success_se_repeats:>7.1f}" if result is not None else " " * 7

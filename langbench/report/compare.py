@@ -5,18 +5,21 @@ confidence interval (episodes resampled with replacement, the same episodes for 
 resamples within each of its splits and averages the split differences, as Total averages split
 rates), and McNemar's exact p-value: under the null that the two runs are equally good, each episode
 that exactly one run solved is a fair coin, so p = min(1, 2 P[Binomial(n01 + n10, 1/2) <= min(n01, n10)])
-(Total pools the discordant episodes of its splits).
+(Total pools the discordant episodes of its splits). Clean success (a success that moved nothing the
+goal does not name, env/evaluate.py) is compared the same way beside it.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from langbench.env.evaluate import TOTAL, evaluation_splits
+from langbench.env.trajectory import TrajectoryRecord
 from langbench.errors import LangbenchError
 from langbench.episodes.splits import split_order
 from langbench.report.runs import Run
@@ -75,18 +78,22 @@ class Comparison:
     a: str
     b: str
     rows: list[Row]
+    clean_rows: list[Row] = field(default_factory=list)  # the same for clean success
 
     def to_json(self) -> dict[str, Any]:
-        return {"a": self.a, "b": self.b, "splits": {row.name: row.to_json() for row in self.rows}}
+        return {"a": self.a, "b": self.b, "splits": {row.name: row.to_json() for row in self.rows},
+                "clean_splits": {row.name: row.to_json() for row in self.clean_rows}}
 
     def table(self) -> str:
-        lines = [f"A: {self.a}", f"B: {self.b}",
-                 f"{'dataset':<28}{'episodes':>9}{'A':>8}{'B':>8}{'A - B':>8}{'95% CI (bootstrap)':>22}{'McNemar p':>11}{'only A':>8}{'only B':>8}"]
-        for row in self.rows:
-            low, high = row.interval
-            lines.append(f"{row.name:<28}{row.episodes:>9}{100 * row.success_a:>7.1f}%{100 * row.success_b:>7.1f}%"
-                         f"{100 * row.difference:>+7.1f}%{f'[{100 * low:+.1f}, {100 * high:+.1f}]':>22}{row.p_value:>11.3g}"
-                         f"{len(row.only_a):>8}{len(row.only_b):>8}")
+        lines = [f"A: {self.a}", f"B: {self.b}"]
+        for title, rows in (("success", self.rows), ("clean success (nothing the goal does not name moved)", self.clean_rows)):
+            lines += ["", title,
+                      f"{'dataset':<28}{'episodes':>9}{'A':>8}{'B':>8}{'A - B':>8}{'95% CI (bootstrap)':>22}{'McNemar p':>11}{'only A':>8}{'only B':>8}"]
+            for row in rows:
+                low, high = row.interval
+                lines.append(f"{row.name:<28}{row.episodes:>9}{100 * row.success_a:>7.1f}%{100 * row.success_b:>7.1f}%"
+                             f"{100 * row.difference:>+7.1f}%{f'[{100 * low:+.1f}, {100 * high:+.1f}]':>22}{row.p_value:>11.3g}"
+                             f"{len(row.only_a):>8}{len(row.only_b):>8}")
         lines.append("")
         lines.append("episodes exactly one run solved:")
         for row in self.rows:
@@ -107,9 +114,18 @@ def compare_runs(a: Run, b: Run, seed: int = 0) -> Comparison:
                              f"{holder.directory}): compare needs two runs over the same episodes")
     rng = np.random.default_rng(seed)
     order = {split: i for i, split in enumerate(split_order())}
+    keys = sorted(records_a, key=lambda k: (order.get(k[0], len(order)), k))
+    success = _rows(records_a, records_b, keys, lambda r: r.success, rng)
+    clean = _rows(records_a, records_b, keys, lambda r: r.success and not r.disturbed, rng)
+    return Comparison(a.name, b.name, success, clean)
+
+
+def _rows(records_a: dict[tuple[str, str], TrajectoryRecord], records_b: dict[tuple[str, str], TrajectoryRecord],
+          keys: list[tuple[str, str]], solved: Callable[[TrajectoryRecord], bool], rng: np.random.Generator) -> list[Row]:
+    """Per split, then Total: the paired comparison of whether each episode was `solved` in A and in B."""
     splits: dict[str, list[tuple[str, bool, bool]]] = {}
-    for key in sorted(records_a, key=lambda k: (order.get(k[0], len(order)), k)):
-        splits.setdefault(key[0], []).append((key[1], records_a[key].success, records_b[key].success))
+    for key in keys:
+        splits.setdefault(key[0], []).append((key[1], solved(records_a[key]), solved(records_b[key])))
     rows, groups, discordant = [], [], [0, 0]
     for name, pairs in splits.items():
         sa, sb = np.array([p[1] for p in pairs]), np.array([p[2] for p in pairs])
@@ -127,4 +143,4 @@ def compare_runs(a: Run, b: Run, seed: int = 0) -> Comparison:
         total.only_a = [episode for row in rows if row.name in evaluation_splits() for episode in row.only_a]
         total.only_b = [episode for row in rows if row.name in evaluation_splits() for episode in row.only_b]
         rows.append(total)
-    return Comparison(a.name, b.name, rows)
+    return rows

@@ -58,6 +58,7 @@ def _cell(summary: dict[str, Any] | None) -> str:
     if summary is None:
         return "<td>-</td>"
     return (f'<td>{100 * summary["success_rate"]:.1f} &plusmn; {100 * summary["success_rate_se"]:.1f}'
+            f'<br><small>clean {100 * summary["clean_success_rate"]:.1f} &plusmn; {100 * summary["clean_success_rate_se"]:.1f}</small>'
             f'<br><small>eff {summary["efficiency"]:.2f} &plusmn; {summary["efficiency_se"]:.2f}</small></td>')
 
 
@@ -82,7 +83,8 @@ def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str]) -> str:
             cells.append(f"<td>{row.success[i]:g}{spread}{efficiency}</td>")
         rows.append(f'<tr class="paper"><td class="text">paper: {escape(row.method)}</td>{"".join(cells)}</tr>')
     return (f'<table><thead><tr><th class="text">run</th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
-            f"<p><small>Ours: success % &plusmn; standard error over episodes; eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
+            f"<p><small>Ours: success % &plusmn; standard error over episodes; clean = successes that moved no object the goal "
+            "does not name off the receptacle it started on (the paper's success allows sweeping everything to the named receptacle); eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
             "for a failure. Paper rows (Szot et al., appendix Table 5 and the efficiency table): mean &plusmn; standard deviation over 3 "
             "training seeds where given, for reference; they were measured in Habitat, not here.</small></p>")
 

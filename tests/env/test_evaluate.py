@@ -24,7 +24,7 @@ def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episod
     train = report["splits"]["train"]
     efficiencies = [1 - len(e.plan) / MAX_STEPS for e in env_episodes]
     assert train == {
-        "success_rate": 1.0, "success_rate_se": 0.0, "efficiency": pytest.approx(sum(efficiencies) / len(efficiencies), abs=1e-4),
+        "success_rate": 1.0, "success_rate_se": 0.0, "clean_success_rate": 1.0, "clean_success_rate_se": 0.0, "efficiency": pytest.approx(sum(efficiencies) / len(efficiencies), abs=1e-4),
         "efficiency_se": pytest.approx(standard_error(efficiencies), abs=1e-4), "episodes": len(env_episodes),
         "format_errors": 0, "prompt_tokens": 0, "completion_tokens": 0, "gave_up": 0, "failures": {}, "failure_shares": {}, "disturbed": 0,
     }
@@ -36,7 +36,7 @@ def test_table_on_one_split_directory(env_split: Path, agent: str) -> None:
     result = CliRunner().invoke(cli, ["evaluate", "--agent", agent, "--data", str(env_split), "--harder"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     header, row, _, *legend = result.output.splitlines()
-    assert header.split() == ["dataset", "success", "se", "efficiency", "se", "episodes"]
+    assert header.split() == ["dataset", "success", "se", "clean", "se", "efficiency", "se", "episodes"]
     assert row.split()[0] == "train" and row.split()[-1] == "10"
     assert "1 - steps/32" in legend[1] and "k/n sets" in legend[2]
 
@@ -64,27 +64,31 @@ def test_splits_of_a_root_are_reported_by_manifest_name(env_split: Path, tmp_pat
 
 
 def test_aggregates_average_the_member_splits_present() -> None:
-    def outcomes(successes: list[int], steps: int = 16) -> SplitResult:
-        return SplitResult([EpisodeOutcome(f"e{i}", bool(s), steps if s else MAX_STEPS) for i, s in enumerate(successes)])
+    def outcomes(successes: list[int], steps: int = 16, disturbed: int = 0) -> SplitResult:
+        return SplitResult([EpisodeOutcome(f"e{i}", bool(s), steps if s else MAX_STEPS, disturbed=i < disturbed) for i, s in enumerate(successes)])
 
     evaluation = Evaluation({
         "train": outcomes([1] * 10),
-        "rephrasing": outcomes([1, 1, 0, 0]),
+        "rephrasing": outcomes([1, 1, 0, 0], disturbed=1),  # one success swept something along: not a clean one
         "context": outcomes([1] * 10, steps=8),
         "novel_objects": outcomes([0] * 5),
     })
     report = evaluation.to_json()
     rephrasing_se = standard_error([1, 1, 0, 0])
     assert report["aggregate"]["paraphrastic_robustness"] == {
-        "success_rate": 0.75, "success_rate_se": round(rephrasing_se / 2, 4), "efficiency": 0.5,
+        "success_rate": 0.75, "success_rate_se": round(rephrasing_se / 2, 4),
+        "clean_success_rate": 0.625, "clean_success_rate_se": round(standard_error([0, 1, 0, 0]) / 2, 4), "efficiency": 0.5,
         "efficiency_se": round(standard_error([0.5, 0.5, 0, 0]) / 2, 4), "splits": ["rephrasing", "context"]}
     assert report["aggregate"]["behavior_generalization"]["success_rate"] == 0.0
     total = report["aggregate"][TOTAL]
     assert total["splits"] == ["rephrasing", "context", "novel_objects"] and total["success_rate"] == pytest.approx(0.5, abs=1e-4)
     assert total["success_rate_se"] == pytest.approx(rephrasing_se / 3, abs=1e-4)
+    assert report["splits"]["rephrasing"]["clean_success_rate"] == 0.25 and report["splits"]["rephrasing"]["success_rate"] == 0.5
     table = evaluation.table().split("\n\n")[0].splitlines()
-    assert [line.split()[0] for line in table] == ["dataset", "train", "Paraphrastic", "rephrasing", "context", "Behavior", "novel_objects", "Total"]
-    assert table[-1].split()[-2:] == ["3/9", "sets"]
+    assert table[3].split()[:4] == ["rephrasing", "50.0%", "28.9", "25.0%"]
+    assert [line.split()[0] for line in table] == ["dataset", "train", "Paraphrastic", "rephrasing", "context", "Behavior", "novel_objects", "Total",
+                                                   "disturbed"]
+    assert table[-2].split()[-2:] == ["3/9", "sets"]
 
 
 def test_the_total_is_reported_for_every_agent(env_split: Path, tmp_path: Path) -> None:

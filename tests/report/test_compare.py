@@ -20,12 +20,12 @@ A = [1, 1, 1, 1, 0, 0, 1, 0]  # a small table: episode i solved by run A, by run
 B = [0, 0, 0, 1, 0, 1, 1, 0]
 
 
-def record(split: str, number: int, success: bool) -> TrajectoryRecord:
+def record(split: str, number: int, success: bool, disturbed: bool = False) -> TrajectoryRecord:
     moment = datetime(2026, 1, 1, tzinfo=timezone.utc)
     return TrajectoryRecord(split=split, episode_id=f"{split}-{number}", instruction="x", house_id="house_000", goal_pddl="(x)",
                             reference_steps=2, subgoals=2, steps=[], steps_taken=0, success=success,
                             end=EndReason.SUCCESS if success else EndReason.STOP, subgoals_reached=0, goal_facts=[],
-                            started=moment, finished=moment)
+                            started=moment, finished=moment, disturbed=["apple_1"] if disturbed else [])
 
 
 def run(name: str, table: dict[str, list[int]]) -> Run:
@@ -75,6 +75,19 @@ def test_compare_rows_and_total() -> None:
     assert low <= total.difference <= high
 
 
+def test_clean_success_is_compared_beside_success() -> None:
+    """A solves the same episodes as B, but swept an object along in three of them: equal success, A behind on clean success."""
+    a = Run(Path("a"), {"agent": "a"}, [record("context", i, bool(s), disturbed=i < 3) for i, s in enumerate(A)])
+    b = run("b", {"context": A})
+    comparison = compare_runs(a, b)
+    success, clean = ({row.name: row for row in rows} for rows in (comparison.rows, comparison.clean_rows))
+    assert success["context"].difference == 0 and success["context"].p_value == 1.0
+    assert clean["context"].success_a == 2 / 8 and clean["context"].success_b == 5 / 8
+    assert clean["context"].only_b == ["context-0", "context-1", "context-2"] and clean["context"].p_value == pytest.approx(2 / 8)
+    assert comparison.to_json()["clean_splits"]["total"]["difference"] == pytest.approx(-3 / 8)
+    assert "clean success" in comparison.table()
+
+
 def test_the_cli_compares_and_refuses_other_episodes(runs: dict[str, Path], small_train: Path, tmp_path: Path) -> None:
     result = CliRunner().invoke(cli, ["compare", str(runs["oracle"]), str(runs["explorer"]), "--json"], catch_exceptions=False)
     assert result.exit_code == 0, result.output
@@ -88,3 +101,5 @@ def test_the_cli_compares_and_refuses_other_episodes(runs: dict[str, Path], smal
     refused = CliRunner().invoke(cli, ["compare", str(runs["oracle"]), str(tmp_path / "few")])
     assert refused.exit_code == 2 and len(refused.output.strip().splitlines()) == 1 and "different episodes" in refused.output
     assert math.isfinite(train["mcnemar_p"])
+    clean = json.loads(result.output)["clean_splits"]["train"]
+    assert clean["success_a"] == 1.0 and clean["success_b"] <= train["success_b"]
