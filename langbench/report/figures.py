@@ -8,6 +8,7 @@ matplotlib pictures rather than a thousand.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from html import escape
 from pathlib import Path
 
@@ -25,8 +26,12 @@ OURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
 PLAN_COLOUR, AGENT_COLOUR = "#2b8a3e", "#d6336c"
 
 
-def split_chart(split: str, runs: list[tuple[str, float, float]], out: Path) -> None:
-    """Success % of each run on one split with its standard error, and the paper's methods in grey beside them."""
+def split_chart(split: str, runs: list[tuple[str, float, float]], out: Path, floors: Sequence[tuple[str, float]] = ()) -> None:
+    """Success % of each run on one split with its standard error, and the paper's methods in grey beside them.
+
+    `floors`: (label, rate) of what an agent reaches without the split's skill (env/floors.py), drawn as
+    vertical dashed lines: a bar that ends left of one shows nothing of the skill.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -41,6 +46,10 @@ def split_chart(split: str, runs: list[tuple[str, float, float]], out: Path) -> 
     positions = list(range(len(names)))[::-1]
     axes.barh(positions, values, xerr=errors, color=colours, capsize=2)
     axes.set_yticks(positions, names, fontsize=6)
+    for (label, rate), style in zip(floors, ("--", ":")):
+        axes.axvline(100 * rate, color="#444444", linestyle=style, linewidth=1, label=label)
+    if floors:
+        axes.legend(fontsize=5, loc="lower right", frameon=False)
     axes.set_xlim(0, 100)
     axes.set_xlabel("success (%)", fontsize=7, labelpad=1)
     axes.set_title(split.replace("_", " "), fontsize=9)

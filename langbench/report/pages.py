@@ -10,7 +10,8 @@ from html import escape
 from typing import Any
 
 from langbench.domain import DOMAIN
-from langbench.env.evaluate import TITLES, TOTAL, Evaluation, aggregates
+from langbench.env.evaluate import TITLES, TOTAL, Evaluation, aggregates, evaluation_splits
+from langbench.env.floors import PROBES, Floor
 from langbench.env.trajectory import FailureLabel, TrajectoryRecord
 from langbench.report.paper import COLUMNS, PAPER_ROWS
 
@@ -21,6 +22,7 @@ th, td { border: 1px solid #ccc; padding: 2px 6px; white-space: nowrap; text-ali
 td.text, th.text { text-align: left; }
 td.wrap { white-space: normal; }
 tr.paper td { color: #777; }
+tr.floor td { background: #f4f4f4; font-style: italic; }
 tr.invalid td { background: #fff0f0; }
 .ok { color: #2b8a3e; font-weight: bold; } .fail { color: #c92a2a; font-weight: bold; }
 .charts img { margin: 4px; border: 1px solid #eee; }
@@ -62,8 +64,23 @@ def _cell(summary: dict[str, Any] | None) -> str:
             f'<br><small>eff {summary["efficiency"]:.2f} &plusmn; {summary["efficiency_se"]:.2f}</small></td>')
 
 
-def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str]) -> str:
-    """Our runs (success % and efficiency with standard errors) above the paper's rows (success ± std over seeds)."""
+def floor_label(harder: bool) -> str:
+    return "reachable without the split's skill" + (" (--harder)" if harder else "")
+
+
+def _floor_cell(floors: dict[str, Floor], members: tuple[str, ...] | list[str]) -> str:
+    """The best probe's success on one split (with what it ignores), or the mean over an aggregate's splits present."""
+    present = [floors[s] for s in members if s in floors]
+    if not present:
+        return "<td>-</td>"
+    if len(members) == 1:
+        floor = present[0]
+        return f'<td>{100 * floor.success_rate:.1f}<br><small>ignores {escape(PROBES[floor.probe][0])}</small></td>'
+    return f"<td>{100 * sum(f.success_rate for f in present) / len(present):.1f}<br><small>mean of {len(present)}</small></td>"
+
+
+def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str], floors: dict[bool, dict[str, Floor]] | None = None) -> str:
+    """Our runs (success % and efficiency with standard errors), each variant's floors, then the paper's rows (success ± std over seeds)."""
     columns = [TOTAL, *aggregates(), *splits]
     head = "".join(f"<th>{escape(TITLES.get(c, c.replace('_', ' ')))}</th>" for c in columns)
     rows = []
@@ -71,6 +88,10 @@ def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str]) -> str:
         cells = [_cell(evaluation.aggregate(c)) for c in (TOTAL, *aggregates())]
         cells += [_cell(evaluation.splits[s].to_json()) if s in evaluation.splits else "<td>-</td>" for s in splits]
         rows.append(f'<tr><td class="text">{escape(name)}</td>{"".join(cells)}</tr>')
+    for harder, by_split in (floors or {}).items():
+        groups = {TOTAL: evaluation_splits(), **aggregates()}
+        cells = [_floor_cell(by_split, groups[c]) for c in (TOTAL, *aggregates())] + [_floor_cell(by_split, [s]) for s in splits]
+        rows.append(f'<tr class="floor"><td class="text">{escape(floor_label(harder))}</td>{"".join(cells)}</tr>')
     for row in PAPER_ROWS:
         cells = []
         for column in columns:
@@ -84,7 +105,10 @@ def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str]) -> str:
         rows.append(f'<tr class="paper"><td class="text">paper: {escape(row.method)}</td>{"".join(cells)}</tr>')
     return (f'<table><thead><tr><th class="text">run</th>{head}</tr></thead><tbody>{"".join(rows)}</tbody></table>'
             f"<p><small>Ours: success % &plusmn; standard error over episodes; clean = successes that moved no object the goal "
-            "does not name off the receptacle it started on (the paper's success allows sweeping everything to the named receptacle); eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
+            "does not name off the receptacle it started on (the paper's success allows sweeping everything to the named receptacle); "
+            "reachable without the split's skill = the best of the probes that ignore what the split tests (the object words, the "
+            "direction, the condition, &ldquo;all&rdquo; or the whole instruction), played on the same episodes: a score at or under it "
+            "shows nothing of that skill; eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
             "for a failure. Paper rows (Szot et al., appendix Table 5 and the efficiency table): mean &plusmn; standard deviation over 3 "
             "training seeds where given, for reference; they were measured in Habitat, not here.</small></p>")
 

@@ -2,7 +2,9 @@
 
 SITE/index.html holds the leaderboard, a chart per split, the failure shares and the filterable
 episode list; SITE/episodes/rK/<split>/<episode>.html one page per episode of run K; SITE/houses and
-SITE/charts the pictures; SITE/report.json lists every file the report wrote. SITE is written by
+SITE/charts the pictures; SITE/report.json lists every file the report wrote. Each split's floor, what
+the probes that ignore the split's skill reach (env/floors.py), is computed here over the very episodes the
+runs played, in each variant they were played in: a floors file made elsewhere could hold other episodes. SITE is written by
 `files.output_directory`, the rule every command with a directory output follows: a rerun replaces
 exactly the files an earlier report wrote, and a directory holding anything else is refused.
 """
@@ -25,7 +27,8 @@ from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
 from langbench.files import earlier_output, output_directory
 from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
-from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, leaderboard, page
+from langbench.env.floors import Floor, split_floor
+from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, floor_label, leaderboard, page
 from langbench.report.runs import Run, load_run
 from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House, house_by_id
@@ -80,6 +83,17 @@ def _episodes(runs: list[Run], data: Path | None) -> dict[tuple[str, str], Episo
     return found
 
 
+def _floors(runs: list[Run], episodes: dict[tuple[str, str], Episode], catalogue: Catalogue) -> dict[bool, dict[str, Floor]]:
+    """Per variant the runs were played in (standard first), each split's floor over the episodes they played."""
+    played: dict[bool, dict[str, set[str]]] = {}
+    for run in runs:
+        variant = played.setdefault(bool(run.settings.get("harder", False)), {})
+        for record in run.records:
+            variant.setdefault(record.split, set()).add(record.episode_id)
+    return {harder: {split: split_floor(split, [episodes[(split, i)] for i in sorted(ids)], harder, catalogue=catalogue)
+                     for split, ids in sorted(played[harder].items())} for harder in sorted(played)}
+
+
 def _houses(house_ids: set[str], catalogue: Catalogue, site: Path) -> dict[str, House]:
     """The houses the episodes were made in, each built alone and drawn once into SITE/houses."""
     houses = {}
@@ -102,9 +116,11 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
     present = {split for _, evaluation in evaluations for split in evaluation.splits}
     order = [*separate_splits(), *evaluation_splits()]
     splits = [s for s in order if s in present] + sorted(present - set(order))
+    floors = _floors(runs, episodes, catalogue)
     for split in splits:
         rates = [(name, e.splits[split].success_rate, e.splits[split].success_se) for name, e in evaluations if split in e.splits]
-        split_chart(split, rates, site / "charts" / f"{split}.png")
+        lines = [(floor_label(harder), by_split[split].success_rate) for harder, by_split in floors.items() if split in by_split]
+        split_chart(split, rates, site / "charts" / f"{split}.png", lines)
         files.append(f"charts/{split}.png")
     houses = _houses({episode.house_id for episode in episodes.values()}, catalogue, site)
     files += [f"houses/{house_id}.png" for house_id in sorted(houses)]
@@ -132,8 +148,8 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
     charts = "".join(f'<img src="charts/{escape(s)}.png" alt="success on {escape(s)}">' for s in splits)
     body = ("<h1>langbench report</h1>"
             f"<p>{len(runs)} run(s): " + ", ".join(f"{escape(name)}" for name, _ in evaluations) + "</p>"
-            f"<h2>Leaderboard</h2>{leaderboard(evaluations, splits)}"
-            f"<h2>Success per split</h2><div class='charts'>{charts}</div>"
+            f"<h2>Leaderboard</h2>{leaderboard(evaluations, splits, floors)}"
+            f"<h2>Success per split</h2><p>Dashed (dotted for --harder): reachable without the split's skill.</p><div class='charts'>{charts}</div>"
             f"<h2>Why episodes failed</h2><p>Share of each split's episodes that failed with each label "
             "(computed from the goal and the domain; see each episode's page for the sentence).</p>"
             f"{failure_shares(evaluations, splits)}<h2>Episodes</h2>{episode_index(rows)}")

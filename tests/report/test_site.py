@@ -105,3 +105,17 @@ def test_a_run_directory_without_run_json_is_one_line(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     result = CliRunner().invoke(cli, ["report", str(tmp_path / "empty"), "--out", str(tmp_path / "site")])
     assert result.exit_code == 2 and "no run.json" in result.output and len(result.output.strip().splitlines()) == 1
+
+
+def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(site: Path, runs: dict[str, Path], small_train: Path) -> None:
+    from langbench.env.dataset import load_episodes
+    from langbench.env.floors import split_floor
+
+    text = " ".join(parse(site / "index.html").text)
+    played = {r.episode_id for r in read_records(runs["explorer"])}
+    floor = split_floor("train", [e for e in sorted(load_episodes(small_train), key=lambda e: e.episode_id) if e.episode_id in played])
+    assert "reachable without the split's skill" in text and "(--harder)" not in text
+    assert f"{100 * floor.success_rate:.1f} ignores the whole instruction" in " ".join(text.split())
+    explorer = [r for r in read_records(runs["explorer"])]
+    clean = 100 * sum(r.success and not r.disturbed for r in explorer) / len(explorer)
+    assert f"clean {clean:.1f}" in text
