@@ -20,7 +20,7 @@ templates:
       - "Collect all the {object:plural} and place them on the {target}."
       - "Find each {object} and move it to the {target}."
       - "All of the {object:plural} should be on the {target}."
-      - "Gather every {object} you can find on the {target}."
+      - "Gather every {object} you can find, and set them all on the {target}."
       - "Move all the {object:plural} over to the {target}."
       - "Could you take all the {object:plural} to the {target}?"
 

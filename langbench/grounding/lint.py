@@ -1,10 +1,11 @@
-"""Check a template library beyond its schema: names, types, satisfiability, splits, grammar, with file:line.
+"""Check a template library beyond its schema: names, types, satisfiability, splits, grammar, attachment, with file:line.
 
 The loader already rejects what one entry alone gets wrong (unknown or missing placeholders,
 bad forms); lint reports those for every entry of every file, then checks what needs the
 catalogue or the whole library: unknown types, goal arguments of the wrong kind, constraints
 no binding satisfies, phrasings shared between train and evaluation, held-out categories that
-a train family could bind, and the article/plural mistakes a phrasing can make.
+a train family could bind, the article/plural mistakes a phrasing can make, and a
+destination that can read as where the object lies.
 """
 
 from __future__ import annotations
@@ -221,6 +222,40 @@ def check_grammar(template: Template, parsed: ParsedFile, index: int) -> list[Fi
     return findings
 
 
+_STATIVE = re.compile(r"\b(on|in|inside|at)( top of)? the $", re.I)  # "where it is", not "where it goes" (to, onto, into)
+_FOUND = re.compile(r"\b(find|finds|found|see|spot|locate|notice|come across|you|that|which|lying|sitting|resting)\b", re.I)
+_PLACING = re.compile(r"\b(put|place|set|move|bring|take|carry|leave|store|pack|drop|stack|return|get|go|goes|belongs?|should|them|it)\b", re.I)
+
+
+def _destinations(template: Template) -> set[str]:
+    """Placeholders the goal puts an object on or in (a receptacle argument no start places objects at)."""
+    sources = {start.at for start in template.starts}
+    named = {match.group(1) for node, _ in _goal_nodes(template.goal_tree, {}) if isinstance(node, Atom)
+             for arg in node.args[1:] if (match := PLACEHOLDER.match(arg))}
+    return named - sources
+
+
+def check_attachment(template: Template, parsed: ParsedFile, index: int) -> list[Finding]:
+    """A destination that can attach to the object instead of the verb: "gather every book you can find on the counter".
+
+    Flagged: a destination slot after "on/in/at the", following an object slot by a clause that tells where
+    the object is found ("you can find", "that is", "lying") with no verb or pronoun of placing between them,
+    so the phrase reads as where the objects lie, not where they go.
+    """
+    findings = []
+    destinations = _destinations(template)
+    objects = {name for name in template.placeholders if name not in {start.at for start in template.starts}} - destinations
+    for position, phrasing in enumerate(template.phrasings):
+        slots = [(m.start(), m.end(), m.group(1)) for m in re.finditer(r"\{([a-z0-9_]+)(?::[a-z]+)?\}", phrasing)]
+        for (_, end, first), (start, _, second) in zip(slots, slots[1:]):
+            between = phrasing[end:start]
+            if (first in objects and second in destinations and _STATIVE.search(between) and _FOUND.search(between)
+                    and not _PLACING.search(between)):
+                findings.append(Finding(parsed.where("templates", index, "phrasings", position),
+                                        f"{{{second}}} can attach to {{{first}}} (where it lies) instead of the verb (where it goes): {phrasing!r}"))
+    return findings
+
+
 def check_mixes(template: Template, splits: Mapping[str, SplitSpec], parsed: ParsedFile, index: int) -> list[Finding]:
     """A family drawn on by a split whose mix leaves its task type out would silently get no episodes there."""
     return [Finding(parsed.where("templates", index, "type"),
@@ -253,6 +288,7 @@ def lint_library(directory: Path | None = None, catalogue: Catalogue | None = No
             findings += [Finding(parsed.where("templates", index, "goal"), p) for p in check_goal(template, catalogue)]
             findings += check_constraints(template, catalogue, parsed, index)
             findings += check_grammar(template, parsed, index)
+            findings += check_attachment(template, parsed, index)
             findings += check_mixes(template, splits, parsed, index)
             if template.dataset == TRAIN_DATASET:
                 findings += check_heldout(template, catalogue, parsed, index)

@@ -169,3 +169,19 @@ def test_goal_predicates_are_the_domains_table(tmp_path: Path) -> None:
     wrong = good().replace("target: {type: surface}", "target: {type: container}")
     found = findings_of(library(tmp_path / "wrong", {"a.yaml": wrong}))
     assert any("on_top: '{target}' is a container, expected a surface" in f for f in found), found
+
+
+def test_a_destination_that_can_read_as_where_the_object_lies_is_reported(tmp_path: Path) -> None:
+    two_way = ['"Gather every {object} you can find on the {target}."', '"Take {object:a} that you see in the {target}."',
+               '"Fetch the {object} lying on the {target}."']
+    one_way = ['"Gather every {object} you can find, and set them all on the {target}."', '"Put the {object} on the {target}."',
+               '"Find the {object} and place it on the {target}."', '"Bring every {object} in the house to the {target}."']
+    text = good(dataset="multiple_objects", phrasings=two_way + one_way)
+    found = [f for f in findings_of(library(tmp_path, {"a.yaml": text})) if "can attach" in f]
+    lines = [line for line, row in enumerate(text.splitlines(), start=1) if any(p in row for p in two_way)]
+    assert [f.split(":")[1] for f in found] == [str(line) for line in lines], found
+    assert all("{target} can attach to {object}" in f for f in found)
+
+
+def test_the_packaged_library_reads_one_way() -> None:
+    assert [str(f) for f in lint_library() if "can attach" in str(f)] == []
