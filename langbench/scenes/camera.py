@@ -12,7 +12,10 @@ support, a held one out of view. At a receptacle the camera frames it and every 
 (scenes/framing.py): the objects come out large, nothing the symbolic view lists is left out. At
 the start it overlooks the room from above. A container's door is drawn open only while the robot
 stands at that container, so the image never tells an open container from afar; open, its front
-panels are left out and the camera looks in under its roof. Diffuse light, no shadows.
+panels are left out and the camera looks in under its roof. Closed, the camera frames its front from
+the container's geometry alone: the shot, and so the picture, is the same whatever it holds (issue 34:
+framing the objects inside put the camera behind the shut door, or filled the frame with the door's
+colour, and either told that something was inside). Diffuse light, no shadows.
 """
 
 from __future__ import annotations
@@ -370,11 +373,12 @@ class HouseCamera:
             cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
             return Shot((cx, cy - 3.2, 4.2), (cx, cy, 0.3))
         plan = self._designs[location]
-        shown = [o for o, at in self._where.items() if at == location]
+        closed = receptacle.kind == "container" and location not in self._opened
+        shown = [] if closed else [o for o, at in self._where.items() if at == location]  # shut, what it holds is not seen
         if shown:
             points = np.vstack([self._corners(o) for o in shown])
-        else:  # nothing to see: the support regions, or a closed container's front
-            regions = plan.regions if plan.door is None or location in self._opened else ()
+        else:  # nothing to see: the support regions, or a closed container's front, from its geometry alone
+            regions = plan.regions if not closed else ()
             points = np.array([self._local(receptacle, region.cx + a * region.half_x, region.cy + b * region.half_y, region.z)
                                for region in regions for a in (-1, 1) for b in (-1, 1)]
                               or [self._local(receptacle, a * receptacle.size[0] / 2, receptacle.size[1] / 2, z)
