@@ -134,6 +134,6 @@ def test_manifest_counts_scenes_accepted_at_rest_and_simulated(small_train: Path
 def test_rejections_are_counted_under_their_reasons_string() -> None:
     from langbench.errors import RejectionReason
 
-    job = shard_jobs(load_splits()["spatial_relationships"], 6, seed=1, shard_size=6)[0]
-    rejections = make_shard(job).rejections  # this split's receptacles sometimes have no neighbour to name
-    assert rejections == {"receptacle_has_no_neighbour": 2} and RejectionReason.NO_NEIGHBOUR.value in rejections
+    job = shard_jobs(load_splits()["spatial_relationships"], 6, seed=2, shard_size=6)[0]
+    rejections = make_shard(job).rejections  # a house sometimes has no anchor whose direction would decide
+    assert rejections == {"receptacle_has_no_neighbour": 1} and RejectionReason.NO_NEIGHBOUR.value in rejections
