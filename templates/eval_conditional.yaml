@@ -1,11 +1,17 @@
 # Conditional Instructions: what to do depends on whether a container is open (it is in half the
 # episodes); the object of the branch not taken must stay where it started, and every phrasing says
 # so (tests/templates/test_library.py ties each phrasing to its goal).
+# Each family comes twice, once starting open and once shut (`<<:` repeats the entry), so that the
+# split's mix, which gives every family exactly its share, makes the container open in exactly half
+# of each family's episodes: an agent that ignores the condition and always does the branch named
+# first (or second) is right in half of them, never more (issue 34; a fair coin per episode let one
+# side win 56% of 200).
 templates:
-  - family: conditional_open
+  - &conditional_open
+    family: conditional_open_starts_open
     dataset: conditional_instructions
     type: conditional
-    description: If the container is open move the first object, otherwise the second; the other stays put.
+    description: If the container is open move the first object, otherwise the second; the other stays put. It starts open.
     placeholders:
       container: {type: container}
       first: {type: pickable_object}
@@ -18,7 +24,7 @@ templates:
     starts:
       - {object: first, at: first_source}
       - {object: second, at: second_source}
-    start_open: {container: 0.5}
+    start_open: {container: 1.0}
     keep_as_found: [container]
     goal: >-
       (or (and (opened {container}) (exists (?x - {first}) (on_top ?x {first_target})) (forall (?y - {second}) (on_top ?y {second_source})))
@@ -33,10 +39,16 @@ templates:
       - "Should the {container} be open, the {first} goes on the {first_target}; if it is shut, the {second} goes on the {second_target}. The other stays where it is."
       - "If the {container} is open, the {first} belongs on the {first_target}; if it is closed, the {second} belongs on the {second_target}. Move just that one."
 
-  - family: conditional_closed
+  - <<: *conditional_open
+    family: conditional_open_starts_shut
+    description: If the container is open move the first object, otherwise the second; the other stays put. It starts shut.
+    start_open: {container: 0.0}
+
+  - &conditional_closed
+    family: conditional_closed_starts_open
     dataset: conditional_instructions
     type: conditional
-    description: If the container is closed move the first object, otherwise the second; the other stays put.
+    description: If the container is closed move the first object, otherwise the second; the other stays put. It starts open.
     placeholders:
       container: {type: container}
       first: {type: pickable_object}
@@ -49,7 +61,7 @@ templates:
     starts:
       - {object: first, at: first_source}
       - {object: second, at: second_source}
-    start_open: {container: 0.5}
+    start_open: {container: 1.0}
     keep_as_found: [container]
     goal: >-
       (or (and (closed {container}) (exists (?x - {first}) (on_top ?x {first_target})) (forall (?y - {second}) (on_top ?y {second_source})))
@@ -63,3 +75,8 @@ templates:
       - "Provided the {container} is closed, carry {first:a} to the {first_target}; otherwise carry {second:a} to the {second_target}, nothing more."
       - "Check whether the {container} is closed: if so, the {first} goes on the {first_target}; if not, the {second} goes on the {second_target}. The other stays where it is."
       - "If the {container} is closed, the {first} belongs on the {first_target}; if it is open, the {second} belongs on the {second_target}. Move just that one."
+
+  - <<: *conditional_closed
+    family: conditional_closed_starts_shut
+    description: If the container is closed move the first object, otherwise the second; the other stays put. It starts shut.
+    start_open: {container: 0.0}

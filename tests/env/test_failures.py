@@ -181,12 +181,12 @@ def test_a_harder_episode_without_stop_runs_out_of_budget(small_train: Path, tmp
 
 
 def test_wrong_branch(conditional: Path, tmp_path: Path) -> None:
-    def other_branch(episode: Episode) -> list[str]:  # the door is open, so the spoon must stay; move it instead
+    def other_branch(episode: Episode) -> list[str]:  # the door is shut, so the spoon must stay; move it instead
         return carry(episode, instance(episode, "spoon"), "right_counter")
 
-    record = play(conditional, "conditional_closed", other_branch, tmp_path)
+    record = play(conditional, "conditional_open_starts_shut", other_branch, tmp_path)
     assert record.label is FailureLabel.WRONG_BRANCH
-    assert record.explanation == "With \u2018the fridge open\u2019 at the start, the agent did the other branch: \u2018spoon_1 on the right counter\u2019."
+    assert record.explanation == "With \u2018the fridge closed\u2019 at the start, the agent did the other branch: \u2018spoon_1 on the right counter\u2019."
 
 
 def test_a_success_gets_no_label(small_train: Path, conditional: Path, tmp_path: Path) -> None:

@@ -89,3 +89,14 @@ def test_every_packaged_split_has_its_probes() -> None:
     assert set(SKILL_PROBES) == set(load_splits())
     assert all(name in PROBES for split in SKILL_PROBES for name in probes_for(split))
     assert probes_for("a_users_split") == ("sweep", "doors")
+
+
+def test_ignoring_the_condition_is_right_in_exactly_half_the_conditional_episodes(tmp_path: Path) -> None:
+    """Twin families (one starts open, one shut) and the mix's exact shares: each branch is the right one in half."""
+    generate_split(GenerateSettings(load_splits()["conditional_instructions"], episodes=16, seed=4, workers=1, shard_size=16), tmp_path / "c")
+    episodes = list(EpisodeStore([tmp_path / "c"]))
+    started_open = [next(r.opened for r in e.receptacles if r.name == e.binding["container"]) for e in episodes]
+    assert sum(started_open) == len(episodes) // 2
+    for harder in (False, True):
+        floor = split_floor("conditional_instructions", episodes, harder=harder)
+        assert floor.scores == {"first_branch": 0.5, "second_branch": 0.5}, floor.to_json()

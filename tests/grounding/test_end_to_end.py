@@ -42,7 +42,7 @@ def test_conditional_plans_follow_the_branch_of_the_start_state(generated: Path)
         container = episode.binding["container"]
         assert not any(step in (f"open({container})", f"close({container})") for step in episode.plan), episode.plan
         start_open = next(r.opened for r in episode.receptacles if r.name == container)
-        asks_open = episode.family == "conditional_open"
+        asks_open = episode.family.startswith("conditional_open")
         moved = episode.binding["first"] if start_open == asks_open else episode.binding["second"]
         assert f"pick({moved})" in episode.plan
 

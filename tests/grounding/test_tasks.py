@@ -50,16 +50,20 @@ def test_all_the_x_has_one_or_two_instances_and_no_others(template, catalogue, c
 
 
 @pytest.mark.parametrize("template", LIBRARY.for_dataset("conditional_instructions"), ids=lambda t: t.family)
-def test_conditional_container_is_open_in_about_half_the_episodes(template, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+def test_a_conditional_family_starts_in_one_state_and_its_twin_in_the_other(template, catalogue, context) -> None:  # type: ignore[no-untyped-def]
+    """The mix gives each family exactly its share, so twins make the container open in exactly half the episodes."""
     rng = np.random.default_rng(6)
     opened = 0
-    for _ in range(400):
+    for _ in range(40):
         task = ground_template(template, catalogue, rng, catalogue.training_categories, context)
         binding = dict(task.binding)
         assert task.opened <= {binding["container"]}
         opened += bool(task.opened)
         assert {binding["first"], binding["second"]} <= task.avoid_in_clutter
-    assert 150 < opened < 250
+    assert opened == (40 if template.family.endswith("_starts_open") else 0)
+    twin = LIBRARY.by_family()[template.family.replace("_starts_open", "_starts_X").replace("_starts_shut", "_starts_open").replace("_starts_X", "_starts_shut")]
+    assert (twin.phrasings, twin.goal, twin.type) == (template.phrasings, template.goal, template.type)
+    assert twin.start_open["container"] == 1.0 - template.start_open["container"]
 
 
 def test_close_and_take_out_start_with_the_container_open(catalogue, context) -> None:  # type: ignore[no-untyped-def]
@@ -83,7 +87,8 @@ def test_held_out_objects_are_never_training_targets(catalogue, context) -> None
         assert dict(task.binding)["object"] in heldout
 
 
-@pytest.mark.parametrize("family", ["conditional_open", "conditional_closed"])
+@pytest.mark.parametrize("family", ["conditional_open_starts_open", "conditional_open_starts_shut", "conditional_closed_starts_open",
+                                    "conditional_closed_starts_shut"])
 def test_conditional_cannot_be_won_by_flipping_the_container(family, catalogue, context) -> None:  # type: ignore[no-untyped-def]
     """Closing an open container and then doing the other branch's move is a failure, not a success."""
     from langbench.logic import evaluate
@@ -101,7 +106,8 @@ def test_conditional_cannot_be_won_by_flipping_the_container(family, catalogue, 
         state = lambda is_open: {("opened" if is_open else "closed", container)}  # noqa: E731
         move_first = (start - {("on_top", first, binding["first_source"])}) | {("on_top", first, binding["first_target"])}
         move_second = (start - {("on_top", second, binding["second_source"])}) | {("on_top", second, binding["second_target"])}
-        first_when = (family == "conditional_open") == started_open  # the branch the start state asks for
+        assert started_open == family.endswith("starts_open")
+        first_when = family.startswith("conditional_open") == started_open  # the branch the start state asks for
         right, wrong = (move_first, move_second) if first_when else (move_second, move_first)
         assert evaluate(task.goal, right | state(started_open), members)
         assert not evaluate(task.goal, wrong | state(not started_open), members)  # flipped, then the other branch

@@ -104,7 +104,7 @@ def test_conditional_is_two_guarded_branches_with_the_other_object_kept(template
         assert move.type != keep.type  # the object not moved is the one that must stay
         assert isinstance(keep.body, Atom) and keep.body.args[1].endswith("_source}")
     assert sorted(guards) == ["closed", "opened"]
-    assert template.start_open == {"container": 0.5}
+    assert template.start_open == {"container": 1.0 if template.family.endswith("_starts_open") else 0.0}  # twins: half the episodes each
 
 
 def test_three_objects_only_outside_train() -> None:
