@@ -108,7 +108,7 @@ def leaderboard(runs: list[tuple[str, Evaluation]], splits: list[str], floors: d
             "does not name off the receptacle it started on (the paper's success allows sweeping everything to the named receptacle); "
             "reachable without the split's skill = the best of the probes that ignore what the split tests (the object words, the "
             "direction, the condition, &ldquo;all&rdquo; or the whole instruction), played on the same episodes: a score at or under it "
-            "shows nothing of that skill; eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
+            f"shows nothing of that skill; eff = the paper's efficiency 1 - steps/{DOMAIN.budget} for a success, 0 "
             "for a failure. Paper rows (Szot et al., appendix Table 5 and the efficiency table): mean &plusmn; standard deviation over 3 "
             "training seeds where given, for reference; they were measured in Habitat, not here.</small></p>")
 

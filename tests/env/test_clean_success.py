@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from langbench.domain import parse_skill
-from langbench.env.actions import STOP
 from langbench.env.agents import OracleAgent
 from langbench.env.evaluate import evaluate_dataset
 from langbench.env.explorer import ExplorerAgent

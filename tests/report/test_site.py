@@ -114,7 +114,7 @@ def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(
     text = " ".join(parse(site / "index.html").text)
     played = {r.episode_id for r in read_records(runs["explorer"])}
     floor = split_floor("train", [e for e in sorted(load_episodes(small_train), key=lambda e: e.episode_id) if e.episode_id in played])
-    assert "reachable without the split's skill" in text and "(--harder)" not in text
+    assert "reachable without the split's skill" in text and "(--harder)" not in text and "1 - steps/32 for a success" in text
     assert f"{100 * floor.success_rate:.1f} ignores the whole instruction" in " ".join(text.split())
     explorer = [r for r in read_records(runs["explorer"])]
     clean = 100 * sum(r.success and not r.disturbed for r in explorer) / len(explorer)
