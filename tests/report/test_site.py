@@ -119,3 +119,19 @@ def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(
     explorer = [r for r in read_records(runs["explorer"])]
     clean = 100 * sum(r.success and not r.disturbed for r in explorer) / len(explorer)
     assert f"clean {clean:.1f}" in text
+
+
+def test_the_floor_rows_per_variant_and_their_aggregate_means() -> None:
+    from langbench.env.evaluate import Evaluation
+    from langbench.env.floors import Floor
+    from langbench.report.pages import leaderboard
+
+    floors = {harder: {"spatial_relationships": Floor("spatial_relationships", harder, {"blind_left": 0.5, "blind_right": 0.4}),
+                       "context": Floor("context", harder, {"sweep": 0.0 if harder else 0.3})} for harder in (False, True)}
+    html = leaderboard([("run", Evaluation())], ["context", "spatial_relationships"], floors)
+    rows = [row for row in html.split("<tr") if row.startswith(' class="floor"')]
+    assert len(rows) == 2 and "(--harder)" in rows[1] and "(--harder)" not in rows[0]
+    cells = [cell.split("<")[0] for cell in rows[0].split("<td>")[1:]]
+    # Total and Paraphrastic Robustness: the mean over the two splits present; Behavior Generalization has none of them
+    assert cells == ["40.0", "40.0", "-", "30.0", "50.0"], cells
+    assert "ignores the direction (prefers left)" in rows[0] and "ignores the object words" in rows[1]
