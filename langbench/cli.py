@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -206,7 +205,7 @@ def option_given(context: click.Context, param: click.Parameter) -> bool:
 @click.option("--sealed", is_flag=True, help="module:Class: refuse to run the agent unsealed (sealing is the default wherever the kernel allows it).")
 @click.option("--no-seal", is_flag=True, help="module:Class: run the agent unsealed, as our user beside us (the run records sealed: false).")
 @click.option("--agent-network", is_flag=True, help="module:Class: let the sealed agent reach the network (e.g. its own model server).")
-@click.option("--agent-memory", type=click.FloatRange(min=0.0625, max=4096), default=4.0, show_default=True,
+@click.option("--agent-memory", type=FiniteFloat(min=0.0625, max=4096), default=4.0, show_default=True,
               help="module:Class: GiB of address space the agent's process may map.")
 @click.option("--checkpoint", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent learned: the run directory `langbench train` wrote.")
 @click.option("--sample", is_flag=True, help="--agent learned: draw each skill from the policy instead of taking the most likely one (greedy, the default).")
@@ -233,8 +232,6 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
         raise UserError(f"{sealing[0]} goes with a module:Class agent only (langbench's own agents run in its process)")
     if sealed and no_seal:
         raise UserError("--sealed and --no-seal contradict each other")
-    if not math.isfinite(agent_memory):  # click's FloatRange lets NaN through its bounds
-        raise UserError(f"--agent-memory must be a finite number of GiB, not {agent_memory}")
     if agent != "llm":
         from langbench.env.agents import agent_factory
         from langbench.env.evaluate import evaluate_dataset

@@ -15,7 +15,7 @@ from click.testing import CliRunner, Result
 
 from langbench.cli import cli
 
-FLOAT_OPTIONS = ["--step-timeout", "--timeout", "--temperature", "--retry-delay", "--requests-per-minute", "--tokens-per-minute",
+FLOAT_OPTIONS = ["--step-timeout", "--agent-memory", "--timeout", "--temperature", "--retry-delay", "--requests-per-minute", "--tokens-per-minute",
                  "--price-input", "--price-output"]
 
 

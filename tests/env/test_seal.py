@@ -257,8 +257,7 @@ def test_sealed_refuses_a_machine_that_cannot_seal_and_the_options_refuse_nonsen
     assert result.exit_code == 0 and json.loads(result.output)["sealed"] is False  # the default runs it, and says so
     assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", "explorer", "--data", "data", "--sealed"]),
                           "--sealed goes with a module:Class agent only")
-    for extra, says in ((("--sealed", "--no-seal"), "contradict"), (("--agent-memory", "nan"), "--agent-memory must be a finite")):
-        assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data", *extra]), says)
+    assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data", "--sealed", "--no-seal"]), "contradict")
 
 
 @sealing

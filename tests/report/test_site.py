@@ -105,3 +105,33 @@ def test_a_run_directory_without_run_json_is_one_line(tmp_path: Path) -> None:
     (tmp_path / "empty").mkdir()
     result = CliRunner().invoke(cli, ["report", str(tmp_path / "empty"), "--out", str(tmp_path / "site")])
     assert result.exit_code == 2 and "no run.json" in result.output and len(result.output.strip().splitlines()) == 1
+
+
+def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(site: Path, runs: dict[str, Path], small_train: Path) -> None:
+    from langbench.env.dataset import load_episodes
+    from langbench.env.floors import split_floor
+
+    text = " ".join(parse(site / "index.html").text)
+    played = {r.episode_id for r in read_records(runs["explorer"])}
+    floor = split_floor("train", [e for e in sorted(load_episodes(small_train), key=lambda e: e.episode_id) if e.episode_id in played])
+    assert "reachable without the split's skill" in text and "(--harder)" not in text and "1 - steps/32 for a success" in text
+    assert f"{100 * floor.success_rate:.1f} ignores the whole instruction" in " ".join(text.split())
+    explorer = [r for r in read_records(runs["explorer"])]
+    clean = 100 * sum(r.success and not r.disturbed for r in explorer) / len(explorer)
+    assert f"clean {clean:.1f}" in text
+
+
+def test_the_floor_rows_per_variant_and_their_aggregate_means() -> None:
+    from langbench.env.evaluate import Evaluation
+    from langbench.env.floors import Floor
+    from langbench.report.pages import leaderboard
+
+    floors = {harder: {"spatial_relationships": Floor("spatial_relationships", harder, {"blind_left": 0.5, "blind_right": 0.4}),
+                       "context": Floor("context", harder, {"sweep": 0.0 if harder else 0.3})} for harder in (False, True)}
+    html = leaderboard([("run", Evaluation())], ["context", "spatial_relationships"], floors)
+    rows = [row for row in html.split("<tr") if row.startswith(' class="floor"')]
+    assert len(rows) == 2 and "(--harder)" in rows[1] and "(--harder)" not in rows[0]
+    cells = [cell.split("<")[0] for cell in rows[0].split("<td>")[1:]]
+    # Total and Paraphrastic Robustness: the mean over the two splits present; Behavior Generalization has none of them
+    assert cells == ["40.0", "40.0", "-", "30.0", "50.0"], cells
+    assert "ignores the direction (prefers left)" in rows[0] and "ignores the object words" in rows[1]
