@@ -84,7 +84,7 @@ def test_clean_success_is_compared_beside_success() -> None:
     success, clean = ({row.name: row for row in rows} for rows in (comparison.rows, comparison.clean_rows))
     assert success["context"].difference == 0 and success["context"].p_value == 1.0
     assert clean["context"].success_a == 2 / 8 and clean["context"].success_b == 5 / 8
-    assert clean["context"].only_b == ["context-0", "context-1", "context-2"] and clean["context"].p_value == pytest.approx(2 / 8)
+    assert clean["context"].only_b == [episode_id("context", 0, i) for i in range(3)] and clean["context"].p_value == pytest.approx(2 / 8)
     assert comparison.to_json()["clean_splits"]["total"]["difference"] == pytest.approx(-3 / 8)
     assert "clean success" in comparison.table()
 
