@@ -104,35 +104,54 @@ class Observer:
         """'You are at the sink. The fridge stands to its left and nothing to its right. You see an apple.'
 
         Without `objects` the line leaves out what the robot sees there: an agent given the camera's
-        frame must find the objects in the picture.
+        frame must find the objects in the picture. Each sentence comes from one method below, which
+        the batched env (env/vector_tables.py) also reads to build its token rows.
         """
         here = state.location
-        place = self.place_noun[here]
-        parts = [f"You are at {place}."]
+        parts = [self.at(here)]
         if here != START:
-            parts.append(self._beside(*layout.get(here, (None, None))))
+            parts.append(self.beside(*layout.get(here, (None, None))))
         if here in state.containers:
-            parts.append(f"{place.capitalize()} is {'open' if here in state.opened else 'closed'}.")
+            parts.append(self.door(here, here in state.opened))
         if objects and here != START and (here not in state.containers or here in state.opened):
             seen = state.visible()
-            things = [self.one[c] if len(ids) == 1 else f"{self._count(len(ids))} {self.many[c]}" for c, ids in sorted(seen.items())]
-            parts.append(f"You see {listing(things)}." if things else "You see nothing here.")
+            things = [self.thing(c, len(ids)) for c, ids in sorted(seen.items())]
+            parts.append(f"You see {listing(things)}." if things else self.NOTHING_SEEN)
         if state.held is not None:
-            parts.append(f"You hold {self.one[state.category[state.held]]}.")
+            parts.append(self.holding_line(state.category[state.held]))
         return " ".join(parts)
+
+    NOTHING_SEEN = "You see nothing here."
+
+    def at(self, here: str) -> str:
+        return f"You are at {self.place_noun[here]}."
+
+    def door(self, container: str, open_: bool) -> str:
+        return f"{self.place_noun[container].capitalize()} is {'open' if open_ else 'closed'}."
+
+    def thing(self, category: str, count: int) -> str:
+        """'an apple', 'two apples': `count` objects of a category as the feedback line lists them."""
+        return self.one[category] if count == 1 else f"{self._count(count)} {self.many[category]}"
+
+    def holding_line(self, category: str) -> str:
+        return f"You hold {self.one[category]}."
 
     def failure(self, action: Action, failure: Failure, state: SkillState) -> str:
         """'pick(knife) failed: no knife here.'"""
+        return self.failure_at(action, failure, state.location)
+
+    def failure_at(self, action: Action, failure: Failure, here: str) -> str:
+        """The failure line of `action` with the robot at `here`."""
         argument = action.argument
         reason = failure.text.format(
             name=argument.replace("_", " "),
             noun=self.noun.get(argument, argument),
             target=self.place_noun.get(argument, argument),
-            here=self.place_noun[state.location],
+            here=self.place_noun[here],
         )
         return f"{action.name} failed: {reason}."
 
-    def _beside(self, left: str | None, right: str | None) -> str:
+    def beside(self, left: str | None, right: str | None) -> str:
         """What stands immediately left and right of the receptacle, as seen facing it."""
         if left is None and right is None:
             return "Nothing stands beside it."

@@ -1,0 +1,256 @@
+"""The batched env's step: every copy's state, skill, reward, observation and mask written into arrays by one loop.
+
+The loop re-implements the standard skill table (domain/table.py) the way env/state.py's fast path
+does, on arrays: a copy's robot is at `location` (0 is the start), holds object slot `held` (-1:
+nothing), each object slot lies at `at` (a location, -1: held) and each container's door is in
+`opened`. The reward, the ends and the observation follow env/env.py and env/wrappers.py line for
+line; tests/env/test_vector.py holds the batch to `TokenObservation(LanguageRearrangementEnv)` step
+by step. Compiled by numba when it is installed (the `learn` extra): as plain Python the same loop
+runs about a thousand times slower (bench/vecenv.py prints both).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from langbench.env.vector_tables import AND, CLOSED, FALSE, HAND_FREE, HOLDING, NOT, OPENED, OR, RESTS, ROBOT_AT
+
+try:
+    from numba import njit
+except ImportError:  # the loop runs as plain Python, slowly
+    def njit(*args: Any, **kwargs: Any) -> Any:
+        return args[0] if args and callable(args[0]) else (lambda function: function)
+
+NAV, PICK, PLACE, OPEN, CLOSE, STOP = range(6)
+NOT_IN_SCENE, AT_START, HAND_FULL, NOT_HERE, IS_CLOSED, HAND_EMPTY, NOT_THERE, DOES_NOT_OPEN, ALREADY_OPEN, ALREADY_CLOSED = range(10)
+DOOR_CLOSED, DOOR_OPEN = 0, 1
+SUCCESS_REWARD, SUBGOAL_REWARD, INVALID_PENALTY, STEP_PENALTY = 10.0, 5.0, 0.1, 0.01
+
+
+@njit(cache=False)
+def _holds(ops: np.ndarray, start: int, length: int, n: int, location: np.ndarray, held: np.ndarray, at: np.ndarray,
+           opened: np.ndarray, stack: np.ndarray) -> bool:
+    top = 0
+    for i in range(start, start + length):
+        op, a, b = ops[i, 0], ops[i, 1], ops[i, 2]
+        if op == FALSE:
+            value = False
+        elif op == ROBOT_AT:
+            value = location[n] == a
+        elif op == HAND_FREE:
+            value = held[n] < 0
+        elif op == HOLDING:
+            value = held[n] == a
+        elif op == RESTS:
+            value = at[n, a] == b
+        elif op == OPENED:
+            value = opened[n, a]
+        elif op == CLOSED:
+            value = not opened[n, a]
+        elif op == NOT:
+            top -= 1
+            value = not stack[top]
+        elif op == AND:
+            value = True
+            for _ in range(a):
+                top -= 1
+                value = value and stack[top]
+        else:  # OR
+            value = False
+            for _ in range(a):
+                top -= 1
+                value = value or stack[top]
+        stack[top] = value
+        top += 1
+    return stack[0]
+
+
+@njit(cache=False)
+def _apply(kind: int, argument: int, n: int, e: int, location: np.ndarray, held: np.ndarray, at: np.ndarray, opened: np.ndarray,
+           objects: np.ndarray, category: np.ndarray, in_scene: np.ndarray, container: np.ndarray) -> int:
+    """One skill in place (env/state.py's fast path); the failure's index, or -1."""
+    here = location[n]
+    if kind == NAV:
+        if not in_scene[e, argument]:
+            return NOT_IN_SCENE
+        location[n] = argument
+        return -1
+    if kind == PICK:
+        if here == 0:
+            return AT_START
+        if held[n] >= 0:
+            return HAND_FULL
+        if container[e, here] and not opened[n, here]:
+            return IS_CLOSED
+        for o in range(objects[e]):  # slots are in id order: the smallest id of the category is picked
+            if at[n, o] == here and category[e, o] == argument:
+                at[n, o] = -1
+                held[n] = o
+                return -1
+        return NOT_HERE
+    if kind == PLACE:
+        if held[n] < 0:
+            return HAND_EMPTY
+        if argument != here:
+            return NOT_THERE if in_scene[e, argument] else NOT_IN_SCENE
+        if container[e, here] and not opened[n, here]:
+            return IS_CLOSED
+        at[n, held[n]] = here
+        held[n] = -1
+        return -1
+    opening = kind == OPEN
+    if not in_scene[e, argument]:
+        return NOT_IN_SCENE
+    if argument != here:
+        return NOT_THERE
+    if not container[e, argument]:
+        return DOES_NOT_OPEN
+    if opened[n, argument] == opening:
+        return ALREADY_OPEN if opening else ALREADY_CLOSED
+    opened[n, argument] = opening
+    return -1
+
+
+@njit(cache=False)
+def _emit(phrase: int, row: np.ndarray, position: int, bank: np.ndarray, phrase_start: np.ndarray, phrase_length: np.ndarray) -> int:
+    for i in range(phrase_start[phrase], phrase_start[phrase] + phrase_length[phrase]):
+        if position >= row.shape[0]:
+            return position
+        row[position] = bank[i]
+        position += 1
+    return position
+
+
+@njit(cache=False)
+def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes: Any, state: Any, out: Any) -> None:
+    """Row n of every observation array and of the mask, after `action` (-1: after reset) and its `failure` (-1: none)."""
+    (action_kind, action_argument, door_slot, by_name, at_phrase, beside, door, nothing, see, and_, thing, holding_phrase, failure_phrase,
+     bank, phrase_start, phrase_length) = catalogue
+    objects, category, _, _, _, container, _, left, right, instruction, _, _, _, _, _, _, _ = episodes
+    location, held, at, opened, _, _, _, visited, last_action, counts = state
+    o_instruction, o_feedback, o_location, o_holding, o_visible, o_opened, o_left, o_right, o_visited, o_last, masks = out
+    here = location[n]
+    if action < 0:  # a new episode: the instruction stays for all its steps
+        o_instruction[n, :] = instruction[e]
+    o_location[n] = here
+    o_holding[n] = 0 if held[n] < 0 else category[e, held[n]] + 1
+    o_left[n], o_right[n] = left[e, here], right[e, here]
+    if here != 0:
+        visited[n, here] = 1
+    o_visited[n, :] = visited[n]
+    o_last[n] = last_action[n]
+    o_opened[n, :] = 2  # Door.UNKNOWN
+    slot = door_slot[here]
+    if slot >= 0:
+        o_opened[n, slot] = DOOR_OPEN if opened[n, here] else DOOR_CLOSED
+    counts[n, :] = 0
+    is_container = container[e, here]
+    seen = here != 0 and (not is_container or opened[n, here])
+    if seen:
+        for o in range(objects[e]):
+            if at[n, o] == here:
+                counts[n, category[e, o]] += 1
+    o_visible[n, :] = counts[n]
+    row = o_feedback[n]
+    position = _emit(at_phrase[here], row, 0, bank, phrase_start, phrase_length)
+    if here != 0:
+        position = _emit(beside[left[e, here], right[e, here]], row, position, bank, phrase_start, phrase_length)
+    if is_container:
+        position = _emit(door[here, 1 if opened[n, here] else 0], row, position, bank, phrase_start, phrase_length)
+    if seen:
+        items = 0
+        for c in range(counts.shape[1]):
+            items += counts[n, c] > 0
+        if items == 0:
+            position = _emit(nothing, row, position, bank, phrase_start, phrase_length)
+        else:
+            position = _emit(see, row, position, bank, phrase_start, phrase_length)
+            listed = 0
+            for c in by_name:
+                if counts[n, c] > 0:
+                    listed += 1
+                    if listed == items and items > 1:
+                        position = _emit(and_, row, position, bank, phrase_start, phrase_length)
+                    position = _emit(thing[c, counts[n, c]], row, position, bank, phrase_start, phrase_length)
+    if held[n] >= 0:
+        position = _emit(holding_phrase[category[e, held[n]]], row, position, bank, phrase_start, phrase_length)
+    if failure >= 0:
+        position = _emit(failure_phrase[action, failure, here], row, position, bank, phrase_start, phrase_length)
+    row[position:] = 0
+    held_any = held[n] >= 0
+    door_state = o_opened[n, slot] if slot >= 0 else -1
+    for a in range(masks.shape[1]):  # env/wrappers.py's action_mask: only what the observation proves invalid
+        kind, argument = action_kind[a], action_argument[a]
+        if kind == NAV or kind == STOP:
+            continue  # always allowed: their entries stay True
+        if kind == PICK:
+            masks[n, a] = not held_any and counts[n, argument] > 0
+        elif kind == PLACE:
+            masks[n, a] = held_any and argument == here and (door_slot[argument] < 0 or door_state == DOOR_OPEN)
+        elif kind == OPEN or kind == CLOSE:
+            wanted = DOOR_CLOSED if kind == OPEN else DOOR_OPEN
+            masks[n, a] = argument == here and door_slot[argument] >= 0 and door_state == wanted
+
+
+@njit(cache=False)
+def advance(actions: np.ndarray, new_episode: np.ndarray, harder: bool, budget: int, catalogue: Any, episodes: Any, state: Any,
+            out: Any, rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, success: np.ndarray, failures: np.ndarray,
+            disturbed: np.ndarray, stack: np.ndarray) -> None:
+    """Every copy one step: a copy with new_episode[n] >= 0 starts that episode instead (reward 0, no end)."""
+    action_kind, action_argument = catalogue[0], catalogue[1]
+    (objects, category, start, named, in_scene, container, opened0, _, _, _, goal, subgoals, subgoal_count, origin, ops, program_start,
+     program_length) = episodes
+    location, held, at, opened, episode, steps, progress, visited, last_action, _ = state
+    for n in range(actions.shape[0]):
+        rewards[n], terminated[n], truncated[n], success[n], failures[n] = 0.0, False, False, False, -1
+        e = new_episode[n]
+        if e >= 0:
+            episode[n], location[n], held[n], steps[n], progress[n] = e, origin[e], -1, 0, 0
+            at[n, :] = start[e, : at.shape[1]]
+            opened[n, :] = opened0[e]
+            visited[n, :] = 0
+            last_action[n] = action_kind.shape[0]  # none yet
+            disturbed[n] = 0
+            _observe(n, e, -1, -1, catalogue, episodes, state, out)
+            continue
+        e = episode[n]
+        a = actions[n]
+        last_action[n] = a
+        kind = action_kind[a]
+        steps[n] += 1
+        reward = -STEP_PENALTY
+        failure = -1
+        won = ended = False
+        if kind == STOP:
+            ended = True
+        else:
+            failure = _apply(kind, action_argument[a], n, e, location, held, at, opened, objects, category, in_scene, container)
+            if failure >= 0:
+                reward -= INVALID_PENALTY
+                ended = harder
+            else:
+                reached = 0
+                first = subgoals[e]
+                while progress[n] < subgoal_count[e]:
+                    k = first + progress[n]
+                    if not _holds(ops, program_start[k], program_length[k], n, location, held, at, opened, stack):
+                        break
+                    progress[n] += 1
+                    reached += 1
+                reward += SUBGOAL_REWARD * reached
+                if not harder and _holds(ops, program_start[goal[e]], program_length[goal[e]], n, location, held, at, opened, stack):
+                    won = ended = True
+        moved = 0
+        for o in range(objects[e]):
+            if not named[e, o] and at[n, o] != start[e, o]:
+                moved += 1
+        disturbed[n] = moved
+        if kind == STOP:
+            won = harder and moved == 0 and _holds(ops, program_start[goal[e]], program_length[goal[e]], n, location, held, at, opened, stack)
+        if won:
+            reward += SUCCESS_REWARD
+        rewards[n], terminated[n], success[n], failures[n] = reward, ended, won, failure
+        truncated[n] = not ended and steps[n] >= budget
+        _observe(n, e, a, failure, catalogue, episodes, state, out)
