@@ -33,7 +33,7 @@ from langbench.env.actions import SkillKind, build_actions
 from langbench.env.dataset import compile_episode, load_episodes
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.observe import TEXT_LENGTH
-from langbench.env.vector_kernel import advance
+from langbench.env.vector_kernel import KEEP, advance
 from langbench.env.vector_tables import FAILURES, CatalogueTables, EpisodeTables
 from langbench.env.wrappers import FEEDBACK_LENGTH, INSTRUCTION_LENGTH, ObservationEncoder, TokenObservation, Tokenizer, Vocabulary, observer_lexicon
 from langbench.episodes import Episode
@@ -41,7 +41,6 @@ from langbench.episodes.schema import instruction_problem
 from langbench.errors import LangbenchError
 from langbench.world import Catalogue, load_catalogue
 
-KEEP = -2  # new_episode value: leave the copy as it is
 STEP = -1  # new_episode value: step the copy with its action
 OBSERVATION_KEYS = ("instruction", "feedback", "location", "holding", "visible", "opened", "left", "right", "visited", "last_action")
 STATE_KEYS = ("location", "held", "at", "opened", "episode", "steps", "progress", "visited", "last_action", "counts")
@@ -79,13 +78,14 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
                                    for a in self.actions) else [
             TokenObservation(LanguageRearrangementEnv(self.episodes, harder=harder, catalogue=self.catalogue, domain=domain), vocabulary,
                              self.encoder.instruction_tokens, instruction_length, feedback_length) for _ in range(self.num_envs)]
-        self.tables = CatalogueTables(self.encoder.observer, self.actions, vocabulary)
-        self.compiled = EpisodeTables(len(self.episodes), self.tables, self.encoder.instruction_tokens, instruction_length)
-        n, places = self.num_envs, len(self.tables.places)
-        self._state = {"location": np.zeros(n, np.int64), "held": np.full(n, -1, np.int64), "at": np.zeros((n, self.compiled.width), np.int64),
+        if not self.reference:
+            self.tables = CatalogueTables(self.encoder.observer, self.actions, vocabulary)
+            self.compiled = EpisodeTables(len(self.episodes), self.tables, self.encoder.instruction_tokens, instruction_length)
+        n, places, width = self.num_envs, len(self.encoder.observer.receptacle_index), 0 if self.reference else self.compiled.width
+        self._state = {"location": np.zeros(n, np.int64), "held": np.full(n, -1, np.int64), "at": np.zeros((n, width), np.int64),
                        "opened": np.zeros((n, places), bool), "episode": np.full(n, -1, np.int64), "steps": np.zeros(n, np.int64),
                        "progress": np.zeros(n, np.int64), "visited": np.zeros((n, places), np.int8),
-                       "last_action": np.full(n, len(self.actions), np.int64), "counts": np.zeros((n, len(self.tables.categories)), np.int64)}
+                       "last_action": np.full(n, len(self.actions), np.int64), "counts": np.zeros((n, self.encoder.observer.categories), np.int64)}
         self._out = {key: np.zeros((n, *space.shape), space.dtype) for key, space in self.single_observation_space.spaces.items()}
         self._masks = np.ones((n, len(self.actions)), bool)
         self._rewards, self._terminated, self._truncated = np.zeros(n), np.zeros(n, bool), np.zeros(n, bool)
@@ -143,10 +143,13 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             again = np.full(self.num_envs, KEEP, np.int64)
             for i in rows:
                 again[i] = self._draw(int(i))
+            results = [array.copy() for array in self._results()]
             if self.reference:
                 self._step_reference(actions, again)
             else:
                 self._advance(actions, again)
+            for array, kept in zip(self._results(), results):
+                array[:] = kept  # the step's results stand; the new episodes' first observations replace the last ones
         else:
             self._autoreset = ended
         return self._observations(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
@@ -160,6 +163,13 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.reference:
             env.close()
+
+    @property
+    def episode_index(self) -> np.ndarray:
+        """The episode each copy plays (its index in `episodes`)."""
+        if self.reference:
+            raise LangbenchError("a batched env over a non-standard skill table does not track episode indices (see `reference`)")
+        return self._state["episode"].copy()
 
     def disturbed_objects(self, index: int) -> tuple[str, ...]:
         """The ids of the objects copy `index` has disturbed (the single env's info["disturbed"])."""
@@ -250,6 +260,9 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         out = (*(self._out[key] for key in OBSERVATION_KEYS), self._masks)
         advance(actions, new, self.harder, self.domain.budget, catalogue, episodes, state, out, self._rewards, self._terminated,
                 self._truncated, self._success, self._failure, self._disturbed, self._stack)
+
+    def _results(self) -> tuple[np.ndarray, ...]:
+        return self._rewards, self._terminated, self._truncated, self._success, self._failure, self._disturbed
 
     def _observations(self) -> dict[str, np.ndarray]:
         return {key: value.copy() for key, value in self._out.items()} if self.copy else dict(self._out)

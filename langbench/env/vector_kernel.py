@@ -26,10 +26,11 @@ except ImportError:  # the loop runs as plain Python, slowly
 NAV, PICK, PLACE, OPEN, CLOSE, STOP = range(6)
 NOT_IN_SCENE, AT_START, HAND_FULL, NOT_HERE, IS_CLOSED, HAND_EMPTY, NOT_THERE, DOES_NOT_OPEN, ALREADY_OPEN, ALREADY_CLOSED = range(10)
 DOOR_CLOSED, DOOR_OPEN = 0, 1
+KEEP = -2  # new_episode: leave the copy as it is (-1: step it with its action; >= 0: start that episode)
 SUCCESS_REWARD, SUBGOAL_REWARD, INVALID_PENALTY, STEP_PENALTY = 10.0, 5.0, 0.1, 0.01
 
 
-@njit(cache=False)
+@njit(cache=True)
 def _holds(ops: np.ndarray, start: int, length: int, n: int, location: np.ndarray, held: np.ndarray, at: np.ndarray,
            opened: np.ndarray, stack: np.ndarray) -> bool:
     top = 0
@@ -67,7 +68,7 @@ def _holds(ops: np.ndarray, start: int, length: int, n: int, location: np.ndarra
     return stack[0]
 
 
-@njit(cache=False)
+@njit(cache=True)
 def _apply(kind: int, argument: int, n: int, e: int, location: np.ndarray, held: np.ndarray, at: np.ndarray, opened: np.ndarray,
            objects: np.ndarray, category: np.ndarray, in_scene: np.ndarray, container: np.ndarray) -> int:
     """One skill in place (env/state.py's fast path); the failure's index, or -1."""
@@ -113,7 +114,7 @@ def _apply(kind: int, argument: int, n: int, e: int, location: np.ndarray, held:
     return -1
 
 
-@njit(cache=False)
+@njit(cache=True)
 def _emit(phrase: int, row: np.ndarray, position: int, bank: np.ndarray, phrase_start: np.ndarray, phrase_length: np.ndarray) -> int:
     for i in range(phrase_start[phrase], phrase_start[phrase] + phrase_length[phrase]):
         if position >= row.shape[0]:
@@ -123,7 +124,7 @@ def _emit(phrase: int, row: np.ndarray, position: int, bank: np.ndarray, phrase_
     return position
 
 
-@njit(cache=False)
+@njit(cache=True)
 def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes: Any, state: Any, out: Any) -> None:
     """Row n of every observation array and of the mask, after `action` (-1: after reset) and its `failure` (-1: none)."""
     (action_kind, action_argument, door_slot, by_name, at_phrase, beside, door, nothing, see, and_, thing, holding_phrase, failure_phrase,
@@ -194,18 +195,20 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
             masks[n, a] = argument == here and door_slot[argument] >= 0 and door_state == wanted
 
 
-@njit(cache=False)
+@njit(cache=True)
 def advance(actions: np.ndarray, new_episode: np.ndarray, harder: bool, budget: int, catalogue: Any, episodes: Any, state: Any,
             out: Any, rewards: np.ndarray, terminated: np.ndarray, truncated: np.ndarray, success: np.ndarray, failures: np.ndarray,
             disturbed: np.ndarray, stack: np.ndarray) -> None:
-    """Every copy one step: a copy with new_episode[n] >= 0 starts that episode instead (reward 0, no end)."""
+    """Every copy one step: a copy with new_episode[n] >= 0 starts that episode instead (reward 0, no end), one with KEEP is left alone."""
     action_kind, action_argument = catalogue[0], catalogue[1]
     (objects, category, start, named, in_scene, container, opened0, _, _, _, goal, subgoals, subgoal_count, origin, ops, program_start,
      program_length) = episodes
     location, held, at, opened, episode, steps, progress, visited, last_action, _ = state
     for n in range(actions.shape[0]):
-        rewards[n], terminated[n], truncated[n], success[n], failures[n] = 0.0, False, False, False, -1
         e = new_episode[n]
+        if e == KEEP:
+            continue
+        rewards[n], terminated[n], truncated[n], success[n], failures[n] = 0.0, False, False, False, -1
         if e >= 0:
             episode[n], location[n], held[n], steps[n], progress[n] = e, origin[e], -1, 0, 0
             at[n, :] = start[e, : at.shape[1]]
