@@ -299,10 +299,13 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
 @click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
+@click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 64].")
+@click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True, help="ppo: where the policy runs (auto: the GPU when torch sees one); the env stays on the CPU.")
+@click.option("--tensorboard", type=click.Path(path_type=Path, file_okay=False), default=None, help="ppo: write TensorBoard logs here (needs the tensorboard package).")
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str, workers: int, as_json: bool) -> None:
+          text_encoder: str, workers: int, envs: int | None, device: str, tensorboard: Path | None, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
     Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers).
@@ -321,7 +324,8 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
         bar.update(done - bar.n)
 
     try:
-        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers), progress)
+        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers, envs=envs,
+                                         device=device, tensorboard=tensorboard), progress)
     finally:
         for bar in bars.values():
             bar.close()

@@ -119,7 +119,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             new = np.array([self._draw(i) if chosen is None else self._ready(int(chosen[i])) for i in range(self.num_envs)], np.int64)
             self._advance(np.zeros(self.num_envs, np.int64), new)
         self._autoreset[:] = False
-        return self._observations(), {"episode": self._state["episode"].copy()}
+        return self.observations(), {"episode": self._state["episode"].copy()}
 
     def step(self, actions: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         self._check_open("step()")
@@ -152,7 +152,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
                 array[:] = kept  # the step's results stand; the new episodes' first observations replace the last ones
         else:
             self._autoreset = ended
-        return self._observations(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
+        return self.observations(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
 
     def action_masks(self) -> np.ndarray:
         """One row per copy: the skills its observation does not prove invalid (TokenObservation.action_masks)."""
@@ -264,7 +264,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
     def _results(self) -> tuple[np.ndarray, ...]:
         return self._rewards, self._terminated, self._truncated, self._success, self._failure, self._disturbed
 
-    def _observations(self) -> dict[str, np.ndarray]:
+    def observations(self) -> dict[str, np.ndarray]:
+        """The copies' observations as the last reset() or step() returned them."""
         return {key: value.copy() for key, value in self._out.items()} if self.copy else dict(self._out)
 
     def _infos(self, stepped: np.ndarray) -> dict[str, Any]:

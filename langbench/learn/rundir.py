@@ -43,10 +43,11 @@ class RunConfig:
     init: str | None = None
     version: str = __version__
     format: int = RUN_FORMAT
+    ppo: Mapping[str, Any] | None = None  # learn/ppo.py's PPOSettings, for a PPO run
 
     def identity(self) -> dict[str, Any]:
         return {"algo": self.algo, "seed": self.seed, "data": self.data, "episodes": self.episodes,
-                "policy": self.policy.to_json(), "init": self.init}
+                "policy": self.policy.to_json(), "init": self.init, **({"ppo": dict(self.ppo)} if self.ppo is not None else {})}
 
     def to_json(self) -> dict[str, Any]:
         return {**self.identity(), "action_names": list(self.action_names), "version": self.version, "format": self.format}
@@ -54,7 +55,7 @@ class RunConfig:
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "RunConfig":
         return cls(data["algo"], int(data["seed"]), data["data"], int(data["episodes"]), PolicySpec(**data["policy"]),
-                   tuple(data["action_names"]), data.get("init"), data["version"], int(data["format"]))
+                   tuple(data["action_names"]), data.get("init"), data["version"], int(data["format"]), data.get("ppo"))
 
 
 def _torch_bytes(state: Mapping[str, Any]) -> bytes:

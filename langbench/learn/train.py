@@ -62,6 +62,9 @@ class TrainSettings:
     text_encoder: str = SCRATCH
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
+    envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
+    device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
+    tensorboard: Path | None = None  # ppo: a TensorBoard log directory for stable-baselines3's writer
 
     @property
     def epoch_budget(self) -> int:
@@ -108,6 +111,8 @@ def _existing_run(out: Path) -> bool:
 def train(settings: TrainSettings, progress: Progress | None = None) -> TrainResult:
     """Train (or resume) the run at settings.out; see the module docstring for what is refused before anything is written."""
     check_encoder_name(settings.text_encoder)
+    if settings.algo is Algo.PPO:
+        ppo.check_outputs(settings.device, settings.tensorboard)
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     split = train_split(settings.data)
     catalogue = load_catalogue()
@@ -122,7 +127,7 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     episodes = int(steps.episode.max()) + 1 if len(steps) else 0
     spec = init.config.policy if init else PolicySpec(text_encoder=settings.text_encoder)
     config = RunConfig(settings.algo.value, settings.seed, str(split.resolve()), episodes, spec, names,
-                       str(settings.init.resolve()) if settings.init else None)
+                       str(settings.init.resolve()) if settings.init else None, ppo=_ppo_settings(settings, existing))
     if existing is not None:
         if existing.config.identity() != config.identity():
             theirs, ours = existing.config.identity(), config.identity()
@@ -139,6 +144,16 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     trainer = {Algo.BC: _train_bc, Algo.DAGGER: _train_dagger, Algo.PPO: _train_ppo}[settings.algo]
     trainer(settings, run, loaded, steps, state, split, catalogue, progress)
     return TrainResult(run.path, existing is not None, run.metrics())
+
+
+def _ppo_settings(settings: TrainSettings, existing: Run | None) -> dict[str, Any] | None:
+    """A PPO run's hyperparameters: the recorded ones when it resumes, with --envs when given."""
+    if settings.algo is not Algo.PPO:
+        return None
+    recorded = dict(existing.config.ppo or {}) if existing is not None else {}
+    if settings.envs is not None:
+        recorded["envs"] = settings.envs
+    return ppo.PPOSettings.from_json(recorded).to_json()
 
 
 def _create(settings: TrainSettings, config: RunConfig, steps: Steps, init: Run | None, catalogue: Any) -> Run:
@@ -212,13 +227,15 @@ def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, 
 def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, state: dict[str, Any], split: Path, catalogue: Any,
                progress: Progress | None) -> None:
     episodes = first_episodes(split, run.config.episodes)
-    model = ppo.make_model(run.config.policy, run.vocabulary, episodes, catalogue, settings.seed + int(state["done"]))
+    hyper = ppo.PPOSettings.from_json(run.config.ppo or {})
+    model = ppo.make_model(run.config.policy, hyper, run.vocabulary, episodes, catalogue, settings.seed, ppo.device_for(settings.device),
+                           settings.tensorboard)
     ppo.load_into(model, state)
-    model.num_timesteps = int(state["done"])
-    chunk = ppo.ENVS * ppo.ROLLOUT * ppo.CHUNK_ROLLOUTS
+    if state.get("resume") is not None:
+        ppo.restore(model, state["resume"], int(state["done"]))
     while model.num_timesteps < settings.step_budget:
-        metrics = ppo.train_chunk(model, min(chunk, settings.step_budget - model.num_timesteps))
+        metrics = ppo.train_chunk(model, min(hyper.chunk, settings.step_budget - model.num_timesteps))
         run.record([metrics], ppo.PPO_METRICS)
-        _save(run, Algo.PPO, model.policy, model.num_timesteps)
+        _save(run, Algo.PPO, model.policy, model.num_timesteps, resume=ppo.resume_state(model))
         if progress:
             progress("ppo env steps", model.num_timesteps, settings.step_budget)

@@ -61,9 +61,9 @@ def test_dagger_aggregates_the_states_the_learner_reaches(learn_root: Path, repl
 
 def test_ppo_trains_from_a_bc_run_and_resumes(learn_root: Path, replay_cache: Path, bc_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "ppo"
-    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, init=bc_run, cache=replay_cache))
+    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, init=bc_run, cache=replay_cache, envs=8))
     assert [int(row["timesteps"]) for row in first.metrics] == [1024]
-    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=2048, init=bc_run, cache=replay_cache))
+    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=2048, init=bc_run, cache=replay_cache))  # the run's 8 envs
     assert second.resumed and [int(row["timesteps"]) for row in second.metrics] == [1024, 2048]
     assert int(second.metrics[-1]["episodes"]) > 0
     assert load_policy(out).run.config.init == str(bc_run.resolve())
