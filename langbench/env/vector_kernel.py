@@ -30,7 +30,7 @@ KEEP = -2  # new_episode: leave the copy as it is (-1: step it with its action; 
 SUCCESS_REWARD, SUBGOAL_REWARD, INVALID_PENALTY, STEP_PENALTY = 10.0, 5.0, 0.1, 0.01
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _holds(ops: np.ndarray, start: int, length: int, n: int, location: np.ndarray, held: np.ndarray, at: np.ndarray,
            opened: np.ndarray, stack: np.ndarray) -> bool:
     top = 0
@@ -68,7 +68,7 @@ def _holds(ops: np.ndarray, start: int, length: int, n: int, location: np.ndarra
     return stack[0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply(kind: int, argument: int, n: int, e: int, location: np.ndarray, held: np.ndarray, at: np.ndarray, opened: np.ndarray,
            objects: np.ndarray, category: np.ndarray, in_scene: np.ndarray, container: np.ndarray) -> int:
     """One skill in place (env/state.py's fast path); the failure's index, or -1."""
@@ -114,17 +114,18 @@ def _apply(kind: int, argument: int, n: int, e: int, location: np.ndarray, held:
     return -1
 
 
-@njit(cache=True)
-def _emit(phrase: int, row: np.ndarray, position: int, bank: np.ndarray, phrase_start: np.ndarray, phrase_length: np.ndarray) -> int:
-    for i in range(phrase_start[phrase], phrase_start[phrase] + phrase_length[phrase]):
-        if position >= row.shape[0]:
-            return position
-        row[position] = bank[i]
-        position += 1
-    return position
+@njit(cache=True, inline="always")
+def _emit(phrase: int, feedback: np.ndarray, n: int, position: int, bank: np.ndarray, phrase_start: np.ndarray,
+          phrase_length: np.ndarray) -> int:
+    """Append a phrase's tokens to row n of the feedback, cut at its length; the next position."""
+    first = phrase_start[phrase]
+    count = min(phrase_length[phrase], feedback.shape[1] - position)
+    for i in range(count):
+        feedback[n, position + i] = bank[first + i]
+    return position + max(count, 0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes: Any, state: Any, out: Any) -> None:
     """Row n of every observation array and of the mask, after `action` (-1: after reset) and its `failure` (-1: none)."""
     (action_kind, action_argument, door_slot, by_name, at_phrase, beside, door, nothing, see, and_, thing, holding_phrase, failure_phrase,
@@ -134,58 +135,67 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
     o_instruction, o_feedback, o_location, o_holding, o_visible, o_opened, o_left, o_right, o_visited, o_last, masks = out
     here = location[n]
     if action < 0:  # a new episode: the instruction stays for all its steps
-        o_instruction[n, :] = instruction[e]
+        for i in range(o_instruction.shape[1]):
+            o_instruction[n, i] = instruction[e, i]
     o_location[n] = here
     o_holding[n] = 0 if held[n] < 0 else category[e, held[n]] + 1
     o_left[n], o_right[n] = left[e, here], right[e, here]
+    if action < 0:
+        for i in range(o_visited.shape[1]):
+            o_visited[n, i] = 0
     if here != 0:
         visited[n, here] = 1
-    o_visited[n, :] = visited[n]
+        o_visited[n, here] = 1
     o_last[n] = last_action[n]
-    o_opened[n, :] = 2  # Door.UNKNOWN
+    for i in range(o_opened.shape[1]):
+        o_opened[n, i] = 2  # Door.UNKNOWN
     slot = door_slot[here]
     if slot >= 0:
         o_opened[n, slot] = DOOR_OPEN if opened[n, here] else DOOR_CLOSED
-    counts[n, :] = 0
+    for c in range(counts.shape[1]):
+        counts[n, c] = 0
     is_container = container[e, here]
     seen = here != 0 and (not is_container or opened[n, here])
+    items, only = 0, -1
     if seen:
         for o in range(objects[e]):
             if at[n, o] == here:
-                counts[n, category[e, o]] += 1
-    o_visible[n, :] = counts[n]
-    row = o_feedback[n]
-    position = _emit(at_phrase[here], row, 0, bank, phrase_start, phrase_length)
+                c = category[e, o]
+                if counts[n, c] == 0:
+                    items, only = items + 1, c
+                counts[n, c] += 1
+    for c in range(counts.shape[1]):
+        o_visible[n, c] = counts[n, c]
+    position = _emit(at_phrase[here], o_feedback, n, 0, bank, phrase_start, phrase_length)
     if here != 0:
-        position = _emit(beside[left[e, here], right[e, here]], row, position, bank, phrase_start, phrase_length)
+        position = _emit(beside[left[e, here], right[e, here]], o_feedback, n, position, bank, phrase_start, phrase_length)
     if is_container:
-        position = _emit(door[here, 1 if opened[n, here] else 0], row, position, bank, phrase_start, phrase_length)
+        position = _emit(door[here, 1 if opened[n, here] else 0], o_feedback, n, position, bank, phrase_start, phrase_length)
     if seen:
-        items = 0
-        for c in range(counts.shape[1]):
-            items += counts[n, c] > 0
         if items == 0:
-            position = _emit(nothing, row, position, bank, phrase_start, phrase_length)
+            position = _emit(nothing, o_feedback, n, position, bank, phrase_start, phrase_length)
         else:
-            position = _emit(see, row, position, bank, phrase_start, phrase_length)
-            listed = 0
-            for c in by_name:
-                if counts[n, c] > 0:
-                    listed += 1
-                    if listed == items and items > 1:
-                        position = _emit(and_, row, position, bank, phrase_start, phrase_length)
-                    position = _emit(thing[c, counts[n, c]], row, position, bank, phrase_start, phrase_length)
+            position = _emit(see, o_feedback, n, position, bank, phrase_start, phrase_length)
+            if items == 1:
+                position = _emit(thing[only, counts[n, only]], o_feedback, n, position, bank, phrase_start, phrase_length)
+            else:
+                listed = 0
+                for c in by_name:  # sorted by category name, as the Observer lists them
+                    if counts[n, c] > 0:
+                        listed += 1
+                        if listed == items:
+                            position = _emit(and_, o_feedback, n, position, bank, phrase_start, phrase_length)
+                        position = _emit(thing[c, counts[n, c]], o_feedback, n, position, bank, phrase_start, phrase_length)
     if held[n] >= 0:
-        position = _emit(holding_phrase[category[e, held[n]]], row, position, bank, phrase_start, phrase_length)
+        position = _emit(holding_phrase[category[e, held[n]]], o_feedback, n, position, bank, phrase_start, phrase_length)
     if failure >= 0:
-        position = _emit(failure_phrase[action, failure, here], row, position, bank, phrase_start, phrase_length)
-    row[position:] = 0
+        position = _emit(failure_phrase[action, failure, here], o_feedback, n, position, bank, phrase_start, phrase_length)
+    for i in range(position, o_feedback.shape[1]):
+        o_feedback[n, i] = 0
     held_any = held[n] >= 0
     door_state = o_opened[n, slot] if slot >= 0 else -1
     for a in range(masks.shape[1]):  # env/wrappers.py's action_mask: only what the observation proves invalid
         kind, argument = action_kind[a], action_argument[a]
-        if kind == NAV or kind == STOP:
-            continue  # always allowed: their entries stay True
         if kind == PICK:
             masks[n, a] = not held_any and counts[n, argument] > 0
         elif kind == PLACE:

@@ -1,0 +1,151 @@
+"""Batched env and PPO throughput, each as a ratio to its baseline measured in the same run.
+
+    python bench/vecenv.py [--data SPLIT] [--episodes 200] [--envs 1024] [--steps 300] [--single-steps 20000]
+                           [--ppo-envs 256] [--ppo-rollouts 2] [--skip-ppo]
+
+Env alone, one process: masked random actions (drawn from the masks each step), observations and
+masks included, copies reset when they end. Baseline: one TokenObservation(LanguageRearrangementEnv)
+stepped the same way. Also: the same batched loop without numba (NUMBA_DISABLE_JIT=1, in a child
+process), the measured reason the loop is compiled. Targets: >= 1,000,000 steps/s and >= 100x.
+PPO end to end (collect + update, torch on one thread as `langbench train` sets it): MaskablePPO on
+the batched env (learn/ppo.py) against today's trainer, MaskablePPO on a DummyVecEnv of 8
+TokenObservation envs (n_steps 128, batch 256, 4 epochs). Targets: >= 25,000 env steps/s and >= 25x.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from langbench.env import LanguageRearrangementEnv
+from langbench.env.dataset import EpisodeStore
+from langbench.env.vector import LanguageRearrangementVectorEnv
+from langbench.env.wrappers import TokenObservation, Vocabulary, observer_lexicon
+from langbench.episodes.splits import load_splits
+from langbench.pipeline.generate import GenerateSettings, generate_split
+from langbench.world import load_catalogue
+
+ENV_TARGET, ENV_RATIO = 1_000_000.0, 100.0
+PPO_TARGET, PPO_RATIO = 25_000.0, 25.0
+
+
+def masked_choice(masks: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """One allowed action per row, uniformly among the row's allowed ones."""
+    counts = np.cumsum(masks, axis=1)
+    pick = (rng.random(len(masks)) * counts[:, -1]).astype(np.int64)
+    return (counts <= pick[:, None]).sum(axis=1)
+
+
+def single_rate(env: TokenObservation, steps: int, seed: int = 0) -> float:
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    started = time.perf_counter()
+    for _ in range(steps):
+        action = int(rng.choice(np.flatnonzero(env.action_masks())))
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return steps / (time.perf_counter() - started)
+
+
+def batched_rate(env: LanguageRearrangementVectorEnv, steps: int, seed: int = 0) -> float:
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    for _ in range(20):  # warm: the loop compiled (or loaded from numba's cache), the first episodes drawn
+        env.step(masked_choice(env.action_masks(), rng))
+    started = time.perf_counter()
+    for _ in range(steps):
+        env.step(masked_choice(env.action_masks(), rng))
+    return steps * env.num_envs / (time.perf_counter() - started)
+
+
+def uncompiled_rate(data: Path, envs: int, steps: int) -> float:
+    """The same batched loop as plain Python: numba's JIT disabled in a child process."""
+    code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import vecenv as b; "
+            f"from langbench.env.vector import LanguageRearrangementVectorEnv as V; "
+            f"print(b.batched_rate(V({str(data)!r}, {envs}), {steps}))")
+    result = subprocess.run([sys.executable, "-c", code], env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, capture_output=True, text=True,
+                            check=True)
+    return float(result.stdout.strip().splitlines()[-1])
+
+
+def ppo_rates(data: Path, envs: int, rollouts: int) -> tuple[float, float]:
+    """(today's trainer, the batched one): env steps/s of MaskablePPO end to end."""
+    import torch
+    from sb3_contrib import MaskablePPO
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from langbench.learn import ppo
+    from langbench.learn.policy import PolicySpec, policy_kwargs
+
+    torch.set_num_threads(1)
+    catalogue = load_catalogue()
+    episodes = EpisodeStore([data])
+    vocabulary = Vocabulary.build((e.instruction for e in episodes), observer_lexicon(catalogue))
+    spec = PolicySpec()
+
+    def single(rank: int) -> Monitor:
+        env = TokenObservation(LanguageRearrangementEnv(episodes, catalogue=catalogue), vocabulary)
+        env.reset(seed=rank)
+        return Monitor(env)
+
+    today = MaskablePPO("MultiInputPolicy", DummyVecEnv([lambda rank=rank: single(rank) for rank in range(8)]), n_steps=128, batch_size=256,
+                        n_epochs=4, learning_rate=3e-4, ent_coef=0.01, seed=0, policy_kwargs=policy_kwargs(spec), device="cpu")
+    batched = ppo.make_model(spec, ppo.PPOSettings(envs=envs), vocabulary, episodes, catalogue, 0)
+    rates = []
+    for model, per_rollout in ((today, 8 * 128), (batched, envs * 128)):
+        model.learn(per_rollout)  # warm: the first rollout and update
+        started = time.perf_counter()
+        model.learn(per_rollout * rollouts, reset_num_timesteps=False)
+        rates.append(per_rollout * rollouts / (time.perf_counter() - started))
+    return rates[0], rates[1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", type=Path, help="a split directory [default: --episodes train episodes generated here]")
+    parser.add_argument("--episodes", type=int, default=200)
+    parser.add_argument("--envs", type=int, default=1024)
+    parser.add_argument("--steps", type=int, default=300, help="batched steps (each steps every copy)")
+    parser.add_argument("--single-steps", type=int, default=20_000)
+    parser.add_argument("--ppo-envs", type=int, default=256)
+    parser.add_argument("--ppo-rollouts", type=int, default=2)
+    parser.add_argument("--skip-ppo", action="store_true")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        data = args.data
+        if data is None:
+            data = Path(tmp) / "train"
+            generate_split(GenerateSettings(load_splits()["train"], args.episodes, seed=1, workers=1, shard_size=args.episodes), data)
+        batch = LanguageRearrangementVectorEnv(data, args.envs)
+        started = time.perf_counter()
+        for index in range(len(batch.episodes)):
+            batch._ready(index)
+        compile_seconds = time.perf_counter() - started
+        single = TokenObservation(LanguageRearrangementEnv(batch.episodes), batch.vocabulary)
+        single_rate(single, 2_000)  # warm: every episode compiled into the single env's cache
+        base = single_rate(single, args.single_steps)
+        rate = batched_rate(batch, args.steps)
+        plain = uncompiled_rate(data, args.envs, max(2, args.steps // 100))
+        print(f"episodes {len(batch.episodes)}, tables compiled in {compile_seconds:.2f}s ({compile_seconds / len(batch.episodes) * 1e3:.1f} ms each)")
+        print(f"single TokenObservation env (baseline)      {base:>12,.0f} steps/s   1.0x")
+        print(f"batched env, {args.envs} copies, numba        {rate:>12,.0f} steps/s   {rate / base:,.1f}x   "
+              f"target {ENV_TARGET:,.0f} ({'met' if rate >= ENV_TARGET else 'not met'}), {ENV_RATIO:.0f}x ({'met' if rate / base >= ENV_RATIO else 'not met'})")
+        print(f"batched env, {args.envs} copies, plain Python {plain:>12,.0f} steps/s   {plain / base:,.1f}x   (numba gives {rate / plain:,.0f}x)")
+        if not args.skip_ppo:
+            today, ours = ppo_rates(data, args.ppo_envs, args.ppo_rollouts)
+            print(f"PPO, today's trainer: DummyVecEnv of 8 (baseline) {today:>10,.0f} env steps/s   1.0x")
+            print(f"PPO, batched env, {args.ppo_envs} copies            {ours:>10,.0f} env steps/s   {ours / today:,.1f}x   "
+                  f"target {PPO_TARGET:,.0f} ({'met' if ours >= PPO_TARGET else 'not met'}), {PPO_RATIO:.0f}x ({'met' if ours / today >= PPO_RATIO else 'not met'})")
+
+
+if __name__ == "__main__":
+    main()
