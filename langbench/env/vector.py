@@ -92,6 +92,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         self._success, self._failure, self._disturbed = np.zeros(n, bool), np.full(n, -1, np.int64), np.zeros(n, np.int64)
         self._autoreset = np.zeros(n, bool)
         self._rngs: list[np.random.Generator] = []
+        self._started = False
         self.closed = False
 
     # -- Gymnasium's vector API -------------------------------------------------------------------------------------------------
@@ -119,11 +120,12 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             new = np.array([self._draw(i) if chosen is None else self._ready(int(chosen[i])) for i in range(self.num_envs)], np.int64)
             self._advance(np.zeros(self.num_envs, np.int64), new)
         self._autoreset[:] = False
+        self._started = True
         return self.observations(), {"episode": self._state["episode"].copy()}
 
     def step(self, actions: Any) -> tuple[dict[str, Any], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         self._check_open("step()")
-        if self._state["episode"][0] < 0 and not self.reference:
+        if not self._started:
             raise LangbenchError("call reset() before step()")
         actions = self._checked(actions)
         stepped = ~self._autoreset if self.autoreset_mode is AutoresetMode.NEXT_STEP else np.ones(self.num_envs, bool)
@@ -156,7 +158,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
 
     def action_masks(self) -> np.ndarray:
         """One row per copy: the skills its observation does not prove invalid (TokenObservation.action_masks)."""
-        if self._state["episode"][0] < 0 and not self.reference:
+        if not self._started:
             raise LangbenchError("call reset() before action_masks()")
         return self._masks.copy() if self.copy else self._masks
 
@@ -212,6 +214,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         for rng, state in zip(self._rngs, saved["generators"]):
             rng.bit_generator.state = state
         self._widen()
+        self._started = True
 
     # -- inside -----------------------------------------------------------------------------------------------------------------
 
@@ -303,4 +306,3 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         mask = env.action_masks()
         self._masks[i] = True
         self._masks[i, : len(mask)] = mask
-        self._state["episode"][i] = 0

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from langbench.env.vector_tables import AND, CLOSED, FALSE, HAND_FREE, HOLDING, NOT, OPENED, OR, RESTS, ROBOT_AT
+from langbench.env.vector_tables import AND, CLOSED, FALSE, HAND_FREE, HOLDING, NOT, OPENED, RESTS, ROBOT_AT
 
 try:
     from numba import njit
@@ -58,7 +58,7 @@ def _holds(ops: np.ndarray, start: int, length: int, n: int, location: np.ndarra
             for _ in range(a):
                 top -= 1
                 value = value and stack[top]
-        else:  # OR
+        else:  # OR (vector_tables.OR)
             value = False
             for _ in range(a):
                 top -= 1

@@ -84,6 +84,7 @@ class Lockstep:
 
     def step(self, actions: np.ndarray) -> None:
         observations, rewards, terminated, truncated, infos = self.batch.step(actions)
+        self.infos = infos
         for i, single in enumerate(self.singles):
             if self.pending[i]:
                 self.expected[i], _ = single.reset()
@@ -185,8 +186,8 @@ def test_an_action_outside_the_mask_gives_the_single_envs_failure_line(forms_epi
     lockstep = Lockstep(forms_episodes, 2, False, seed=6)
     masks = lockstep.batch.action_masks()
     refused = np.array([int(np.flatnonzero(~mask)[0]) for mask in masks])  # at the start pose: a pick
-    lockstep.step(refused)
-    assert all(info_failure for info_failure in lockstep.batch._failure >= 0)
+    lockstep.step(refused)  # the lockstep compares every feedback token with the single env's
+    assert lockstep.infos["invalid"].all() and (lockstep.infos["failure"] >= 0).all()
     feedback = lockstep.observations["feedback"]
     failed = lockstep.batch.vocabulary.index["failed"]
     assert all(failed in row for row in feedback)
@@ -250,3 +251,15 @@ def test_actions_of_the_wrong_shape_dtype_or_range_are_refused(env_episodes: lis
     batch.reset(seed=0)
     with pytest.raises(LangbenchError, match="actions must"):
         batch.step(actions)
+
+
+def test_step_before_reset_and_any_call_after_close_are_refused(env_episodes: list[Episode]) -> None:
+    batch = LanguageRearrangementVectorEnv(env_episodes, 2)
+    with pytest.raises(LangbenchError, match="call reset"):
+        batch.step(np.zeros(2, np.int64))
+    with pytest.raises(LangbenchError, match="call reset"):
+        batch.action_masks()
+    batch.reset(seed=0)
+    batch.close()
+    with pytest.raises(LangbenchError, match="after close"):
+        batch.step(np.zeros(2, np.int64))
