@@ -93,6 +93,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         self._autoreset = np.zeros(n, bool)
         self._rngs: list[np.random.Generator] = []
         self._started = False
+        self._arguments: tuple[Any, ...] | None = None
         self.closed = False
 
     # -- Gymnasium's vector API -------------------------------------------------------------------------------------------------
@@ -252,17 +253,19 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             wider[:, : at.shape[1]] = at
             self._state["at"] = wider
         self._stack = np.zeros(self.compiled.longest + 1, bool)
+        self._arguments = None
 
     def _advance(self, actions: np.ndarray, new: np.ndarray) -> None:
-        tables, compiled = self.tables, self.compiled
-        catalogue = (tables.action_kind, tables.action_argument, tables.door_slot, tables.by_name, tables.at, tables.beside, tables.door,
-                     tables.nothing, tables.see, tables.and_, tables.thing, tables.holding, tables.failure, tables.bank, tables.phrase_start,
-                     tables.phrase_length)
-        episodes = tuple(compiled.arrays().values())
-        state = tuple(self._state[key] for key in STATE_KEYS)
-        out = (*(self._out[key] for key in OBSERVATION_KEYS), self._masks)
-        advance(actions, new, self.harder, self.domain.budget, catalogue, episodes, state, out, self._rewards, self._terminated,
-                self._truncated, self._success, self._failure, self._disturbed, self._stack)
+        if self._arguments is None:  # the tables as the loop takes them; rebuilt when an episode is compiled or the state restored
+            tables, compiled = self.tables, self.compiled
+            catalogue = (tables.action_kind, tables.action_argument, tables.door_slot, tables.by_name, tables.at, tables.beside,
+                         tables.door, tables.nothing, tables.see, tables.and_, tables.thing, tables.holding, tables.failure, tables.bank,
+                         tables.phrase_start, tables.phrase_length)
+            state = tuple(self._state[key] for key in STATE_KEYS)
+            out = (*(self._out[key] for key in OBSERVATION_KEYS), self._masks)
+            self._arguments = (self.harder, self.domain.budget, catalogue, tuple(compiled.arrays().values()), state, out, self._rewards,
+                               self._terminated, self._truncated, self._success, self._failure, self._disturbed, self._stack)
+        advance(actions, new, *self._arguments)
 
     def _results(self) -> tuple[np.ndarray, ...]:
         return self._rewards, self._terminated, self._truncated, self._success, self._failure, self._disturbed
