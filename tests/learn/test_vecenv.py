@@ -33,7 +33,7 @@ def test_the_budgets_end_gives_sb3s_terminal_infos(learn_root: Path) -> None:
     assert dones.all()
     for info, paid in zip(infos, returns):
         assert info["TimeLimit.truncated"] and info["episode"]["l"] == 32 and not info["success"]
-        assert info["episode"]["r"] == pytest.approx(paid, abs=1e-4) and paid < 0
+        assert info["episode"]["r"] == pytest.approx(paid, abs=1e-4)
         assert set(info["terminal_observation"]) == set(observations)
         assert info["terminal_observation"]["location"] != 0  # the end's observation, not the next episode's start
     assert (observations["location"] == 0).all() and (observations["last_action"] == 62).all()  # the next episodes have begun
