@@ -100,12 +100,26 @@ def ppo_rates(data: Path, envs: int, rollouts: int) -> tuple[float, float]:
     today = MaskablePPO("MultiInputPolicy", DummyVecEnv([lambda rank=rank: single(rank) for rank in range(8)]), n_steps=128, batch_size=256,
                         n_epochs=4, learning_rate=3e-4, ent_coef=0.01, seed=0, policy_kwargs=policy_kwargs(spec), device="cpu")
     batched = ppo.make_model(spec, ppo.PPOSettings(envs=envs), vocabulary, episodes, catalogue, 0)
+    spent = {"env": 0.0, "update": 0.0}
+    for name, owner, method in (("env", batched.get_env(), "step_wait"), ("update", batched, "train")):
+        def timed(*args: object, real: object = getattr(owner, method), name: str = name) -> object:
+            started = time.perf_counter()
+            try:
+                return real(*args)  # type: ignore[operator]
+            finally:
+                spent[name] += time.perf_counter() - started
+        setattr(owner, method, timed)
     rates = []
     for model, per_rollout in ((today, 8 * 128), (batched, envs * 128)):
         model.learn(per_rollout)  # warm: the first rollout and update
+        spent["env"] = spent["update"] = 0.0
         started = time.perf_counter()
         model.learn(per_rollout * rollouts, reset_num_timesteps=False)
-        rates.append(per_rollout * rollouts / (time.perf_counter() - started))
+        seconds = time.perf_counter() - started
+        rates.append(per_rollout * rollouts / seconds)
+    print(f"PPO on the batched env, where the time goes: env steps {spent['env'] / seconds:.0%}, PPO updates (policy forward and "
+          f"backward) {spent['update'] / seconds:.0%}, the rest (rollout forward passes, SB3's bookkeeping) "
+          f"{1 - (spent['env'] + spent['update']) / seconds:.0%}")
     return rates[0], rates[1]
 
 
