@@ -260,7 +260,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             tables, compiled = self.tables, self.compiled
             catalogue = (tables.action_kind, tables.action_argument, tables.door_slot, tables.by_name, tables.at, tables.beside,
                          tables.door, tables.nothing, tables.see, tables.and_, tables.thing, tables.holding, tables.failure, tables.bank,
-                         tables.phrase_start, tables.phrase_length)
+                         tables.phrase_start, tables.phrase_length, tables.masked_rows, tables.pick_row, tables.place_row, tables.open_row,
+                         tables.close_row)
             state = tuple(self._state[key] for key in STATE_KEYS)
             out = (*(self._out[key] for key in OBSERVATION_KEYS), self._masks)
             self._arguments = (self.harder, self.domain.budget, catalogue, tuple(compiled.arrays().values()), state, out, self._rewards,

@@ -128,8 +128,8 @@ def _emit(phrase: int, feedback: np.ndarray, n: int, position: int, bank: np.nda
 @njit(cache=True, inline="always")
 def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes: Any, state: Any, out: Any) -> None:
     """Row n of every observation array and of the mask, after `action` (-1: after reset) and its `failure` (-1: none)."""
-    (action_kind, action_argument, door_slot, by_name, at_phrase, beside, door, nothing, see, and_, thing, holding_phrase, failure_phrase,
-     bank, phrase_start, phrase_length) = catalogue
+    (_, _, door_slot, by_name, at_phrase, beside, door, nothing, see, and_, thing, holding_phrase, failure_phrase, bank, phrase_start,
+     phrase_length, masked_rows, pick_row, place_row, open_row, close_row) = catalogue
     objects, category, _, _, _, container, _, left, right, instruction, _, _, _, _, _, _, _ = episodes
     location, held, at, opened, _, _, _, visited, last_action, counts = state
     o_instruction, o_feedback, o_location, o_holding, o_visible, o_opened, o_left, o_right, o_visited, o_last, masks = out
@@ -192,17 +192,19 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
         position = _emit(failure_phrase[action, failure, here], o_feedback, n, position, bank, phrase_start, phrase_length)
     for i in range(position, o_feedback.shape[1]):
         o_feedback[n, i] = 0
-    held_any = held[n] >= 0
-    door_state = o_opened[n, slot] if slot >= 0 else -1
-    for a in range(masks.shape[1]):  # env/wrappers.py's action_mask: only what the observation proves invalid
-        kind, argument = action_kind[a], action_argument[a]
-        if kind == PICK:
-            masks[n, a] = not held_any and counts[n, argument] > 0
-        elif kind == PLACE:
-            masks[n, a] = held_any and argument == here and (door_slot[argument] < 0 or door_state == DOOR_OPEN)
-        elif kind == OPEN or kind == CLOSE:
-            wanted = DOOR_CLOSED if kind == OPEN else DOOR_OPEN
-            masks[n, a] = argument == here and door_slot[argument] >= 0 and door_state == wanted
+    for i in masked_rows:  # env/wrappers.py's action_mask: only what the observation proves invalid; nav and STOP stay True
+        masks[n, i] = False
+    if held[n] < 0:
+        if items:
+            for c in range(counts.shape[1]):
+                if counts[n, c] > 0 and pick_row[c] >= 0:
+                    masks[n, pick_row[c]] = True
+    elif place_row[here] >= 0 and (door_slot[here] < 0 or opened[n, here]):
+        masks[n, place_row[here]] = True
+    if slot >= 0:
+        row = close_row[here] if opened[n, here] else open_row[here]
+        if row >= 0:
+            masks[n, row] = True
 
 
 @njit(cache=True)

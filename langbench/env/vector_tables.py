@@ -67,6 +67,12 @@ class CatalogueTables:
         self.action_kind = np.array([KINDS.index(a.kind) for a in actions], np.int64)
         self.action_argument = np.array([observer.category_index[a.argument] if a.kind is SkillKind.PICK
                                          else index.get(a.argument, 0) for a in actions], np.int64)
+        self.pick_row = self._rows_by(actions, SkillKind.PICK, len(observer.category_index))  # category -> its pick's action (-1)
+        self.place_row = self._rows_by(actions, SkillKind.PLACE, len(places))  # location -> its place's action (-1)
+        self.open_row = self._rows_by(actions, SkillKind.OPEN, len(places))
+        self.close_row = self._rows_by(actions, SkillKind.CLOSE, len(places))
+        self.masked_rows = np.array([a.index for a in actions if a.kind in (SkillKind.PICK, SkillKind.PLACE, SkillKind.OPEN, SkillKind.CLOSE)],
+                                    np.int64)  # the rows a mask can rule out
         self.door_slot = np.full(len(places), -1, np.int64)
         for name, slot in observer.door_slot.items():
             self.door_slot[index[name]] = slot
@@ -88,6 +94,13 @@ class CatalogueTables:
                                  if action.kind is not SkillKind.STOP else [[0] * count] * len(FAILURES) for action in actions],
                                 np.int64)
         self.bank, self.phrase_start, self.phrase_length = bank.arrays()
+
+    def _rows_by(self, actions: Sequence[Action], kind: SkillKind, size: int) -> np.ndarray:
+        rows = np.full(size, -1, np.int64)
+        for action in actions:
+            if action.kind is kind:
+                rows[self.action_argument[action.index]] = action.index
+        return rows
 
 
 class EpisodeTables:
