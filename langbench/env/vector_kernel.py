@@ -6,7 +6,7 @@ nothing), each object slot lies at `at` (a location, -1: held) and each containe
 `opened`. The reward, the ends and the observation follow env/env.py and env/wrappers.py line for
 line; tests/env/test_vector.py holds the batch to `TokenObservation(LanguageRearrangementEnv)` step
 by step. Compiled by numba when it is installed (the `learn` extra): as plain Python the same loop
-runs about a thousand times slower (bench/vecenv.py prints both).
+runs about 60 times slower (bench/vecenv.py prints both).
 """
 
 from __future__ import annotations
