@@ -202,11 +202,18 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         return {"arrays": arrays, "generators": [rng.bit_generator.state for rng in self._rngs]}
 
     def set_state(self, saved: dict[str, Any]) -> None:
+        """Continue from `get_state()`'s result (of a batched env with as many copies over the same episodes)."""
         arrays = saved["arrays"]
+        if len(arrays["state.episode"]) != self.num_envs or len(saved["generators"]) != self.num_envs:
+            raise LangbenchError(f"the saved state holds {len(arrays['state.episode'])} copies, this batched env {self.num_envs}")
+        if int(arrays["state.episode"].max()) >= len(self.episodes):
+            raise LangbenchError(f"the saved state plays episode {int(arrays['state.episode'].max())}; this batched env has {len(self.episodes)}")
         for index in np.unique(arrays["state.episode"]):
             self._ready(int(index))
         for key in self._state:
             self._state[key] = np.array(arrays[f"state.{key}"], self._state[key].dtype)
+        while self.compiled.width < self._state["at"].shape[1]:  # the saving env had compiled a fuller episode
+            self.compiled.widen()
         for key in self._out:
             self._out[key][:] = arrays[f"out.{key}"]
         self._masks[:] = arrays["masks"]

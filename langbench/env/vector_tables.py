@@ -140,7 +140,7 @@ class EpisodeTables:
         if len(ids) > MAX_COUNT:
             raise LangbenchError(f"{len(ids)} objects: the batched env holds at most {MAX_COUNT} per episode", compiled.episode.episode_id)
         while len(ids) > self.width:
-            self._widen()
+            self.widen()
         location = {name: tables.location_of[name] for name in (START, *symbols.receptacles)}
         where = {fact[1]: location[fact[2]] for fact in compiled.initial if fact[0] in ("on_top", "inside")}
         self.objects[index] = len(ids)
@@ -202,7 +202,8 @@ class EpisodeTables:
         self.longest = max(self.longest, len(ops))
         return self.programs - 1
 
-    def _widen(self) -> None:
+    def widen(self) -> None:
+        """Twice as many object slots per episode."""
         self.width *= 2
         for name in ("category", "start", "named"):
             old = getattr(self, name)

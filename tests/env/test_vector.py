@@ -229,6 +229,8 @@ def test_a_saved_state_continues_as_the_run_would(forms_episodes: list[Episode])
         runs.append([env.step(row)[:4] for row in actions])
     for (o1, r1, t1, u1), (o2, r2, t2, u2) in zip(*runs):
         assert all(np.array_equal(o1[key], o2[key]) for key in o1) and np.array_equal(r1, r2) and np.array_equal(t1, t2) and np.array_equal(u1, u2)
+    with pytest.raises(LangbenchError, match="holds 4 copies"):
+        LanguageRearrangementVectorEnv(forms_episodes, 3).set_state(saved)
 
 
 @pytest.mark.parametrize("copies", [0, -1, 2.5, True])
