@@ -12,6 +12,7 @@ and rerun continues exactly as the uninterrupted run (tests/learn/test_ppo.py).
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import random
 import time
@@ -110,10 +111,8 @@ def check_outputs(device: str, tensorboard: Path | None) -> None:
     """Refuse, before a run directory exists, a device torch does not see and TensorBoard logs without the tensorboard package."""
     device_for(device)
     if tensorboard is not None:
-        try:
-            import tensorboard as _  # noqa: F401  stable-baselines3's writer needs it
-        except ImportError:
-            raise LangbenchError("--tensorboard needs the tensorboard package (pip install tensorboard)") from None
+        if importlib.util.find_spec("tensorboard") is None:  # stable-baselines3's writer needs it
+            raise LangbenchError("--tensorboard needs the tensorboard package (pip install tensorboard)")
         if tensorboard.exists() and not tensorboard.is_dir():
             raise LangbenchError("--tensorboard must be a directory", tensorboard)
 

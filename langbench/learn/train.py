@@ -130,9 +130,9 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
                        str(settings.init.resolve()) if settings.init else None, ppo=_ppo_settings(settings, existing))
     if existing is not None:
         if existing.config.identity() != config.identity():
-            theirs, ours = existing.config.identity(), config.identity()
-            field = next(key for key in ours if ours[key] != theirs[key])
-            raise LangbenchError(f"this run was trained with another {field} ({theirs[field]!r}, not {ours[field]!r}): "
+            theirs, ours = _flat(existing.config.identity()), _flat(config.identity())
+            field = next(key for key in ours if ours[key] != theirs.get(key))
+            raise LangbenchError(f"this run was trained with another {field} ({theirs.get(field)!r}, not {ours[field]!r}): "
                                  "choose a new --out to train afresh", settings.out)
         run = existing
     else:
@@ -144,6 +144,12 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     trainer = {Algo.BC: _train_bc, Algo.DAGGER: _train_dagger, Algo.PPO: _train_ppo}[settings.algo]
     trainer(settings, run, loaded, steps, state, split, catalogue, progress)
     return TrainResult(run.path, existing is not None, run.metrics())
+
+
+def _flat(identity: dict[str, Any]) -> dict[str, Any]:
+    """A run's identity with the PPO settings as ppo.NAME entries, so a refusal names the one that differs."""
+    return {**{key: value for key, value in identity.items() if key != "ppo"},
+            **{f"ppo.{key}": value for key, value in (identity.get("ppo") or {}).items()}}
 
 
 def _ppo_settings(settings: TrainSettings, existing: Run | None) -> dict[str, Any] | None:

@@ -81,7 +81,7 @@ def test_every_hyperparameter_is_in_config_json_and_read_from_there(learn_root: 
 def test_a_rerun_with_other_envs_is_refused_and_without_envs_resumes_with_the_runs(learn_root: Path, replay_cache: Path, tmp_path: Path) -> None:
     out = tmp_path / "ppo"
     train(_settings(learn_root, out, replay_cache, 1024))
-    with pytest.raises(LangbenchError, match="another ppo"):
+    with pytest.raises(LangbenchError, match=r"another ppo.envs \(8, not 16\)"):
         train(TrainSettings(Algo.PPO, learn_root, out, seed=3, episodes=100, steps=2048, cache=replay_cache, envs=16))
     again = train(TrainSettings(Algo.PPO, learn_root, out, seed=3, episodes=100, steps=2048, cache=replay_cache))
     assert again.resumed and [int(row["timesteps"]) for row in again.metrics] == [1024, 2048]
