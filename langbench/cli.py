@@ -308,7 +308,7 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
           text_encoder: str, workers: int, envs: int | None, device: str, tensorboard: Path | None, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
-    Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers).
+    Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers, numba, tensorboard).
     """
     try:
         from langbench.learn.train import Algo, TrainSettings, train as train_run
