@@ -282,8 +282,11 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
         raise UserError("--agent learned needs --checkpoint RUN (a directory `langbench train` wrote)")
     try:
         from langbench.learn.agent import learned_agent_factory
+        from langbench.learn.llarp_run import is_llarp_run, llarp_agent_factory
     except ImportError as exc:
         raise UserError(f"--agent learned needs {install_hint('learn')} ({exc.name} is missing)") from None
+    if is_llarp_run(checkpoint):
+        return llarp_agent_factory(checkpoint, greedy=not sample)
     return learned_agent_factory(checkpoint, greedy=not sample)
 
 
@@ -299,10 +302,13 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
 @click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
+@click.option("--policy", type=click.Choice(["default", "llarp"]), default="default", show_default=True,
+              help="default: the features-and-heads policy; llarp: a transformer LM over the instruction and the episode's observations (needs --llm, --algo ppo).")
+@click.option("--llm", default=None, help="--policy llarp: scratch:LAYERS:WIDTH (LLaRP-Scratch, trained whole) or hf:PATH (a local pretrained causal LM, frozen).")
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str, workers: int, as_json: bool) -> None:
+          text_encoder: str, workers: int, policy: str, llm: str | None, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
     Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers).
@@ -321,7 +327,8 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
         bar.update(done - bar.n)
 
     try:
-        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers), progress)
+        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers,
+                                         policy=policy, llm=llm), progress)
     finally:
         for bar in bars.values():
             bar.close()

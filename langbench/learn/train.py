@@ -47,6 +47,7 @@ class Algo(str, enum.Enum):
 DEFAULT_EPOCHS = {Algo.BC: 8, Algo.DAGGER: 4, Algo.PPO: 0}  # BC epochs; DAgger rounds (round 0 is BC)
 DEFAULT_STEPS = {Algo.BC: 0, Algo.DAGGER: 2_000, Algo.PPO: 100_000}  # DAgger: labelled learner steps per round; PPO: env steps
 DAGGER_PASSES = 2  # epochs over the aggregate per DAgger round
+LLARP = "llarp"
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,8 @@ class TrainSettings:
     text_encoder: str = SCRATCH
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
+    policy: str = "default"  # or "llarp" (learn/llarp_run.py), which needs `llm`
+    llm: str | None = None
 
     @property
     def epoch_budget(self) -> int:
@@ -107,6 +110,8 @@ def _existing_run(out: Path) -> bool:
 
 def train(settings: TrainSettings, progress: Progress | None = None) -> TrainResult:
     """Train (or resume) the run at settings.out; see the module docstring for what is refused before anything is written."""
+    if settings.policy == LLARP or settings.llm is not None:
+        return _train_llarp(settings, progress)
     check_encoder_name(settings.text_encoder)
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     split = train_split(settings.data)
@@ -139,6 +144,25 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     trainer = {Algo.BC: _train_bc, Algo.DAGGER: _train_dagger, Algo.PPO: _train_ppo}[settings.algo]
     trainer(settings, run, loaded, steps, state, split, catalogue, progress)
     return TrainResult(run.path, existing is not None, run.metrics())
+
+
+def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainResult:
+    """--policy llarp: PPO on the batched env (learn/llarp_run.py); the settings it does not take are refused."""
+    from langbench.learn.llarp import check_llm
+    from langbench.learn.llarp_run import LlarpSettings, train_llarp
+
+    if settings.policy != LLARP:
+        raise LangbenchError("--llm is the language model of --policy llarp: add --policy llarp")
+    llm = check_llm(settings.llm)
+    if settings.algo is not Algo.PPO:
+        raise LangbenchError(f"--policy llarp trains by PPO: use --algo ppo, not {settings.algo.value}")
+    if settings.init is not None or settings.text_encoder != SCRATCH or settings.epochs is not None:
+        raise LangbenchError("--policy llarp takes neither --init, --text-encoder nor --epochs (the LM reads the instruction)")
+    split = train_split(settings.data)
+    resumed = _existing_run(settings.out)
+    episodes = first_episodes(split, settings.episodes) if settings.episodes else EpisodeStore([split])
+    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.episodes, settings.step_budget), episodes, progress)
+    return TrainResult(settings.out, resumed, metrics)
 
 
 def _create(settings: TrainSettings, config: RunConfig, steps: Steps, init: Run | None, catalogue: Any) -> Run:

@@ -1,0 +1,245 @@
+"""A LLaRP run directory: train it by PPO, checkpoint what trained, and play it as `evaluate --agent learned`.
+
+RUN holds config.json (the spec, the LM's identity, the data, the action space), vocabulary.json,
+checkpoint.safetensors and metrics.csv. The checkpoint holds only what trained (the adapters, and the
+LM itself for scratch:), the optimizer and the step count, as safetensors with a JSON header: loading
+it runs no code. The LM's identity is its name and a sha256 of its weights: a frozen hf: model that
+is not the one the run trained with, or a scratch: LM whose saved weights do not match the digest
+the checkpoint recorded, is refused in one line, as is a rerun asked for another LM.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from safetensors import SafetensorError
+from safetensors.torch import load as load_tensors
+from safetensors.torch import save as save_tensors
+
+from langbench import __version__
+from langbench.env.actions import action_space_names
+from langbench.env.wrappers import ObservationEncoder, Tokenizer, Vocabulary, observer_lexicon
+from langbench.errors import LangbenchError
+from langbench.files import atomic_write
+from langbench.learn.llarp import LlarpPolicy, LlarpSpec, check_llm, load_llm, weights_digest
+from langbench.learn.llarp_ppo import METRICS, Trainer, make_optimizer, vector_env
+from langbench.learn.rundir import Run
+from langbench.world import Catalogue, load_catalogue
+
+RUN_FORMAT = 1
+KIND = "llarp"
+CONFIG, VOCABULARY, CHECKPOINT = "config.json", "vocabulary.json", "checkpoint.safetensors"
+DEFAULT_ENVS = 64
+SAVE_EVERY = 8  # updates between checkpoints
+
+
+def write_checkpoint(groups: Mapping[str, Mapping[str, torch.Tensor]], meta: Mapping[str, Any]) -> bytes:
+    """Named state dicts of tensors and a JSON-able dict as one safetensors file (the one place a checkpoint is encoded)."""
+    tensors = {f"{group}/{name}": tensor.detach().cpu().contiguous() for group, state in groups.items() for name, tensor in state.items()}
+    return save_tensors(tensors, metadata={"langbench": json.dumps(dict(meta), sort_keys=True)})
+
+
+def read_checkpoint(data: bytes, where: Path) -> tuple[dict[str, dict[str, torch.Tensor]], dict[str, Any]]:
+    """The groups and the JSON dict `write_checkpoint` encoded; a one-line error for anything else."""
+    try:
+        tensors = load_tensors(data)
+        header = json.loads(data[8 : 8 + int.from_bytes(data[:8], "little")])
+        meta = json.loads(header["__metadata__"]["langbench"])
+    except (SafetensorError, ValueError, KeyError, TypeError) as exc:
+        raise LangbenchError(f"not a LLaRP checkpoint ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})", where) from None
+    groups: dict[str, dict[str, torch.Tensor]] = {}
+    for key, tensor in tensors.items():
+        group, _, name = key.partition("/")
+        groups.setdefault(group, {})[name] = tensor
+    return groups, meta
+
+
+@dataclass(frozen=True)
+class LlarpSettings:
+    data: Path  # the train split directory
+    out: Path
+    llm: str
+    seed: int = 0
+    episodes: int | None = None
+    steps: int = 100_000
+    envs: int = DEFAULT_ENVS
+
+
+def is_llarp_run(path: Path) -> bool:
+    """Whether `path` holds a LLaRP run (its config.json says so)."""
+    try:
+        return json.loads((path / CONFIG).read_text(encoding="utf-8")).get("policy") == KIND
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+@dataclass
+class LoadedLlarp:
+    path: Path
+    config: dict[str, Any]
+    vocabulary: Vocabulary
+    tokenizer: Tokenizer
+    policy: LlarpPolicy
+    meta: dict[str, Any]
+    optimizer_state: dict[str, Any] | None
+
+
+def _policy(spec: LlarpSpec, vocabulary: Vocabulary, catalogue: Catalogue) -> tuple[LlarpPolicy, Tokenizer]:
+    lm, hf_tokenizer = load_llm(spec.llm, vocabulary.size, spec.instruction_length)
+    tokenizer: Tokenizer = hf_tokenizer or vocabulary
+    encoder = ObservationEncoder(catalogue, vocabulary, tokenizer, spec.instruction_length, spec.feedback_length)
+    policy = LlarpPolicy(spec, lm, encoder.space, len(encoder.actions), hf_tokenizer.pad_id if hf_tokenizer else 0)
+    policy.train(False)
+    return policy, tokenizer
+
+
+def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
+    """A LLaRP run as its last checkpoint left it; refuses another version, action space or LM in one line."""
+    catalogue = catalogue or load_catalogue()
+    try:
+        config = json.loads((path / CONFIG).read_text(encoding="utf-8"))
+        vocabulary = Vocabulary.from_json(json.loads((path / VOCABULARY).read_text(encoding="utf-8")))
+        spec = LlarpSpec(**config["spec"])
+        data = (path / CHECKPOINT).read_bytes()
+    except FileNotFoundError as exc:
+        raise LangbenchError(f"not a LLaRP run directory (no {Path(exc.filename).name})", path) from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise LangbenchError(f"{CONFIG} or {VOCABULARY} is not a LLaRP run's ({type(exc).__name__}: {exc})", path) from None
+    if config.get("format") != RUN_FORMAT or config.get("version") != __version__:
+        raise LangbenchError(f"checkpoint written by langbench {config.get('version')} (LLaRP run format {config.get('format')}); "
+                             f"this is langbench {__version__} (format {RUN_FORMAT}): train it again", path / CONFIG)
+    if tuple(config["action_names"]) != tuple(action_space_names(catalogue)):
+        raise LangbenchError("checkpoint trained for another action space", path / CONFIG)
+    groups, meta = read_checkpoint(data, path / CHECKPOINT)
+    policy, tokenizer = _policy(spec, vocabulary, catalogue)
+    lm = config["lm"]
+    if spec.frozen:
+        found = weights_digest(policy.lm)
+        if found != lm["digest"]:
+            raise LangbenchError(f"the LM at {spec.llm} is not the one this run trained with (weights sha256 {found[:12]}, "
+                                 f"the run's {lm['digest'][:12]})", path / CONFIG)
+    missing, unexpected = policy.load_state_dict(groups.get("policy", {}), strict=False)
+    if unexpected or [key for key in missing if not (spec.frozen and key.startswith("lm."))]:
+        raise LangbenchError(f"the checkpoint does not fit the policy {CONFIG} describes ({(unexpected or missing)[0]})", path / CHECKPOINT)
+    if not spec.frozen and weights_digest(policy.lm) != meta.get("lm_digest"):
+        raise LangbenchError("the checkpoint's LM weights are not the ones it recorded (sha256 differs)", path / CHECKPOINT)
+    optimizer = None
+    if "optimizer" in groups:
+        state: dict[int, dict[str, torch.Tensor]] = {}
+        for key, tensor in groups["optimizer"].items():
+            index, _, name = key.partition("/")
+            state.setdefault(int(index), {})[name] = tensor
+        optimizer = {"state": state, "param_groups": meta["optimizer_groups"]}
+    return LoadedLlarp(path, config, vocabulary, tokenizer, policy, meta, optimizer)
+
+
+def _save(run: LoadedLlarp, optimizer: torch.optim.Optimizer, done: int) -> None:
+    saved = optimizer.state_dict()
+    flat = {f"{index}/{name}": tensor for index, values in saved["state"].items() for name, tensor in values.items()
+            if isinstance(tensor, torch.Tensor)}
+    meta = {"done": done, "optimizer_groups": saved["param_groups"], "lm_digest": weights_digest(run.policy.lm)}
+    atomic_write(run.path / CHECKPOINT, write_checkpoint({"policy": run.policy.trained_state(), "optimizer": flat}, meta))
+
+
+def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalogue) -> Path:
+    """A complete run at step 0 (config, vocabulary, checkpoint, empty metrics), assembled aside and renamed in."""
+    vocabulary = Vocabulary.build((episode.instruction for episode in episodes), observer_lexicon(catalogue))
+    spec = LlarpSpec(settings.llm)
+    torch.manual_seed(settings.seed)
+    policy, _ = _policy(spec, vocabulary, catalogue)
+    config = {"policy": KIND, "algo": "ppo", "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes),
+              "envs": settings.envs, "spec": spec.to_json(), "lm": {"name": settings.llm, "digest": weights_digest(policy.lm)},
+              "action_names": list(action_space_names(catalogue)), "version": __version__, "format": RUN_FORMAT}
+    staging = settings.out.with_name(f".{settings.out.name}.staging")
+    staging.mkdir(parents=True, exist_ok=True)
+    (staging / CONFIG).write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+    (staging / VOCABULARY).write_text(json.dumps(vocabulary.to_json()) + "\n", encoding="utf-8")
+    run = LoadedLlarp(staging, config, vocabulary, vocabulary, policy, {}, None)
+    _save(run, make_optimizer(policy), 0)
+    (staging / "metrics.csv").write_text(",".join(METRICS) + "\n", encoding="utf-8")
+    if settings.out.exists():
+        settings.out.rmdir()  # only ever an empty directory here (the caller checked)
+    staging.rename(settings.out)
+    return settings.out
+
+
+def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any = None) -> list[dict[str, str]]:
+    """Train (or resume) the LLaRP run at settings.out to settings.steps env steps; its metrics rows."""
+    check_llm(settings.llm)
+    catalogue = load_catalogue()
+    if (settings.out / CONFIG).is_file():
+        config = json.loads((settings.out / CONFIG).read_text(encoding="utf-8"))
+        if not is_llarp_run(settings.out):
+            raise LangbenchError("this run is not a LLaRP run: choose a new --out", settings.out)
+        ours = {"llm": settings.llm, "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes), "envs": settings.envs}
+        theirs = {"llm": config["lm"]["name"], **{key: config[key] for key in ("seed", "data", "episodes", "envs")}}
+        if ours != theirs:
+            field = next(key for key in ours if ours[key] != theirs[key])
+            what = "LM" if field == "llm" else field
+            raise LangbenchError(f"this run was trained with another {what} ({theirs[field]!r}, not {ours[field]!r}): "
+                                 "choose a new --out to train afresh", settings.out)
+    else:
+        _create(settings, episodes, catalogue)  # builds the policy (refusing a missing model) before writing anything
+    run = load_llarp(settings.out, catalogue)
+    optimizer = make_optimizer(run.policy)
+    if run.optimizer_state is not None and run.optimizer_state["state"]:
+        optimizer.load_state_dict(run.optimizer_state)
+    done = int(run.meta.get("done", 0))
+    env = vector_env(episodes, settings.envs, run.vocabulary, run.tokenizer, run.policy.spec, catalogue)
+    trainer = Trainer(env, run.policy, optimizer, settings.seed + done, timesteps=done)
+    log = Run(settings.out, None, run.vocabulary)  # type: ignore[arg-type]  # only its metrics.csv
+    rows: list[dict[str, Any]] = []
+    while trainer.timesteps < settings.steps:
+        rows.append(trainer.iterate())
+        if trainer.updates % SAVE_EVERY == 0 or trainer.timesteps >= settings.steps:
+            log.record(rows, METRICS)
+            _save(run, optimizer, trainer.timesteps)
+            rows = []
+        if progress:
+            progress("llarp ppo env steps", trainer.timesteps, settings.steps)
+    env.close()
+    return log.metrics()
+
+
+class LlarpAgent:
+    """Plays a LLaRP run: the cached step, one position per skill, the cache cleared at each episode's start."""
+
+    def __init__(self, action_names: Sequence[str], rng: np.random.Generator, *, loaded: LoadedLlarp, greedy: bool = True) -> None:
+        if tuple(action_names) != tuple(loaded.config["action_names"]):
+            raise LangbenchError("the env's action space differs from the one the checkpoint was trained for", loaded.path)
+        self.loaded, self.greedy, self.rng = loaded, greedy, rng
+        spec = loaded.policy.spec
+        self.encoder = ObservationEncoder(load_catalogue(), loaded.vocabulary, loaded.tokenizer, spec.instruction_length, spec.feedback_length)
+        self.state = loaded.policy.initial_state(1)
+        self.start = True
+
+    def reset(self, observation: Mapping[str, Any], info: Mapping[str, Any]) -> None:
+        self.encoder.reset()
+        self.start = True
+
+    def act(self, observation: Mapping[str, Any]) -> int:
+        arrays = {key: torch.as_tensor(np.asarray(value))[None] for key, value in self.encoder.encode(observation).items()}
+        mask = torch.as_tensor(self.encoder.action_mask(observation))[None]
+        logits, _, self.state = self.loaded.policy.step(arrays, self.state, torch.tensor([self.start]), mask)
+        self.start = False
+        row = logits[0].double().numpy()
+        if self.greedy:
+            action = int(row.argmax())
+        else:
+            probs = np.exp(row - row.max())
+            action = int(self.rng.choice(len(probs), p=probs / probs.sum()))
+        self.encoder.record(action)
+        return action
+
+
+def llarp_agent_factory(path: Path, greedy: bool = True) -> Any:
+    """An agent factory (action_names, rng) -> LlarpAgent over the run at `path`; torch on one thread, as in training."""
+    torch.set_num_threads(1)
+    return functools.partial(LlarpAgent, loaded=load_llarp(path), greedy=greedy)
