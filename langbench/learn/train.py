@@ -110,10 +110,10 @@ def _existing_run(out: Path) -> bool:
 
 def train(settings: TrainSettings, progress: Progress | None = None) -> TrainResult:
     """Train (or resume) the run at settings.out; see the module docstring for what is refused before anything is written."""
+    torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     if settings.policy == LLARP or settings.llm is not None:
         return _train_llarp(settings, progress)
     check_encoder_name(settings.text_encoder)
-    torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     split = train_split(settings.data)
     catalogue = load_catalogue()
     names = tuple(action_space_names(catalogue))
