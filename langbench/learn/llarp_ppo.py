@@ -5,8 +5,8 @@ one cached LM position per copy and step. Each copy's current episode is kept fr
 the update can recompute every episode touched by the rollout from its start with the episode-local
 mask (`LlarpPolicy.sequence`); positions from before the rollout are context only. The budget's end
 (32 steps) is treated as the episode's end, as the task counts it a failure. Hyperparameters are the
-paper's for LLaRP (AdamW 3e-4, 32 rollout steps, entropy 0.01, value 0.5), with two epochs of four
-minibatches (episodes) instead of one of six, for the smaller batches here. `cache=False` acts without
+paper's for LLaRP (AdamW 3e-4, 32 rollout steps, one PPO epoch, entropy 0.01, value 0.5), with four
+minibatches of whole episodes instead of six, for the smaller batches here. `cache=False` acts without
 the cache (the whole episode again each step): the baseline bench/llarp.py measures against.
 """
 
@@ -20,7 +20,9 @@ import numpy as np
 import torch
 
 from langbench.env.vector import LanguageRearrangementVectorEnv
-from langbench.learn.llarp import HORIZON, LlarpPolicy
+from langbench.env.wrappers import Tokenizer, Vocabulary
+from langbench.learn.llarp import HORIZON, LlarpPolicy, LlarpSpec
+from langbench.world import Catalogue
 
 ROLLOUT = 32
 EPOCHS, MINIBATCHES = 1, 4
@@ -257,8 +259,9 @@ def _pad(array: np.ndarray, length: int) -> np.ndarray:
     return out
 
 
-def vector_env(data: Any, envs: int, policy_vocabulary: Any, tokenizer: Any, spec: Any, catalogue: Any) -> LanguageRearrangementVectorEnv:
+def vector_env(data: Any, envs: int, vocabulary: Vocabulary, tokenizer: Tokenizer, spec: LlarpSpec,
+               catalogue: Catalogue) -> LanguageRearrangementVectorEnv:
     """The batched env with the policy's tokenizer and lengths, autoresetting in the same step (each step a real transition)."""
-    return LanguageRearrangementVectorEnv(data, num_envs=envs, vocabulary=policy_vocabulary, instruction_tokens=tokenizer,
+    return LanguageRearrangementVectorEnv(data, num_envs=envs, vocabulary=vocabulary, instruction_tokens=tokenizer,
                                           instruction_length=spec.instruction_length, feedback_length=spec.feedback_length,
                                           catalogue=catalogue, autoreset_mode="SameStep")

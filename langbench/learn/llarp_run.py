@@ -67,8 +67,7 @@ class LlarpSettings:
     out: Path
     llm: str
     seed: int = 0
-    episodes: int | None = None
-    steps: int = 100_000
+    steps: int = 100_000  # rounded up to whole rollouts (envs x 32 steps)
     envs: int = DEFAULT_ENVS
 
 
@@ -151,7 +150,7 @@ def _save(run: LoadedLlarp, optimizer: torch.optim.Optimizer, done: int) -> None
 def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalogue) -> Path:
     """A complete run at step 0 (config, vocabulary, checkpoint, empty metrics), assembled aside and renamed in."""
     vocabulary = Vocabulary.build((episode.instruction for episode in episodes), observer_lexicon(catalogue))
-    spec = LlarpSpec(settings.llm)
+    spec = LlarpSpec(settings.llm, instruction_length=64 if settings.llm.startswith("hf:") else 32)  # subword tokens run longer than words
     torch.manual_seed(settings.seed)
     policy, _ = _policy(spec, vocabulary, catalogue)
     config = {"policy": KIND, "algo": "ppo", "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes),
@@ -175,9 +174,9 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     check_llm(settings.llm)
     catalogue = load_catalogue()
     if (settings.out / CONFIG).is_file():
-        config = json.loads((settings.out / CONFIG).read_text(encoding="utf-8"))
         if not is_llarp_run(settings.out):
             raise LangbenchError("this run is not a LLaRP run: choose a new --out", settings.out)
+        config = json.loads((settings.out / CONFIG).read_text(encoding="utf-8"))
         ours = {"llm": settings.llm, "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes), "envs": settings.envs}
         theirs = {"llm": config["lm"]["name"], **{key: config[key] for key in ("seed", "data", "episodes", "envs")}}
         if ours != theirs:
@@ -194,7 +193,7 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     done = int(run.meta.get("done", 0))
     env = vector_env(episodes, settings.envs, run.vocabulary, run.tokenizer, run.policy.spec, catalogue)
     trainer = Trainer(env, run.policy, optimizer, settings.seed + done, timesteps=done)
-    log = Run(settings.out, None, run.vocabulary)  # type: ignore[arg-type]  # only its metrics.csv
+    log = Run(settings.out, None, run.vocabulary)  # type: ignore[arg-type]  # a run directory's metrics.csv, written as every run's
     rows: list[dict[str, Any]] = []
     while trainer.timesteps < settings.steps:
         rows.append(trainer.iterate())
@@ -211,12 +210,13 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
 class LlarpAgent:
     """Plays a LLaRP run: the cached step, one position per skill, the cache cleared at each episode's start."""
 
-    def __init__(self, action_names: Sequence[str], rng: np.random.Generator, *, loaded: LoadedLlarp, greedy: bool = True) -> None:
+    def __init__(self, action_names: Sequence[str], rng: np.random.Generator, *, loaded: LoadedLlarp, catalogue: Catalogue,
+                 greedy: bool = True) -> None:
         if tuple(action_names) != tuple(loaded.config["action_names"]):
             raise LangbenchError("the env's action space differs from the one the checkpoint was trained for", loaded.path)
         self.loaded, self.greedy, self.rng = loaded, greedy, rng
         spec = loaded.policy.spec
-        self.encoder = ObservationEncoder(load_catalogue(), loaded.vocabulary, loaded.tokenizer, spec.instruction_length, spec.feedback_length)
+        self.encoder = ObservationEncoder(catalogue, loaded.vocabulary, loaded.tokenizer, spec.instruction_length, spec.feedback_length)
         self.state = loaded.policy.initial_state(1)
         self.start = True
 
@@ -242,4 +242,5 @@ class LlarpAgent:
 def llarp_agent_factory(path: Path, greedy: bool = True) -> Any:
     """An agent factory (action_names, rng) -> LlarpAgent over the run at `path`; torch on one thread, as in training."""
     torch.set_num_threads(1)
-    return functools.partial(LlarpAgent, loaded=load_llarp(path), greedy=greedy)
+    catalogue = load_catalogue()
+    return functools.partial(LlarpAgent, loaded=load_llarp(path, catalogue), catalogue=catalogue, greedy=greedy)

@@ -161,7 +161,7 @@ def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainRes
     split = train_split(settings.data)
     resumed = _existing_run(settings.out)
     episodes = first_episodes(split, settings.episodes) if settings.episodes else EpisodeStore([split])
-    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.episodes, settings.step_budget), episodes, progress)
+    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.step_budget), episodes, progress)
     return TrainResult(settings.out, resumed, metrics)
 
 

@@ -269,3 +269,13 @@ def test_llm_without_llarp_and_llarp_without_ppo_are_refused(root: Path, tmp_pat
     base = ["train", "--data", str(root), "--out", str(tmp_path / "run")]
     assert_one_line_error(runner.invoke(cli, [*base, "--algo", "ppo", "--llm", SCRATCH]), "add --policy llarp")
     assert_one_line_error(runner.invoke(cli, [*base, "--algo", "bc", "--policy", "llarp", "--llm", SCRATCH]), "use --algo ppo")
+
+
+def test_the_same_seed_gives_the_same_checkpoint_bytes(root: Path, episodes: EpisodeStore, tmp_path: Path) -> None:
+    runs = [LlarpSettings(root / "train", tmp_path / name, SCRATCH, seed=4, steps=ROLLOUT * 4, envs=4) for name in ("a", "b")]
+    for settings in runs:
+        train_llarp(settings, episodes)
+    assert (runs[0].out / CHECKPOINT).read_bytes() == (runs[1].out / CHECKPOINT).read_bytes()
+    other = LlarpSettings(root / "train", tmp_path / "c", SCRATCH, seed=5, steps=ROLLOUT * 4, envs=4)
+    train_llarp(other, episodes)
+    assert (other.out / CHECKPOINT).read_bytes() != (runs[0].out / CHECKPOINT).read_bytes()
