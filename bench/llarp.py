@@ -7,15 +7,19 @@
   LM's cache (one new position a step) and once recomputing the whole episode every step; env steps/s of
   whole PPO iterations (rollout and update) and of rollouts alone, by wall clock and by this process's CPU
   time (the machine is shared), with the ratio cached / uncached measured in the same run.
-- learn: PPO from scratch on ROOT's first --episodes train episodes for --minutes of training wall clock;
-  every --eval-every seconds (not counted) the greedy policy plays the first --eval-episodes episodes of
-  FRESH_ROOT/train, episodes it never trained on, once each. OUT/llarp-learn.json keeps the curve.
+- learn: `langbench train --policy llarp`'s path (OUT/runs/llarp-scratch, from scratch) on ROOT's first --episodes
+  train episodes for --minutes of training wall clock; every --eval-every seconds (not counted) the greedy
+  policy plays the first --eval-episodes episodes of FRESH_ROOT/train, episodes it never trained on, once
+  each; at the end `evaluate --agent learned`'s path plays --splits-episodes of every split and the fresh
+  sample. OUT/llarp-learn.json keeps the curve and the table.
 OUT/llarp.md gets the tables.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import csv
 import json
 import time
 from pathlib import Path
@@ -25,11 +29,13 @@ import numpy as np
 import torch
 
 from langbench.env.dataset import EpisodeStore
+from langbench.env.evaluate import evaluate_dataset
 from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.episodes.reader import dataset_splits
 from langbench.files import atomic_write
 from langbench.learn.llarp import LlarpPolicy, LlarpSpec, load_llm
 from langbench.learn.llarp_ppo import Trainer, make_optimizer, vector_env
+from langbench.learn.llarp_run import LlarpSettings, llarp_agent_factory, load_llarp, train_llarp
 from langbench.world import load_catalogue
 
 
@@ -91,24 +97,42 @@ def evaluate(policy: LlarpPolicy, fresh: Any, count: int, vocabulary: Vocabulary
 
 
 def learn(args: argparse.Namespace, episodes: Any, vocabulary: Vocabulary, catalogue: Any, fresh: Any) -> dict[str, Any]:
-    policy = _policy(args.llm, vocabulary, catalogue, 0)
-    env = vector_env(episodes, args.envs, vocabulary, vocabulary, policy.spec, catalogue)
-    trainer = Trainer(env, policy, make_optimizer(policy), 0)
-    curve = [{"minutes": 0.0, "timesteps": 0, "unseen_success": evaluate(policy, fresh, args.eval_episodes, vocabulary, catalogue),
-              "train_success": 0.0}]
-    trained, next_eval, recent = 0.0, args.eval_every, []
-    while trained < args.minutes * 60:
-        wall, _, metrics = _timed(trainer.iterate)
-        trained += wall
-        recent.append(metrics["success_rate"])
-        if trained >= next_eval or trained >= args.minutes * 60:
-            curve.append({"minutes": trained / 60, "timesteps": trainer.timesteps, "train_success": float(np.mean(recent[-8:])),
-                          "unseen_success": evaluate(policy, fresh, args.eval_episodes, vocabulary, catalogue)})
-            print(json.dumps(curve[-1]), flush=True)
-            next_eval += args.eval_every
-    env.close()
-    return {"llm": args.llm, "envs": args.envs, "episodes": len(episodes), "eval_episodes": args.eval_episodes, "curve": curve,
-            "parameters": sum(p.numel() for p in policy.parameters())}
+    """`langbench train`'s own path (train_llarp, resumed at each evaluation point), then `evaluate --agent learned`'s."""
+    out = args.out / "runs" / "llarp-scratch"
+    settings = LlarpSettings(dataset_splits(args.data)["train"], out, args.llm, seed=0, steps=10**12, envs=args.envs)
+    budget, trained, curve = args.minutes * 60, [0.0], []
+
+    def until(metrics: Any) -> bool:
+        trained[0] += metrics["seconds"]
+        return trained[0] >= min(budget, (len(curve)) * args.eval_every)
+
+    train_llarp(dataclasses.replace(settings, steps=0), episodes)  # the run at step 0
+    while True:
+        run = load_llarp(out, catalogue)
+        rows = run_metrics(out)
+        curve.append({"minutes": trained[0] / 60, "timesteps": int(run.meta["done"]),
+                      "train_success": float(np.mean([float(r["success_rate"]) for r in rows[-8:]])) if rows else 0.0,
+                      "unseen_success": evaluate(run.policy, fresh, args.eval_episodes, run.vocabulary, catalogue)})
+        print(json.dumps(curve[-1]), flush=True)
+        if trained[0] >= budget:
+            break
+        train_llarp(settings, episodes, until=until)
+    result = {"llm": args.llm, "envs": args.envs, "episodes": len(episodes), "eval_episodes": args.eval_episodes, "curve": curve,
+              "parameters": sum(p.numel() for p in run.policy.parameters())}
+    if args.splits_episodes:
+        factory = llarp_agent_factory(out)
+        table = evaluate_dataset(args.data, factory, max_episodes=args.splits_episodes).to_json()
+        unseen = evaluate_dataset(dataset_splits(args.fresh)["train"], factory, max_episodes=args.splits_episodes).to_json()
+        result["splits"] = {name: split["success_rate"] for name, split in table["splits"].items()}
+        result["splits"]["fresh"] = unseen["splits"]["train"]["success_rate"]
+        result["splits"].update({name: agg["success_rate"] for name, agg in table["aggregate"].items() if agg})
+        result["splits_episodes"] = args.splits_episodes
+    return result
+
+
+def run_metrics(run: Path) -> list[dict[str, str]]:
+    with open(run / "metrics.csv", encoding="utf-8", newline="") as stream:
+        return list(csv.DictReader(stream))
 
 
 def report(out: Path) -> str:
@@ -128,6 +152,11 @@ def report(out: Path) -> str:
                   f"unseen: the first {c['eval_episodes']} fresh train episodes, greedy:", "",
                   "| minutes | env steps | train success (rollouts) | unseen success |", "|---|---|---|---|"]
         lines += [f"| {p['minutes']:.1f} | {p['timesteps']:,} | {100 * p['train_success']:.0f}% | {100 * p['unseen_success']:.0f}% |" for p in c["curve"]]
+        if "splits" in c:
+            names = sorted(c["splits"])
+            lines += ["", f"`evaluate --agent learned` on the run at the end, {c['splits_episodes']} episodes a split (fresh: unseen train):", "",
+                      "| " + " | ".join(names) + " |", "|" + "---|" * len(names),
+                      "| " + " | ".join(f"{100 * c['splits'][n]:.0f}" for n in names) + " |"]
     return "\n".join(lines) + "\n"
 
 
@@ -144,6 +173,7 @@ def main() -> None:
     parser.add_argument("--minutes", type=float, default=15.0)
     parser.add_argument("--eval-every", type=float, default=150.0)
     parser.add_argument("--eval-episodes", type=int, default=200)
+    parser.add_argument("--splits-episodes", type=int, default=100, help="learn: evaluate the final run on every split (0: skip)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     args.out.mkdir(parents=True, exist_ok=True)

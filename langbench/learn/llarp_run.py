@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -36,7 +36,7 @@ from langbench.world import Catalogue, load_catalogue
 RUN_FORMAT = 1
 KIND = "llarp"
 CONFIG, VOCABULARY, CHECKPOINT = "config.json", "vocabulary.json", "checkpoint.safetensors"
-DEFAULT_ENVS = 64
+DEFAULT_ENVS = 128
 SAVE_EVERY = 8  # updates between checkpoints
 
 
@@ -169,8 +169,10 @@ def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalog
     return settings.out
 
 
-def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any = None) -> list[dict[str, str]]:
-    """Train (or resume) the LLaRP run at settings.out to settings.steps env steps; its metrics rows."""
+def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any = None,
+                until: Callable[[Mapping[str, float]], bool] | None = None) -> list[dict[str, str]]:
+    """Train (or resume) the LLaRP run at settings.out to settings.steps env steps, or until `until(metrics)` says so
+    after an update (a wall-clock budget: the run is checkpointed there); its metrics rows."""
     check_llm(settings.llm)
     catalogue = load_catalogue()
     if (settings.out / CONFIG).is_file():
@@ -195,9 +197,11 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     trainer = Trainer(env, run.policy, optimizer, settings.seed + done, timesteps=done)
     log = Run(settings.out, None, run.vocabulary)  # type: ignore[arg-type]  # a run directory's metrics.csv, written as every run's
     rows: list[dict[str, Any]] = []
-    while trainer.timesteps < settings.steps:
+    stop = False
+    while trainer.timesteps < settings.steps and not stop:
         rows.append(trainer.iterate())
-        if trainer.updates % SAVE_EVERY == 0 or trainer.timesteps >= settings.steps:
+        stop = bool(until and until(rows[-1]))
+        if trainer.updates % SAVE_EVERY == 0 or trainer.timesteps >= settings.steps or stop:
             log.record(rows, METRICS)
             _save(run, optimizer, trainer.timesteps)
             rows = []
