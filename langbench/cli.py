@@ -305,10 +305,11 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--policy", type=click.Choice(["default", "llarp"]), default="default", show_default=True,
               help="default: the features-and-heads policy; llarp: a transformer LM over the instruction and the episode's observations (needs --llm, --algo ppo).")
 @click.option("--llm", default=None, help="--policy llarp: scratch:LAYERS:WIDTH (LLaRP-Scratch, trained whole) or hf:PATH (a local pretrained causal LM, frozen).")
+@click.option("--device", type=click.Choice(["cpu", "cuda"]), default="cpu", show_default=True, help="--policy llarp: where the policy runs (the env stays on the CPU).")
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str, workers: int, policy: str, llm: str | None, as_json: bool) -> None:
+          text_encoder: str, workers: int, policy: str, llm: str | None, device: str, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
     Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers).
@@ -328,7 +329,7 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
 
     try:
         result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers,
-                                         policy=policy, llm=llm), progress)
+                                         policy=policy, llm=llm, device=device), progress)
     finally:
         for bar in bars.values():
             bar.close()

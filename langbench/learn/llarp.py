@@ -148,6 +148,10 @@ class LlarpPolicy(nn.Module):
             self.lm.eval()  # a frozen LM keeps its dropout off
         return self
 
+    @property
+    def device(self) -> torch.device:
+        return self.logits.weight.device
+
     def trained_state(self) -> dict[str, torch.Tensor]:
         """The tensors that train (the LM's too for scratch:), which is all a checkpoint holds."""
         return {k: v for k, v in self.state_dict().items() if not (self.spec.frozen and k.startswith("lm."))}
@@ -158,19 +162,21 @@ class LlarpPolicy(nn.Module):
         """An empty cache per row: [B, slots, layers, heads, dim] keys and values, the valid slots and the steps taken."""
         layers, heads, dim = self._kv_shape
         slots = self.spec.instruction_length + HORIZON
-        dtype = next(self.lm.parameters()).dtype
-        return {"keys": torch.zeros(batch, slots, layers, heads, dim, dtype=dtype), "values": torch.zeros(batch, slots, layers, heads, dim, dtype=dtype),
-                "valid": torch.zeros(batch, slots, dtype=torch.bool), "length": torch.zeros(batch, dtype=torch.long)}
+        dtype, device = next(self.lm.parameters()).dtype, self.device
+        return {"keys": torch.zeros(batch, slots, layers, heads, dim, dtype=dtype, device=device),
+                "values": torch.zeros(batch, slots, layers, heads, dim, dtype=dtype, device=device),
+                "valid": torch.zeros(batch, slots, dtype=torch.bool, device=device), "length": torch.zeros(batch, dtype=torch.long, device=device)}
 
     @torch.no_grad()
     def step(self, observation: dict[str, torch.Tensor], state: State, episode_start: torch.Tensor,
              masks: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, State]:
         """One step of B rows: masked logits [B, A], values [B] and the state (updated in place and returned).
 
-        Rows with `episode_start` forget their cache and read their instruction first.
+        Rows with `episode_start` forget their cache and read their instruction first. Inputs move to the policy's device.
         """
-        k = self.spec.instruction_length
-        starts = episode_start.bool()
+        k, device = self.spec.instruction_length, self.device
+        observation = {key: value.to(device) for key, value in observation.items()}
+        starts, masks = episode_start.to(device).bool(), masks.to(device)
         if starts.any():
             rows = starts.nonzero().squeeze(1)
             ids = observation["instruction"][rows].long()
@@ -185,11 +191,11 @@ class LlarpPolicy(nn.Module):
         span = k + int(length.max())
         cache = self._cache(state["keys"][:, :span], state["values"][:, :span])
         batch = len(length)
-        attention = torch.cat([state["valid"][:, :span], torch.ones(batch, 1, dtype=torch.bool)], 1).long()
+        attention = torch.cat([state["valid"][:, :span], torch.ones(batch, 1, dtype=torch.bool, device=device)], 1).long()
         embedded = self._observe({key: value[:, None] for key, value in observation.items()})
         out = self.lm(inputs_embeds=embedded, attention_mask=attention, position_ids=(k + length)[:, None], use_cache=True,
                       **{self._cache_arg: cache})
-        rows, slot = torch.arange(batch), k + length
+        rows, slot = torch.arange(batch, device=device), k + length
         new = [_layer_kv(cache, layer) for layer in range(self._kv_shape[0])]
         state["keys"][rows, slot] = torch.stack([key[:, :, -1] for key, _ in new], 1)
         state["values"][rows, slot] = torch.stack([value[:, :, -1] for _, value in new], 1)
@@ -207,14 +213,16 @@ class LlarpPolicy(nn.Module):
         Masked logits [S, L, A] and values [S, L] at the observation positions (the instruction's are skipped).
         The instruction's trailing padding columns are dropped (masked either way); positions stay as `step` gives them.
         """
-        k, steps = self.spec.instruction_length, masks.shape[1]
+        k, steps, device = self.spec.instruction_length, masks.shape[1], self.device
+        observations = {key: value.to(device) for key, value in observations.items()}
+        instruction, lengths, masks = instruction.to(device), lengths.to(device), masks.to(device)
         valid = self._instruction_valid(instruction.long())
         used = int(valid.sum(1).max())
         text = self.lm.get_input_embeddings()(instruction[:, :used].long())
         inputs = torch.cat([text, self._observe(observations)], 1)
-        real = torch.arange(steps)[None] < lengths[:, None]
+        real = torch.arange(steps, device=device)[None] < lengths[:, None]
         attention = torch.cat([valid[:, :used], real], 1).long()
-        positions = torch.cat([torch.arange(used), k + torch.arange(steps)])[None].expand(len(instruction), -1)
+        positions = torch.cat([torch.arange(used, device=device), k + torch.arange(steps, device=device)])[None].expand(len(instruction), -1)
         hidden = self.lm(inputs_embeds=inputs, attention_mask=attention, position_ids=positions, use_cache=False).last_hidden_state
         return self._heads(hidden[:, used:], masks)
 
@@ -230,7 +238,8 @@ class LlarpPolicy(nn.Module):
         valid = self._instruction_valid(ids)
         cache = self._cache(None, None)
         self.lm(inputs_embeds=self.lm.get_input_embeddings()(ids), attention_mask=valid.long(),
-                position_ids=torch.arange(ids.shape[1])[None].expand(len(ids), -1), use_cache=True, **{self._cache_arg: cache})
+                position_ids=torch.arange(ids.shape[1], device=ids.device)[None].expand(len(ids), -1), use_cache=True,
+                **{self._cache_arg: cache})
         layers = [_layer_kv(cache, layer) for layer in range(self._kv_shape[0])]
         return (torch.stack([key.transpose(1, 2) for key, _ in layers], 2), torch.stack([value.transpose(1, 2) for _, value in layers], 2),
                 valid)
@@ -248,7 +257,8 @@ class LlarpPolicy(nn.Module):
     def _probe(self) -> tuple[int, int, int]:
         """(layers, key-value heads, head dim) as the LM's own cache lays them out."""
         cache = self._cache(None, None)
-        self.lm(inputs_embeds=torch.zeros(1, 1, self.width, dtype=next(self.lm.parameters()).dtype), use_cache=True,
+        weight = next(self.lm.parameters())
+        self.lm(inputs_embeds=torch.zeros(1, 1, self.width, dtype=weight.dtype, device=weight.device), use_cache=True,
                 **{self._cache_arg: cache})
         layers = len(cache.layers) if hasattr(cache, "layers") else len(cache.key_cache)
         key, _ = _layer_kv(cache, 0)

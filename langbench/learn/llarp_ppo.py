@@ -6,7 +6,8 @@ the update can recompute every episode touched by the rollout from its start wit
 mask (`LlarpPolicy.sequence`); positions from before the rollout are context only. The budget's end
 (32 steps) is treated as the episode's end, as the task counts it a failure. Hyperparameters are the
 paper's for LLaRP (AdamW 3e-4, 32 rollout steps, one PPO epoch, entropy 0.01, value 0.5), with four
-minibatches of whole episodes instead of six, for the smaller batches here. `cache=False` acts without
+minibatches of whole episodes instead of six, for the smaller batches here. The policy may sit on a GPU;
+the env, the rollout's arrays and the sampling generator stay on the CPU. `cache=False` acts without
 the cache (the whole episode again each step): the baseline bench/llarp.py measures against.
 """
 
@@ -105,7 +106,7 @@ class Trainer:
         tensors = {key: torch.as_tensor(value) for key, value in observations.items()}
         if self.cache:
             logits, values, _ = self.policy.step(tensors, state, torch.as_tensor(starts), torch.as_tensor(masks))
-            return logits, values
+            return logits.cpu(), values.cpu()
         episodes = self.episodes  # the whole episode again: every position recomputed
         lengths = torch.as_tensor(episodes.length)
         history = {key: torch.as_tensor(value[:, : int(lengths.max())]) for key, value in episodes.history.items()}
@@ -114,7 +115,7 @@ class Trainer:
                                                   torch.as_tensor(masks)[:, None].expand(-1, history["feedback"].shape[1], -1))
         last = lengths - 1
         rows = torch.arange(len(last))
-        return logits[rows, last], values[rows, last]
+        return logits.cpu()[rows, last], values.cpu()[rows, last]
 
     def _record(self, observations: dict[str, np.ndarray], starts: np.ndarray) -> np.ndarray:
         """Write this step's observation into each copy's episode; the position it took."""
@@ -218,14 +219,15 @@ class Trainer:
         masks[rows_t, positions_t] = batch["masks"][times_t, envs_t]
         instruction = torch.as_tensor(np.stack([s.instruction for s in segments]))
         logits, values = self.policy.sequence(instruction, observations, lengths, masks)
-        logits, values = logits[rows_t, positions_t], values[rows_t, positions_t]
+        device = logits.device
+        logits, values = logits[rows_t.to(device), positions_t.to(device)], values[rows_t.to(device), positions_t.to(device)]
         distribution = torch.distributions.Categorical(logits=logits)
-        actions = batch["actions"][times_t, envs_t]
-        advantages = batch["advantages"][times_t, envs_t]
+        taken = {key: batch[key][times_t, envs_t].to(device) for key in ("actions", "advantages", "log_probs", "returns")}
+        actions, advantages = taken["actions"], taken["advantages"]
         advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8) if len(advantages) > 1 else advantages
-        ratio = torch.exp(distribution.log_prob(actions) - batch["log_probs"][times_t, envs_t])
+        ratio = torch.exp(distribution.log_prob(actions) - taken["log_probs"])
         policy_loss = -torch.min(ratio * advantages, ratio.clamp(1 - CLIP, 1 + CLIP) * advantages).mean()
-        value_loss = 0.5 * (values - batch["returns"][times_t, envs_t]).pow(2).mean()
+        value_loss = 0.5 * (values - taken["returns"]).pow(2).mean()
         entropy = distribution.entropy().mean()
         loss = policy_loss + VALUE * value_loss - ENTROPY * entropy
         self.optimizer.zero_grad()

@@ -69,6 +69,7 @@ class LlarpSettings:
     seed: int = 0
     steps: int = 100_000  # rounded up to whole rollouts (envs x 32 steps)
     envs: int = DEFAULT_ENVS
+    device: str = "cpu"  # the policy's; the env stays on the CPU
 
 
 def is_llarp_run(path: Path) -> bool:
@@ -174,6 +175,8 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     """Train (or resume) the LLaRP run at settings.out to settings.steps env steps, or until `until(metrics)` says so
     after an update (a wall-clock budget: the run is checkpointed there); its metrics rows."""
     check_llm(settings.llm)
+    if settings.device != "cpu" and not torch.cuda.is_available():
+        raise LangbenchError(f"--device {settings.device}: torch sees no GPU here (torch {torch.__version__})")
     catalogue = load_catalogue()
     if (settings.out / CONFIG).is_file():
         if not is_llarp_run(settings.out):
@@ -189,6 +192,7 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     else:
         _create(settings, episodes, catalogue)  # builds the policy (refusing a missing model) before writing anything
     run = load_llarp(settings.out, catalogue)
+    run.policy.to(settings.device)
     optimizer = make_optimizer(run.policy)
     if run.optimizer_state is not None and run.optimizer_state["state"]:
         optimizer.load_state_dict(run.optimizer_state)

@@ -65,6 +65,7 @@ class TrainSettings:
     workers: int = 1
     policy: str = "default"  # or "llarp" (learn/llarp_run.py), which needs `llm`
     llm: str | None = None
+    device: str = "cpu"  # --policy llarp's policy
 
     @property
     def epoch_budget(self) -> int:
@@ -113,6 +114,8 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     if settings.policy == LLARP or settings.llm is not None:
         return _train_llarp(settings, progress)
+    if settings.device != "cpu":
+        raise LangbenchError(f"--device {settings.device}: only --policy llarp runs its policy on a GPU")
     check_encoder_name(settings.text_encoder)
     split = train_split(settings.data)
     catalogue = load_catalogue()
@@ -148,7 +151,7 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
 
 def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     """--policy llarp: PPO on the batched env (learn/llarp_run.py); the settings it does not take are refused."""
-    from langbench.learn.llarp import check_llm
+    from langbench.learn.llarp import check_llm  # here: bc, dagger and ppo runs need neither the batched env nor numba
     from langbench.learn.llarp_run import LlarpSettings, train_llarp
 
     if settings.policy != LLARP:
@@ -161,7 +164,8 @@ def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainRes
     split = train_split(settings.data)
     resumed = _existing_run(settings.out)
     episodes = first_episodes(split, settings.episodes) if settings.episodes else EpisodeStore([split])
-    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.step_budget), episodes, progress)
+    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.step_budget,
+                                           device=settings.device), episodes, progress)
     return TrainResult(settings.out, resumed, metrics)
 
 

@@ -264,6 +264,15 @@ def test_bad_llarp_input_is_one_line(root: Path, tmp_path: Path, arguments: list
     assert not out.exists()
 
 
+@pytest.mark.skipif(torch.cuda.is_available(), reason="asks for a GPU that is not there")
+def test_a_gpu_that_is_not_there_is_one_line(root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    result = CliRunner().invoke(cli, ["train", "--algo", "ppo", "--policy", "llarp", "--llm", SCRATCH, "--device", "cuda", "--data", str(root),
+                                      "--out", str(out)])
+    assert_one_line_error(result, "--device cuda", "no GPU")
+    assert not out.exists()
+
+
 def test_llm_without_llarp_and_llarp_without_ppo_are_refused(root: Path, tmp_path: Path) -> None:
     runner = CliRunner()
     base = ["train", "--data", str(root), "--out", str(tmp_path / "run")]
