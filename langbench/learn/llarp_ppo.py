@@ -117,19 +117,17 @@ class Trainer:
         rows = torch.arange(len(last))
         return logits.cpu()[rows, last], values.cpu()[rows, last]
 
-    def _record(self, observations: dict[str, np.ndarray], starts: np.ndarray) -> np.ndarray:
-        """Write this step's observation into each copy's episode; the position it took."""
+    def _record(self, observations: dict[str, np.ndarray], starts: np.ndarray) -> None:
+        """Append this step's observation to each copy's episode (a copy that starts one forgets the last)."""
         episodes = self.episodes
         rows = np.flatnonzero(starts)
         episodes.length[rows] = 0
         episodes.returns[rows] = 0.0
         episodes.instruction[rows] = observations["instruction"][rows]
-        positions = episodes.length.copy()
-        all_rows = np.arange(len(positions))
+        every = np.arange(len(episodes.length))
         for key, history in episodes.history.items():
-            history[all_rows, positions] = observations[key]
+            history[every, episodes.length] = observations[key]
         episodes.length += 1
-        return positions
 
     def _rollout(self) -> tuple[dict[str, torch.Tensor], list[Segment], tuple[list[float], list[float]]]:
         n, env = self.env.num_envs, self.env

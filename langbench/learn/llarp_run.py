@@ -135,8 +135,10 @@ def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
         state: dict[int, dict[str, torch.Tensor]] = {}
         for key, tensor in groups["optimizer"].items():
             index, _, name = key.partition("/")
+            if not index.isdigit():
+                raise LangbenchError(f"not a LLaRP checkpoint (optimizer tensor {key!r})", path / CHECKPOINT)
             state.setdefault(int(index), {})[name] = tensor
-        optimizer = {"state": state, "param_groups": meta["optimizer_groups"]}
+        optimizer = {"state": state, "param_groups": meta.get("optimizer_groups")}
     return LoadedLlarp(path, config, vocabulary, tokenizer, policy, meta, optimizer)
 
 
@@ -195,7 +197,10 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     run.policy.to(settings.device)
     optimizer = make_optimizer(run.policy)
     if run.optimizer_state is not None and run.optimizer_state["state"]:
-        optimizer.load_state_dict(run.optimizer_state)
+        try:
+            optimizer.load_state_dict(run.optimizer_state)
+        except (ValueError, KeyError, TypeError, IndexError) as exc:
+            raise LangbenchError(f"the checkpoint's optimizer state does not fit the policy ({type(exc).__name__})", settings.out / CHECKPOINT) from None
     done = int(run.meta.get("done", 0))
     env = vector_env(episodes, settings.envs, run.vocabulary, run.tokenizer, run.policy.spec, catalogue)
     trainer = Trainer(env, run.policy, optimizer, settings.seed + done, timesteps=done)
