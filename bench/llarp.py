@@ -33,20 +33,15 @@ from langbench.env.evaluate import evaluate_dataset
 from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.episodes.reader import dataset_splits
 from langbench.files import atomic_write
-from langbench.learn.llarp import LlarpPolicy, LlarpSpec, load_llm
+from langbench.learn.llarp import LlarpPolicy, LlarpSpec
 from langbench.learn.llarp_ppo import Trainer, make_optimizer, vector_env
-from langbench.learn.llarp_run import LlarpSettings, llarp_agent_factory, load_llarp, train_llarp
+from langbench.learn.llarp_run import LlarpSettings, build_llarp_policy, llarp_agent_factory, load_llarp, train_llarp
 from langbench.world import load_catalogue
 
 
 def _policy(llm: str, vocabulary: Vocabulary, catalogue: Any, seed: int) -> LlarpPolicy:
-    from langbench.env.wrappers import ObservationEncoder
-
-    spec = LlarpSpec(llm)
     torch.manual_seed(seed)
-    lm, _ = load_llm(llm, vocabulary.size, spec.instruction_length)
-    encoder = ObservationEncoder(catalogue, vocabulary, None, spec.instruction_length, spec.feedback_length)
-    return LlarpPolicy(spec, lm, encoder.space, len(encoder.actions)).train(False)
+    return build_llarp_policy(LlarpSpec(llm), vocabulary, catalogue)[0]
 
 
 def _timed(call: Any) -> tuple[float, float, Any]:

@@ -91,7 +91,8 @@ class LoadedLlarp:
     optimizer_state: dict[str, Any] | None
 
 
-def _policy(spec: LlarpSpec, vocabulary: Vocabulary, catalogue: Catalogue) -> tuple[LlarpPolicy, Tokenizer]:
+def build_llarp_policy(spec: LlarpSpec, vocabulary: Vocabulary, catalogue: Catalogue) -> tuple[LlarpPolicy, Tokenizer]:
+    """A LLaRP policy (fresh adapters and, for scratch:, a fresh LM from torch's global generator) and its instruction tokenizer."""
     lm, hf_tokenizer = load_llm(spec.llm, vocabulary.size, spec.instruction_length)
     tokenizer: Tokenizer = hf_tokenizer or vocabulary
     encoder = ObservationEncoder(catalogue, vocabulary, tokenizer, spec.instruction_length, spec.feedback_length)
@@ -118,7 +119,7 @@ def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
     if tuple(config["action_names"]) != tuple(action_space_names(catalogue)):
         raise LangbenchError("checkpoint trained for another action space", path / CONFIG)
     groups, meta = read_checkpoint(data, path / CHECKPOINT)
-    policy, tokenizer = _policy(spec, vocabulary, catalogue)
+    policy, tokenizer = build_llarp_policy(spec, vocabulary, catalogue)
     lm = config["lm"]
     if spec.frozen:
         found = weights_digest(policy.lm)
@@ -155,7 +156,7 @@ def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalog
     vocabulary = Vocabulary.build((episode.instruction for episode in episodes), observer_lexicon(catalogue))
     spec = LlarpSpec(settings.llm, instruction_length=64 if settings.llm.startswith("hf:") else 32)  # subword tokens run longer than words
     torch.manual_seed(settings.seed)
-    policy, _ = _policy(spec, vocabulary, catalogue)
+    policy, _ = build_llarp_policy(spec, vocabulary, catalogue)
     config = {"policy": KIND, "algo": "ppo", "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes),
               "envs": settings.envs, "spec": spec.to_json(), "lm": {"name": settings.llm, "digest": weights_digest(policy.lm)},
               "action_names": list(action_space_names(catalogue)), "version": __version__, "format": RUN_FORMAT}

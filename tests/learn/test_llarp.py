@@ -15,11 +15,11 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.env.dataset import EpisodeStore
-from langbench.env.wrappers import ObservationEncoder, Vocabulary, observer_lexicon
+from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.errors import LangbenchError
-from langbench.learn.llarp import LlarpPolicy, LlarpSpec, load_llm, weights_digest
+from langbench.learn.llarp import LlarpPolicy, LlarpSpec, weights_digest
 from langbench.learn.llarp_ppo import MINIBATCHES, ROLLOUT, Trainer, make_optimizer, vector_env
-from langbench.learn.llarp_run import CHECKPOINT, LlarpSettings, _create, load_llarp, read_checkpoint, train_llarp, write_checkpoint
+from langbench.learn.llarp_run import CHECKPOINT, LlarpSettings, _create, build_llarp_policy, load_llarp, read_checkpoint, train_llarp, write_checkpoint
 from langbench.episodes.splits import load_splits
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.world import load_catalogue
@@ -62,11 +62,8 @@ def save_hf_model(path: Path, episodes: EpisodeStore, seed: int) -> Path:
 
 
 def scratch_policy(vocabulary: Vocabulary, seed: int = 0) -> LlarpPolicy:
-    spec = LlarpSpec(SCRATCH)
     torch.manual_seed(seed)
-    lm, _ = load_llm(SCRATCH, vocabulary.size, spec.instruction_length)
-    encoder = ObservationEncoder(load_catalogue(), vocabulary, None, spec.instruction_length, spec.feedback_length)
-    return LlarpPolicy(spec, lm, encoder.space, len(encoder.actions)).train(False)
+    return build_llarp_policy(LlarpSpec(SCRATCH), vocabulary, load_catalogue())[0]
 
 
 def episode_observations(episodes: EpisodeStore, vocabulary: Vocabulary, policy: LlarpPolicy, index: int, seed: int) -> list[dict]:
