@@ -67,9 +67,11 @@ def check_llm(name: str | None) -> str:
         return name
     if name.startswith(SCRATCH):
         parts = name[len(SCRATCH):].split(":")
-        if len(parts) == 2 and all(p.isdigit() and int(p) > 0 for p in parts):
-            return name
-        raise LangbenchError(f"--llm {name}: LAYERS and WIDTH must be positive whole numbers (e.g. scratch:2:128)")
+        if not (len(parts) == 2 and all(p.isdigit() and int(p) > 0 for p in parts)):
+            raise LangbenchError(f"--llm {name}: LAYERS and WIDTH must be positive whole numbers (e.g. scratch:2:128)")
+        if int(parts[1]) % 2:
+            raise LangbenchError(f"--llm {name}: WIDTH must be even (the rotary position embedding turns pairs of dimensions)")
+        return name
     raise LangbenchError(f"--llm {name!r}: {usage}")
 
 

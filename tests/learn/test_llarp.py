@@ -249,6 +249,7 @@ def greedy_skills(policy: LlarpPolicy, episodes: EpisodeStore, vocabulary: Vocab
     (["--llm", "hf:{empty}"], ["--llm hf:", "no causal language model"]),
     (["--llm", "scratch:0:64"], ["scratch:0:64", "positive"]),
     (["--llm", "scratch:2:-8"], ["scratch:2:-8", "positive"]),
+    (["--llm", "scratch:2:33"], ["scratch:2:33", "even"]),
     (["--llm", "gpt"], ["'gpt'", "scratch:LAYERS:WIDTH"]),
     ([], ["--policy llarp needs a language model"]),
 ])
