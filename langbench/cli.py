@@ -304,8 +304,11 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
         raise UserError("--agent learned needs --checkpoint RUN (a directory `langbench train` wrote)")
     try:
         from langbench.learn.agent import learned_agent_factory
+        from langbench.learn.llarp_run import is_llarp_run, llarp_agent_factory
     except ImportError as exc:
         raise UserError(f"--agent learned needs {install_hint('learn')} ({exc.name} is missing)") from None
+    if is_llarp_run(checkpoint):
+        return llarp_agent_factory(checkpoint, greedy=not sample)
     return learned_agent_factory(checkpoint, greedy=not sample)
 
 
@@ -324,10 +327,14 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 64].")
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True, help="ppo: where the policy runs (auto: the GPU when torch sees one); the env stays on the CPU.")
 @click.option("--tensorboard", type=click.Path(path_type=Path, file_okay=False), default=None, help="ppo: write TensorBoard logs here (needs the tensorboard package).")
+@click.option("--policy", type=click.Choice(["default", "llarp"]), default="default", show_default=True,
+              help="default: the features-and-heads policy; llarp: a transformer LM over the instruction and the episode's observations (needs --llm, --algo ppo).")
+@click.option("--llm", default=None, help="--policy llarp: scratch:LAYERS:WIDTH (LLaRP-Scratch, trained whole) or hf:PATH (a local pretrained causal LM, frozen).")
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str, workers: int, envs: int | None, device: str, tensorboard: Path | None, as_json: bool) -> None:
+          text_encoder: str, workers: int, envs: int | None, device: str, tensorboard: Path | None, policy: str, llm: str | None,
+          as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
     Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers, numba, tensorboard).
@@ -347,7 +354,7 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
 
     try:
         result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers, envs=envs,
-                                         device=device, tensorboard=tensorboard), progress)
+                                         device=device, tensorboard=tensorboard, policy=policy, llm=llm), progress)
     finally:
         for bar in bars.values():
             bar.close()

@@ -50,6 +50,7 @@ class Algo(str, enum.Enum):
 DEFAULT_EPOCHS = {Algo.BC: 8, Algo.DAGGER: 4, Algo.PPO: 0}  # BC epochs; DAgger rounds (round 0 is BC)
 DEFAULT_STEPS = {Algo.BC: 0, Algo.DAGGER: 2_000, Algo.PPO: 100_000}  # DAgger: labelled learner steps per round; PPO: env steps
 DAGGER_PASSES = 2  # epochs over the aggregate per DAgger round
+LLARP = "llarp"
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,8 @@ class TrainSettings:
     envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
     tensorboard: Path | None = None  # ppo: a TensorBoard log directory for stable-baselines3's writer
+    policy: str = "default"  # or "llarp" (learn/llarp_run.py), which needs `llm`
+    llm: str | None = None
 
     @property
     def epoch_budget(self) -> int:
@@ -132,10 +135,12 @@ def _run_lock(out: Path) -> AbstractContextManager[None]:
 
 
 def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
+    torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
+    if settings.policy == LLARP or settings.llm is not None:
+        return _train_llarp(settings, progress)
     check_encoder_name(settings.text_encoder)
     if settings.algo is Algo.PPO:
         ppo.check_outputs(settings.device, settings.tensorboard)
-    torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     split = train_split(settings.data)
     catalogue = load_catalogue()
     names = tuple(action_space_names(catalogue))
@@ -182,6 +187,26 @@ def _ppo_settings(settings: TrainSettings, existing: Run | None) -> dict[str, An
     if settings.envs is not None:
         recorded["envs"] = settings.envs
     return ppo.PPOSettings.from_json(recorded).to_json()
+
+
+def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainResult:
+    """--policy llarp: PPO on the batched env (learn/llarp_run.py); the settings it does not take are refused."""
+    from langbench.learn.llarp import check_llm  # here: bc, dagger and ppo runs need neither the batched env nor numba
+    from langbench.learn.llarp_run import LlarpSettings, train_llarp
+
+    if settings.policy != LLARP:
+        raise LangbenchError("--llm is the language model of --policy llarp: add --policy llarp")
+    llm = check_llm(settings.llm)
+    if settings.algo is not Algo.PPO:
+        raise LangbenchError(f"--policy llarp trains by PPO: use --algo ppo, not {settings.algo.value}")
+    if settings.init is not None or settings.text_encoder != SCRATCH or settings.epochs is not None:
+        raise LangbenchError("--policy llarp takes neither --init, --text-encoder nor --epochs (the LM reads the instruction)")
+    split = train_split(settings.data)
+    resumed = _existing_run(settings.out)
+    episodes = first_episodes(split, settings.episodes) if settings.episodes else EpisodeStore([split])
+    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.step_budget,
+                                        device=ppo.device_for(settings.device)), episodes, progress)
+    return TrainResult(settings.out, resumed, metrics)
 
 
 def _create(settings: TrainSettings, config: RunConfig, steps: Steps, init: Run | None, catalogue: Any) -> Run:
