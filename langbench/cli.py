@@ -294,15 +294,17 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Run directory to write; rerunning the same command resumes it.")
 @click.option("--seed", type=click.IntRange(min=0, max=2**31 - 1), default=0, show_default=True, help="Seed of the weights, the batch order and the rollouts.")
 @click.option("--episodes", type=click.IntRange(min=1), default=None, help="Train on the first N train episodes [default: all].")
-@click.option("--epochs", type=click.IntRange(min=1), default=None, help="bc: epochs [default: 8]; dagger: rounds, round 0 being bc [default: 4].")
+@click.option("--epochs", type=int, default=None, help="bc: epochs [default: until the loss on held-out train episodes stops improving, or 4,000,000 samples]; dagger: rounds, round 0 being bc [default: 4].")
 @click.option("--steps", type=click.IntRange(min=1), default=None, help="ppo: environment steps [default: 100,000]; dagger: labelled learner steps per round [default: 2,000].")
 @click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
 @click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
+@click.option("--policy", type=click.Choice(["recurrent", "feedforward"]), default="recurrent", show_default=True, help="bc, dagger: a GRU state carried across the episode's steps, or none (ppo trains sb3-contrib's feed-forward policy).")
+@click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str, workers: int, as_json: bool) -> None:
+          text_encoder: str, policy: str, memory: bool, workers: int, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
     Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers).
@@ -321,7 +323,8 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
         bar.update(done - bar.n)
 
     try:
-        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers), progress)
+        result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers,
+                                             policy=policy, memory=memory), progress)
     finally:
         for bar in bars.values():
             bar.close()

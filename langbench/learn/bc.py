@@ -1,31 +1,33 @@
-"""Behaviour cloning: maximise the log-probability of the expert's skill under the masked policy, epoch by epoch.
+"""Behaviour cloning on whole episodes: maximise the log-probability of the expert's skills along each episode.
 
-The steps live as compact arrays (replay.Steps); each text is tokenized once, and a batch gathers its
-rows into the wrapper's observation format, so the policy sees exactly what TokenObservation gives an
-agent. Batch order comes from a generator seeded by (seed, epoch): an epoch is the same whether the
-run went straight through or resumed before it, and the same seed gives the same losses on CPU.
+The steps live as compact arrays (replay.Steps); each text is tokenized once, and a batch gathers the
+steps of `batch_episodes` episodes into [episodes, time] observation arrays (padding past an episode's
+end is left out of the loss), so the episode policy carries its state through each episode exactly as
+it does when it acts. Batch order comes from a generator seeded by (seed, epoch): an epoch is the same
+whether the run went straight through or resumed before it, and the same seed gives the same losses.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 import torch
-from sb3_contrib.common.maskable.policies import MaskableMultiInputActorCriticPolicy
+from torch.nn import functional as F
 
 from langbench.env.wrappers import ObservationEncoder
+from langbench.learn.recurrent import EpisodePolicy
 from langbench.learn.replay import VIEW_KEYS, Steps
+from langbench.learn.schedule import Hyperparameters
 
-BATCH_SIZE = 512
-EPOCH_METRICS = ("epoch", "loss", "accuracy", "samples", "samples_per_second", "seconds")
+EPOCH_METRICS = ("epoch", "loss", "accuracy", "held_out_loss", "held_out_accuracy", "samples", "samples_per_second", "seconds")
 
 
 @dataclass
-class StepTensors:
-    """Steps as torch tensors, with each distinct text tokenized once."""
+class EpisodeTensors:
+    """Steps as torch tensors, each distinct text tokenized once, with where each episode's steps start and how many."""
 
     instruction_tokens: torch.Tensor
     instruction_row: torch.Tensor
@@ -34,18 +36,26 @@ class StepTensors:
     view: dict[str, torch.Tensor]
     mask: torch.Tensor
     label: torch.Tensor
+    first: torch.Tensor  # [episodes] the row of each episode's first step
+    length: torch.Tensor  # [episodes]
 
-    def __len__(self) -> int:
-        return len(self.label)
+    @property
+    def samples(self) -> int:
+        return int(self.length.sum())
 
-    def observations(self, rows: torch.Tensor) -> dict[str, torch.Tensor]:
-        """The wrapper's observation arrays for the given rows."""
-        batch = {"instruction": self.instruction_tokens[self.instruction_row[rows]], "feedback": self.feedback_tokens[self.feedback_row[rows]]}
-        batch.update({key: value[rows] for key, value in self.view.items()})
-        return batch
+    def batch(self, episodes: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+        """The episodes' steps as [B, T] arrays: observations, episode starts, masks, labels, and which steps are real."""
+        length = self.length[episodes]
+        offsets = torch.arange(int(length.max()))
+        valid = offsets[None] < length[:, None]
+        rows = self.first[episodes, None] + torch.minimum(offsets[None], length[:, None] - 1)
+        observations = {"instruction": self.instruction_tokens[self.instruction_row[rows]], "feedback": self.feedback_tokens[self.feedback_row[rows]]}
+        observations.update({key: value[rows] for key, value in self.view.items()})
+        return observations, offsets[None].expand_as(rows) == 0, self.mask[rows], self.label[rows], valid
 
 
-def step_tensors(steps: Steps, encoder: ObservationEncoder) -> StepTensors:
+def episode_tensors(steps: Steps, encoder: ObservationEncoder) -> EpisodeTensors:
+    """The steps as tensors; an episode is a run of consecutive rows with one episode number."""
     def tokens(indices: np.ndarray, tokenize: Callable[[str], np.ndarray]) -> tuple[torch.Tensor, torch.Tensor]:
         distinct, rows = np.unique(indices, return_inverse=True)
         table = np.stack([tokenize(steps.texts[i]) for i in distinct]) if len(distinct) else np.zeros((0, 1), np.int64)
@@ -54,39 +64,61 @@ def step_tensors(steps: Steps, encoder: ObservationEncoder) -> StepTensors:
     instruction = tokens(steps.instruction, lambda text: encoder.instruction_tokens.encode(text, encoder.instruction_length))
     feedback = tokens(steps.feedback, lambda text: encoder.vocabulary.encode(text, encoder.feedback_length))
     view = {key: torch.from_numpy(steps.view[key].astype(np.int64)) for key in VIEW_KEYS}
-    return StepTensors(*instruction, *feedback, view, torch.from_numpy(steps.mask), torch.from_numpy(steps.label.astype(np.int64)))
+    first = np.flatnonzero(np.diff(steps.episode, prepend=-1) != 0) if len(steps) else np.zeros(0, np.int64)
+    length = np.diff(np.append(first, len(steps)))
+    return EpisodeTensors(*instruction, *feedback, view, torch.from_numpy(steps.mask), torch.from_numpy(steps.label.astype(np.int64)),
+                          torch.from_numpy(first.astype(np.int64)), torch.from_numpy(length.astype(np.int64)))
 
 
-def batch_order(data: StepTensors, seed: int, epoch: int) -> torch.Tensor:
-    """Every row once, the steps of one instruction side by side and the instructions in random order.
-
-    Each instruction is then encoded once per batch rather than once per step (ObservationFeatures
-    encodes the distinct ones): about four times less work for the text encoder.
-    """
-    generator = torch.Generator().manual_seed(seed * 100_003 + epoch)
-    shuffled = torch.randperm(len(data), generator=generator)
-    rank = torch.randperm(len(data.instruction_tokens), generator=generator)[data.instruction_row]
-    return shuffled[torch.argsort(rank[shuffled], stable=True)]
+def held_out(episodes: int, every: int) -> np.ndarray:
+    """Which episodes BC keeps out of training to decide when to stop: every `every`-th one (the last one below `every`)."""
+    keep = np.zeros(episodes, bool)
+    keep[every - 1 :: every] = True
+    if not keep.any() and episodes >= 2:
+        keep[-1] = True
+    return keep
 
 
-def train_epoch(policy: MaskableMultiInputActorCriticPolicy, data: StepTensors, seed: int, epoch: int,
+def _batches(episodes: torch.Tensor, size: int, generator: torch.Generator | None) -> Iterator[torch.Tensor]:
+    order = episodes[torch.randperm(len(episodes), generator=generator)] if generator is not None else episodes
+    for start in range(0, len(order), size):
+        yield order[start : start + size]
+
+
+def _loss(policy: EpisodePolicy, data: EpisodeTensors, episodes: torch.Tensor) -> tuple[torch.Tensor, int, int]:
+    """The summed negative log-likelihood of the batch's real steps, its correct argmaxes and its step count."""
+    observations, starts, masks, labels, valid = data.batch(episodes)
+    logits, _, _ = policy.sequence(observations, policy.initial_state(len(episodes)), starts, masks)
+    logits, labels = logits[valid], labels[valid]
+    return F.cross_entropy(logits, labels, reduction="sum"), int((logits.argmax(1) == labels).sum()), len(labels)
+
+
+def train_epoch(policy: EpisodePolicy, data: EpisodeTensors, episodes: torch.Tensor, hyper: Hyperparameters, seed: int, epoch: int,
                 on_batch: Callable[[int], None] | None = None) -> dict[str, float]:
-    """One pass over the data in the order (seed, epoch) fixes; the mean loss and accuracy, samples per second."""
-    policy.set_training_mode(True)
-    order = batch_order(data, seed, epoch)
-    started, loss_sum, correct = time.perf_counter(), 0.0, 0
-    for start in range(0, len(data), BATCH_SIZE):
-        rows = order[start : start + BATCH_SIZE]
-        distribution = policy.get_distribution(data.observations(rows), action_masks=data.mask[rows])
-        labels = data.label[rows]
-        loss = -distribution.log_prob(labels).mean()
+    """One pass over `episodes` in the order (seed, epoch) fixes; the mean loss and accuracy a step, samples per second."""
+    policy.train()
+    generator = torch.Generator().manual_seed(seed * 100_003 + epoch)
+    started, loss_sum, correct, samples = time.perf_counter(), 0.0, 0, 0
+    for batch in _batches(episodes, hyper.batch_episodes, generator):
+        loss, right, count = _loss(policy, data, batch)
         policy.optimizer.zero_grad()
-        loss.backward()
+        (loss / count).backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), hyper.gradient_clip)
         policy.optimizer.step()
-        loss_sum += float(loss.detach()) * len(rows)
-        correct += int((distribution.distribution.probs.argmax(1) == labels).sum())
+        loss_sum, correct, samples = loss_sum + float(loss.detach()), correct + right, samples + count
         if on_batch:
-            on_batch(len(rows))
+            on_batch(count)
     seconds = time.perf_counter() - started
-    return {"epoch": epoch, "loss": loss_sum / max(len(data), 1), "accuracy": correct / max(len(data), 1), "samples": len(data),
-            "samples_per_second": len(data) / seconds if seconds else 0.0, "seconds": seconds}
+    return {"epoch": epoch, "loss": loss_sum / max(samples, 1), "accuracy": correct / max(samples, 1), "samples": samples,
+            "samples_per_second": samples / seconds if seconds else 0.0, "seconds": seconds}
+
+
+def evaluate(policy: EpisodePolicy, data: EpisodeTensors, episodes: torch.Tensor, hyper: Hyperparameters) -> tuple[float, float]:
+    """The mean loss and accuracy a step on `episodes` (nan for none), without training."""
+    policy.eval()
+    loss_sum, correct, samples = 0.0, 0, 0
+    with torch.no_grad():
+        for batch in _batches(episodes, 4 * hyper.batch_episodes, None):
+            loss, right, count = _loss(policy, data, batch)
+            loss_sum, correct, samples = loss_sum + float(loss), correct + right, samples + count
+    return (loss_sum / samples, correct / samples) if samples else (float("nan"), float("nan"))

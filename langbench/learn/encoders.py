@@ -1,7 +1,7 @@
 """Instruction encoders: a GRU learned from scratch on the train vocabulary, or a frozen Hugging Face model.
 
 `--text-encoder scratch` (default) embeds the run's own word ids (unknown words share one id) and
-runs a GRU over them. `--text-encoder hf:NAME` loads NAME (a hub id or a local directory) with
+reads them with a GRU and as a bag of word pairs. `--text-encoder hf:NAME` loads NAME (a hub id or a local directory) with
 transformers from local files only, so nothing downloads at run time, keeps it frozen as the paper's
 LSTM-Flan keeps Flan-T5, and mean-pools its last hidden states over the instruction's tokens.
 """
@@ -61,20 +61,28 @@ def load_hf(name: str) -> tuple[Any, HFTokenizer]:
 
 
 class ScratchText(nn.Module):
-    """Word embeddings and a GRU over the instruction; id 0 pads and is skipped."""
+    """Word embeddings read two ways: a GRU over the instruction, and the max over its word pairs (a bag of bigrams).
+
+    The bag lets an object's or receptacle's name reach the policy whatever the sentence around it,
+    which a GRU alone learns slowly from a few thousand instructions. Id 0 pads and is skipped.
+    """
 
     def __init__(self, vocabulary_size: int, embed: int, hidden: int) -> None:
         super().__init__()
         self.embed = nn.Embedding(vocabulary_size, embed, padding_idx=0)
         self.gru = nn.GRU(embed, hidden, batch_first=True)
-        self.output_dim = hidden
+        self.pairs = nn.Conv1d(embed, hidden, kernel_size=2, padding=1)
+        self.output_dim = 2 * hidden
 
     def forward(self, ids: torch.Tensor) -> torch.Tensor:
         lengths = (ids != 0).sum(1).clamp(min=1)
         ids = ids[:, : int(lengths.max())]
-        packed = nn.utils.rnn.pack_padded_sequence(self.embed(ids), lengths.cpu(), batch_first=True, enforce_sorted=False)
+        words = self.embed(ids)
+        packed = nn.utils.rnn.pack_padded_sequence(words, lengths.cpu(), batch_first=True, enforce_sorted=False)
         _, last = self.gru(packed)
-        return last[-1]
+        pairs = torch.relu(self.pairs(words.transpose(1, 2)))[:, :, : ids.shape[1] + 1]
+        inside = torch.arange(ids.shape[1] + 1)[None] <= lengths[:, None]  # pairs that touch a word
+        return torch.cat([last[-1], pairs.masked_fill(~inside[:, None], 0).amax(2)], dim=1)
 
 
 class FrozenHFText(nn.Module):

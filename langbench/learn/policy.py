@@ -1,10 +1,9 @@
-"""The policy network: the observation's arrays to features, then sb3-contrib's maskable actor-critic heads.
+"""What rebuilds a policy (`PolicySpec`), and PPO's feed-forward network: sb3-contrib's maskable actor-critic.
 
-BC, DAgger and PPO train the same `MaskableMultiInputActorCriticPolicy` with `ObservationFeatures` as
-its feature extractor, so a BC checkpoint initialises PPO (`--init`) and one loader plays them all.
-The features are the instruction encoder's output, the mean of the feedback's word embeddings, and
-an MLP over the symbolic view and the agent's memory (one-hot and counts, as stable-baselines3's
-preprocessing gives them).
+BC and DAgger train the episode policy (learn.recurrent, `architecture` recurrent or feedforward).
+PPO trains `MaskableMultiInputActorCriticPolicy` (`architecture` sb3) with `ObservationFeatures` as its
+feature extractor: the instruction encoder's output, the mean of the feedback's word embeddings, and an
+MLP over the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them).
 """
 
 from __future__ import annotations
@@ -20,25 +19,45 @@ from stable_baselines3.common.preprocessing import get_flattened_obs_dim
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+from langbench.errors import LangbenchError
 from langbench.learn.encoders import text_module
 
 TEXT_KEYS = ("instruction", "feedback")
+ARCHITECTURES = ("recurrent", "feedforward", "sb3")
 
 
 @dataclass(frozen=True)
 class PolicySpec:
-    """What rebuilds a policy (config.json's `policy`): the text encoder, the token lengths and the layer sizes."""
+    """What rebuilds a policy (config.json's `policy`): the architecture, the text encoder, the token lengths and sizes.
 
+    `memory` (episode policy only) feeds it learn.memory's record of the episode; `core` is the width of
+    its step MLP and GRU state; `learning_rate` is its Adam optimizer's.
+    """
+
+    architecture: str = "recurrent"
+    memory: bool = True
     text_encoder: str = "scratch"
     instruction_length: int = 64
     feedback_length: int = 64
     embed: int = 32
     hidden: int = 64
+    core: int = 128
     head: int = 128
     learning_rate: float = 1e-3
 
+    def __post_init__(self) -> None:
+        if self.architecture not in ARCHITECTURES:
+            raise LangbenchError(f"policy architecture {self.architecture!r}: use one of {', '.join(ARCHITECTURES)}")
+
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> "PolicySpec":
+        """The spec config.json records; a run of the architecture before the episode policy (no `architecture`) is refused."""
+        if "architecture" not in data:
+            raise LangbenchError("a run of the old feed-forward policy (its config.json names no architecture): train it again")
+        return cls(**data)
 
 
 class ObservationFeatures(BaseFeaturesExtractor):
@@ -74,6 +93,6 @@ def policy_kwargs(spec: PolicySpec) -> dict[str, Any]:
     }
 
 
-def build_policy(spec: PolicySpec, observation_space: spaces.Dict, action_space: gym.spaces.Discrete) -> MaskableMultiInputActorCriticPolicy:
-    """A fresh policy (random weights drawn from torch's global generator) with its Adam optimizer."""
+def build_sb3_policy(spec: PolicySpec, observation_space: spaces.Dict, action_space: gym.spaces.Discrete) -> MaskableMultiInputActorCriticPolicy:
+    """A fresh PPO policy (random weights drawn from torch's global generator) with its Adam optimizer."""
     return MaskableMultiInputActorCriticPolicy(observation_space, action_space, lambda _: spec.learning_rate, **policy_kwargs(spec))

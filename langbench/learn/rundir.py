@@ -25,6 +25,7 @@ from langbench.env.wrappers import Vocabulary
 from langbench.errors import LangbenchError
 from langbench.files import atomic_write
 from langbench.learn.policy import PolicySpec
+from langbench.learn.schedule import Hyperparameters
 
 RUN_FORMAT = 1
 CONFIG, VOCABULARY, CHECKPOINT, METRICS = "config.json", "vocabulary.json", "checkpoint.pt", "metrics.csv"
@@ -41,20 +42,22 @@ class RunConfig:
     policy: PolicySpec
     action_names: tuple[str, ...]
     init: str | None = None
+    training: Hyperparameters = Hyperparameters()
     version: str = __version__
     format: int = RUN_FORMAT
 
     def identity(self) -> dict[str, Any]:
         return {"algo": self.algo, "seed": self.seed, "data": self.data, "episodes": self.episodes,
-                "policy": self.policy.to_json(), "init": self.init}
+                "policy": self.policy.to_json(), "init": self.init, "training": self.training.identity()}
 
     def to_json(self) -> dict[str, Any]:
-        return {**self.identity(), "action_names": list(self.action_names), "version": self.version, "format": self.format}
+        return {**self.identity(), "training": self.training.to_json(), "action_names": list(self.action_names),
+                "version": self.version, "format": self.format}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "RunConfig":
-        return cls(data["algo"], int(data["seed"]), data["data"], int(data["episodes"]), PolicySpec(**data["policy"]),
-                   tuple(data["action_names"]), data.get("init"), data["version"], int(data["format"]))
+        return cls(data["algo"], int(data["seed"]), data["data"], int(data["episodes"]), PolicySpec.from_json(data["policy"]),
+                   tuple(data["action_names"]), data.get("init"), Hyperparameters(**data["training"]), data["version"], int(data["format"]))
 
 
 def _torch_bytes(state: Mapping[str, Any]) -> bytes:
@@ -95,6 +98,8 @@ class Run:
             raise LangbenchError(f"not a langbench run directory (no {Path(exc.filename).name})", path) from None
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
             raise LangbenchError(f"{CONFIG} or {VOCABULARY} is not a run's ({type(exc).__name__}: {exc})", path) from None
+        except LangbenchError as exc:
+            raise LangbenchError(exc.message, path / CONFIG) from None
         if config.format != RUN_FORMAT or config.version != __version__:
             raise LangbenchError(f"checkpoint written by langbench {config.version} (run format {config.format}); this is langbench "
                                  f"{__version__} (run format {RUN_FORMAT}): train it again", path / CONFIG)

@@ -9,6 +9,8 @@ command resumes from the last checkpoint; a run asked for other settings is refu
 from __future__ import annotations
 
 import enum
+import json
+import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -17,7 +19,6 @@ from typing import Any
 
 import numpy as np
 import torch
-from gymnasium import spaces
 
 from langbench.env.actions import action_space_names
 from langbench.env.dataset import EpisodeStore
@@ -25,11 +26,12 @@ from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
 from langbench.learn import bc, dagger, ppo
-from langbench.learn.agent import load_policy, observation_encoder
+from langbench.learn.agent import build_policy, load_policy, observation_encoder
 from langbench.learn.encoders import SCRATCH, check_encoder_name
-from langbench.learn.policy import PolicySpec, build_policy
+from langbench.learn.policy import PolicySpec
 from langbench.learn.replay import Steps, replayed_steps
-from langbench.learn.rundir import Run, RunConfig
+from langbench.learn.rundir import CONFIG, Run, RunConfig
+from langbench.learn.schedule import Hyperparameters
 from langbench.world import load_catalogue
 
 DAGGER_STEPS = "dagger-steps.npz"
@@ -44,9 +46,7 @@ class Algo(str, enum.Enum):
     PPO = "ppo"
 
 
-DEFAULT_EPOCHS = {Algo.BC: 8, Algo.DAGGER: 4, Algo.PPO: 0}  # BC epochs; DAgger rounds (round 0 is BC)
-DEFAULT_STEPS = {Algo.BC: 0, Algo.DAGGER: 2_000, Algo.PPO: 100_000}  # DAgger: labelled learner steps per round; PPO: env steps
-DAGGER_PASSES = 2  # epochs over the aggregate per DAgger round
+PPO_STEPS = 100_000  # PPO's default env steps (its other settings live in learn.ppo)
 
 
 @dataclass(frozen=True)
@@ -62,14 +62,21 @@ class TrainSettings:
     text_encoder: str = SCRATCH
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
+    policy: str = "recurrent"  # bc, dagger: the episode policy's architecture (recurrent or feedforward); ppo trains sb3's
+    memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
+
+    def hyperparameters(self) -> Hyperparameters:
+        """The defaults with this command's budgets (one-line errors for a budget below 1)."""
+        if self.algo is Algo.BC:
+            return Hyperparameters(epochs=self.epochs)
+        if self.algo is Algo.DAGGER:
+            defaults = Hyperparameters()
+            return Hyperparameters(dagger_rounds=self.epochs or defaults.dagger_rounds, dagger_steps=self.steps or defaults.dagger_steps)
+        return Hyperparameters()
 
     @property
-    def epoch_budget(self) -> int:
-        return self.epochs if self.epochs is not None else DEFAULT_EPOCHS[self.algo]
-
-    @property
-    def step_budget(self) -> int:
-        return self.steps if self.steps is not None else DEFAULT_STEPS[self.algo]
+    def ppo_steps(self) -> int:
+        return self.steps if self.steps is not None else PPO_STEPS
 
 
 @dataclass(frozen=True)
@@ -108,6 +115,7 @@ def _existing_run(out: Path) -> bool:
 def train(settings: TrainSettings, progress: Progress | None = None) -> TrainResult:
     """Train (or resume) the run at settings.out; see the module docstring for what is refused before anything is written."""
     check_encoder_name(settings.text_encoder)
+    hyper = settings.hyperparameters()
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     split = train_split(settings.data)
     catalogue = load_catalogue()
@@ -115,21 +123,26 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     init = Run.open(settings.init, names) if settings.init else None
     if init and settings.text_encoder not in (SCRATCH, init.config.policy.text_encoder):
         raise LangbenchError(f"--text-encoder {settings.text_encoder}: the --init run uses {init.config.policy.text_encoder}", settings.init)
+    if init and (init.config.policy.architecture == "sb3") != (settings.algo is Algo.PPO):
+        trains = "sb3-contrib's feed-forward policy" if settings.algo is Algo.PPO else "the episode policy"
+        raise LangbenchError(f"--init: this run's policy is {init.config.policy.architecture}, and {settings.algo.value} trains {trains}",
+                             settings.init)
     resuming = _existing_run(settings.out)
     existing = Run.open(settings.out, names) if resuming else None
     on_replay = (lambda done, total: progress("replay", done, total)) if progress else None
     steps = replayed_steps(split, settings.episodes, settings.cache or default_cache(), settings.workers, on_replay)
     episodes = int(steps.episode.max()) + 1 if len(steps) else 0
-    spec = init.config.policy if init else PolicySpec(text_encoder=settings.text_encoder)
+    spec = init.config.policy if init else _spec(settings)
     config = RunConfig(settings.algo.value, settings.seed, str(split.resolve()), episodes, spec, names,
-                       str(settings.init.resolve()) if settings.init else None)
+                       str(settings.init.resolve()) if settings.init else None, hyper)
     if existing is not None:
         if existing.config.identity() != config.identity():
             theirs, ours = existing.config.identity(), config.identity()
             field = next(key for key in ours if ours[key] != theirs[key])
             raise LangbenchError(f"this run was trained with another {field} ({theirs[field]!r}, not {ours[field]!r}): "
                                  "choose a new --out to train afresh", settings.out)
-        run = existing
+        run = Run(existing.path, config, existing.vocabulary)
+        run.write_file(CONFIG, (json.dumps(config.to_json(), indent=2) + "\n").encode("utf-8"))  # this command's budgets
     else:
         run = _create(settings, config, steps, init, catalogue)
     loaded = load_policy(run.path, catalogue)
@@ -139,6 +152,14 @@ def train(settings: TrainSettings, progress: Progress | None = None) -> TrainRes
     trainer = {Algo.BC: _train_bc, Algo.DAGGER: _train_dagger, Algo.PPO: _train_ppo}[settings.algo]
     trainer(settings, run, loaded, steps, state, split, catalogue, progress)
     return TrainResult(run.path, existing is not None, run.metrics())
+
+
+def _spec(settings: TrainSettings) -> PolicySpec:
+    if settings.algo is Algo.PPO:
+        return PolicySpec(architecture="sb3", memory=False, text_encoder=settings.text_encoder)
+    if settings.policy not in ("recurrent", "feedforward"):
+        raise LangbenchError(f"--policy {settings.policy}: {settings.algo.value} trains a recurrent or feedforward episode policy")
+    return PolicySpec(architecture=settings.policy, memory=settings.memory, text_encoder=settings.text_encoder)
 
 
 def _create(settings: TrainSettings, config: RunConfig, steps: Steps, init: Run | None, catalogue: Any) -> Run:
@@ -151,7 +172,7 @@ def _create(settings: TrainSettings, config: RunConfig, steps: Steps, init: Run 
         weights = None
     encoder = observation_encoder(config.policy, vocabulary, catalogue)
     torch.manual_seed(settings.seed)
-    policy = build_policy(config.policy, encoder.space, spaces.Discrete(len(encoder.actions)))
+    policy = build_policy(config.policy, encoder, catalogue)
     if weights is not None:
         policy.load_state_dict(weights)
     header = {Algo.BC: bc.EPOCH_METRICS, Algo.DAGGER: DAGGER_METRICS, Algo.PPO: ppo.PPO_METRICS}[settings.algo]
@@ -165,24 +186,39 @@ def _save(run: Run, algo: Algo, policy: Any, done: int, **extra: Any) -> None:
 
 def _train_bc(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, state: dict[str, Any], split: Path, catalogue: Any,
               progress: Progress | None) -> None:
-    data = bc.step_tensors(steps, loaded.encoder)
-    total, done = settings.epoch_budget, int(state["done"])
-    for epoch in range(done, total):
-        seen = [0]
+    """Epochs over the episodes not held out, to the budget or the stopping rule (learn.schedule); resumable after each."""
+    hyper = run.config.training
+    data = bc.episode_tensors(steps, loaded.encoder)
+    held = bc.held_out(len(data.length), hyper.held_out_every)
+    trained, checked = torch.from_numpy(np.flatnonzero(~held)), torch.from_numpy(np.flatnonzero(held))
+    epoch, seen, stale, since = int(state["done"]), int(state.get("samples", 0)), int(state.get("stale", 0)), int(state.get("since_best", 0))
+    best, best_policy = state.get("best_loss"), state.get("best_policy")
+    while not hyper.finished(epoch, seen, stale, since):
+        counted = [0]
 
         def on_batch(rows: int) -> None:
-            seen[0] += rows
+            counted[0] += rows
             if progress:
-                progress(f"bc epoch {epoch + 1}/{total}", seen[0], len(data))
+                progress(f"bc epoch {epoch + 1}" + (f"/{hyper.epochs}" if hyper.epochs else ""), counted[0], data.samples - int(data.length[checked].sum()))
 
-        metrics = bc.train_epoch(loaded.policy, data, settings.seed, epoch, on_batch)
-        run.record([{**metrics, "epoch": epoch + 1}], bc.EPOCH_METRICS)
-        _save(run, Algo.BC, loaded.policy, epoch + 1)
+        metrics = bc.train_epoch(loaded.policy, data, trained, hyper, settings.seed, epoch, on_batch)
+        held_loss, held_accuracy = bc.evaluate(loaded.policy, data, checked, hyper)
+        epoch, seen = epoch + 1, seen + int(metrics["samples"])
+        if best is None or held_loss < best:
+            best, stale, since, best_policy = held_loss, 0, 0, {key: value.clone() for key, value in loaded.policy.state_dict().items()}
+        else:
+            stale, since = stale + 1, since + int(metrics["samples"])
+        run.record([{**metrics, "epoch": epoch, "held_out_loss": held_loss, "held_out_accuracy": held_accuracy}], bc.EPOCH_METRICS)
+        if hyper.epochs is None and hyper.finished(epoch, seen, stale, since):
+            loaded.policy.load_state_dict(best_policy)  # stopped by the rule: the best held-out epoch's weights
+        _save(run, Algo.BC, loaded.policy, epoch, samples=seen, stale=stale, since_best=since,
+              best_loss=None if best is None or math.isnan(best) else best, best_policy=best_policy)
 
 
 def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, state: dict[str, Any], split: Path, catalogue: Any,
                   progress: Progress | None) -> None:
-    rounds, done = settings.epoch_budget, int(state["done"])
+    hyper = run.config.training
+    rounds, done = hyper.dagger_rounds, int(state["done"])
     aggregate = Steps.load(run.path / DAGGER_STEPS).rows(slice(0, int(state["aggregate"]))) if done else steps
     episodes = first_episodes(split, run.config.episodes)
     rng = np.random.default_rng([settings.seed, done])
@@ -194,13 +230,16 @@ def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, 
             def on_step(count: int) -> None:
                 counted[0] += count
                 if progress:
-                    progress(f"dagger round {round_number}/{rounds - 1}: labelling", counted[0], settings.step_budget)
+                    progress(f"dagger round {round_number}/{rounds - 1}: labelling", counted[0], hyper.dagger_steps)
 
-            new, success = dagger.learner_rollouts(loaded.policy, loaded.encoder, episodes, catalogue, settings.step_budget, rng, on_step)
+            first = int(aggregate.episode.max()) + 1
+            new, success = dagger.learner_rollouts(loaded.policy, loaded.encoder, episodes, catalogue, hyper.dagger_steps, first, rng, on_step)
             labelled = len(new)
             aggregate = Steps.concat([aggregate, new])
-        data = bc.step_tensors(aggregate, loaded.encoder)
-        losses = [bc.train_epoch(loaded.policy, data, settings.seed, round_number * DAGGER_PASSES + p) for p in range(DAGGER_PASSES)]
+        data = bc.episode_tensors(aggregate, loaded.encoder)
+        everything = torch.arange(len(data.length))
+        losses = [bc.train_epoch(loaded.policy, data, everything, hyper, settings.seed, round_number * hyper.dagger_epochs + p)
+                  for p in range(hyper.dagger_epochs)]
         aggregate.save(run.path / DAGGER_STEPS)
         run.record([{"round": round_number, "loss": losses[-1]["loss"], "accuracy": losses[-1]["accuracy"], "samples": len(aggregate),
                      "labelled": labelled, "learner_success": success, "seconds": sum(m["seconds"] for m in losses)}], DAGGER_METRICS)
@@ -216,9 +255,9 @@ def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, sta
     ppo.load_into(model, state)
     model.num_timesteps = int(state["done"])
     chunk = ppo.ENVS * ppo.ROLLOUT * ppo.CHUNK_ROLLOUTS
-    while model.num_timesteps < settings.step_budget:
-        metrics = ppo.train_chunk(model, min(chunk, settings.step_budget - model.num_timesteps))
+    while model.num_timesteps < settings.ppo_steps:
+        metrics = ppo.train_chunk(model, min(chunk, settings.ppo_steps - model.num_timesteps))
         run.record([metrics], ppo.PPO_METRICS)
         _save(run, Algo.PPO, model.policy, model.num_timesteps)
         if progress:
-            progress("ppo env steps", model.num_timesteps, settings.step_budget)
+            progress("ppo env steps", model.num_timesteps, settings.ppo_steps)

@@ -5,12 +5,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import torch
 
 from langbench.learn.train import Algo, TrainSettings, train  # the learn extra, which `make install` installs
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 
 EPISODES = 300
+torch.set_num_threads(1)  # as `langbench train` runs; threads fighting over a shared machine's cores only slow tiny models
 
 
 @pytest.fixture(scope="session")
