@@ -1,8 +1,8 @@
 """Learned baselines: the generalization table, the data-efficiency curve and the training costs, resumable.
 
-    python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part curve|table|costs ...]
-        [--seeds 3] [--points 500,2000,10000,50000,150000] [--bc-epochs 8] [--bc-min-samples 300000] [--ppo-steps 200000]
-        [--eval-episodes 100]
+    python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part costs|ablation|curve|table ...]
+        [--seeds 3] [--points 500,2000,10000,50000,150000] [--ablation-points 3000,30000] [--ppo-steps 200000]
+        [--eval-episodes 100] [--ablation-splits new_scenes,rephrasing]
 
 ROOT holds the default splits (`langbench generate --split all --seed 0`); FRESH_ROOT/train is a fresh
 sample of the train distribution (`langbench generate --split train --num-episodes 100 --seed 1`),
@@ -14,19 +14,23 @@ marked) and OUT/curve.png from every result kept so far.
 - table: BC on the first 150,000 train episodes (all of the default split), --seeds seeds, every split at
   --eval-episodes episodes plus the fresh sample; success and the standard error over seeds, beside the
   paper's LSTM-Flan and LLaRP-Scratch rows (its appendix, Table 5).
+- ablation: BC at each of --ablation-points train episodes, one seed, as the full episode policy (GRU state and
+  memory), without the memory, without the recurrence and without both, on the fresh sample and
+  --ablation-splits (every split when empty): what each part adds.
 - curve: BC and PPO (sb3-contrib MaskablePPO, invalid skills masked, --ppo-steps env steps) at each point of
-  --points train episodes, one seed a point (Figure 4c of the paper). BC trains --bc-epochs epochs, or as
-  many as it takes to see --bc-min-samples samples on a small point (500 episodes are about 2,000 steps:
-  8 epochs would be 16,000 gradient samples, far from fitted).
+  --points train episodes, one seed a point (Figure 4c of the paper).
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
-  env steps/s, with each run's wall time and peak memory.
+  env steps/s, with each run's wall time and peak memory; and a learned agent's step (observation to skill)
+  for each architecture against the feed-forward sb3 policy's (the one before the episode policy).
+
+Every BC run trains with `langbench train`'s defaults (learn.schedule: until the held-out loss stops
+improving, or its sample budget), so the bench measures what the CLI gives.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import multiprocessing
 import resource
 import time
@@ -68,7 +72,7 @@ def _train_child(settings: dict[str, Any], queue: Any) -> None:
     started = time.perf_counter()
     result = train(TrainSettings(Algo(settings["algo"]), Path(settings["data"]), Path(settings["out"]), seed=settings["seed"],
                                  episodes=settings["episodes"], epochs=settings.get("epochs"), steps=settings.get("steps"),
-                                 workers=2))
+                                 workers=2, policy=settings.get("policy", "recurrent"), memory=settings.get("memory", True)))
     queue.put({"seconds": time.perf_counter() - started, "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                "metrics": result.metrics})
 
@@ -85,12 +89,12 @@ def train_run(settings: dict[str, Any]) -> dict[str, Any]:
     return report
 
 
-def evaluate_run(run: Path, data: Path, fresh: Path, episodes: int) -> dict[str, Any]:
+def evaluate_run(run: Path, data: Path, fresh: Path, episodes: int, splits: tuple[str, ...] = ()) -> dict[str, Any]:
     from langbench.learn.agent import learned_agent_factory
 
     started = time.perf_counter()
     factory = learned_agent_factory(run)
-    result = evaluate_dataset(data, factory, max_episodes=episodes).to_json()
+    result = evaluate_dataset(data, factory, splits=splits, max_episodes=episodes).to_json()
     unseen = evaluate_dataset(fresh / "train", factory, max_episodes=episodes).to_json()
     success = {name: split["success_rate"] for name, split in result["splits"].items()}
     success["fresh"] = unseen["splits"]["train"]["success_rate"]
@@ -98,7 +102,8 @@ def evaluate_run(run: Path, data: Path, fresh: Path, episodes: int) -> dict[str,
     return {"success": success, "episodes": episodes, "evaluation_seconds": time.perf_counter() - started}
 
 
-def run_once(out: Path, name: str, settings: dict[str, Any], data: Path, fresh: Path, episodes: int) -> dict[str, Any]:
+def run_once(out: Path, name: str, settings: dict[str, Any], data: Path, fresh: Path, episodes: int,
+             splits: tuple[str, ...] = ()) -> dict[str, Any]:
     """The run's kept result, or train it (resuming), evaluate it and keep the result."""
     target = out / "results" / f"{name}.json"
     if target.exists():
@@ -106,9 +111,9 @@ def run_once(out: Path, name: str, settings: dict[str, Any], data: Path, fresh: 
     print(f"== {name}: training", flush=True)
     report = train_run({**settings, "data": str(data), "out": str(out / "runs" / name)})
     print(f"== {name}: trained in {report['seconds']:.0f} s, evaluating", flush=True)
-    result = {"name": name, "settings": settings, **report, **evaluate_run(out / "runs" / name, data, fresh, episodes)}
+    result = {"name": name, "settings": settings, **report, **evaluate_run(out / "runs" / name, data, fresh, episodes, splits)}
     _write(target, json.dumps(result, indent=1))
-    print(f"== {name}: total {100 * result['success'].get('total', float('nan')):.1f}%", flush=True)
+    print(f"== {name}: unseen train {100 * result['success']['fresh']:.1f}%", flush=True)
     return result
 
 
@@ -146,6 +151,53 @@ def replay_rate(data: Path, episodes: int = 2_000) -> tuple[float, float]:
         return count / (time.perf_counter() - started), len(steps) / count
 
 
+ABLATION = {"full": {"policy": "recurrent", "memory": True}, "no-memory": {"policy": "recurrent", "memory": False},
+            "no-recurrence": {"policy": "feedforward", "memory": True}, "neither": {"policy": "feedforward", "memory": False}}
+ABLATION_TITLES = {"full": "GRU state + memory", "no-memory": "GRU state, no memory", "no-recurrence": "memory, no GRU (feed-forward)",
+                   "neither": "neither (feed-forward, no memory)"}
+
+
+def agent_step_seconds(fresh: Path, rounds: int = 5, steps: int = 300) -> dict[str, float]:
+    """Seconds per learned-agent step (encode the observation, choose a skill) of each architecture, one core.
+
+    Untrained weights (the cost does not depend on them), rounds interleaved so that a shared machine's
+    load falls on every architecture alike; the feed-forward sb3 policy is the one before the episode policy.
+    """
+    import torch
+
+    from langbench.env import LanguageRearrangementEnv
+    from langbench.env.wrappers import Vocabulary, observer_lexicon
+    from langbench.learn.agent import Actor, build_policy, observation_encoder
+    from langbench.learn.policy import PolicySpec
+    from langbench.world import load_catalogue
+
+    torch.set_num_threads(1)
+    catalogue = load_catalogue()
+    env = LanguageRearrangementEnv(fresh / "train", catalogue=catalogue)
+    vocabulary = Vocabulary.build((episode.instruction for episode in env.episodes), observer_lexicon(catalogue))
+    specs = {"sb3": PolicySpec(architecture="sb3", memory=False), "recurrent": PolicySpec(), "feedforward": PolicySpec(architecture="feedforward")}
+    spent = dict.fromkeys(specs, 0.0)
+    for _ in range(rounds):
+        for name, spec in specs.items():
+            torch.manual_seed(0)
+            encoder = observation_encoder(spec, vocabulary, catalogue)
+            actor = Actor(build_policy(spec, encoder, catalogue))
+            actor.policy.train(False)
+            rng = np.random.default_rng(0)
+            observation, _ = env.reset(seed=0)
+            for _ in range(steps):
+                started = time.perf_counter()
+                action = actor.choose(encoder.encode(observation), encoder.action_mask(observation), True, rng)
+                encoder.record(action)
+                spent[name] += time.perf_counter() - started
+                observation, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    observation, _ = env.reset()
+                    encoder.reset()
+                    actor.reset()
+    return {name: seconds / (rounds * steps) for name, seconds in spent.items()}
+
+
 def _cell(values: list[float]) -> str:
     if not values:
         return "not yet measured"
@@ -153,18 +205,38 @@ def _cell(values: list[float]) -> str:
     return f"{mean:.0f} ± {100 * standard_error(values):.0f}" if len(values) > 1 else f"{mean:.0f}"
 
 
-def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: list[int], baseline: dict[str, float] | None) -> str:
-    lines = ["# Learned baselines", "", f"Success % on {next(iter(results.values()))['episodes'] if results else '?'} episodes per split; "
-             "BC (ours): mean ± standard error over seeds. Train: episodes trained on; Train (unseen): a fresh sample.", "",
-             "| | " + " | ".join(TITLES[c] for c in COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
+def _minutes(results: list[dict[str, Any]]) -> str:
+    train = sum(r["seconds"] for r in results) / 60
+    return f"{train:.0f} min training + {sum(r['evaluation_seconds'] for r in results) / 60:.0f} min evaluation"
+
+
+def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: list[int], ablation: list[int],
+           baseline: dict[str, Any] | None) -> str:
+    lines = ["# Learned baselines", "", "Success %; BC (ours): mean ± standard error over seeds. Train: episodes trained on; "
+             "Train (unseen): a fresh sample of the train distribution. BC trains with `langbench train`'s defaults.", ""]
     table = [results[f"bc-{FULL}-s{seed}"] for seed in range(seeds) if f"bc-{FULL}-s{seed}" in results]
-    lines.append(f"| BC, 150,000 episodes ({len(table)}/{seeds} seeds) | " + " | ".join(_cell([r["success"][c] for r in table if c in r["success"]]) for c in COLUMNS) + " |")
+    lines += [f"## BC on 150,000 episodes ({len(table)}/{seeds} seeds{', ' + _minutes(table) if table else ''})", "",
+              "| | " + " | ".join(TITLES[c] for c in COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
+    lines.append("| BC (ours) | " + " | ".join(_cell([r["success"][c] for r in table if c in r["success"]]) for c in COLUMNS) + " |")
     for name, row in PAPER.items():
         lines.append(f"| {name} (paper) | " + " | ".join(str(row.get(c, "-")) for c in COLUMNS) + " |")
-    lines += ["", "## Data efficiency (one seed a point)", "", "PPO is sb3-contrib's MaskablePPO: invalid skills are masked (TokenObservation.action_masks).", "", "| train episodes | BC epochs | BC Total | BC Train (unseen) | PPO Total | PPO Train (unseen) |", "|---|---|---|---|---|---|"]
+    kept = [results[f"ablation-{p}-{v}"] for p in ablation for v in ABLATION if f"ablation-{p}-{v}" in results]
+    measured = [c for c in COLUMNS if any(c in r["success"] for r in kept)]
+    lines += ["", f"## Ablation: BC with and without the GRU state and the memory (one seed{', ' + _minutes(kept) if kept else ''})", "",
+              "| train episodes | policy | epochs | " + " | ".join(TITLES[c] for c in measured) + " |", "|---|---|---|" + "---|" * len(measured)]
+    for point in ablation:
+        for variant, title in ABLATION_TITLES.items():
+            result = results.get(f"ablation-{point}-{variant}")
+            cells = [str(len(result["metrics"])) if result else "-"] + [_cell([result["success"][c]]) if result and c in result["success"]
+                                                                       else "not yet measured" for c in measured]
+            lines.append(f"| {point:,} | {title} | " + " | ".join(cells) + " |")
+    curve = [results[f"{a}-{p}-s0"] for p in points for a in ("bc", "ppo") if f"{a}-{p}-s0" in results]
+    lines += ["", f"## Data efficiency (one seed a point{', ' + _minutes(curve) if curve else ''})", "",
+              "PPO is sb3-contrib's MaskablePPO: invalid skills are masked (TokenObservation.action_masks).", "",
+              "| train episodes | BC epochs | BC Total | BC Train (unseen) | PPO Total | PPO Train (unseen) |", "|---|---|---|---|---|---|"]
     for point in points:
         bc = results.get(f"bc-{point}-s0")
-        cells = [str(bc["settings"]["epochs"]) if bc else "-"]
+        cells = [str(len(bc["metrics"])) if bc else "-"]
         for algo in ("bc", "ppo"):
             result = results.get(f"{algo}-{point}-s0")
             cells += [_cell([result["success"][c]]) if result and c in result["success"] else "not yet measured" for c in ("total", "fresh")]
@@ -174,6 +246,11 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
         lines.append(f"Baseline: the random agent's env.step, {baseline['random_env_steps_per_second']:,.0f} steps/s on one core. "
                      f"Replaying the stored plans into the step cache: {baseline['replay_episodes_per_second']:,.0f} episodes/s "
                      f"on one core ({baseline['steps_per_episode']:.2f} steps an episode).")
+        if "agent_step_seconds" in baseline:
+            step = baseline["agent_step_seconds"]
+            lines.append("A learned agent's step (observation to skill), against the feed-forward sb3 policy's "
+                         f"({1e3 * step['sb3']:.2f} ms, measured in the same run): " +
+                         ", ".join(f"{name} {1e3 * step[name]:.2f} ms ({step[name] / step['sb3']:.2f}x)" for name in ("recurrent", "feedforward")) + ".")
         bc_rates = [float(r["samples_per_second"]) for n, res in results.items() if n.startswith("bc") for r in res["metrics"]]
         if bc_rates:
             steps = FULL * baseline["steps_per_episode"]
@@ -184,7 +261,7 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
     lines += ["", "| run | wall time | peak memory | throughput | vs random env.step |", "|---|---|---|---|---|"]
     for name, result in sorted(results.items()):
         rows = result["metrics"]
-        if name.startswith("bc"):
+        if result["settings"]["algo"] == "bc":
             rate, unit = float(np.mean([float(r["samples_per_second"]) for r in rows])), "BC samples/s"
         else:
             rate, unit = float(np.mean([float(r["steps_per_second"]) for r in rows])), "PPO env steps/s"
@@ -226,35 +303,39 @@ def main() -> None:
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--fresh", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--part", action="append", choices=["curve", "table", "costs"], help="[default: all, curve first]")
+    parser.add_argument("--part", action="append", choices=["costs", "ablation", "curve", "table"], help="[default: all, in this order]")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--points", default="500,2000,10000,50000,150000")
-    parser.add_argument("--bc-epochs", type=int, default=8)
-    parser.add_argument("--bc-min-samples", type=int, default=300_000)
+    parser.add_argument("--ablation-points", default="3000,30000")
+    parser.add_argument("--ablation-splits", default="new_scenes,rephrasing", help="Splits the ablation evaluates besides the fresh sample [empty: all].")
     parser.add_argument("--ppo-steps", type=int, default=200_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--report-only", action="store_true", help="Rewrite learn.md and curve.png from the kept results only.")
     args = parser.parse_args()
-    parts = args.part or ["costs", "curve", "table"]
+    parts = args.part or ["costs", "ablation", "curve", "table"]
     points = [int(p) for p in args.points.split(",")]
+    ablation = [int(p) for p in args.ablation_points.split(",") if p]
+    ablation_splits = tuple(s for s in args.ablation_splits.split(",") if s)
     (args.out / "results").mkdir(parents=True, exist_ok=True)
     baseline_file = args.out / "results" / "baseline.json"
     if "costs" in parts and not args.report_only:
         rate, per_episode = replay_rate(args.data)
         _write(baseline_file, json.dumps({"random_env_steps_per_second": random_step_rate(args.data), "replay_episodes_per_second": rate,
-                                          "steps_per_episode": per_episode}))
+                                          "steps_per_episode": per_episode, "agent_step_seconds": agent_step_seconds(args.fresh)}))
     baseline = json.loads(baseline_file.read_text()) if baseline_file.exists() else None
     if not args.report_only:
+        for point in ablation if "ablation" in parts else ():
+            for variant, settings in ABLATION.items():
+                run_once(args.out, f"ablation-{point}-{variant}", {"algo": "bc", "seed": 0, "episodes": point, **settings}, args.data,
+                         args.fresh, args.eval_episodes, ablation_splits)
         for point in points if "curve" in parts else ():
-            epochs = max(args.bc_epochs, math.ceil(args.bc_min_samples / (point * baseline["steps_per_episode"]))) if baseline else args.bc_epochs
-            for algo, budget in (("bc", {"epochs": epochs}), ("ppo", {"steps": args.ppo_steps})):
+            for algo, budget in (("bc", {}), ("ppo", {"steps": args.ppo_steps})):
                 run_once(args.out, f"{algo}-{point}-s0", {"algo": algo, "seed": 0, "episodes": point, **budget}, args.data, args.fresh,
                          args.eval_episodes)
         for seed in range(args.seeds) if "table" in parts else ():
-            run_once(args.out, f"bc-{FULL}-s{seed}", {"algo": "bc", "seed": seed, "episodes": FULL, "epochs": args.bc_epochs},
-                     args.data, args.fresh, args.eval_episodes)
-    results = {path.stem: json.loads(path.read_text()) for path in sorted((args.out / "results").glob("*-s*.json"))}
-    print(report(args.out, results, args.seeds, points, baseline))
+            run_once(args.out, f"bc-{FULL}-s{seed}", {"algo": "bc", "seed": seed, "episodes": FULL}, args.data, args.fresh, args.eval_episodes)
+    results = {path.stem: json.loads(path.read_text()) for path in sorted((args.out / "results").glob("*-*.json")) if path.stem != "baseline"}
+    print(report(args.out, results, args.seeds, points, ablation, baseline))
 
 
 if __name__ == "__main__":

@@ -56,13 +56,21 @@ def _tampered(bc_run: Path, tmp_path: Path, key: str, value: object) -> Path:
 def test_a_checkpoint_of_another_action_space_or_version(learn_root: Path, bc_run: Path, tmp_path: Path) -> None:
     other_space = _tampered(bc_run, tmp_path, "action_names", lambda names: [*names[:-1], "nav(attic)", names[-1]])
     other_version = _tampered(bc_run, tmp_path, "version", "0.0.1")
-    for checkpoint, needle in ((other_space, "another action space"), (other_version, "langbench 0.0.1")):
+    old_policy = _tampered(bc_run, tmp_path, "policy", lambda policy: {k: v for k, v in policy.items() if k not in ("architecture", "memory", "core")})
+    for checkpoint, needle in ((other_space, "another action space"), (other_version, "langbench 0.0.1"), (old_policy, "old feed-forward policy")):
         assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", checkpoint, "--data", learn_root, "--max-episodes", 1), needle)
         out = tmp_path / f"from_{checkpoint.name}"
-        assert_one_line_error(run("train", "--algo", "ppo", "--data", learn_root, "--out", out, "--init", checkpoint, "--steps", 64), needle)
+        assert_one_line_error(run("train", "--algo", "dagger", "--data", learn_root, "--out", out, "--init", checkpoint, "--steps", 64), needle)
         assert nothing_written(out)
     assert_one_line_error(run("evaluate", "--agent", "learned", "--data", learn_root), "--checkpoint")
     assert_one_line_error(run("evaluate", "--agent", "random", "--checkpoint", bc_run, "--data", learn_root), "--agent learned")
+
+
+def test_a_budget_below_one(learn_root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--epochs", 0, "--workers", 1), "--epochs 0")
+    assert_one_line_error(run("train", "--algo", "dagger", "--data", learn_root, "--out", out, "--epochs", -2), "--epochs (DAgger rounds) -2")
+    assert nothing_written(out)
 
 
 def test_a_run_directory_asked_for_other_settings_or_an_unrelated_directory(learn_root: Path, bc_run: Path, tmp_path: Path) -> None:

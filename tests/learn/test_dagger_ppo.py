@@ -1,14 +1,16 @@
-"""DAgger's expert is the planner from the current state; DAgger aggregates; PPO trains from a BC run."""
+"""DAgger's expert is the planner from the current state; DAgger aggregates the learner's own episodes; PPO trains and resumes."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.evaluate import evaluate_dataset
 from langbench.episodes.symbolic import type_members
+from langbench.errors import LangbenchError
 from langbench.learn.agent import learned_agent_factory, load_policy
 from langbench.learn.expert import PlannerExpert
 from langbench.learn.train import Algo, TrainSettings, train
@@ -59,12 +61,16 @@ def test_dagger_aggregates_the_states_the_learner_reaches(learn_root: Path, repl
     assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=20).splits["train"].episodes == 20
 
 
-def test_ppo_trains_from_a_bc_run_and_resumes(learn_root: Path, replay_cache: Path, bc_run: Path, tmp_path: Path) -> None:
+def test_ppo_trains_and_resumes_and_refuses_to_start_from_an_episode_policy(learn_root: Path, replay_cache: Path, bc_run: Path,
+                                                                            tmp_path: Path) -> None:
     out = tmp_path / "ppo"
-    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, init=bc_run, cache=replay_cache))
+    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, cache=replay_cache))
     assert [int(row["timesteps"]) for row in first.metrics] == [1024]
-    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=2048, init=bc_run, cache=replay_cache))
+    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=2048, cache=replay_cache))
     assert second.resumed and [int(row["timesteps"]) for row in second.metrics] == [1024, 2048]
     assert int(second.metrics[-1]["episodes"]) > 0
-    assert load_policy(out).run.config.init == str(bc_run.resolve())
-    assert load_policy(out).run.vocabulary == load_policy(bc_run).run.vocabulary
+    assert load_policy(out).run.config.policy.architecture == "sb3"
+    assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=5).splits["train"].episodes == 5
+    with pytest.raises(LangbenchError, match="this run's policy is recurrent, and ppo trains"):
+        train(TrainSettings(Algo.PPO, learn_root, tmp_path / "from_bc", seed=0, steps=64, init=bc_run, cache=replay_cache))
+    assert not (tmp_path / "from_bc").exists()

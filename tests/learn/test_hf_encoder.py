@@ -37,7 +37,7 @@ def test_a_frozen_local_hugging_face_encoder_trains_and_plays(learn_root: Path, 
     loaded = load_policy(out)
     assert loaded.run.config.policy.text_encoder == f"hf:{tiny_bert}"
     pretrained = AutoModel.from_pretrained(tiny_bert, local_files_only=True).state_dict()
-    trained = loaded.policy.features_extractor.text.model.state_dict()
+    trained = loaded.policy.text.model.state_dict()
     assert trained.keys() == pretrained.keys() and all(torch.equal(trained[k], pretrained[k]) for k in trained)  # frozen
     assert int(loaded.encoder.encode({**_observation(learn_root)})["instruction"][0]) == 2  # [CLS] from the BERT tokenizer
     assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=5).splits["train"].episodes == 5

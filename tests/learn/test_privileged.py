@@ -4,10 +4,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from typing import Any
+
 import numpy as np
+import torch
 
 from langbench.env import LanguageRearrangementEnv
-from langbench.learn.agent import learned_agent_factory
+from langbench.learn.agent import LearnedAgent, learned_agent_factory
+
+
+def first_step_logits(agent: LearnedAgent, observation: dict[str, Any]) -> torch.Tensor:
+    arrays = {key: torch.as_tensor(np.asarray(value))[None] for key, value in agent.encoder.encode(observation).items()}
+    policy = agent.loaded.policy
+    with torch.no_grad():
+        return policy.step(arrays, policy.initial_state(1), torch.tensor([True]), torch.ones(1, 62, dtype=torch.bool))[0]
 
 
 def test_a_privileged_field_added_and_an_unread_one_removed_give_the_same_action(learn_root: Path, bc_run: Path) -> None:
@@ -25,9 +35,7 @@ def test_a_privileged_field_added_and_an_unread_one_removed_give_the_same_action
             assert plain.act(observation) == tampered.act(altered)
             compared += 1
             probe = dict(altered, holding=(observation["holding"] + 1) % 34)  # a field it does read
-            changed += plain.loaded.policy.get_distribution(
-                plain.loaded.policy.obs_to_tensor(plain.encoder.encode(observation))[0]).distribution.probs.argmax().item() != \
-                plain.loaded.policy.get_distribution(plain.loaded.policy.obs_to_tensor(plain.encoder.encode(probe))[0]).distribution.probs.argmax().item()
+            changed += not torch.allclose(first_step_logits(plain, observation), first_step_logits(plain, probe))
             observation, *_ = env.step(env.action_names.index(skill))
     env.close()
     assert compared > 10 and changed > 0

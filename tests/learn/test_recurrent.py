@@ -40,10 +40,10 @@ def remembering_task(episodes: int, rng: np.random.Generator) -> Steps:
 def third_step_accuracy(spec: PolicySpec) -> float:
     torch.manual_seed(0)
     policy = EpisodePolicy(spec, ENCODER.space, len(ENCODER.actions), CATALOGUE)
-    data = bc.episode_tensors(remembering_task(64, np.random.default_rng(0)), ENCODER)
-    hyper = Hyperparameters(batch_episodes=16)
-    for epoch in range(100):  # a GRU sits on the plateau of guessing for a while before it learns to remember
-        bc.train_epoch(policy, data, torch.arange(64), hyper, 0, epoch)
+    data = bc.episode_tensors(remembering_task(96, np.random.default_rng(0)), ENCODER)
+    hyper = Hyperparameters(batch_episodes=8)
+    for epoch in range(80):  # a GRU sits on the plateau of guessing for a while before it learns to remember
+        bc.train_epoch(policy, data, torch.arange(96), hyper, 0, epoch)
     test = bc.episode_tensors(remembering_task(64, np.random.default_rng(1)), ENCODER)
     observations, starts, masks, labels, _ = test.batch(torch.arange(64))
     with torch.no_grad():
