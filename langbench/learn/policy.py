@@ -31,7 +31,8 @@ class PolicySpec:
     """What rebuilds a policy (config.json's `policy`): the architecture, the text encoder, the token lengths and sizes.
 
     `memory` (episode policy only) feeds it learn.memory's record of the episode; `core` is the width of
-    its step MLP and GRU state; `learning_rate` is its Adam optimizer's.
+    its step MLP and GRU state, `dropout` the share of that MLP's units dropped while it trains (small
+    data overfits without it); `learning_rate` is its Adam optimizer's.
     """
 
     architecture: str = "recurrent"
@@ -43,6 +44,7 @@ class PolicySpec:
     hidden: int = 64
     core: int = 128
     head: int = 128
+    dropout: float = 0.2
     learning_rate: float = 1e-3
 
     def __post_init__(self) -> None:

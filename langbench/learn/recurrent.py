@@ -38,7 +38,8 @@ class EpisodePolicy(nn.Module):
         self.memory = EpisodeMemory(catalogue) if spec.memory else None
         view = 4 * self.places + self.categories + (self.categories - 1) + self.doors * len(Door) + actions + 1
         inputs = self.text.output_dim + spec.embed + view + (self.memory.features if self.memory else 0)
-        self.encode_step = nn.Sequential(nn.Linear(inputs, spec.core), nn.ReLU(), nn.Linear(spec.core, spec.core), nn.ReLU())
+        self.encode_step = nn.Sequential(nn.Linear(inputs, spec.core), nn.ReLU(), nn.Dropout(spec.dropout), nn.Linear(spec.core, spec.core),
+                                         nn.ReLU(), nn.Dropout(spec.dropout))
         self.core = nn.GRUCell(spec.core, spec.core) if spec.architecture == "recurrent" else None
         heads = 2 * spec.core if self.core is not None else spec.core
         self.actor = nn.Sequential(nn.Linear(heads, spec.head), nn.ReLU(), nn.Linear(spec.head, actions))

@@ -16,7 +16,7 @@ from langbench.world import load_catalogue
 
 CATALOGUE = load_catalogue()
 ENCODER = ObservationEncoder(CATALOGUE, Vocabulary(("find", "it")))
-SMALL = dict(embed=8, hidden=8, core=32, head=32, learning_rate=1e-2)
+SMALL = dict(embed=8, hidden=8, core=32, head=32, dropout=0.0, learning_rate=1e-2)
 
 
 def remembering_task(episodes: int, rng: np.random.Generator) -> Steps:
