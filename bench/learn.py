@@ -221,7 +221,8 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
     for name, row in PAPER.items():
         lines.append(f"| {name} (paper) | " + " | ".join(str(row.get(c, "-")) for c in COLUMNS) + " |")
     kept = [results[f"ablation-{p}-{v}"] for p in ablation for v in ABLATION if f"ablation-{p}-{v}" in results]
-    measured = [c for c in COLUMNS if any(c in r["success"] for r in kept)]
+    aggregates = ("total", "behavior_generalization", "paraphrastic_robustness")  # over the few splits evaluated: not the paper's
+    measured = [c for c in COLUMNS if c not in aggregates and any(c in r["success"] for r in kept)]
     lines += ["", f"## Ablation: BC with and without the GRU state and the memory (one seed{', ' + _minutes(kept) if kept else ''})", "",
               "| train episodes | policy | epochs | " + " | ".join(TITLES[c] for c in measured) + " |", "|---|---|---|" + "---|" * len(measured)]
     for point in ablation:

@@ -3,7 +3,7 @@
 The steps live as compact arrays (replay.Steps); each text is tokenized once, and a batch gathers the
 steps of `batch_episodes` episodes into [episodes, time] observation arrays (padding past an episode's
 end is left out of the loss), so the episode policy carries its state through each episode exactly as
-it does when it acts. Batch order comes from a generator seeded by (seed, epoch): an epoch is the same
+it does when it acts. Batch order and dropout come from generators seeded by (seed, epoch): an epoch is the same
 whether the run went straight through or resumed before it, and the same seed gives the same losses.
 """
 
@@ -99,15 +99,17 @@ def train_epoch(policy: EpisodePolicy, data: EpisodeTensors, episodes: torch.Ten
     policy.train()
     generator = torch.Generator().manual_seed(seed * 100_003 + epoch)
     started, loss_sum, correct, samples = time.perf_counter(), 0.0, 0, 0
-    for batch in _batches(episodes, hyper.batch_episodes, generator):
-        loss, right, count = _loss(policy, data, batch)
-        policy.optimizer.zero_grad()
-        (loss / count).backward()
-        torch.nn.utils.clip_grad_norm_(policy.parameters(), hyper.gradient_clip)
-        policy.optimizer.step()
-        loss_sum, correct, samples = loss_sum + float(loss.detach()), correct + right, samples + count
-        if on_batch:
-            on_batch(count)
+    with torch.random.fork_rng():
+        torch.manual_seed(seed * 100_003 + epoch)  # dropout's masks too: a resumed run repeats the straight run's epoch
+        for batch in _batches(episodes, hyper.batch_episodes, generator):
+            loss, right, count = _loss(policy, data, batch)
+            policy.optimizer.zero_grad()
+            (loss / count).backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), hyper.gradient_clip)
+            policy.optimizer.step()
+            loss_sum, correct, samples = loss_sum + float(loss.detach()), correct + right, samples + count
+            if on_batch:
+                on_batch(count)
     seconds = time.perf_counter() - started
     return {"epoch": epoch, "loss": loss_sum / max(samples, 1), "accuracy": correct / max(samples, 1), "samples": samples,
             "samples_per_second": samples / seconds if seconds else 0.0, "seconds": seconds}
