@@ -71,7 +71,8 @@ class TrainSettings:
             return Hyperparameters(epochs=self.epochs)
         if self.algo is Algo.DAGGER:
             defaults = Hyperparameters()
-            return Hyperparameters(dagger_rounds=self.epochs or defaults.dagger_rounds, dagger_steps=self.steps or defaults.dagger_steps)
+            return Hyperparameters(dagger_rounds=defaults.dagger_rounds if self.epochs is None else self.epochs,
+                                   dagger_steps=defaults.dagger_steps if self.steps is None else self.steps)
         return Hyperparameters()
 
     @property

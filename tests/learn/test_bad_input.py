@@ -69,7 +69,7 @@ def test_a_checkpoint_of_another_action_space_or_version(learn_root: Path, bc_ru
 def test_a_budget_below_one(learn_root: Path, tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", out, "--epochs", 0, "--workers", 1), "--epochs 0")
-    assert_one_line_error(run("train", "--algo", "dagger", "--data", learn_root, "--out", out, "--epochs", -2), "--epochs (DAgger rounds) -2")
+    assert_one_line_error(run("train", "--algo", "dagger", "--data", learn_root, "--out", out, "--epochs", 0), "--epochs (DAgger rounds) 0")
     assert nothing_written(out)
 
 
