@@ -90,7 +90,7 @@ def ppo_rates(data: Path, envs: int, rollouts: int) -> tuple[float, float]:
     catalogue = load_catalogue()
     episodes = EpisodeStore([data])
     vocabulary = Vocabulary.build((e.instruction for e in episodes), observer_lexicon(catalogue))
-    spec = PolicySpec()
+    spec = PolicySpec(architecture="sb3", memory=False)  # what train --algo ppo trains
 
     def single(rank: int) -> Monitor:
         env = TokenObservation(LanguageRearrangementEnv(episodes, catalogue=catalogue), vocabulary)

@@ -27,6 +27,7 @@ from langbench.errors import LangbenchError
 from langbench.files import atomic_write
 from langbench.learn import checkpoint
 from langbench.learn.policy import PolicySpec
+from langbench.learn.schedule import Hyperparameters
 
 RUN_FORMAT = 2  # 2: checkpoint.safetensors (1 was a pickled checkpoint.pt)
 CONFIG, VOCABULARY, CHECKPOINT, METRICS = "config.json", "vocabulary.json", "checkpoint.safetensors", "metrics.csv"
@@ -44,6 +45,7 @@ class RunConfig:
     policy: PolicySpec
     action_names: tuple[str, ...]
     init: str | None = None
+    training: Hyperparameters = Hyperparameters()
     version: str = __version__
     format: int = RUN_FORMAT
     ppo: Mapping[str, Any] | None = None  # learn/ppo.py's PPOSettings, for a PPO run
@@ -54,15 +56,18 @@ class RunConfig:
 
     def identity(self) -> dict[str, Any]:
         return {"algo": self.algo, "seed": self.seed, "data": self.data, "episodes": self.episodes,
-                "policy": self.policy.to_json(), "init": self.init, **({"ppo": dict(self.ppo)} if self.ppo is not None else {})}
+                "policy": self.policy.to_json(), "init": self.init, "training": self.training.identity(),
+                **({"ppo": dict(self.ppo)} if self.ppo is not None else {})}
 
     def to_json(self) -> dict[str, Any]:
-        return {**self.identity(), "action_names": list(self.action_names), "version": self.version, "format": self.format}
+        return {**self.identity(), "training": self.training.to_json(), "action_names": list(self.action_names),
+                "version": self.version, "format": self.format}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> "RunConfig":
-        return cls(data["algo"], int(data["seed"]), data["data"], int(data["episodes"]), PolicySpec(**data["policy"]),
-                   tuple(data["action_names"]), data.get("init"), data["version"], int(data["format"]), data.get("ppo"))
+        return cls(data["algo"], int(data["seed"]), data["data"], int(data["episodes"]), PolicySpec.from_json(data["policy"]),
+                   tuple(data["action_names"]), data.get("init"), training=Hyperparameters(**data["training"]), version=data["version"],
+                   format=int(data["format"]), ppo=data.get("ppo"))
 
 
 class Run:
@@ -97,6 +102,8 @@ class Run:
             raise LangbenchError(f"not a langbench run directory (no {Path(exc.filename).name})", path) from None
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
             raise LangbenchError(f"{CONFIG} or {VOCABULARY} is not a run's ({type(exc).__name__}: {exc})", path) from None
+        except LangbenchError as exc:
+            raise LangbenchError(exc.message, path / CONFIG) from None
         if (path / PICKLED_CHECKPOINT).exists() and not (path / CHECKPOINT).exists():
             raise LangbenchError(f"{PICKLED_CHECKPOINT} is a pickle, which could run code as it loads, and is not read: train it again "
                                  f"(runs now keep {CHECKPOINT})", path / PICKLED_CHECKPOINT)
