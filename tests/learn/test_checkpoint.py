@@ -83,8 +83,8 @@ def test_a_malicious_pickle_checkpoint_runs_nothing(learn_root: Path, bc_run: Pa
     (disguised / "checkpoint.safetensors").write_bytes(payload)
     for run_dir, needle in ((pickled, "checkpoint.pt is a pickle"), (disguised, "not a safetensors file")):
         assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", run_dir, "--data", learn_root, "--max-episodes", 1), needle)
-        assert_one_line_error(run("train", "--algo", "ppo", "--data", learn_root, "--out", tmp_path / f"from_{run_dir.name}",
-                                  "--init", run_dir, "--steps", 64), needle)
+        assert_one_line_error(run("train", "--algo", "bc", "--data", learn_root, "--out", tmp_path / f"from_{run_dir.name}",
+                                  "--init", run_dir, "--epochs", 1), needle)  # bc: the episode policy bc_run holds is its to start from
         assert not target.exists()
 
 
