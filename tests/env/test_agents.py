@@ -13,17 +13,7 @@ from langbench.env.agents import ExplorerAgent, OracleAgent, RandomAgent, agent_
 from langbench.env.explorer import is_modal_can
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-
-
-def play(env: LanguageRearrangementEnv, agent: object, index: int) -> tuple[bool, list[dict]]:
-    observation, info = env.reset(options={"episode_index": index})
-    agent.reset(observation, info)  # type: ignore[attr-defined]
-    infos = []
-    while True:
-        observation, _, terminated, truncated, step_info = env.step(agent.act(observation))  # type: ignore[attr-defined]
-        infos.append(step_info)
-        if terminated or truncated:
-            return step_info["success"], infos
+from tests.playing import play
 
 
 @pytest.mark.parametrize("harder", [False, True])

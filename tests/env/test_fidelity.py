@@ -24,6 +24,7 @@ from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 from langbench.world import load_catalogue
 from langbench.world.layout import wall_neighbours
+from tests.playing import play
 
 SPLITS = ("conditional_instructions", "spatial_relationships", "referring_expressions", "context")
 EPISODES = 16
@@ -151,16 +152,7 @@ def test_feedback_at_a_receptacle_names_its_neighbours_as_grounding_sees_them(sp
 def test_explorer_resolves_a_relation_by_reading_neighbours(splits: dict[str, Path]) -> None:
     env = LanguageRearrangementEnv(splits["spatial_relationships"])
     agent = ExplorerAgent(env.action_names, np.random.default_rng(0))
-    successes = 0
-    for index in range(len(env.episodes)):
-        observation, info = env.reset(options={"episode_index": index})
-        agent.reset(observation, info)
-        done = truncated = False
-        step: dict = {}
-        while not (done or truncated):
-            observation, _, done, truncated, step = env.step(agent.act(observation))
-        successes += step["success"]
-    assert successes == EPISODES
+    assert sum(play(env, agent, index)[0] for index in range(len(env.episodes))) == EPISODES
 
 
 @pytest.mark.parametrize("split", ["referring_expressions", "context"])

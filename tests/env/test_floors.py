@@ -18,6 +18,7 @@ from langbench.episodes.splits import load_splits
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.world import load_catalogue
 from langbench.world.layout import wall_neighbours
+from tests.playing import play
 
 SPATIAL = 120
 RELATION = re.compile(r"\b(?:surface|container) to the (left|right) of the ([a-zA-Z ]+?)(?=[.,;?!]| and | over )")
@@ -58,16 +59,11 @@ def test_ignoring_all_fails_where_the_goal_covers_more_than_one(all_x_root: Path
     for name, factory in (("explorer", ExplorerAgent), ("one_each", OneEachProbe)):
         agent = factory(env.action_names, np.random.default_rng(0))
         for index, episode in enumerate(episodes):
-            observation, info = env.reset(options={"episode_index": index})
-            agent.reset(observation, info)
-            done = truncated = False
-            step: dict = {}
-            while not (done or truncated):
-                observation, _, done, truncated, step = env.step(agent.act(observation))
+            success, _ = play(env, agent, index)
             if name == "one_each" and episode.goal_instances > 1:
-                assert not step["success"], episode.instruction
+                assert not success, episode.instruction
             if name == "explorer":
-                assert step["success"], episode.instruction
+                assert success, episode.instruction
 
 
 def test_the_door_probe_flips_every_door_then_stops(env_episodes: list[Episode]) -> None:
