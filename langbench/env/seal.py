@@ -93,7 +93,7 @@ def _namespaces(network: bool) -> list[str]:
 
 def _python_view() -> list[str]:
     """The system libraries and the Python installation read-only, a fresh /proc, /dev and /tmp."""
-    args: list[str] = []
+    args: list[str] = ["--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp"]  # first: a Python installation under /tmp is bound over it
     for directory in SYSTEM_DIRECTORIES:
         if os.path.islink(directory):
             args += ["--symlink", os.readlink(directory), directory]
@@ -101,7 +101,7 @@ def _python_view() -> list[str]:
             args += ["--ro-bind", directory, directory]
     for prefix in sorted({sys.base_prefix, sys.prefix, sys.exec_prefix, sys.base_exec_prefix}):
         args += ["--ro-bind", prefix, prefix]
-    return [*args, "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp"]
+    return args
 
 
 def agent_home(spec: str) -> tuple[Path, list[Path]]:
@@ -135,7 +135,9 @@ def launch(spec: str, worker: Sequence[str], containment: Containment) -> Launch
     if reason is not None:
         if containment.seal is Seal.REQUIRED:
             raise LangbenchError(f"--sealed: this machine cannot seal the agent: {reason}")
-        return Launch([sys.executable, *worker], os.getcwd(), None, False)
+        root, _ = agent_home(spec)  # a fresh interpreter: the agent's directory reaches its path only through PYTHONPATH
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(root), os.environ.get("PYTHONPATH")]))}
+        return Launch([sys.executable, *worker], os.getcwd(), env, False)
     root, shown = agent_home(spec)
     package = Path(langbench.__file__).resolve().parent
     visible = [*shown, package, *_resources()]

@@ -50,13 +50,15 @@ def test_every_agent_writes_run_json_and_one_record_per_episode(env_root: Path, 
         assert report["splits"]["train"]["failure_shares"][label] == round(count / len(records), 4)
 
 
-def test_steps_taken_counts_the_skills_that_ran(env_split: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("seal", [(), ("--no-seal",)], ids=["default", "unsealed"])
+def test_steps_taken_counts_the_skills_that_ran(env_split: Path, tmp_path: Path, seal: tuple[str, ...]) -> None:
+    """Also: an agent module found on this process's sys.path loads in its own process, sealed or not."""
     (tmp_path / "stopper.py").write_text(
         "class Stop:\n    def __init__(self, names, rng): self.stop = names.index('STOP')\n"
         "    def reset(self, observation, info): pass\n    def act(self, observation): return self.stop\n")
     sys.path.insert(0, str(tmp_path))
     try:
-        evaluate(env_split, "stopper:Stop", tmp_path / "log")
+        evaluate(env_split, "stopper:Stop", tmp_path / "log", *seal)
     finally:
         sys.path.remove(str(tmp_path))
     records = read_records(tmp_path / "log")

@@ -282,3 +282,13 @@ def test_a_sealed_agent_reaches_the_network_only_when_asked(project: Path, monke
         assert_one_line_error(CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data"]), "returned 'unreachable' at step 1")
         result = CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data", "--agent-network", "--json"])
         assert result.exit_code == 0 and json.loads(result.output)["sealed"] is True, result.output
+
+
+def test_the_python_installation_is_bound_over_the_fresh_tmp() -> None:
+    """bwrap mounts in order: a virtual env under /tmp (as a CI clone's may be) must be bound after /tmp is emptied."""
+    args = seal._python_view()
+    fresh_tmp = args.index("--tmpfs")
+    assert args[fresh_tmp + 1] == "/tmp"
+    for prefix in {sys.prefix, sys.base_prefix}:
+        bound = next(i for i in range(len(args) - 2) if args[i] == "--ro-bind" and args[i + 1] == prefix)
+        assert bound > fresh_tmp, prefix
