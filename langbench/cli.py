@@ -303,12 +303,15 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
     if checkpoint is None:
         raise UserError("--agent learned needs --checkpoint RUN (a directory `langbench train` wrote)")
     try:
+        from langbench.learn.rundir import is_llarp_run
+
+        if is_llarp_run(checkpoint):  # only a LLaRP run needs its module (and the batched env's numba)
+            from langbench.learn.llarp_run import llarp_agent_factory
+
+            return llarp_agent_factory(checkpoint, greedy=not sample)
         from langbench.learn.agent import learned_agent_factory
-        from langbench.learn.llarp_run import is_llarp_run, llarp_agent_factory
     except ImportError as exc:
         raise UserError(f"--agent learned needs {install_hint('learn')} ({exc.name} is missing)") from None
-    if is_llarp_run(checkpoint):
-        return llarp_agent_factory(checkpoint, greedy=not sample)
     return learned_agent_factory(checkpoint, greedy=not sample)
 
 

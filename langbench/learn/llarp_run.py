@@ -26,12 +26,11 @@ from langbench.errors import LangbenchError
 from langbench.learn import checkpoint
 from langbench.learn.llarp import LlarpPolicy, LlarpSpec, check_llm, load_llm, weights_digest
 from langbench.learn.llarp_ppo import METRICS, Trainer, make_optimizer, vector_env
-from langbench.learn.rundir import Run
+from langbench.learn.rundir import CHECKPOINT, CONFIG, LLARP_KIND, VOCABULARY, Run, assemble, is_llarp_run
+from langbench.learn.rundir import METRICS as METRICS_FILE
 from langbench.world import Catalogue, load_catalogue
 
 RUN_FORMAT = 1
-KIND = "llarp"
-CONFIG, VOCABULARY, CHECKPOINT = "config.json", "vocabulary.json", "checkpoint.safetensors"
 DEFAULT_ENVS = 128
 SAVE_EVERY = 8  # updates between checkpoints
 
@@ -45,14 +44,6 @@ class LlarpSettings:
     steps: int = 100_000  # rounded up to whole rollouts (envs x 32 steps)
     envs: int = DEFAULT_ENVS
     device: str = "cpu"  # the policy's; the env stays on the CPU
-
-
-def is_llarp_run(path: Path) -> bool:
-    """Whether `path` holds a LLaRP run (its config.json says so)."""
-    try:
-        return json.loads((path / CONFIG).read_text(encoding="utf-8")).get("policy") == KIND
-    except (OSError, ValueError, AttributeError):
-        return False
 
 
 @dataclass
@@ -112,9 +103,13 @@ def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
     return LoadedLlarp(path, config, vocabulary, tokenizer, policy, meta, optimizer)
 
 
+def _state(policy: LlarpPolicy, optimizer: torch.optim.Optimizer, done: int) -> dict[str, Any]:
+    """What a checkpoint holds: the trained weights, the optimizer, the step count and the LM's digest."""
+    return {"policy": policy.trained_state(), "optimizer": optimizer.state_dict(), "done": done, "lm_digest": weights_digest(policy.lm)}
+
+
 def _save(run: LoadedLlarp, optimizer: torch.optim.Optimizer, done: int) -> None:
-    checkpoint.write(run.path / CHECKPOINT, {"policy": run.policy.trained_state(), "optimizer": optimizer.state_dict(), "done": done,
-                                             "lm_digest": weights_digest(run.policy.lm)})
+    checkpoint.write(run.path / CHECKPOINT, _state(run.policy, optimizer, done))
 
 
 def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalogue) -> Path:
@@ -123,19 +118,13 @@ def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalog
     spec = LlarpSpec(settings.llm, instruction_length=64 if settings.llm.startswith("hf:") else 32)  # subword tokens run longer than words
     torch.manual_seed(settings.seed)
     policy, _ = build_llarp_policy(spec, vocabulary, catalogue)
-    config = {"policy": KIND, "algo": "ppo", "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes),
+    config = {"policy": LLARP_KIND, "algo": "ppo", "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes),
               "envs": settings.envs, "spec": spec.to_json(), "lm": {"name": settings.llm, "digest": weights_digest(policy.lm)},
               "action_names": list(action_space_names(catalogue)), "version": __version__, "format": RUN_FORMAT}
-    staging = settings.out.with_name(f".{settings.out.name}.staging")
-    staging.mkdir(parents=True, exist_ok=True)
-    (staging / CONFIG).write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
-    (staging / VOCABULARY).write_text(json.dumps(vocabulary.to_json()) + "\n", encoding="utf-8")
-    run = LoadedLlarp(staging, config, vocabulary, vocabulary, policy, {}, None)
-    _save(run, make_optimizer(policy), 0)
-    (staging / "metrics.csv").write_text(",".join(METRICS) + "\n", encoding="utf-8")
-    if settings.out.exists():
-        settings.out.rmdir()  # only ever an empty directory here (the caller checked)
-    staging.rename(settings.out)
+    assemble(settings.out, {CONFIG: (json.dumps(config, indent=2) + "\n").encode("utf-8"),
+                            VOCABULARY: (json.dumps(vocabulary.to_json()) + "\n").encode("utf-8"),
+                            CHECKPOINT: checkpoint.encode(_state(policy, make_optimizer(policy), 0)),
+                            METRICS_FILE: (",".join(METRICS) + "\n").encode("utf-8")})
     return settings.out
 
 

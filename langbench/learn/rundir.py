@@ -31,6 +31,7 @@ from langbench.learn.schedule import Hyperparameters
 
 RUN_FORMAT = 2  # 2: checkpoint.safetensors (1 was a pickled checkpoint.pt)
 CONFIG, VOCABULARY, CHECKPOINT, METRICS = "config.json", "vocabulary.json", "checkpoint.safetensors", "metrics.csv"
+LLARP_KIND = "llarp"  # config.json's `policy` of a LLaRP run
 PICKLED_CHECKPOINT = "checkpoint.pt"
 
 
@@ -70,6 +71,26 @@ class RunConfig:
                    format=int(data["format"]), ppo=data.get("ppo"))
 
 
+def is_llarp_run(path: Path) -> bool:
+    """Whether `path` holds a LLaRP run (learn/llarp_run.py; its config.json says so), read without importing it."""
+    try:
+        return json.loads((path / CONFIG).read_text(encoding="utf-8")).get("policy") == LLARP_KIND
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def assemble(path: Path, files: Mapping[str, bytes]) -> None:
+    """A new run directory's files written in a hidden sibling that is then renamed to `path`: RUN is absent or complete."""
+    staging = path.with_name(f".{path.name}.staging")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir(parents=True)
+    for name, data in files.items():
+        (staging / name).write_bytes(data)
+    if path.exists():
+        path.rmdir()  # only ever an empty directory here (the caller checked)
+    os.replace(staging, path)
+
+
 class Run:
     """An open run directory."""
 
@@ -79,16 +100,9 @@ class Run:
     @classmethod
     def create(cls, path: Path, config: RunConfig, vocabulary: Vocabulary, state: Mapping[str, Any], header: Sequence[str]) -> "Run":
         """Write a complete run (config, vocabulary, step-0 checkpoint, empty metrics) next to `path`, then rename it in."""
-        staging = path.with_name(f".{path.name}.staging")
-        shutil.rmtree(staging, ignore_errors=True)
-        staging.mkdir(parents=True)
-        (staging / CONFIG).write_text(json.dumps(config.to_json(), indent=2) + "\n", encoding="utf-8")
-        (staging / VOCABULARY).write_text(json.dumps(vocabulary.to_json()) + "\n", encoding="utf-8")
-        (staging / CHECKPOINT).write_bytes(checkpoint.encode(state))
-        (staging / METRICS).write_text(",".join(header) + "\n", encoding="utf-8")
-        if path.exists():
-            path.rmdir()  # only ever an empty directory here (the caller checked)
-        os.replace(staging, path)
+        assemble(path, {CONFIG: (json.dumps(config.to_json(), indent=2) + "\n").encode("utf-8"),
+                        VOCABULARY: (json.dumps(vocabulary.to_json()) + "\n").encode("utf-8"),
+                        CHECKPOINT: checkpoint.encode(state), METRICS: (",".join(header) + "\n").encode("utf-8")})
         return cls(path, config, vocabulary)
 
     @classmethod
