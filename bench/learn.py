@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from langbench.env.evaluate import evaluate_dataset, standard_error
+from langbench.runs.evaluate import evaluate_dataset, standard_error
 from langbench.files import atomic_write, written_aside
 
 PAPER = {  # success %, the paper's appendix Table 5

@@ -11,7 +11,7 @@ setup (catalogue, client, connection) is left out and only the per-episode cost 
 2. Simulated latency (the server sleeps before each reply): episodes/s at concurrency 1 and 16.
 3. The reply cache (--cache): microseconds per request answered from the cache, and per request sent and
    stored, against a plain request to the loopback server without a cache (the baseline).
-The loopback server is langbench.env.llm.loopback (also the tests'): a real socket and real HTTP.
+The loopback server is langbench.runs.llm.loopback (also the tests'): a real socket and real HTTP.
 """
 
 from __future__ import annotations
@@ -25,13 +25,13 @@ from typing import Any
 
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.dataset import EpisodeStore
-from langbench.env.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
-from langbench.env.llm.cache import CacheMode, ReplyCache
-from langbench.env.llm.client import ChatClient
+from langbench.runs.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
+from langbench.runs.llm.cache import CacheMode, ReplyCache
+from langbench.runs.llm.client import ChatClient
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 from langbench.world import load_catalogue
-from langbench.env.llm.loopback import ChatServer, instruction_of
+from langbench.runs.llm.loopback import ChatServer, instruction_of
 
 CATALOGUE = load_catalogue()
 

@@ -17,14 +17,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from langbench.env.agents import ExplorerAgent
-from langbench.env.evaluate import evaluate_dataset
-from langbench.env.sandbox import AgentProcess, SandboxedFactory
-from langbench.env.seal import Containment, Seal, unsealable
+from langbench.runs.agents import ExplorerAgent
+from langbench.runs.evaluate import evaluate_dataset
+from langbench.sandbox.process import AgentProcess, SandboxedFactory
+from langbench.sandbox.seal import Containment, Seal, unsealable
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 
-EXPLORER = "langbench.env.explorer:ExplorerAgent"
+EXPLORER = "langbench.runs.explorer:ExplorerAgent"
 
 
 def seconds_per_step(directory: Path, factory: object, repeats: int) -> tuple[float, int]:

@@ -233,10 +233,10 @@ def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int 
     if sealed and no_seal:
         raise UserError("--sealed and --no-seal contradict each other")
     if agent != "llm":
-        from langbench.env.agents import agent_factory
-        from langbench.env.evaluate import evaluate_dataset
-        from langbench.env.sandbox import SandboxedFactory
-        from langbench.env.seal import Containment, Seal
+        from langbench.runs.agents import agent_factory
+        from langbench.runs.evaluate import evaluate_dataset
+        from langbench.sandbox.process import SandboxedFactory
+        from langbench.sandbox.seal import Containment, Seal
 
         containment = Containment(Seal.REQUIRED if sealed else Seal.OFF if no_seal else Seal.AUTO, agent_network, int(agent_memory * 2**30),
                                   hidden=tuple(path for path in (data, log_dir) if path is not None))

@@ -62,13 +62,13 @@ def llm_options(command: Callable[..., Any]) -> Callable[..., Any]:
         click.option("--model", default=None, help="The model name the server knows, e.g. gpt-4o-mini or Qwen/Qwen2.5-7B-Instruct."),
         click.option("--base-url", default=None, help="The OpenAI-compatible endpoint, e.g. http://localhost:8000/v1 [default: $OPENAI_BASE_URL, else OpenAI]."),
         click.option("--api-key-env", default="OPENAI_API_KEY", show_default=True, help="Environment variable holding the API key (a local server needs none); the key is never written anywhere."),
-        click.option("--protocol", type=EnumChoice("langbench.env.llm.protocols", "Protocol"), default="replan", show_default=True, help="plan = one whole plan per episode (ZS-LLaMA); replan = new plans after feedback (ZS-ChatGPT)."),
+        click.option("--protocol", type=EnumChoice("langbench.runs.llm.protocols", "Protocol"), default="replan", show_default=True, help="plan = one whole plan per episode (ZS-LLaMA); replan = new plans after feedback (ZS-ChatGPT)."),
         click.option("--temperature", type=FiniteFloat(min=0.0), default=0.0, show_default=True, help="Sampling temperature."),
         click.option("--repeats", type=click.IntRange(min=1), default=1, show_default=True, help="Play every episode K times, repeat r sending seed SEED+r (SEED 0 if --seed is not given); success is the mean over repeats, with standard errors over repeats and over episodes."),
         click.option("--concurrency", type=click.IntRange(min=1), default=8, show_default=True, help="Episodes in flight at once; the results do not depend on it."),
         click.option("--prompt", "prompt_file", type=click.Path(path_type=Path, dir_okay=False), default=None, help="Your own prompt template ($receptacles, $containers, $objects, $actions) [default: the built-in one]."),
         click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Answer repeated requests from a reply cache in this directory (a SQLite file, shared safely by concurrent runs) [default: no cache]."),
-        click.option("--cache-mode", type=EnumChoice("langbench.env.llm.cache", "CacheMode"), default="read-write", show_default=True, help="read-write: use and fill the cache; read-only: use it, never change it; refresh: ask again and replace."),
+        click.option("--cache-mode", type=EnumChoice("langbench.runs.llm.cache", "CacheMode"), default="read-write", show_default=True, help="read-write: use and fill the cache; read-only: use it, never change it; refresh: ask again and replace."),
         click.option("--max-tries", type=click.IntRange(min=1), default=6, show_default=True, help="Tries per request on timeouts, connection errors, 429, 5xx and malformed replies before the episode counts as given up."),
         click.option("--retry-delay", type=FiniteFloat(min=0.0), default=1.0, show_default=True, help="Seconds before the first retry; doubles each time, with jitter (a Retry-After header is waited at least)."),
         click.option("--timeout", type=FiniteFloat(min=0.1), default=120.0, show_default=True, help="Seconds one request may take, from sending it to the last byte of its reply."),
@@ -78,7 +78,7 @@ def llm_options(command: Callable[..., Any]) -> Callable[..., Any]:
         click.option("--tokens-per-minute", type=FiniteFloat(min=0.0, min_open=True), default=None, help="Spend at most about this many tokens a minute, across all episodes in flight [default: no limit]."),
         click.option("--max-total-tokens", type=click.IntRange(min=1), default=None, help="Stop before the run's prompt + completion tokens could pass N; finished episodes are kept and a rerun with a larger N resumes."),
         click.option("--price-input", type=FiniteFloat(min=0.0), default=None, help="Price per million prompt tokens: each split and the run get a cost."),
-        click.option("--observation", type=EnumChoice("langbench.env.llm.frames", "Observation"), default="text", show_default=True,
+        click.option("--observation", type=EnumChoice("langbench.runs.llm.frames", "Observation"), default="text", show_default=True,
                      help="text = the feedback line; image = the robot's camera frame (base64 PNG image_url part) with every feedback message, the objects seen left out of the line, as for a vision-language model; both = line and frame."),
         click.option("--image-history", type=click.IntRange(min=1), default=1, show_default=True, help="Camera frames kept in the conversation (--observation image|both)."),
         click.option("--image-size", type=click.IntRange(min=16, max=1024), default=336, show_default=True, help="Side of the frames sent, in pixels (--observation image|both)."),
@@ -95,7 +95,7 @@ def load_config(context: click.Context, param: click.Parameter, value: Path | No
     """--config FILE: its options become the command's defaults (click's default_map), so the command line wins."""
     if value is None:
         return None
-    from langbench.env.llm.config import load_config as read
+    from langbench.runs.llm.config import load_config as read
 
     try:
         options = read(value)
@@ -136,8 +136,8 @@ def evaluate_model(data: Path, splits: tuple[str, ...], max_episodes: int | None
     """evaluate --agent llm: the run from the options, played with a progress bar; Ctrl-C is one line and a resumable log."""
     from tqdm import tqdm
 
-    from langbench.env.llm import ClientSettings, LLMRun, Observation, Prompt, Protocol, evaluate_llm
-    from langbench.env.llm.cache import CacheMode
+    from langbench.runs.llm import ClientSettings, LLMRun, Observation, Prompt, Protocol, evaluate_llm
+    from langbench.runs.llm.cache import CacheMode
 
     if not model:
         raise LangbenchError("--agent llm needs --model NAME")

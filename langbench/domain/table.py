@@ -3,7 +3,7 @@
 Every model of what a skill does is derived from this table: the reference semantics and the
 ground STRIPS operators (domain/skills.py), the planner's task (planning/task.py), the
 unified-planning domain and domain.pddl (pddl/model.py), the env's action list (env/actions.py),
-the prompt's skill lines and the parser's verbs (env/llm). The fast paths (env/state.py,
+the prompt's skill lines and the parser's verbs (runs/llm). The fast paths (env/state.py,
 planning/search.py) re-implement the standard table for speed and are tested against it.
 
 A condition or effect is a predicate over the skill's parameters. A kind used as a predicate

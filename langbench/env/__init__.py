@@ -1,4 +1,6 @@
-"""Gymnasium environments over langbench shards, baseline agents and their evaluation.
+"""The Gymnasium environment over langbench shards: one episode at a time, or N at once (env/vector.py).
+
+It imports nothing of the evaluation harness (langbench.runs) that plays agents on it.
 
 Importing this package registers `langbench/LanguageRearrangement-v0` and
 `langbench/LanguageRearrangementHarder-v0`; without the import, use

@@ -6,7 +6,7 @@ resamples within each of its splits and averages the split differences, as Total
 rates), and McNemar's exact p-value: under the null that the two runs are equally good, each episode
 that exactly one run solved is a fair coin, so p = min(1, 2 P[Binomial(n01 + n10, 1/2) <= min(n01, n10)])
 (Total pools the discordant episodes of its splits). Clean success (a success that moved nothing the
-goal does not name, env/evaluate.py) is compared the same way beside it.
+goal does not name, runs/evaluate.py) is compared the same way beside it.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from langbench.env.evaluate import TOTAL, evaluation_splits
-from langbench.env.trajectory import TrajectoryRecord
+from langbench.runs.evaluate import TOTAL, evaluation_splits
+from langbench.runs.trajectory import TrajectoryRecord
 from langbench.errors import LangbenchError
 from langbench.episodes.splits import split_order
 from langbench.report.runs import Run

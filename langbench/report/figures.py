@@ -29,7 +29,7 @@ PLAN_COLOUR, AGENT_COLOUR = "#2b8a3e", "#d6336c"
 def split_chart(split: str, runs: list[tuple[str, float, float]], out: Path, floors: Sequence[tuple[str, float]] = ()) -> None:
     """Success % of each run on one split with its standard error, and the paper's methods in grey beside them.
 
-    `floors`: (label, rate) of what an agent reaches without the split's skill (env/floors.py), drawn as
+    `floors`: (label, rate) of what an agent reaches without the split's skill (runs/floors.py), drawn as
     vertical dashed lines: a bar that ends left of one shows nothing of the skill.
     """
     import matplotlib

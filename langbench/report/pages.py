@@ -10,9 +10,9 @@ from html import escape
 from typing import Any
 
 from langbench.domain import DOMAIN
-from langbench.env.evaluate import TITLES, TOTAL, Evaluation, aggregates, evaluation_splits
-from langbench.env.floors import PROBES, Floor
-from langbench.env.trajectory import FailureLabel, TrajectoryRecord
+from langbench.runs.evaluate import TITLES, TOTAL, Evaluation, aggregates, evaluation_splits
+from langbench.runs.floors import PROBES, Floor
+from langbench.runs.trajectory import FailureLabel, TrajectoryRecord
 from langbench.report.paper import COLUMNS, PAPER_ROWS
 
 STYLE = """

@@ -6,9 +6,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from langbench.env.evaluate import EpisodeOutcome, Evaluation, SplitResult
-from langbench.env.runlog import read_records, read_settings
-from langbench.env.trajectory import TrajectoryRecord
+from langbench.runs.evaluate import EpisodeOutcome, Evaluation, SplitResult
+from langbench.runs.runlog import read_records, read_settings
+from langbench.runs.trajectory import TrajectoryRecord
 from langbench.errors import LangbenchError
 
 

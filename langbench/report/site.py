@@ -3,7 +3,7 @@
 SITE/index.html holds the leaderboard, a chart per split, the failure shares and the filterable
 episode list; SITE/episodes/rK/<split>/<episode>.html one page per episode of run K; SITE/houses and
 SITE/charts the pictures; SITE/report.json lists every file the report wrote. Each split's floor, what
-the probes that ignore the split's skill reach (env/floors.py), is computed here over the very episodes the
+the probes that ignore the split's skill reach (runs/floors.py), is computed here over the very episodes the
 runs played, in each variant they were played in: a floors file made elsewhere could hold other episodes. SITE is written by
 `files.output_directory`, the rule every command with a directory output follows: a rerun replaces
 exactly the files an earlier report wrote, and a directory holding anything else is refused.
@@ -19,15 +19,15 @@ from pathlib import Path
 
 from langbench import __version__
 from langbench.env.dataset import EpisodeStore
-from langbench.env.evaluate import evaluation_splits, separate_splits
-from langbench.env.llm.frames import CAMERA_NOTE_FOR, Observation
-from langbench.env.llm.prompt import Prompt
+from langbench.runs.evaluate import evaluation_splits, separate_splits
+from langbench.runs.llm.frames import CAMERA_NOTE_FOR, Observation
+from langbench.runs.llm.prompt import Prompt
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
 from langbench.files import earlier_output, inside, output_directory
 from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
-from langbench.env.floors import Floor, split_floor
+from langbench.runs.floors import Floor, split_floor
 from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, floor_label, leaderboard, page
 from langbench.report.runs import Run, load_run
 from langbench.scenes.geometry import ShapeLibrary

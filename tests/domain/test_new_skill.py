@@ -20,8 +20,8 @@ from pyperplan.search import astar_search
 from langbench.domain import DOMAIN, HAND_EMPTY, PREDICATES, START, Condition, Failure, SceneSymbols, Skill, action_space_names
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.actions import build_actions
-from langbench.env.llm.parser import SkillParser
-from langbench.env.llm.prompt import Prompt
+from langbench.runs.llm.parser import SkillParser
+from langbench.runs.llm.prompt import Prompt
 from langbench.env.observe import Observer
 from langbench.env.state import SkillState
 from langbench.episodes import Episode

@@ -17,7 +17,7 @@ from pyperplan.pddl.parser import Parser
 
 from langbench.domain import DOMAIN, HAND_EMPTY, Failure, SceneSymbols, action_space_names, attempt_skill, ground_skills
 from langbench.env.actions import build_actions
-from langbench.env.llm.parser import SkillParser
+from langbench.runs.llm.parser import SkillParser
 from langbench.logic import Fact
 from langbench.pddl import DomainModel
 from langbench.pddl.export import domain_text, problem_texts

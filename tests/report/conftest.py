@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.env.dataset import load_episodes
-from langbench.env.llm.loopback import ChatServer, instruction_of
+from langbench.runs.llm.loopback import ChatServer, instruction_of
 
 
 def evaluate(data: Path, log: Path, *args: str) -> Path:

@@ -17,8 +17,8 @@ import pytest
 from click.testing import CliRunner, Result
 
 from langbench.cli import cli
-from langbench.env.llm.frames import save_frames
-from langbench.env.runlog import TRAJECTORIES
+from langbench.runs.llm.frames import save_frames
+from langbench.runs.runlog import TRAJECTORIES
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file
 from langbench.errors import LangbenchError

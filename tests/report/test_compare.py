@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.env.trajectory import EndReason, TrajectoryRecord
+from langbench.runs.trajectory import EndReason, TrajectoryRecord
 from langbench.episodes.names import episode_id
 from langbench.report.compare import compare_runs, mcnemar_exact, paired_bootstrap
 from langbench.report.runs import Run

@@ -13,7 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.env.runlog import TRAJECTORIES, read_records
+from langbench.runs.runlog import TRAJECTORIES, read_records
 from langbench.errors import LangbenchError
 from tests.one_line import assert_one_line_error
 

@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.env.runlog import read_records
+from langbench.runs.runlog import read_records
 
 
 class Links(HTMLParser):
@@ -109,7 +109,7 @@ def test_a_run_directory_without_run_json_is_one_line(tmp_path: Path) -> None:
 
 def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(site: Path, runs: dict[str, Path], small_train: Path) -> None:
     from langbench.env.dataset import load_episodes
-    from langbench.env.floors import split_floor
+    from langbench.runs.floors import split_floor
 
     text = " ".join(parse(site / "index.html").text)
     played = {r.episode_id for r in read_records(runs["explorer"])}
@@ -122,8 +122,8 @@ def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(
 
 
 def test_the_floor_rows_per_variant_and_their_aggregate_means() -> None:
-    from langbench.env.evaluate import Evaluation
-    from langbench.env.floors import Floor
+    from langbench.runs.evaluate import Evaluation
+    from langbench.runs.floors import Floor
     from langbench.report.pages import leaderboard
 
     floors = {harder: {"spatial_relationships": Floor("spatial_relationships", harder, {"blind_left": 0.5, "blind_right": 0.4}),
