@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env.dataset import load_episodes
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.runs.explorer import ExplorerAgent
 from langbench.runs.floors import split_floor
 from langbench.planning.solve import MAX_STEPS

@@ -39,7 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from langbench.runs.evaluate import evaluate_dataset, standard_error
+from langbench.runs.loop import evaluate_dataset
+from langbench.runs.scores import standard_error
 from langbench.files import atomic_write, written_aside
 
 PAPER = {  # success %, the paper's appendix Table 5

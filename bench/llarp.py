@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from langbench.env.dataset import EpisodeStore
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.episodes.reader import dataset_splits
 from langbench.files import atomic_write

@@ -25,7 +25,8 @@ from typing import Any
 
 from langbench.env import LanguageRearrangementEnv
 from langbench.env.dataset import EpisodeStore
-from langbench.runs.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
+from langbench.runs.llm import ClientSettings, LLMPlayer, LLMRun, Protocol
+from langbench.runs.loop import evaluate
 from langbench.runs.llm.cache import CacheMode, ReplyCache
 from langbench.runs.llm.client import ChatClient
 from langbench.pipeline.generate import GenerateSettings, generate_split
@@ -58,7 +59,7 @@ def plain_steps(directory: Path, plans: list[list[str]], repeats: int) -> tuple[
 
 def harness(directory: Path, plans: dict[str, list[str]], protocol: Protocol, one_per_reply: bool, concurrency: int, latency: float,
             episodes: int | None = None) -> float:
-    """Seconds for evaluate_llm over the first `episodes`, with a server that answers each episode from its stored plan."""
+    """Seconds for the loop over the first `episodes` with the language-model player, with a server that answers each episode from its stored plan."""
 
     def respond(body: dict[str, Any]) -> str:
         plan = plans[instruction_of(body)]
@@ -68,9 +69,9 @@ def harness(directory: Path, plans: dict[str, list[str]], protocol: Protocol, on
         return plan[turn] if turn < len(plan) else "STOP"
 
     with ChatServer(respond, latency=latency) as server:
-        run = LLMRun(ClientSettings(model="loopback", base_url=server.url, retry_delay=0.01), protocol, concurrency=concurrency, max_episodes=episodes)
+        run = LLMRun(ClientSettings(model="loopback", base_url=server.url, retry_delay=0.01), protocol, concurrency=concurrency)
         started = time.perf_counter()
-        result = evaluate_llm(directory, run, catalogue=CATALOGUE)
+        result = evaluate(directory, LLMPlayer(run, CATALOGUE), max_episodes=episodes, catalogue=CATALOGUE)
         elapsed = time.perf_counter() - started
     assert result.splits["train"].success_rate == 1.0, "the harness must replay every stored plan"
     return elapsed

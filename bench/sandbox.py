@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 from langbench.runs.agents import ExplorerAgent
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.sandbox.process import AgentProcess, SandboxedFactory
 from langbench.sandbox.seal import Containment, Seal, unsealable
 from langbench.pipeline.generate import GenerateSettings, generate_split

@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 from langbench.runs.agents import agent_factory
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 from langbench.report.site import write_report
@@ -40,9 +40,11 @@ def timed_evaluation(data: Path, log_dir: Path | None) -> float:
 
 def baseline_seconds(checkout: Path, data: Path) -> float:
     """CPU seconds of the same evaluation under another checkout's code, timed inside its own process (imports excluded)."""
-    code = ("import sys, time; from pathlib import Path; from langbench.runs.agents import agent_factory; "
-            "from langbench.runs.evaluate import evaluate_dataset; t = time.process_time(); "
-            "evaluate_dataset(Path(sys.argv[1]), agent_factory('explorer')); print(time.process_time() - t)")
+    code = ("import sys, time; from pathlib import Path\n"
+            "try:\n    from langbench.runs.agents import agent_factory; from langbench.runs.loop import evaluate_dataset\n"
+            "except ImportError:  # a checkout from before the harness left env/ (0.4.0)\n"
+            "    from langbench.env.agents import agent_factory; from langbench.env.evaluate import evaluate_dataset\n"
+            "t = time.process_time(); evaluate_dataset(Path(sys.argv[1]), agent_factory('explorer')); print(time.process_time() - t)")
     env = {**os.environ, "PYTHONPATH": str(checkout)}
     result = subprocess.run([sys.executable, "-c", code, str(data)], check=True, capture_output=True, text=True, env=env, cwd=checkout)
     return float(result.stdout.strip())

@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -12,7 +13,9 @@ from typing import Any
 import click
 
 from langbench import __version__
-from langbench.cli_llm import LLM_OPTIONS, FiniteFloat, config_of, evaluate_model, incomplete, llm_options, load_config
+from langbench.cli_evaluate import (
+    GroupedCommand, check_groups, config_of, incomplete, learned_options, llm_options, load_config, sandbox_options,
+)
 from langbench.episodes.names import DEFAULT_SHARD_SIZE, MAX_SHARD_SIZE
 from langbench.errors import LangbenchError, install_hint
 from langbench.pipeline.executors import ExecutorKind
@@ -182,15 +185,7 @@ def schema() -> None:
     emit_json(Episode.model_json_schema())
 
 
-def option_given(context: click.Context, param: click.Parameter) -> bool:
-    """Whether the user set this option: on the command line, or in a --config file at a value other than its default."""
-    source = context.get_parameter_source(param.name or "")
-    if source is click.core.ParameterSource.DEFAULT_MAP:
-        return context.params.get(param.name or "") != param.get_default(context)
-    return source is not click.core.ParameterSource.DEFAULT
-
-
-@cli.command()
+@cli.command(cls=GroupedCommand)
 @click.option("--config", type=click.Path(path_type=Path, dir_okay=False), is_eager=True, expose_value=False, callback=load_config,
               help="A TOML or YAML file of these options (a run's run.json is one); options on the command line win.")
 @click.option("--agent", default="explorer", show_default=True, help="random, oracle, explorer, llm (a language model, see --model), learned (a trained run, see --checkpoint), or module:Class built as Class(action_names, rng).")
@@ -199,59 +194,42 @@ def option_given(context: click.Context, param: click.Parameter) -> bool:
 @click.option("--max-episodes", type=click.IntRange(min=1), default=None, help="Evaluate at most the first N episodes of each split.")
 @click.option("--harder", is_flag=True, help="The harder variant: an invalid skill ends the episode and success needs STOP.")
 @click.option("--seed", type=click.IntRange(min=0, max=2**32 - 1), default=None, help="Seed of the agent's random choices [default: 0], and sent with every request of --agent llm [default: none].")
-@click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Write run.json and one trajectory record per episode (trajectories.jsonl) here, for any agent; rerunning with the same directory resumes.")
-@click.option("--step-timeout", type=FiniteFloat(min=0.0, min_open=True), default=60.0, show_default=True,
-              help="Seconds a module:Class agent (run in its own process) may take for one reset() or act().")
-@click.option("--sealed", is_flag=True, help="module:Class: refuse to run the agent unsealed (sealing is the default wherever the kernel allows it).")
-@click.option("--no-seal", is_flag=True, help="module:Class: run the agent unsealed, as our user beside us (the run records sealed: false).")
-@click.option("--agent-network", is_flag=True, help="module:Class: let the sealed agent reach the network (e.g. its own model server).")
-@click.option("--agent-memory", type=FiniteFloat(min=0.0625, max=4096), default=4.0, show_default=True,
-              help="module:Class: GiB of address space the agent's process may map.")
-@click.option("--checkpoint", type=click.Path(path_type=Path, file_okay=False), default=None, help="--agent learned: the run directory `langbench train` wrote.")
-@click.option("--sample", is_flag=True, help="--agent learned: draw each skill from the policy instead of taking the most likely one (greedy, the default).")
-@llm_options
+@click.option("--repeats", type=click.IntRange(min=1), default=1, show_default=True, help="Play every episode K times (an agent's generator goes on; --agent llm sends seed SEED+r, SEED 0 if --seed is not given); success is the mean over repeats, with standard errors over repeats and over episodes.")
+@click.option("--log-dir", type=click.Path(path_type=Path, file_okay=False), default=None, help="Write run.json and one trajectory record per play (trajectories.jsonl) here, for any agent; rerunning with the same directory resumes.")
 @no_verify_option
 @json_option
+@sandbox_options
+@learned_options
+@llm_options
 @user_errors
-def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None,
-             log_dir: Path | None, step_timeout: float, sealed: bool, no_seal: bool, agent_network: bool, agent_memory: float,
-             checkpoint: Path | None, sample: bool, no_verify: bool, as_json: bool, **llm: Any) -> None:
+def evaluate(agent: str, data: Path, splits: tuple[str, ...], max_episodes: int | None, harder: bool, seed: int | None, repeats: int,
+             log_dir: Path | None, no_verify: bool, as_json: bool, **options: Any) -> None:
     """Run an agent on every episode and print success and efficiency per split, per aggregate and in total.
 
-    --model through --price-output go with --agent llm only, --checkpoint and --sample with --agent learned,
-    --sealed through --agent-memory with a module:Class agent. With --agent llm, exits 3 (after the table) when some episode gave up or the token budget stopped the
-    run, 130 after Ctrl-C (the log resumes).
+    Each kind of agent has its options below; one given with another kind is an error. Exits 3 (after the
+    table) when some episode gave up or the token budget stopped a language-model run, 130 after Ctrl-C (the
+    log resumes).
     """
-    context = click.get_current_context()
-    for owner, names in (("llm", LLM_OPTIONS), ("learned", ("checkpoint", "sample"))):
-        given = [p.opts[0] for p in context.command.params if p.name in names and option_given(context, p)]
-        if agent != owner and given:
-            raise UserError(f"{given[0]} goes with --agent {owner} only")
-    sealing = [p.opts[0] for p in context.command.params if p.name in SEALING_OPTIONS and option_given(context, p)]
-    if sealing and ":" not in agent:
-        raise UserError(f"{sealing[0]} goes with a module:Class agent only (langbench's own agents run in its process)")
-    if sealed and no_seal:
-        raise UserError("--sealed and --no-seal contradict each other")
-    if agent != "llm":
-        from langbench.runs.agents import agent_factory
-        from langbench.runs.evaluate import evaluate_dataset
-        from langbench.sandbox.process import SandboxedFactory
-        from langbench.sandbox.seal import Containment, Seal
+    from tqdm import tqdm
 
-        containment = Containment(Seal.REQUIRED if sealed else Seal.OFF if no_seal else Seal.AUTO, agent_network, int(agent_memory * 2**30),
-                                  hidden=tuple(path for path in (data, log_dir) if path is not None))
-        factory = learned_agent(checkpoint, sample) if agent == "learned" else agent_factory(agent, step_timeout, containment)
+    from langbench.runs.loop import evaluate as evaluate_run
+    from langbench.runs.players import build_player, kind_of
+
+    context = click.get_current_context()
+    kind = kind_of(agent)
+    check_groups(context, kind)
+    with tqdm(unit="ep", desc=options.get("model") or agent, disable=None, dynamic_ncols=True) as bar:
+        player = build_player(agent, {**options, "seed": seed, "repeats": repeats, "data": data, "log_dir": log_dir,
+                                      "on_note": lambda line: bar.write(line, file=sys.stderr)})
         try:
-            result = evaluate_dataset(data, factory, harder=harder, seed=seed or 0, splits=splits, max_episodes=max_episodes,
-                                      agent_name=agent, verify=not no_verify, log_dir=log_dir)
-        finally:
-            if isinstance(factory, SandboxedFactory):
-                factory.close()  # the agent's process group goes now, not at exit
-    else:
-        result = evaluate_model(data, splits, max_episodes, harder, seed, not no_verify, config_of(context), log_dir=log_dir, **llm)
+            result = evaluate_run(data, player, splits, max_episodes, harder, repeats, not no_verify, log_dir,
+                                  options=config_of(context, kind), on_play=bar.update)
+        except KeyboardInterrupt:
+            kept = f"the finished episodes are in {log_dir}: rerun the same command to resume" if log_dir else "nothing was kept (no --log-dir)"
+            click.echo(f"interrupted: {kept}", err=True)
+            raise SystemExit(130) from None
     emit_json(result.to_json()) if as_json else click.echo(result.table())
-    if agent == "llm":
-        incomplete(result.run or {}, sum(r.gave_up for r in result.splits.values()), log_dir)
+    incomplete(result.run or {}, sum(r.gave_up for r in result.splits.values()), log_dir)
 
 
 @cli.command()
@@ -293,26 +271,6 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
         emit_json(comparison.to_json())
     else:
         click.echo(comparison.table())
-
-
-SEALING_OPTIONS = ("sealed", "no_seal", "agent_network", "agent_memory")
-
-
-def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
-    """The factory of `--agent learned`: a trained run, played in this process."""
-    if checkpoint is None:
-        raise UserError("--agent learned needs --checkpoint RUN (a directory `langbench train` wrote)")
-    try:
-        from langbench.learn.rundir import is_llarp_run
-
-        if is_llarp_run(checkpoint):  # only a LLaRP run needs its module (and the batched env's numba)
-            from langbench.learn.llarp_run import llarp_agent_factory
-
-            return llarp_agent_factory(checkpoint, greedy=not sample)
-        from langbench.learn.agent import learned_agent_factory
-    except ImportError as exc:
-        raise UserError(f"--agent learned needs {install_hint('learn')} ({exc.name} is missing)") from None
-    return learned_agent_factory(checkpoint, greedy=not sample)
 
 
 @cli.command()

@@ -173,13 +173,5 @@ class Domain:
     def skill(self, name: str) -> Skill | None:
         return self.by_name.get(name)
 
-    def counted_steps(self, steps: int, success: bool) -> int:
-        """The steps an episode counts for efficiency: a failure counts the whole budget (the paper's rule)."""
-        return steps if success else self.budget
-
-    def efficiency(self, steps: int, success: bool) -> float:
-        """The paper's efficiency, 1 - counted steps / budget: 0 for a failure."""
-        return 1.0 - self.counted_steps(steps, success) / self.budget
-
 
 DOMAIN = Domain()

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from langbench.runs.evaluate import TOTAL, evaluation_splits
+from langbench.runs.scores import TOTAL, evaluation_splits
 from langbench.runs.trajectory import TrajectoryRecord
 from langbench.errors import LangbenchError
 from langbench.episodes.splits import split_order

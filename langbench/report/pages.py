@@ -10,7 +10,7 @@ from html import escape
 from typing import Any
 
 from langbench.domain import DOMAIN
-from langbench.runs.evaluate import TITLES, TOTAL, Evaluation, aggregates, evaluation_splits
+from langbench.runs.scores import TITLES, TOTAL, Evaluation, aggregates, evaluation_splits
 from langbench.runs.floors import PROBES, Floor
 from langbench.runs.trajectory import FailureLabel, TrajectoryRecord
 from langbench.report.paper import COLUMNS, PAPER_ROWS

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from langbench import __version__
 from langbench.env.dataset import EpisodeStore
-from langbench.runs.evaluate import evaluation_splits, separate_splits
+from langbench.runs.scores import evaluation_splits, separate_splits
 from langbench.runs.llm.frames import CAMERA_NOTE_FOR, Observation
 from langbench.runs.llm.prompt import Prompt
 from langbench.episodes import Episode
@@ -64,7 +64,7 @@ def _episodes(runs: list[Run], data: Path | None) -> dict[tuple[str, str], Episo
     """The episodes the runs played, read from the dataset each run names (or `data`)."""
     wanted: dict[Path, dict[str, set[str]]] = {}
     for run in runs:
-        root = data or Path(run.settings.get("data", ""))
+        root = data or Path(run.spec.data)
         if not root.is_dir():
             raise LangbenchError(f"the dataset of this run is not at {root}: give --data DIR", run.directory)
         for record in run.records:
@@ -87,7 +87,7 @@ def _floors(runs: list[Run], episodes: dict[tuple[str, str], Episode], catalogue
     """Per variant the runs were played in (standard first), each split's floor over the episodes they played."""
     played: dict[bool, dict[str, set[str]]] = {}
     for run in runs:
-        variant = played.setdefault(bool(run.settings.get("harder", False)), {})
+        variant = played.setdefault(run.spec.harder, {})
         for record in run.records:
             variant.setdefault(record.split, set()).add(record.episode_id)
     return {harder: {split: split_floor(split, [episodes[(split, i)] for i in sorted(ids)], harder, catalogue=catalogue)
@@ -127,8 +127,9 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
     shapes = ShapeLibrary(catalogue)
     rows = []
     for number, run in enumerate(runs, start=1):
-        template = run.settings.get("prompt_template")
-        camera = CAMERA_NOTE_FOR[Observation(run.settings.get("observation", Observation.TEXT.value))]
+        model = run.spec.model
+        template = model.prompt_template if model is not None else None
+        camera = CAMERA_NOTE_FOR[Observation((model.observation if model is not None else None) or Observation.TEXT.value)]
         for record in run.records:
             episode = episodes[(record.split, record.episode_id)]
             house = houses[episode.house_id]

@@ -31,7 +31,6 @@ from langbench.runs.trajectory import EndReason, FailureLabel, GoalFact, StepRec
 from langbench.logic import And, Atom, Expr, Fact, Not, Or
 from langbench.logic.evaluate import holds
 from langbench.logic.expr import atoms
-from langbench.planning.solve import MAX_STEPS
 
 PRECONDITIONS = {  # env.state.Failure values in words
     "not_in_scene": "not in this house", "at_start": "the robot is at its start pose", "hand_full": "hand full",
@@ -163,7 +162,7 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
                                            f"{', the last one included' if last_reply_unread else ''}.")
     if holds(d.goal, d.end):  # the harder variant: the goal held, but no STOP said so
         if end is EndReason.BUDGET:
-            return FailureLabel.BUDGET, f"The goal held, but all {MAX_STEPS} skills ran out without the STOP the harder variant needs."
+            return FailureLabel.BUDGET, f"The goal held, but all {len(steps)} skills ran out without the STOP the harder variant needs."
         return FailureLabel.STOPPED_EARLY, "The goal held, but the model's plan ended without the STOP the harder variant needs."
     if end is EndReason.INVALID and invalid:
         i, step = invalid[-1]
@@ -210,7 +209,7 @@ def _first(diagnosis: _Episode, steps: Sequence[StepRecord], end: EndReason, for
         return FailureLabel.NEVER_FOUND_TARGET, f"The agent never stood where a goal object could be seen ({where} at the start)."
     false = next((p for p in d.branches[d.active] if not holds(p, d.end)), d.goal)
     if end is EndReason.BUDGET:
-        return FailureLabel.BUDGET, f"All {MAX_STEPS} skills ran out with {_part_text(false)} still false."
+        return FailureLabel.BUDGET, f"All {len(steps)} skills ran out with {_part_text(false)} still false."
     how = "The agent said STOP" if end is EndReason.STOP else "The model's plan ran out"
     return FailureLabel.STOPPED_EARLY, f"{how} after {len(steps)} skills with {_part_text(false)} still false."
 

@@ -9,15 +9,12 @@ episodes its runs played, in the variants they were played in; bench/fidelity.py
 
 from __future__ import annotations
 
-import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
-
 from langbench.runs.agents import AgentFactory
-from langbench.env.env import LanguageRearrangementEnv
-from langbench.runs.evaluate import run_split
+from langbench.runs.loop import play_split
+from langbench.runs.player import AgentPlayer
 from langbench.runs.probes import (
     DirectionBlindProbe, DirectionBlindRightProbe, DoorProbe, FirstBranchProbe, OneEachProbe, SecondBranchProbe, SweepProbe,
 )
@@ -78,11 +75,5 @@ def probes_for(split: str) -> tuple[str, ...]:
 def split_floor(split: str, episodes: Sequence[Episode], harder: bool = False, seed: int = 0,
                 catalogue: Catalogue | None = None) -> Floor:
     """Each of the split's probes once over `episodes`, in order, seeded as evaluate seeds an agent."""
-    scores = {}
-    for name in probes_for(split):
-        env = LanguageRearrangementEnv(list(episodes), harder=harder, catalogue=catalogue)
-        rng = np.random.default_rng([seed, zlib.crc32(split.encode())])
-        agent = PROBES[name][1](env.action_names, rng)
-        scores[name] = run_split(env, agent, name, range(len(env.episodes)), rng).success_rate
-        env.close()
-    return Floor(split, harder, scores)
+    return Floor(split, harder, {name: play_split(split, episodes, AgentPlayer(PROBES[name][1], name, seed), harder, catalogue).success_rate
+                                 for name in probes_for(split)})

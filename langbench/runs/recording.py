@@ -13,7 +13,7 @@ from typing import Any
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.runs.failures import diagnose
 from langbench.runs.trajectory import EndReason, StepRecord, TrajectoryRecord, now
-from langbench.planning.solve import MAX_STEPS
+from langbench.domain import DOMAIN
 
 
 class EpisodeRecorder:
@@ -47,7 +47,7 @@ class EpisodeRecorder:
             return EndReason.INVALID
         if self.stopped:
             return EndReason.STOP
-        return EndReason.BUDGET if len(self.steps) >= MAX_STEPS else EndReason.NO_MORE_SKILLS
+        return EndReason.BUDGET if len(self.steps) >= self.env.domain.budget else EndReason.NO_MORE_SKILLS
 
     def finish(self, gave_up: str | None = None, **model: Any) -> TrajectoryRecord:
         """The record; `model` adds a language-model run's fields (messages, requests, tokens, format errors)."""
@@ -62,5 +62,6 @@ class EpisodeRecorder:
             steps=self.steps, steps_taken=len(self.steps), success=self.success, end=end,
             subgoals_reached=self.steps[-1].subgoals_reached if self.steps else 0, goal_facts=diagnosis.goal_facts,
             label=diagnosis.label, explanation=diagnosis.explanation, disturbed=self.disturbed, goal_instances=episode.goal_instances,
+            budget=self.env.domain.budget if self.env.domain.budget != DOMAIN.budget else None,
             started=self.started, finished=now(), gave_up=gave_up, **model,
         )

@@ -23,6 +23,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from langbench.episodes.names import EPISODE_ID_PATTERN, SPLIT_NAME_PATTERN
 
 
+FRAMES_DIR = "frames"  # a log's camera frames: frames/<split>/<episode id>/<digest>.png
+
+
 class FailureLabel(str, enum.Enum):
     """Why a failed episode failed, read off the goal tree and the domain (runs/failures.py decides which)."""
 
@@ -35,7 +38,7 @@ class FailureLabel(str, enum.Enum):
     WRONG_OBJECT = "wrong_object"  # moved an object the goal does not name
     PARTIAL = "partial"  # k of n goal parts held at the end
     NEVER_FOUND_TARGET = "never_found_target"  # never stood where a goal object could be seen
-    BUDGET = "budget"  # the 32 skills ran out
+    BUDGET = "budget"  # the skill table's budget (32 skills) ran out
     STOPPED_EARLY = "stopped_early"  # STOP, or the end of a model's plan, with the goal false
 
 
@@ -44,7 +47,7 @@ class EndReason(str, enum.Enum):
 
     SUCCESS = "success"  # the goal held (on STOP in the harder variant)
     STOP = "stop"  # the agent said STOP with the goal false
-    BUDGET = "budget"  # the 32-skill budget ran out
+    BUDGET = "budget"  # the skill table's budget (32 skills) ran out
     INVALID = "invalid"  # the harder variant ends on the first invalid skill
     NO_MORE_SKILLS = "no_more_skills"  # a language model's plan (or its requests) ran out before STOP
     GAVE_UP = "gave_up"  # the model server failed too often; the episode was abandoned
@@ -133,6 +136,7 @@ class TrajectoryRecord(BaseModel):
     explanation: str | None = None
     disturbed: list[str] = Field(default_factory=list, description="objects the goal does not name left off their receptacle at the end")
     goal_instances: int | None = Field(default=None, description="\"all the X\" episodes: how many X the goal covers")
+    budget: int | None = Field(default=None, ge=1, description="the skill table's budget, when it is not the paper's 32")
     started: datetime
     finished: datetime
     # language-model runs only

@@ -2,7 +2,7 @@
 
 Every range lets NaN through (it compares false with any bound), and an infinite timeout or price passes a
 lower bound: a NaN --temperature crashed the run, a NaN --requests-per-minute was ignored and a NaN price
-made run.json invalid JSON. One click type (cli_llm.FiniteFloat) holds every float option to finite values.
+made run.json invalid JSON. One click type (cli_evaluate.FiniteFloat) holds every float option to finite values.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ import torch
 
 from langbench.env import LanguageRearrangementEnv
 from langbench.runs.agents import RandomAgent
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.learn.agent import learned_agent_factory, load_policy
 from langbench.learn.replay import replayed_steps
 from langbench.learn.train import Algo, TrainSettings, train

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from langbench.env import LanguageRearrangementEnv
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.episodes.symbolic import type_members
 from langbench.errors import LangbenchError
 from langbench.learn.agent import learned_agent_factory, load_policy

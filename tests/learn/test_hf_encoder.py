@@ -10,7 +10,7 @@ import torch
 from langbench.env.wrappers import words
 from langbench.learn.agent import learned_agent_factory, load_policy
 from langbench.learn.train import Algo, TrainSettings, train
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from langbench.runs.evaluate import aggregates, evaluation_splits, separate_splits
+from langbench.runs.scores import aggregates, evaluation_splits, separate_splits
 from langbench.errors import LangbenchError
 from langbench.episodes.splits import Aggregate, SplitRole, SplitSpec, load_splits, packaged_splits, split_order, train_splits
 

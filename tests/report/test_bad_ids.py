@@ -17,7 +17,7 @@ import pytest
 from click.testing import CliRunner, Result
 
 from langbench.cli import cli
-from langbench.runs.llm.frames import save_frames
+from langbench.runs.runlog import save_frames
 from langbench.runs.runlog import TRAJECTORIES
 from langbench.episodes import read_manifest, write_manifest
 from langbench.episodes.shards import sha256_file

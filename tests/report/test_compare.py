@@ -16,6 +16,7 @@ from langbench.runs.trajectory import EndReason, TrajectoryRecord
 from langbench.episodes.names import episode_id
 from langbench.report.compare import compare_runs, mcnemar_exact, paired_bootstrap
 from langbench.report.runs import Run
+from langbench.runs.spec import RunSpec
 
 A = [1, 1, 1, 1, 0, 0, 1, 0]  # a small table: episode i solved by run A, by run B
 B = [0, 0, 0, 1, 0, 1, 1, 0]
@@ -29,8 +30,12 @@ def record(split: str, number: int, success: bool, disturbed: bool = False) -> T
                             started=moment, finished=moment, disturbed=["apple_1"] if disturbed else [])
 
 
+def spec(agent: str) -> RunSpec:
+    return RunSpec(agent=agent, data="", dataset={}, langbench_version="test")
+
+
 def run(name: str, table: dict[str, list[int]]) -> Run:
-    return Run(Path(name), {"agent": name}, [record(split, i, bool(s)) for split, column in table.items() for i, s in enumerate(column)])
+    return Run(Path(name), spec(name), [record(split, i, bool(s)) for split, column in table.items() for i, s in enumerate(column)])
 
 
 def test_mcnemar_by_hand() -> None:
@@ -78,7 +83,7 @@ def test_compare_rows_and_total() -> None:
 
 def test_clean_success_is_compared_beside_success() -> None:
     """A solves the same episodes as B, but swept an object along in three of them: equal success, A behind on clean success."""
-    a = Run(Path("a"), {"agent": "a"}, [record("context", i, bool(s), disturbed=i < 3) for i, s in enumerate(A)])
+    a = Run(Path("a"), spec("a"), [record("context", i, bool(s), disturbed=i < 3) for i, s in enumerate(A)])
     b = run("b", {"context": A})
     comparison = compare_runs(a, b)
     success, clean = ({row.name: row for row in rows} for rows in (comparison.rows, comparison.clean_rows))

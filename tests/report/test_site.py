@@ -122,7 +122,7 @@ def test_the_leaderboard_shows_clean_success_and_the_floor_of_the_same_episodes(
 
 
 def test_the_floor_rows_per_variant_and_their_aggregate_means() -> None:
-    from langbench.runs.evaluate import Evaluation
+    from langbench.runs.scores import Evaluation
     from langbench.runs.floors import Floor
     from langbench.report.pages import leaderboard
 

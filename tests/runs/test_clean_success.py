@@ -11,7 +11,7 @@ import pytest
 
 from langbench.domain import parse_skill
 from langbench.runs.agents import OracleAgent
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.runs.explorer import ExplorerAgent
 from langbench.runs.probes import SweepProbe
 from langbench.episodes.splits import load_splits

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.runs.evaluate import TOTAL, EpisodeOutcome, Evaluation, SplitResult, aggregates, standard_error
+from langbench.runs.scores import TOTAL, EpisodeOutcome, Evaluation, SplitResult, aggregates, standard_error
 from langbench.episodes import Episode
 from langbench.planning.solve import MAX_STEPS
 from tests.env.helpers import renamed_copy

@@ -7,12 +7,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 from langbench.runs.agents import OracleAgent
 from langbench.env.env import LanguageRearrangementEnv
-from langbench.runs.evaluate import run_split
+from langbench.runs.loop import play_split
+from langbench.runs.player import AgentPlayer
+from langbench.runs.spec import RunSpec
 from langbench.runs.explorer import ExplorerAgent
 from langbench.runs.failures import replay
 from langbench.runs.runlog import RunLog, read_records
@@ -32,27 +33,29 @@ def conditional(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 class Scripted:
-    """Runs the script's skills for the episode, then STOP; privileged only so that the test may read the episode."""
+    """Runs the script's skills for the episode, then STOP (the test hands it the episodes, to read the one it plays)."""
 
-    privileged = True
-
-    def __init__(self, env: LanguageRearrangementEnv, script: Script) -> None:
-        self.env, self.script, self.queue = env, script, []
-        self.index = {name: i for i, name in enumerate(env.action_names)}
+    def __init__(self, action_names: list[str], episodes: dict[str, Episode], script: Script) -> None:
+        self.episodes, self.script, self.queue = episodes, script, []
+        self.index = {name: i for i, name in enumerate(action_names)}
 
     def reset(self, observation: dict[str, Any], info: dict[str, Any]) -> None:
-        self.queue = list(reversed(self.script(self.env.episode)))
+        self.queue = list(reversed(self.script(self.episodes[info["episode_id"]])))
 
     def act(self, observation: dict[str, Any]) -> int:
         return self.index[self.queue.pop() if self.queue else "STOP"]
 
 
+def run_log(directory: Path, agent: str) -> RunLog:
+    return RunLog(directory, RunSpec(agent=agent, data="", dataset={}, langbench_version="test"))
+
+
 def play(split: Path, family: str, script: Script, tmp_path: Path, harder: bool = False) -> TrajectoryRecord:
     """The record of the scripted agent on the split's first episode of `family`, written and read back through a run log."""
-    env = LanguageRearrangementEnv(split, harder=harder, privileged=True)
-    index = next(i for i, episode in enumerate(env.episodes) if episode.family == family)
-    log = RunLog(tmp_path / "log", {"agent": "scripted"})
-    run_split(env, Scripted(env, script), "scripted", [index], np.random.default_rng(0), log)
+    episode = next(episode for episode in LanguageRearrangementEnv(split).episodes if episode.family == family)
+    log = run_log(tmp_path / "log", "scripted")
+    scripted = AgentPlayer(lambda names, rng: Scripted(names, {episode.episode_id: episode}, script), "scripted")
+    play_split(episode.split, [episode], scripted, harder, log=log)
     log.close()
     (record,) = read_records(tmp_path / "log")
     return record
@@ -191,9 +194,9 @@ def test_wrong_branch(conditional: Path, tmp_path: Path) -> None:
 
 def test_a_success_gets_no_label(small_train: Path, conditional: Path, tmp_path: Path) -> None:
     for number, split in enumerate((small_train, conditional)):
-        env = LanguageRearrangementEnv(split, privileged=True)
-        log = RunLog(tmp_path / str(number), {"agent": "oracle"})
-        result = run_split(env, OracleAgent(env.action_names, np.random.default_rng(0)), "oracle", range(len(env.episodes)), np.random.default_rng(0), log)
+        env = LanguageRearrangementEnv(split)
+        log = run_log(tmp_path / str(number), "oracle")
+        result = play_split(env.episodes[0].split, env.episodes, AgentPlayer(OracleAgent, "oracle"), log=log)
         log.close()
         records = read_records(tmp_path / str(number))
         assert len(records) == len(env.episodes) and all(r.success and r.end is EndReason.SUCCESS for r in records)
@@ -216,8 +219,8 @@ def test_explorer_labels_agree_with_a_reading_of_its_trajectories(tmp_path_facto
     labels = []
     for split in ("context", "rephrasing"):
         env = LanguageRearrangementEnv(root / split)
-        log = RunLog(tmp_path / split, {"agent": "explorer"})
-        run_split(env, ExplorerAgent(env.action_names, np.random.default_rng(0)), "explorer", range(len(env.episodes)), np.random.default_rng(0), log)
+        log = run_log(tmp_path / split, "explorer")
+        play_split(split, env.episodes, AgentPlayer(ExplorerAgent, "explorer"), log=log)
         log.close()
         episodes = {e.episode_id: e for e in env.episodes}
         for record in read_records(tmp_path / split):

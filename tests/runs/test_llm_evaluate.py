@@ -153,7 +153,8 @@ def test_the_log_holds_every_request_and_the_settings(env_root: Path, env_episod
     run = json.loads((tmp_path / "log" / "run.json").read_text())
     assert run["model"] == "scripted" and run["protocol"] == "replan" and run["seed"] == 3 and run["temperature"] == 0.0
     recorded = run["recorded"]
-    assert run["base_url"].startswith(server.url) and len(recorded["prompt_digest"]) == 64 and "langbench_version" in recorded
+    assert run["base_url"].startswith(server.url) and len(recorded["model"]["prompt_digest"]) == 64 and "langbench_version" in recorded
+    assert recorded["seed"] == 3 and recorded["model"]["model"] == "scripted" and recorded["model"]["base_url"].startswith(server.url)
     assert recorded["spent"]["requests_sent"] == len(sent) and recorded["spent"]["cached_replies"] == 0
     lines = (tmp_path / "log" / "trajectories.jsonl").read_text().splitlines()
     records = [json.loads(line) for line in lines]
@@ -168,7 +169,7 @@ def test_the_log_holds_every_request_and_the_settings(env_root: Path, env_episod
         assert record["started"] <= record["finished"]
         for request in record["requests"]:
             body = next(bodies)
-            system = Prompt(recorded["prompt_template"]).messages(episode, load_catalogue())[0]
+            system = Prompt(recorded["model"]["prompt_template"]).messages(episode, load_catalogue())[0]
             assert body["messages"] == [system, *record["messages"][:request["sent"] - 1]] and body["seed"] == 3 and body["model"] == "scripted"
             assert request["prompt_tokens"] == 7 and request["completion_tokens"] == 3 and request["latency"] > 0
             assert request["finish_reason"] == "stop"
@@ -233,7 +234,7 @@ def test_a_request_the_server_refuses_from_the_start_stops_the_run_in_one_line(e
     assert len(result.output.strip().splitlines()) == 1 and "Traceback" not in result.output
     # the refused run finished no episode, so its directory locks nothing: the corrected rerun goes on there
     assert report_of(corrected)["splits"]["train"]["success_rate"] == 1.0
-    assert json.loads((log / "run.json").read_text())["recorded"]["temperature"] == 0.0
+    assert json.loads((log / "run.json").read_text())["recorded"]["model"]["temperature"] == 0.0
 
 
 def test_a_log_of_another_dataset_is_refused(env_root: Path, env_episodes: list[Episode], tmp_path: Path) -> None:

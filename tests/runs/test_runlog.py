@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from langbench.cli import cli
-from langbench.runs.runlog import read_records, read_settings
+from langbench.runs.runlog import read_records, read_run
 from langbench.runs.trajectory import EndReason, FailureLabel, TrajectoryRecord
 from langbench.episodes import Episode
 
@@ -30,9 +30,11 @@ def without_times(records: list[TrajectoryRecord]) -> list[dict]:
 @pytest.mark.parametrize("agent", ["random", "oracle", "explorer", "langbench.runs.agents:RandomAgent"])
 def test_every_agent_writes_run_json_and_one_record_per_episode(env_root: Path, env_episodes: list[Episode], tmp_path: Path, agent: str) -> None:
     report = evaluate(env_root, agent, tmp_path / "log")
-    settings = read_settings(tmp_path / "log")
-    assert settings["agent"] == agent and settings["harder"] is False and settings["data"] == str(env_root.resolve())
-    assert set(settings["dataset"]) == {"train"} and len(settings["dataset"]["train"]) == 64 and "langbench_version" in settings
+    written = read_run(tmp_path / "log")
+    spec = written.spec
+    assert spec.agent == agent and spec.harder is False and spec.data == str(env_root.resolve()) and spec.model is None
+    assert set(spec.dataset) == {"train"} and len(spec.dataset["train"]) == 64 and spec.langbench_version
+    assert written.options["agent"] == agent and written.options["data"] == str(env_root)  # what --config run.json reads
     records = read_records(tmp_path / "log")
     by_id = {e.episode_id: e for e in env_episodes}
     assert sorted(r.episode_id for r in records) == sorted(by_id)

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from langbench.runs.agents import ExplorerAgent, agent_factory
-from langbench.runs.evaluate import evaluate_dataset
+from langbench.runs.loop import evaluate_dataset
 from langbench.sandbox.process import SandboxedFactory
 from tests.sandbox.hostile_agent import PlanThief
 

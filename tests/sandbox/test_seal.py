@@ -243,7 +243,7 @@ def test_the_run_records_whether_it_was_sealed(project: Path, monkeypatch: pytes
         result = CliRunner().invoke(cli, ["evaluate", "--agent", spec, "--data", "data", "--log-dir", str(log), *extra])
         assert result.exit_code == 0, result.output
         assert words in result.output
-        assert json.loads((log / "run.json").read_text())["sealed"] is sealed
+        assert json.loads((log / "run.json").read_text())["recorded"]["sealed"] is sealed
         assert load_run(log).name == f"{spec} ({log.name}, {'sealed' if sealed else 'not sealed'})"  # on every report page
 
 

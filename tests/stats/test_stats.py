@@ -153,7 +153,7 @@ def test_shares_per_family_and_task_type_and_plan_mean_match_a_direct_computatio
 
 
 def test_plain_stats_is_one_table_in_evaluates_order_and_detail_has_the_blocks(small_train: Path, tmp_path: Path) -> None:
-    from langbench.runs.evaluate import aggregates, separate_splits
+    from langbench.runs.scores import aggregates, separate_splits
     from langbench.episodes.splits import split_order
 
     assert split_order() == (*separate_splits(), *aggregates()["paraphrastic_robustness"], *aggregates()["behavior_generalization"])

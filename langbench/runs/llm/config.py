@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from langbench.runs.runlog import RECORDED
+from langbench.runs.spec import RECORDED
 from langbench.errors import LangbenchError
 
 MAX_CONFIG_BYTES = 1 << 20

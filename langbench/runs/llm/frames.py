@@ -18,21 +18,17 @@ import base64
 import enum
 import hashlib
 import io
-import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from langbench.runs.llm.prompt import CAMERA_NOTE, FIND_IN_PICTURE
 from langbench.errors import LangbenchError, install_hint
-from langbench.files import inside
 
 FRAME_SCHEME = "frame:"  # an image part in a stored conversation: frame:<digest>, the PNG is in the frames directory
 DROPPED = "(an earlier camera frame, no longer shown)"
 VIEW_LINE = "View {number} of {count}: {label}."
-FRAMES_DIR = "frames"
 
 
 class Observation(str, enum.Enum):
@@ -111,21 +107,3 @@ def outgoing(messages: list[dict[str, Any]], frames: dict[str, bytes], history: 
                 parts.append({"type": "text", "text": DROPPED})
         sent.append({**message, "content": parts})
     return sent, carried
-
-
-def save_frames(log_dir: Path, split: str, episode_id: str, frames: dict[str, bytes]) -> None:
-    """Write an episode's frames once each, atomically (temporary file, then rename)."""
-    if not frames:
-        return
-    directory = inside(log_dir, f"{FRAMES_DIR}/{split}/{episode_id}")
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        for name, data in frames.items():
-            path = directory / f"{name}.png"
-            if path.exists():
-                continue
-            temporary = path.with_suffix(".png.tmp")
-            temporary.write_bytes(data)
-            os.replace(temporary, path)
-    except OSError as exc:
-        raise LangbenchError(f"cannot write the episode's frames ({exc.strerror})", directory) from None

@@ -1,7 +1,7 @@
-"""Run an agent over the episodes of each split and report the paper's metrics with standard errors.
+"""The paper's metrics with standard errors, from the outcome of every play (runs/loop.py plays them).
 
-Success rate per split; efficiency 1 - n/max_steps averaged over episodes (n = max_steps on
-failure, so a failed episode scores 0); the Paraphrastic Robustness and Behavior Generalization
+Success rate per split; efficiency 1 - n/budget averaged over episodes (n = the budget on failure, so a
+failed episode scores 0; the budget is the skill table's, 32 for the paper's, as each record says); the Paraphrastic Robustness and Behavior Generalization
 aggregates are the unweighted means over the member splits present, and Total the mean over the
 nine evaluation datasets present, train and new_scenes excluded (paper, Tables 1 and 5); which split
 counts in which aggregate is data (data/splits.yaml, `aggregate:`). Standard
@@ -13,34 +13,21 @@ aggregate's standard error is that of a mean of independent split means.
 from __future__ import annotations
 
 import math
-import numbers
-import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from langbench import __version__
 from langbench.domain import DOMAIN
-from langbench.runs.agents import Agent, AgentFactory, is_privileged, is_sealed
-from langbench.env.dataset import load_episodes
-from langbench.env.env import LanguageRearrangementEnv
-from langbench.runs.recording import EpisodeRecorder
-from langbench.runs.runlog import DATASET, RunLog, split_digest
-from langbench.runs.trajectory import FailureLabel, TrajectoryRecord
-from langbench.errors import LangbenchError
-from langbench.episodes.reader import dataset_splits
 from langbench.episodes.splits import Aggregate, aggregate_members, split_order
-from langbench.planning.solve import MAX_STEPS
-from langbench.world import Catalogue, load_catalogue
+from langbench.runs.trajectory import FailureLabel, TrajectoryRecord
 
 TOTAL = "total"
 TITLES = {Aggregate.PARAPHRASTIC_ROBUSTNESS.value: "Paraphrastic Robustness", Aggregate.BEHAVIOR_GENERALIZATION.value: "Behavior Generalization", TOTAL: "Total"}
 LEGEND = (
     "success: episodes whose goal held, in %; se: the standard error over episodes of the column before.\n"
-    f"efficiency: the paper's 1 - steps/{MAX_STEPS} for a success, 0 for a failure, averaged over episodes.\n"
+    f"efficiency: the paper's 1 - steps/{DOMAIN.budget} for a success (another skill table: its budget), 0 for a failure, averaged over episodes.\n"
     "k/n sets: the aggregate is the mean over the k of its n datasets present in --data.\n"
     "N instances: \"all the X\" episodes whose goal covers N objects; with one, the standard variant ends as soon as\n"
     "it is moved, so only --harder (success needs STOP) tests \"all\" whole.\n"
@@ -91,6 +78,7 @@ class EpisodeOutcome:
     repeat: int = 0  # which play of the episode this is (language-model runs with --repeats)
     requests: int = 0  # replies the agent asked for, and how many of them came from the reply cache
     cached: int = 0
+    budget: int = DOMAIN.budget  # of the skill table the episode was played under
 
     @classmethod
     def of(cls, record: TrajectoryRecord) -> EpisodeOutcome:
@@ -98,11 +86,12 @@ class EpisodeOutcome:
         requests = record.requests or []
         return cls(record.episode_id, record.success, record.steps_taken, record.format_errors, record.prompt_tokens,
                    record.completion_tokens, record.gave_up, record.label, bool(record.disturbed), record.goal_instances,
-                   record.repeat, len(requests), sum(r.cached for r in requests))
+                   record.repeat, len(requests), sum(r.cached for r in requests), record.budget or DOMAIN.budget)
 
     @property
     def efficiency(self) -> float:
-        return DOMAIN.efficiency(self.steps, self.success)
+        """The paper's 1 - steps / budget; a failure counts the whole budget, so it scores 0."""
+        return 1.0 - self.steps / self.budget if self.success else 0.0
 
     @property
     def clean_success(self) -> bool:
@@ -334,96 +323,3 @@ class Evaluation:
             shares = [100 * counts[name].get(label, 0) / max(self.splits[name].episodes, 1) for label in labels]
             rows.append(f"{name:<30}" + "".join(f"{share:>{width - 1}.1f}%" if share else f"{'-':>{width}}" for share in shares))
         return rows
-
-
-def select_splits(data: Path, names: Sequence[str] = ()) -> dict[str, Path]:
-    """The split directories of a dataset root, an export or one split directory, restricted to `names` if given."""
-    directories = dataset_splits(data)
-    unknown = [name for name in names if name not in directories]
-    if unknown:
-        raise LangbenchError(f"no split {', '.join(map(repr, unknown))} here; it holds {', '.join(directories)}", data)
-    return {name: path for name, path in directories.items() if not names or name in names}
-
-
-def check_action(value: Any, actions: int, agent: str, episode_id: str, step: int) -> int:
-    """The action index an agent returned, or a one-line error naming the agent, the episode and the value."""
-    if isinstance(value, numbers.Integral) and not isinstance(value, bool) and 0 <= int(value) < actions:
-        return int(value)
-    raise LangbenchError(f"agent {agent!r} returned {value!r} at step {step} of episode {episode_id}: "
-                         f"act() must return an action index 0..{actions - 1} (the position of the skill in action_names)")
-
-
-def run_split(env: LanguageRearrangementEnv, agent: Agent, name: str, indices: Sequence[int], rng: np.random.Generator,
-              log: RunLog | None = None) -> SplitResult:
-    """The given episodes of the env once, in order; the agent is reset per episode.
-
-    With a `log`, each record is appended to it, and an episode it already holds is read back, not played.
-    """
-    result = SplitResult()
-    actions = len(env.action_names)
-    for index in indices:
-        episode_seed = int(rng.integers(2**31))
-        done = log.finished.get((env.episodes[index].split, env.episodes[index].episode_id, 0)) if log is not None and log.finished else None
-        if done is not None:
-            result.outcomes.append(EpisodeOutcome.of(done))
-            continue
-        observation, info = env.reset(seed=episode_seed, options={"episode_index": index})
-        agent.reset(observation, info)
-        recorder = EpisodeRecorder(env)
-        for step in range(1, MAX_STEPS + 1):
-            action = check_action(agent.act(observation), actions, name, info["episode_id"], step)
-            observation, reward, terminated, truncated, step_info = env.step(action)
-            recorder.step(env.action_names[action], reward, terminated, truncated, step_info)
-            if terminated or truncated:
-                break
-        record = recorder.finish()
-        if log is not None:
-            log.append(record)
-        result.outcomes.append(EpisodeOutcome.of(record))
-    return result
-
-
-def evaluate_dataset(
-    data: Path,
-    factory: AgentFactory,
-    harder: bool = False,
-    seed: int = 0,
-    catalogue: Catalogue | None = None,
-    splits: Sequence[str] = (),
-    max_episodes: int | None = None,
-    agent_name: str = "agent",
-    verify: bool = True,
-    log_dir: Path | None = None,
-) -> Evaluation:
-    """Evaluate on a dataset root (each split subdirectory, or those named in `splits`) or one split directory.
-
-    `verify` checks every shard against its manifest first (sha256, episode count). `log_dir` writes
-    run.json and one trajectory record per episode there, and resumes a run it holds.
-    """
-    catalogue = catalogue or load_catalogue()
-    privileged, sealed = is_privileged(factory), is_sealed(factory)
-    evaluation = Evaluation(privileged=privileged, sealed=sealed)
-    directories = select_splits(data, splits)
-    settings = {"agent": agent_name, "harder": harder, "seed": seed, "privileged": privileged, "sealed": sealed, "max_episodes": max_episodes}
-    log = RunLog(log_dir, run_settings(data, directories, settings)) if log_dir is not None else None
-    try:
-        for name, directory in directories.items():
-            env = LanguageRearrangementEnv(load_episodes(directory, verify), harder=harder, catalogue=catalogue, privileged=privileged)
-            rng = np.random.default_rng([seed, zlib.crc32(name.encode())])
-            try:
-                agent = factory(env.action_names, rng)
-            except TypeError as exc:
-                raise LangbenchError(f"cannot build agent {agent_name!r} as Agent(action_names, rng): {exc}") from None
-            indices = range(min(len(env.episodes), max_episodes or len(env.episodes)))
-            evaluation.splits[name] = run_split(env, agent, agent_name, indices, rng, log)
-            env.close()
-    finally:
-        if log is not None:
-            log.close()
-    return evaluation
-
-
-def run_settings(data: Path, directories: dict[str, Path], settings: dict[str, Any]) -> dict[str, Any]:
-    """What run.json records: the agent's settings, where the data is, each split's digest, the version."""
-    return {**settings, "data": str(data.resolve()), DATASET: {name: split_digest(path) for name, path in directories.items()},
-            "langbench_version": __version__}
