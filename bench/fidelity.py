@@ -49,7 +49,6 @@ from langbench.env.dataset import load_episodes
 from langbench.runs.loop import evaluate_dataset
 from langbench.runs.explorer import ExplorerAgent
 from langbench.runs.floors import split_floor
-from langbench.planning.solve import MAX_STEPS
 from langbench.templates import load_library
 from langbench.world import load_catalogue
 
@@ -117,7 +116,7 @@ class SourceProbe:
         self.steps = 0
 
     def _choose(self, observation: dict[str, Any]) -> str:
-        if self.source is None or self.target is None or self.steps >= MAX_STEPS:
+        if self.source is None or self.target is None or self.steps >= DOMAIN.budget:
             return "STOP"
         here = self.receptacles[observation["location"] - 1] if observation["location"] else None
         closed = here in self.containers and observation["opened"][self.containers.index(here)] == 0
@@ -253,7 +252,8 @@ def main() -> None:
     parser.add_argument("--keep", type=Path, help="generate under this directory (ours/, baseline/) and keep it, instead of a temporary one")
     args = parser.parse_args()
     if args.splits == ["all"]:
-        from langbench.episodes.splits import load_splits
+        from langbench.domain import DOMAIN
+from langbench.episodes.splits import load_splits
 
         args.splits = list(load_splits())
     with tempfile.TemporaryDirectory() as tmp:

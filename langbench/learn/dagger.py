@@ -20,7 +20,6 @@ from langbench.episodes import Episode
 from langbench.learn.agent import Actor, Policy
 from langbench.learn.expert import PlannerExpert
 from langbench.learn.replay import VIEW_KEYS, StepRecorder, Steps
-from langbench.planning.solve import MAX_STEPS
 from langbench.world import Catalogue
 
 
@@ -39,7 +38,7 @@ def learner_rollouts(policy: Policy, encoder: ObservationEncoder, episodes: Sequ
         encoder.reset()
         actor.reset()
         played += 1
-        for _ in range(MAX_STEPS):
+        for _ in range(env.domain.budget):
             skill = expert.next_skill()
             if skill is None:
                 break

@@ -10,7 +10,7 @@ from __future__ import annotations
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.episodes.symbolic import type_members
 from langbench.errors import LangbenchError
-from langbench.planning.solve import MAX_STEPS, Verdict, solve
+from langbench.planning.solve import Verdict, solve
 
 
 class PlannerExpert:
@@ -23,12 +23,12 @@ class PlannerExpert:
         self._members: tuple[str, dict[str, tuple[str, ...]]] | None = None
 
     def plan(self) -> tuple[str, ...] | None:
-        """An optimal skill sequence from now to the goal; () when it holds, None when it is out of reach in 32 skills."""
+        """An optimal skill sequence from now to the goal; () when it holds, None when it is out of reach within the skill table's budget."""
         compiled, facts = self.env.compiled, self.env.facts()
         episode = compiled.episode
         if self._members is None or self._members[0] != episode.episode_id:
             self._members = (episode.episode_id, type_members(episode, self.env.catalogue))
-        result = solve(compiled.goal, facts, compiled.symbols, self._members[1], MAX_STEPS)
+        result = solve(compiled.goal, facts, compiled.symbols, self._members[1], self.env.domain.budget)
         if result.verdict is Verdict.ALREADY_TRUE:
             return ()
         return result.skills if result.verdict is Verdict.SOLVED else None

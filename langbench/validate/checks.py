@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from langbench.domain import DOMAIN
 from langbench.episodes import Episode
 from langbench.episodes.schema import instruction_problem
 from langbench.episodes.symbolic import episode_goal, episode_symbols, goal_instances, initial_facts, type_members
 from langbench.errors import GoalError
 from langbench.logic import And, Exists, Expr, ForAll, Not, Or, evaluate
 from langbench.logic.expr import atoms
-from langbench.planning.solve import MAX_STEPS, replay
+from langbench.planning.solve import replay
 from langbench.world import Catalogue
 
 
@@ -21,8 +22,8 @@ def check_plan(episode: Episode, catalogue: Catalogue) -> str | None:
     initial = initial_facts(episode)
     if evaluate(goal, initial, members):
         return "goal already true at the start"
-    if len(episode.plan) > MAX_STEPS:
-        return f"plan has {len(episode.plan)} steps, more than {MAX_STEPS}"
+    if len(episode.plan) > DOMAIN.budget:
+        return f"plan has {len(episode.plan)} steps, more than the budget's {DOMAIN.budget}"
     states = replay(tuple(episode.plan), initial, episode_symbols(episode))
     if states is None:
         return "plan contains an invalid skill"

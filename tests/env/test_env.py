@@ -16,7 +16,7 @@ from langbench.env.observe import Door
 from langbench.env.state import Failure
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-from langbench.planning.solve import MAX_STEPS
+from langbench.domain import DOMAIN
 from langbench.world import load_catalogue
 
 
@@ -105,7 +105,7 @@ def test_thirty_two_steps_truncate(env_split: Path) -> None:
     env = LanguageRearrangementEnv(env_split)
     env.reset(seed=1)
     nav = env.action_names.index("nav(sofa)")
-    ends = [env.step(nav)[2:4] for _ in range(MAX_STEPS)]
+    ends = [env.step(nav)[2:4] for _ in range(DOMAIN.budget)]
     assert ends[-1] == (False, True) and all(end == (False, False) for end in ends[:-1])
 
 

@@ -12,7 +12,7 @@ import pytest
 from langbench.env import ENV_IDS, LanguageRearrangementEnv
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-from langbench.planning.solve import MAX_STEPS
+from langbench.domain import DOMAIN
 
 
 def play_plan(env: Any, episode: Episode, stop: bool) -> tuple[bool, bool, dict[str, Any]]:
@@ -29,7 +29,7 @@ def assert_absorbing(env: Any, terminated: bool, truncated: bool, info: dict[str
         _, reward, again_terminated, again_truncated, again = env.step(names.index(skill))
         assert reward == 0.0
         assert (again_terminated, again_truncated) == (terminated, truncated)
-        assert again["steps"] == info["steps"] <= MAX_STEPS and again["success"] == info["success"]
+        assert again["steps"] == info["steps"] <= DOMAIN.budget and again["success"] == info["success"]
 
 
 @pytest.mark.parametrize("through_make", [False, True])
@@ -53,9 +53,9 @@ def test_steps_never_pass_32_after_truncation(env_split: Path) -> None:
     env = LanguageRearrangementEnv(env_split)
     env.reset(seed=3)
     nav = env.action_names.index("nav(sofa)")
-    for _ in range(MAX_STEPS):
+    for _ in range(DOMAIN.budget):
         _, _, terminated, truncated, info = env.step(nav)
-    assert truncated and not terminated and info["steps"] == MAX_STEPS
+    assert truncated and not terminated and info["steps"] == DOMAIN.budget
     assert_absorbing(env, terminated, truncated, info)
 
 

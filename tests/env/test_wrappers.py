@@ -12,13 +12,13 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 import langbench.env  # noqa: F401  (registers the ids)
 from langbench.env import ENV_IDS, LanguageRearrangementEnv
 from langbench.env.wrappers import UNKNOWN, TokenObservation, Vocabulary, observer_lexicon, words
-from langbench.planning.solve import MAX_STEPS
+from langbench.domain import DOMAIN
 from langbench.world import load_catalogue
 
 
 def test_the_registered_specs_carry_the_step_budget() -> None:
     for env_id in ENV_IDS:
-        assert gym.spec(env_id).max_episode_steps == MAX_STEPS
+        assert gym.spec(env_id).max_episode_steps == DOMAIN.budget
 
 
 @pytest.mark.filterwarnings("ignore:.*is different from the unwrapped version")

@@ -12,7 +12,7 @@ from click.testing import CliRunner
 from langbench.cli import cli
 from langbench.runs.scores import TOTAL, EpisodeOutcome, Evaluation, SplitResult, aggregates, standard_error
 from langbench.episodes import Episode
-from langbench.planning.solve import MAX_STEPS
+from langbench.domain import DOMAIN
 from tests.env.helpers import renamed_copy
 
 
@@ -23,7 +23,7 @@ def test_oracle_json_on_a_dataset_root(env_root: Path, env_episodes: list[Episod
     assert set(report) == {"privileged", "sealed", "splits", "aggregate"} and report["privileged"] is True
     assert report["sealed"] is None  # langbench's own agent, in our process: nothing to seal
     train = report["splits"]["train"]
-    efficiencies = [1 - len(e.plan) / MAX_STEPS for e in env_episodes]
+    efficiencies = [1 - len(e.plan) / DOMAIN.budget for e in env_episodes]
     assert train == {
         "success_rate": 1.0, "success_rate_se": 0.0, "clean_success_rate": 1.0, "clean_success_rate_se": 0.0, "efficiency": pytest.approx(sum(efficiencies) / len(efficiencies), abs=1e-4),
         "efficiency_se": pytest.approx(standard_error(efficiencies), abs=1e-4), "episodes": len(env_episodes),
@@ -66,7 +66,7 @@ def test_splits_of_a_root_are_reported_by_manifest_name(env_split: Path, tmp_pat
 
 def test_aggregates_average_the_member_splits_present() -> None:
     def outcomes(successes: list[int], steps: int = 16, disturbed: int = 0) -> SplitResult:
-        return SplitResult([EpisodeOutcome(f"e{i}", bool(s), steps if s else MAX_STEPS, disturbed=i < disturbed) for i, s in enumerate(successes)])
+        return SplitResult([EpisodeOutcome(f"e{i}", bool(s), steps if s else DOMAIN.budget, disturbed=i < disturbed) for i, s in enumerate(successes)])
 
     evaluation = Evaluation({
         "train": outcomes([1] * 10),
