@@ -26,7 +26,6 @@ llarp_import.json as well):
 from __future__ import annotations
 
 import hashlib
-import math
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,6 +50,7 @@ from langbench.logic import And, Exists, Expr, ForAll, Not, Or, to_json, to_pddl
 from langbench.logic.expr import atoms
 from langbench.episodes.splits import check_split_name
 from langbench.resources import data_file
+from langbench.scenes.geometry import matrix_quaternion
 from langbench.world import Catalogue, load_catalogue
 
 REPORT = "llarp_import.json"
@@ -80,15 +80,6 @@ class FailedFile:
     error: LangbenchError
 
 
-def _quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
-    """A rotation matrix as an (x, y, z, w) quaternion with w >= 0."""
-    w = math.sqrt(max(0.0, 1.0 + rotation[0, 0] + rotation[1, 1] + rotation[2, 2])) / 2
-    x = math.copysign(math.sqrt(max(0.0, 1.0 + rotation[0, 0] - rotation[1, 1] - rotation[2, 2])) / 2, rotation[2, 1] - rotation[1, 2])
-    y = math.copysign(math.sqrt(max(0.0, 1.0 - rotation[0, 0] + rotation[1, 1] - rotation[2, 2])) / 2, rotation[0, 2] - rotation[2, 0])
-    z = math.copysign(math.sqrt(max(0.0, 1.0 - rotation[0, 0] - rotation[1, 1] + rotation[2, 2])) / 2, rotation[1, 0] - rotation[0, 1])
-    return (round(x, 5) + 0.0, round(y, 5) + 0.0, round(z, 5) + 0.0, round(w, 5) + 0.0)
-
-
 def _pose(transform: np.ndarray) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
     matrix = np.asarray(transform, dtype=float)
     if matrix.shape != (4, 4):
@@ -97,7 +88,7 @@ def _pose(transform: np.ndarray) -> tuple[tuple[float, float, float], tuple[floa
         raise ReleaseFormatError("a transform holds NaN or infinity: no pose to give the object")
     position = _HABITAT_TO_LANGBENCH @ matrix[:3, 3]
     rotation = _HABITAT_TO_LANGBENCH @ matrix[:3, :3] @ _HABITAT_TO_LANGBENCH.T
-    return tuple(round(float(v), 4) + 0.0 for v in position), _quaternion(rotation)  # type: ignore[return-value]
+    return tuple(round(float(v), 4) + 0.0 for v in position), matrix_quaternion(rotation)  # type: ignore[return-value]
 
 
 def read_release(path: Path) -> dict[str, Any]:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from scipy.spatial.transform import Rotation
 
 from langbench.errors import CatalogueError
 from langbench.world import Catalogue, Category
@@ -131,6 +132,17 @@ def meshes_digest(mesh_dir: Path | None) -> str | None:
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
     """A turn of `yaw` radians about the vertical as an (x, y, z, w) quaternion, the order pybullet uses."""
     return (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def matrix_quaternion(matrix: np.ndarray) -> tuple[float, float, float, float]:
+    """The (x, y, z, w) quaternion of a 3x3 rotation matrix (scipy's), w >= 0, rounded to 6 places with no -0.0.
+
+    The one rounding every stored orientation uses: rest poses (and so the generated shards) and the LLaRP importer.
+    """
+    quaternion = Rotation.from_matrix(matrix).as_quat()
+    if quaternion[3] < 0:
+        quaternion = -quaternion
+    return tuple(round(float(c), 6) + 0.0 for c in quaternion)  # type: ignore[return-value]
 
 
 def quaternion_matrix(quaternion: tuple[float, float, float, float]) -> np.ndarray:

@@ -20,7 +20,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull
 
-from langbench.scenes.geometry import ObjectShape, quaternion_matrix
+from langbench.scenes.geometry import ObjectShape, matrix_quaternion, quaternion_matrix
 
 MIN_TIP_DEGREES = 10.0  # pybullet rolls poses that tip by under 2.5 degrees at once, and (rarely) 8-degree ones within 0.5 s
 FOOT_TOLERANCE = 1e-6  # metres: hull vertices this close to the lowest one touch the support
@@ -63,27 +63,6 @@ class RestPoses:
         return self.poses[-1]
 
 
-def _quaternion(matrix: np.ndarray) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation matrix, w >= 0, rounded to 6 places, no -0.0."""
-    trace = float(np.trace(matrix))
-    if trace > 0:
-        s = 2 * math.sqrt(1 + trace)
-        q = ((matrix[2, 1] - matrix[1, 2]) / s, (matrix[0, 2] - matrix[2, 0]) / s, (matrix[1, 0] - matrix[0, 1]) / s, s / 4)
-    else:
-        i = int(np.argmax(np.diag(matrix)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2 * math.sqrt(max(1e-12, 1 + matrix[i, i] - matrix[j, j] - matrix[k, k]))
-        v = [0.0, 0.0, 0.0]
-        v[i] = s / 4
-        v[j] = (matrix[j, i] + matrix[i, j]) / s
-        v[k] = (matrix[k, i] + matrix[i, k]) / s
-        q = (v[0], v[1], v[2], (matrix[k, j] - matrix[j, k]) / s)
-    if q[3] < 0:
-        q = tuple(-c for c in q)  # type: ignore[assignment]
-    norm = math.sqrt(sum(c * c for c in q))
-    return tuple(round(float(c) / norm, 6) + 0.0 for c in q)  # type: ignore[return-value]
-
-
 def tip_degrees(rested: np.ndarray) -> float:
     """How far a resting hull (vertices, centre of mass at the origin) tips before its centre leaves its support."""
     lowest = float(rested[:, 2].min())
@@ -110,7 +89,7 @@ def compute_rest_poses(vertices: Sequence[Sequence[float]]) -> RestPoses:
     points = np.asarray(vertices, dtype=np.float64)
     hull = trimesh.convex.convex_hull(points)
     transforms, probabilities = trimesh.poses.compute_stable_poses(hull, center_mass=np.zeros(3), seed=0)
-    candidates = [_pose(points, _quaternion(np.asarray(t)[:3, :3]), float(p)) for t, p in zip(transforms, probabilities)]
+    candidates = [_pose(points, matrix_quaternion(np.asarray(t)[:3, :3]), float(p)) for t, p in zip(transforms, probabilities)]
     candidates.sort(key=lambda pose: (-round(pose.probability, 9), pose.rotation))  # one order on every machine
     kept = [pose for pose in candidates if pose.tip_degrees >= MIN_TIP_DEGREES]
     with_margin = bool(kept)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ from langbench.errors import CatalogueError
 from langbench.domain import ObjectRequest
 from langbench.scenes import House, sample_scene
 from langbench.scenes.furniture import design
-from langbench.scenes.geometry import CollisionKind, ShapeLibrary, quaternion_matrix
+from langbench.scenes.geometry import CollisionKind, ShapeLibrary, matrix_quaternion, quaternion_matrix
 from langbench.scenes.physics import PhysicsWorld
 from langbench.world import Catalogue
 
@@ -75,3 +76,17 @@ def test_a_bad_mesh_directory_or_file_is_a_catalogue_error_naming_it(tmp_path: P
     with pytest.raises(CatalogueError) as caught:
         ShapeLibrary(catalogue, tmp_path).shape("pear")
     assert caught.value.where == str(tmp_path / "pear.obj")
+
+
+def test_matrix_quaternion_inverts_quaternion_matrix_with_w_nonnegative_and_six_places() -> None:
+    """The one matrix-to-quaternion of rest poses and the LLaRP importer: half turns included, no -0.0."""
+    half_turns = [np.diag(d) for d in ([1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0])]
+    assert [matrix_quaternion(m) for m in half_turns] == [(1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0)]
+    quarter_turn_z = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    assert matrix_quaternion(np.eye(3)) == (0.0, 0.0, 0.0, 1.0) and matrix_quaternion(quarter_turn_z) == (0.0, 0.0, 0.707107, 0.707107)
+    rng = np.random.default_rng(0)
+    for q in [*rng.normal(size=(50, 4)), np.array([0.0, -0.6, 0.0, 0.8]), np.array([-0.6, 0.0, 0.0, -0.8])]:
+        q /= np.linalg.norm(q)
+        found = matrix_quaternion(quaternion_matrix(tuple(q)))
+        assert found[3] >= 0 and np.allclose(found, q if q[3] >= 0 else -q, atol=1e-6)
+        assert found == tuple(round(c, 6) for c in found) and not any(c == 0 and math.copysign(1.0, c) < 0 for c in found)
