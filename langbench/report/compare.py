@@ -4,19 +4,19 @@ Per split and for Total: both success rates, the difference A - B with a paired 
 confidence interval (episodes resampled with replacement, the same episodes for both runs; Total
 resamples within each of its splits and averages the split differences, as Total averages split
 rates), and McNemar's exact p-value: under the null that the two runs are equally good, each episode
-that exactly one run solved is a fair coin, so p = min(1, 2 P[Binomial(n01 + n10, 1/2) <= min(n01, n10)])
-(Total pools the discordant episodes of its splits). Clean success (a success that moved nothing the
-goal does not name, env/evaluate.py) is compared the same way beside it.
+that exactly one run solved is a fair coin, so p = min(1, 2 P[Binomial(n01 + n10, 1/2) <= min(n01, n10)]):
+scipy's two-sided binomial test (Total pools the discordant episodes of its splits). Clean success (a
+success that moved nothing the goal does not name, env/evaluate.py) is compared the same way beside it.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from scipy.stats import binomtest
 
 from langbench.env.evaluate import TOTAL, evaluation_splits
 from langbench.env.trajectory import TrajectoryRecord
@@ -29,12 +29,9 @@ LEVEL = 0.95
 
 
 def mcnemar_exact(only_a: int, only_b: int) -> float:
-    """The two-sided exact McNemar p-value from the two discordant counts."""
-    n = only_a + only_b
-    if n == 0:
-        return 1.0
-    tail = sum(math.comb(n, k) for k in range(min(only_a, only_b) + 1)) / 2**n
-    return min(1.0, 2 * tail)
+    """The two-sided exact McNemar p-value from the two discordant counts: scipy's binomial test; 1 with none."""
+    discordant = only_a + only_b
+    return float(binomtest(only_a, discordant, 0.5).pvalue) if discordant else 1.0
 
 
 def paired_bootstrap(groups: list[tuple[np.ndarray, np.ndarray]], rng: np.random.Generator, resamples: int = RESAMPLES,

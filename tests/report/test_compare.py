@@ -1,4 +1,4 @@
-"""`langbench compare`: McNemar's exact p-value and the paired bootstrap against a hand computation and scipy."""
+"""`langbench compare`: McNemar's exact p-value (scipy's binomial test) against a hand computation, the paired bootstrap against scipy's."""
 
 from __future__ import annotations
 
@@ -34,9 +34,12 @@ def run(name: str, table: dict[str, list[int]]) -> Run:
 
 
 def test_mcnemar_by_hand() -> None:
-    # 3 episodes only A solved, 1 only B: p = 2 * P[Bin(4, 1/2) <= 1] = 2 * (1 + 4) / 16
-    assert mcnemar_exact(3, 1) == pytest.approx(10 / 16)
-    assert mcnemar_exact(0, 0) == 1.0 and mcnemar_exact(2, 2) == 1.0  # capped at 1
+    # 3 episodes only A solved, 1 only B: p = 2 * P[Bin(4, 1/2) <= 1] = 2 * (1 + 4) / 16, whichever run is A
+    assert mcnemar_exact(3, 1) == pytest.approx(10 / 16) and mcnemar_exact(1, 3) == pytest.approx(10 / 16)
+    # 6 and 1: 2 * (1 + 7) / 128
+    assert mcnemar_exact(6, 1) == pytest.approx(16 / 128)
+    assert mcnemar_exact(0, 0) == 1.0  # no discordant episode: nothing tells the runs apart (scipy refuses n = 0)
+    assert mcnemar_exact(2, 2) == 1.0 and mcnemar_exact(0, 1) == 1.0  # capped at 1
     assert mcnemar_exact(10, 0) == pytest.approx(2 / 2**10)
 
 
@@ -49,13 +52,9 @@ def test_bootstrap_by_hand() -> None:
     assert paired_bootstrap([(np.array([1, 1]), np.array([0, 1]))], rng) == (0.0, 1.0)
 
 
-def test_against_scipy() -> None:
-    stats = pytest.importorskip("scipy.stats")
-    only_a = sum(a and not b for a, b in zip(A, B))
-    only_b = sum(b and not a for a, b in zip(A, B))
-    assert mcnemar_exact(only_a, only_b) == pytest.approx(stats.binomtest(only_a, only_a + only_b, 0.5).pvalue)
-    for x, y in ((11, 3), (0, 7), (25, 19)):
-        assert mcnemar_exact(x, y) == pytest.approx(stats.binomtest(x, x + y, 0.5).pvalue)
+def test_bootstrap_against_scipy() -> None:
+    from scipy import stats
+
     ours = paired_bootstrap([(np.array(A), np.array(B))], np.random.default_rng(1), resamples=20_000)
     theirs = stats.bootstrap((np.array(A, float), np.array(B, float)), lambda a, b, axis=-1: a.mean(axis) - b.mean(axis),
                              paired=True, vectorized=True, n_resamples=20_000, method="percentile", random_state=2).confidence_interval
