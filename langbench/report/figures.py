@@ -3,13 +3,13 @@
 The house is drawn once per house by the project's top-plan renderer (scenes/render.py, matplotlib);
 each episode page lays its objects and the two routes, the stored optimal plan's and the agent's, over
 that picture as inline SVG in the same metre coordinates, so a thousand episodes cost a few dozen
-matplotlib pictures rather than a thousand.
+matplotlib pictures rather than a thousand. Here a route is data (Panel); templates/panel.html.j2 draws it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from html import escape
+from dataclasses import dataclass
 from pathlib import Path
 
 from langbench.episodes import Episode
@@ -63,38 +63,70 @@ def _points(points: list[tuple[float, float]]) -> str:
     return " ".join(f"{x:.3f},{-y:.3f}" for x, y in points)
 
 
-def objects_svg(episode: Episode, catalogue: Catalogue, shapes: ShapeLibrary) -> str:
-    """The episode's objects at their start poses as SVG shapes in metres (y negated), those the instruction is about ringed."""
-    parts = []
+@dataclass(frozen=True)
+class Mark:
+    """One object at its start pose: its outline as SVG points (metres, y negated), and a ring when the instruction is about it."""
+
+    id: str
+    points: str
+    fill: str
+    ring: tuple[float, float, float] | None  # centre x, centre y (SVG), radius
+
+
+@dataclass(frozen=True)
+class Stop:
+    x: float  # SVG coordinates: metres, y negated
+    y: float
+    name: str
+
+
+@dataclass(frozen=True)
+class Label:
+    """A route label ("1,3") at (x, y), joined by a line to its stop at (stop_x, stop_y); SVG coordinates."""
+
+    stop_x: float
+    stop_y: float
+    x: float
+    y: float
+    text: str
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One route over the house picture, as templates/panel.html.j2 draws it: the view box, objects, route, stops and labels."""
+
+    title: str
+    colour: str
+    left: float
+    top: float
+    width: float
+    depth: float
+    background: str
+    marks: list[Mark]
+    route: str  # SVG points of the polyline through the stops
+    stops: list[Stop]
+    labels: list[Label]
+    label_size: float
+
+
+def object_marks(episode: Episode, catalogue: Catalogue, shapes: ShapeLibrary) -> list[Mark]:
+    """The episode's objects at their start poses, those the instruction is about ringed."""
+    marks = []
     about = instruction_objects(episode, catalogue)
     for obj in episode.objects:
         shape = shapes.shape(obj.category)
         outline = [(float(x), float(y)) for x, y in object_outline(shape.hull_vertices, obj.position, obj.orientation)]
         fill = "#%02x%02x%02x" % tuple(int(255 * c) for c in object_colour(catalogue.categories[obj.category].colour)[:3])
-        parts.append(f'<polygon points="{_points(outline)}" fill="{fill}" stroke="black" stroke-width="0.01"><title>{escape(obj.id)}</title></polygon>')
-        if obj.id in about:
-            radius = max(shape.half[:2]) + 0.08
-            parts.append(f'<circle cx="{obj.position[0]:.3f}" cy="{-obj.position[1]:.3f}" r="{radius:.3f}" fill="none" stroke="#008ce0" stroke-width="0.03"/>')
-    return "".join(parts)
+        ring = (obj.position[0], -obj.position[1], max(shape.half[:2]) + 0.08) if obj.id in about else None
+        marks.append(Mark(obj.id, _points(outline), fill, ring))
+    return marks
 
 
-def route_svg(house: House, background: str, objects: str, skills: list[str], title: str, colour: str) -> str:
-    """One panel: the house picture, the objects (objects_svg) and the route of `skills` with numbered stops, north up."""
-    width, depth = house.width + 2 * PLAN_MARGIN, house.depth + 2 * PLAN_MARGIN
-    parts = [f'<svg class="plan" viewBox="{-PLAN_MARGIN} {-house.depth - PLAN_MARGIN} {width:.3f} {depth:.3f}" '
-             f'role="img" aria-label="{escape(title)}">',
-             f'<image href="{escape(background)}" x="{-PLAN_MARGIN}" y="{-house.depth - PLAN_MARGIN}" width="{width:.3f}" height="{depth:.3f}"/>',
-             objects]
+def route_panel(house: House, background: str, marks: list[Mark], skills: list[str], title: str, colour: str) -> Panel:
+    """One panel: the house picture, the objects (object_marks) and the route of `skills` with numbered stops, north up."""
     stops = skill_route(skills, house)
-    parts.append(f'<polyline points="{_points([(x, y) for x, y, _ in stops])}" fill="none" stroke="{colour}" stroke-width="0.05" '
-                 'stroke-linejoin="round" opacity="0.85"/>')
-    for number, (x, y, name) in enumerate(stops):
-        parts.append(f'<circle cx="{x:.3f}" cy="{-y:.3f}" r="0.07" fill="{colour}"><title>{number}: {escape(name)}</title></circle>')
     scale = 2 * metres_per_point(house)  # labels twice the top plan's size: a panel is drawn at about half its width
-    size = LABEL_POINTS * scale
-    for (x, y, _), (lx, ly, text) in zip(stop_groups(stops), stop_labels(stops, scale)):
-        parts.append(f'<line x1="{x:.3f}" y1="{-y:.3f}" x2="{lx:.3f}" y2="{-ly:.3f}" stroke="{colour}" stroke-width="0.01"/>'
-                     f'<text x="{lx:.3f}" y="{-ly:.3f}" font-size="{size:.3f}" fill="{colour}" font-weight="bold" '
-                     f'text-anchor="middle" dominant-baseline="central">{text}</text>')
-    parts.append("</svg>")
-    return f'<figure><figcaption style="color:{colour}">{escape(title)}</figcaption>{"".join(parts)}</figure>'
+    labels = [Label(x, -y, lx, -ly, text) for (x, y, _), (lx, ly, text) in zip(stop_groups(stops), stop_labels(stops, scale))]
+    return Panel(title, colour, -PLAN_MARGIN, -house.depth - PLAN_MARGIN, house.width + 2 * PLAN_MARGIN, house.depth + 2 * PLAN_MARGIN,
+                 background, marks, _points([(x, y) for x, y, _ in stops]), [Stop(x, -y, name) for x, y, name in stops], labels,
+                 LABEL_POINTS * scale)

@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from html import escape
 from pathlib import Path
 
 from langbench import __version__
@@ -26,9 +25,9 @@ from langbench.episodes import Episode
 from langbench.errors import LangbenchError
 from langbench.episodes.reader import dataset_splits
 from langbench.files import earlier_output, inside, output_directory
-from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, objects_svg, route_svg, split_chart
+from langbench.report.figures import AGENT_COLOUR, PLAN_COLOUR, object_marks, route_panel, split_chart
 from langbench.env.floors import Floor, split_floor
-from langbench.report.pages import FILTER, episode_index, episode_page, failure_shares, floor_label, leaderboard, page
+from langbench.report.pages import episode_page, floor_label, index_page
 from langbench.report.runs import Run, load_run
 from langbench.scenes.geometry import ShapeLibrary
 from langbench.scenes.house import House, house_by_id
@@ -134,9 +133,9 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
             house = houses[episode.house_id]
             link = f"episodes/r{number}/{record.split}/{record.episode_id}.html"
             background = f"../../../houses/{house.house_id}.png"
-            objects = objects_svg(episode, catalogue, shapes)
-            panels = (route_svg(house, background, objects, episode.plan, "the optimal plan", PLAN_COLOUR)
-                      + route_svg(house, background, objects, [s.skill for s in record.steps if s.valid], "the agent's route", AGENT_COLOUR))
+            marks = object_marks(episode, catalogue, shapes)
+            panels = [route_panel(house, background, marks, episode.plan, "the optimal plan", PLAN_COLOUR),
+                      route_panel(house, background, marks, [s.skill for s in record.steps if s.valid], "the agent's route", AGENT_COLOUR)]
             system = (Prompt(template).messages(episode, catalogue, camera)[0]["content"]
                       if template and record.messages is not None else None)
             target = inside(site, link)
@@ -146,14 +145,6 @@ def _build(site: Path, runs: list[Run], episodes: dict[tuple[str, str], Episode]
             rows.append((run.name, link, record))
             if on_episode is not None:
                 on_episode()
-    charts = "".join(f'<img src="charts/{escape(s)}.png" alt="success on {escape(s)}">' for s in splits)
-    body = ("<h1>langbench report</h1>"
-            f"<p>{len(runs)} run(s): " + ", ".join(f"{escape(name)}" for name, _ in evaluations) + "</p>"
-            f"<h2>Leaderboard</h2>{leaderboard(evaluations, splits, floors)}"
-            f"<h2>Success per split</h2><p>Dashed (dotted for --harder): reachable without the split's skill.</p><div class='charts'>{charts}</div>"
-            f"<h2>Why episodes failed</h2><p>Share of each split's episodes that failed with each label "
-            "(computed from the goal and the domain; see each episode's page for the sentence).</p>"
-            f"{failure_shares(evaluations, splits)}<h2>Episodes</h2>{episode_index(rows)}")
-    (site / "index.html").write_text(page("langbench report", body, FILTER), encoding="utf-8")
+    (site / "index.html").write_text(index_page(evaluations, splits, floors, rows), encoding="utf-8")
     files.append("index.html")
     return files

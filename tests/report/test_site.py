@@ -78,8 +78,9 @@ def test_the_index_rows_and_pages_say_what_the_records_say(site: Path, runs: dic
     assert failed.instruction in page and failed.label.value in page and (failed.explanation or "") in page
     assert "Conversation" in page and "You control a household robot" in page  # the system prompt, rendered from run.json
     solved = next(r for r in read_records(runs["oracle"]))
-    oracle_page = (site / "episodes" / "r2" / "train" / f"{solved.episode_id}.html").read_text()
-    assert "the optimal plan" in oracle_page and "the agent&#x27;s route" in oracle_page and oracle_page.count("<svg") == 2
+    oracle_file = site / "episodes" / "r2" / "train" / f"{solved.episode_id}.html"
+    oracle_page, oracle_text = oracle_file.read_text(), " ".join(parse(oracle_file).text)
+    assert "the optimal plan" in oracle_text and "the agent's route" in oracle_text and oracle_page.count("<svg") == 2
     assert "Conversation" not in oracle_page
 
 
