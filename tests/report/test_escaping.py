@@ -71,3 +71,21 @@ def test_run_text_is_escaped_on_every_page_and_never_raw(small_train: Path, tmp_
     assert index.attributes.count(name) == len(episodes) + 1  # each row's data-run and the run filter's option, quotes and all
     said = sum(m["role"] == "assistant" for line in (run / TRAJECTORIES).read_text().splitlines() for m in json.loads(line)["messages"])
     assert said > 0 and sum("".join(page.text).count(REPLY) for page in episodes) == said  # each reply, newline kept, on its page
+
+
+def test_no_page_is_built_past_the_templates_autoescape() -> None:
+    """No module of report/ escapes by hand or marks text safe, and no template turns autoescape off or says |safe."""
+    import ast
+
+    import langbench.report
+
+    package = Path(langbench.report.__file__).parent
+    for module in package.glob("*.py"):
+        tree = ast.parse(module.read_text(encoding="utf-8"))
+        imported = {(node.module, alias.name) for node in ast.walk(tree) if isinstance(node, ast.ImportFrom) for alias in node.names}
+        assert not imported & {("html", "escape"), ("markupsafe", "escape"), ("markupsafe", "Markup"), ("jinja2", "Markup")}, module
+    templates = sorted((package / "templates").glob("*.html.j2"))
+    assert templates
+    for template in templates:
+        text = template.read_text(encoding="utf-8")
+        assert "|safe" not in text.replace(" ", "") and "autoescape" not in text, template
