@@ -20,9 +20,16 @@ from langbench.env.trajectory import FailureLabel, RequestRecord, TrajectoryReco
 from langbench.report.figures import Panel
 from langbench.report.paper import COLUMNS, PAPER_ROWS
 
+
+def _fixed(value: float, places: int) -> str:
+    """The templates' `|fixed(n)`: a number with n decimal places, as the pages have always printed them."""
+    return f"{value:.{places}f}"
+
+
+# autoescape on for every template whatever its name (not only *.html), so no page can be rendered unescaped
 TEMPLATES = Environment(loader=PackageLoader("langbench.report", "templates"), autoescape=True, undefined=StrictUndefined,
                         trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
-TEMPLATES.filters["fixed"] = lambda value, places: f"{value:.{places}f}"
+TEMPLATES.filters["fixed"] = _fixed
 
 
 @dataclass(frozen=True)
