@@ -45,7 +45,8 @@ class Page(HTMLParser):
 def hostile_run(data: Path, log: Path) -> Path:
     """A language-model run named with markup, quotes and ampersands, replying so, whose records' instructions are so."""
     with ChatServer(lambda body: REPLY) as server:
-        evaluate(data, log, "--agent", "llm", "--model", MODEL, "--base-url", server.url, "--protocol", "plan", "--retry-delay", "0.01")
+        evaluate(data, log, "--agent", "llm", "--model", MODEL, "--base-url", server.url, "--protocol", "plan", "--retry-delay", "0.01",
+                 "--max-episodes", "4")
     records = [json.loads(line) for line in (log / TRAJECTORIES).read_text().splitlines()]
     for record in records:
         record["instruction"] = INSTRUCTION
