@@ -1,6 +1,6 @@
 """The language-model harness's own cost, against a loopback chat server, as ratios measured in the same run.
 
-    python bench/llm.py [--episodes 48] [--latency 0.1]
+    python bench/llm.py [--episodes 48] [--latency 0.1] [--baseline CHECKOUT] [--repeats 5]
 
 Each figure is marginal: a run over all episodes minus a run over the first one, so the per-run
 setup (catalogue, client, connection) is left out and only the per-episode cost is compared.
@@ -11,6 +11,9 @@ setup (catalogue, client, connection) is left out and only the per-episode cost 
 2. Simulated latency (the server sleeps before each reply): episodes/s at concurrency 1 and 16.
 3. The reply cache (--cache): microseconds per request answered from the cache, and per request sent and
    stored, against a plain request to the loopback server without a cache (the baseline).
+4. With --baseline CHECKOUT: CPU seconds per skill of the whole harness (client, server thread, env, scoring)
+   over the episodes, plan and replan, each in a fresh process under this tree's code and under the
+   checkout's, alternating, best of --repeats: CPU time, so that a shared machine's load weighs less.
 The loopback server is langbench.runs.llm.loopback (also the tests'): a real socket and real HTTP.
 """
 
@@ -77,6 +80,64 @@ def harness(directory: Path, plans: dict[str, list[str]], protocol: Protocol, on
     return elapsed
 
 
+FRESH = """
+import json, sys, time
+from pathlib import Path
+try:
+    from langbench.runs.llm.loopback import ChatServer, instruction_of
+    from langbench.runs.llm import ClientSettings, LLMPlayer, LLMRun, Protocol
+    from langbench.runs.loop import evaluate
+    def run(directory, server, protocol):
+        llm = LLMRun(ClientSettings(model="loopback", base_url=server.url, retry_delay=0.01), protocol, concurrency=1)
+        return evaluate(directory, LLMPlayer(llm))
+except ImportError:  # a checkout from before the harness left env/ (0.4.0)
+    from langbench.env.llm.loopback import ChatServer, instruction_of
+    from langbench.env.llm import ClientSettings, LLMRun, Protocol, evaluate_llm
+    def run(directory, server, protocol):
+        return evaluate_llm(directory, LLMRun(ClientSettings(model="loopback", base_url=server.url, retry_delay=0.01), protocol, concurrency=1))
+directory, protocol, plans = Path(sys.argv[1]), Protocol(sys.argv[2]), json.loads(Path(sys.argv[3]).read_text())
+def respond(body):
+    plan = plans[instruction_of(body)]
+    if protocol is Protocol.PLAN:
+        return "\\n".join(plan)
+    turn = sum(m["role"] == "assistant" for m in body["messages"])
+    return plan[turn] if turn < len(plan) else "STOP"
+with ChatServer(respond) as server:
+    run(directory, server, protocol)  # warm: imports, catalogue, connection
+    started = time.process_time()
+    result = run(directory, server, protocol)
+    print(time.process_time() - started)
+"""
+
+
+def fresh_seconds(checkout: Path, directory: Path, protocol: Protocol, plans_file: Path) -> float:
+    """CPU seconds of one harness run in a fresh process under `checkout`'s code (its warm-up run left out)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(checkout), "OPENAI_API_KEY": "loopback"}
+    done = subprocess.run([sys.executable, "-c", FRESH, str(directory), protocol.value, str(plans_file)], check=True,
+                          capture_output=True, text=True, env=env, cwd=checkout)
+    return float(done.stdout.strip().splitlines()[-1])
+
+
+def against_baseline(checkout: Path, directory: Path, plans: dict[str, list[str]], skills: int, repeats: int) -> None:
+    """Item 4: this tree against the checkout, alternating, best of `repeats`."""
+    import json
+
+    plans_file = directory.parent / "plans.json"
+    plans_file.write_text(json.dumps(plans))
+    here = Path(__file__).resolve().parents[1]
+    print(f"{'harness CPU per skill, fresh processes, best of ' + str(repeats):<52}{'this tree':>10}{'baseline':>10}{'ratio':>8}")
+    for protocol in (Protocol.PLAN, Protocol.REPLAN):
+        ours, theirs = [], []
+        for _ in range(repeats):
+            ours.append(fresh_seconds(here, directory, protocol, plans_file))
+            theirs.append(fresh_seconds(checkout, directory, protocol, plans_file))
+        print(f"  {protocol.value:<50}{1e6 * min(ours) / skills:>8.0f}us{1e6 * min(theirs) / skills:>8.0f}us{min(ours) / min(theirs):>8.3f}")
+
+
 def cache_costs(requests: int) -> tuple[float, float, float]:
     """Seconds per request: plain (no cache), sent and stored (a miss), answered from the cache (a hit)."""
     conversations = [[{"role": "system", "content": "You control a robot. " * 60}, {"role": "user", "content": f"Instruction: task {i}"}]
@@ -108,6 +169,8 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=48)
     parser.add_argument("--latency", type=float, default=0.1, help="simulated model latency in seconds")
     parser.add_argument("--requests", type=int, default=400, help="requests for the cache figures")
+    parser.add_argument("--baseline", type=Path, default=None, help="a checkout whose harness is timed against this tree's (item 4 only)")
+    parser.add_argument("--repeats", type=int, default=5, help="runs of each side for --baseline")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         directory = Path(tmp) / "train"
@@ -117,6 +180,9 @@ def main() -> None:
         if len(plans) != len(episodes):
             raise SystemExit("two episodes share an instruction; try another --episodes")
         skills = sum(len(e.plan) for e in episodes[1:])  # the marginal runs skip the first episode
+        if args.baseline is not None:
+            against_baseline(args.baseline.resolve(), directory, plans, sum(len(e.plan) for e in episodes), args.repeats)
+            return
         plain_steps(directory, [e.plan for e in episodes], 1)  # warm
         seconds, stepped = plain_steps(directory, [e.plan for e in episodes], 20)
         base = seconds / stepped

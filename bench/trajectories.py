@@ -27,6 +27,7 @@ from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
 from langbench.report.site import write_report
 
+HERE = Path(__file__).resolve().parents[1]
 LOG_TARGET = 1.25
 REPORT_TARGET = 60.0
 
@@ -39,7 +40,7 @@ def timed_evaluation(data: Path, log_dir: Path | None) -> float:
 
 
 def baseline_seconds(checkout: Path, data: Path) -> float:
-    """CPU seconds of the same evaluation under another checkout's code, timed inside its own process (imports excluded)."""
+    """CPU seconds of the same evaluation under a checkout's code, timed inside a fresh process of its own (imports excluded)."""
     code = ("import sys, time; from pathlib import Path\n"
             "try:\n    from langbench.runs.agents import agent_factory; from langbench.runs.loop import evaluate_dataset\n"
             "except ImportError:  # a checkout from before the harness left env/ (0.4.0)\n"
@@ -61,16 +62,19 @@ def main() -> None:
         for spec in load_splits().values():
             generate_split(GenerateSettings(spec, args.episodes_per_split, seed=0, workers=os.cpu_count() or 1), root / "data" / spec.name)
         episodes = args.episodes_per_split * len(load_splits())
-        plain, logged = [], []
-        for repeat in range(args.repeats):
+        plain, logged, fresh, base = [], [], [], []
+        for repeat in range(args.repeats):  # alternating, so that a change of load falls on every column alike
             plain.append(timed_evaluation(root / "data", None))
             logged.append(timed_evaluation(root / "data", root / f"log{repeat}"))
+            if args.baseline is not None:
+                fresh.append(baseline_seconds(HERE, root / "data"))
+                base.append(baseline_seconds(args.baseline, root / "data"))
         print(f"evaluate --agent explorer, {episodes} episodes, CPU seconds, best of {args.repeats}:")
         print(f"  without --log-dir {min(plain):7.2f} s")
         print(f"  with --log-dir    {min(logged):7.2f} s  ratio {min(logged) / min(plain):.3f} (target <= {LOG_TARGET})")
         if args.baseline is not None:
-            base = min(baseline_seconds(args.baseline, root / "data") for _ in range(args.repeats))
-            print(f"  baseline checkout {base:7.2f} s  (this tree without --log-dir: {min(plain) / base:.3f}x; with: {min(logged) / base:.3f}x)")
+            print(f"  in a fresh process, without --log-dir: this tree {min(fresh):.2f} s, baseline checkout {min(base):.2f} s: "
+                  f"{min(fresh) / min(base):.3f}x")
         cpu, started = time.process_time(), time.perf_counter()
         site = write_report([root / "log0"], root / "site")
         wall, cpu = time.perf_counter() - started, time.process_time() - cpu

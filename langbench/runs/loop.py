@@ -51,7 +51,7 @@ def evaluate(
     play there, and resumes a run it holds. `on_play` ticks once per play, played or read back.
     """
     return asyncio.run(_evaluate(data, player, splits, max_episodes, harder, repeats, verify, log_dir,
-                                 catalogue or load_catalogue(), options, on_play))
+                                 catalogue or player.catalogue or load_catalogue(), options, on_play))
 
 
 def evaluate_dataset(data: Path, factory: AgentFactory, agent_name: str = "agent", seed: int = 0, **options: Any) -> Evaluation:

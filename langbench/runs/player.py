@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from langbench.env.env import LanguageRearrangementEnv
+from langbench.world import Catalogue
 from langbench.errors import LangbenchError
 from langbench.runs.agents import Agent, AgentFactory, is_privileged, is_sealed
 from langbench.runs.recording import EpisodeRecorder
@@ -46,6 +47,7 @@ class Player(abc.ABC):
     sealed: bool | None = None  # a user's agent ran sealed (sandbox/seal.py) or not; None: langbench's own
     concurrency: int = 1  # plays in flight at once; 1 plays in order (the records never depend on it)
     prices: tuple[float, float] | None = None  # per million prompt and completion tokens: each split gets a cost
+    catalogue: Catalogue | None = None  # the one it reads names with, if any: the loop's environments use it too
 
     def env_options(self) -> dict[str, Any]:
         """Keyword arguments of `LanguageRearrangementEnv` this player needs (camera size, privileged info)."""

@@ -71,7 +71,7 @@ class LLMPlayer(Player):
         self.unfinished = 0
 
     def env_options(self) -> dict[str, Any]:
-        return {"catalogue": self.catalogue, "rgb_size": self.run.image_size,
+        return {"rgb_size": self.run.image_size,
                 "list_objects": self.run.observation.lists_objects}  # the frames sent are env.views()
 
     def model(self) -> ModelSettings:
