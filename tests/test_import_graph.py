@@ -101,3 +101,10 @@ def test_readers_import_neither_the_generator_nor_the_exporter():
     for reader in ("env", "stats", "export", "importers", "pddl", "learn", "report"):
         assert "pipeline" not in graph[reader], reader
 
+
+
+def test_the_environment_imports_nothing_of_the_harness_that_plays_on_it():
+    """env/ is the Gymnasium environment alone: the harness (runs/), the sandbox and the learners sit above it."""
+    graph = subpackage_graph()
+    assert not graph["env"] & {"runs", "sandbox", "learn", "report"}, graph["env"]
+    assert "env" in graph["runs"] and "sandbox" in graph["runs"] and not graph["sandbox"] & {"runs", "env", "learn"}
