@@ -5,8 +5,8 @@ failed episode scores 0; the budget is the skill table's, 32 for the paper's, as
 aggregates are the unweighted means over the member splits present, and Total the mean over the
 nine evaluation datasets present, train and new_scenes excluded (paper, Tables 1 and 5); which split
 counts in which aggregate is data (data/splits.yaml, `aggregate:`). Standard
-errors are over episodes (each episode's mean over its repeats); with repeats (`--repeats K`, language-model
-runs) a split also reports the standard error over the K repeat means, as the paper's ± does. An
+errors are over episodes (each episode's mean over its repeats); with repeats (`--repeats K`, any agent)
+a split also reports the standard error over the K repeat means, as the paper's ± does. An
 aggregate's standard error is that of a mean of independent split means.
 """
 
@@ -75,7 +75,7 @@ class EpisodeOutcome:
     label: FailureLabel | None = None  # why it failed (runs/failures.py); None for a success
     disturbed: bool = False  # it ended with an object the goal does not name off its starting receptacle
     instances: int | None = None  # "all the X" episodes: how many X the goal covers (the episode's goal_instances)
-    repeat: int = 0  # which play of the episode this is (language-model runs with --repeats)
+    repeat: int = 0  # which play of the episode this is (--repeats)
     requests: int = 0  # replies the agent asked for, and how many of them came from the reply cache
     cached: int = 0
     budget: int = DOMAIN.budget  # of the skill table the episode was played under
@@ -195,7 +195,7 @@ class SplitResult:
             **({"by_instances": {str(count): {"success_rate": round(group.success_rate, 4), "success_rate_se": round(group.success_se, 4),
                                               "episodes": group.episodes} for count, group in groups.items()}} if (groups := self.by_instances()) else {}),
         }
-        if self.count("requests") or self.repeats > 1:  # a language-model run
+        if self.count("requests") or self.repeats > 1:  # a language-model run, or any run with repeats
             data.update({"repeats": self.repeats, "success_rate_se_repeats": round(self.success_se_repeats, 4),
                          "efficiency_se_repeats": round(self.efficiency_se_repeats, 4),
                          "requests": self.count("requests"), "cached_replies": self.count("cached")})
