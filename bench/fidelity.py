@@ -45,6 +45,7 @@ from typing import Any
 
 import numpy as np
 
+from langbench.domain import DOMAIN
 from langbench.env.dataset import load_episodes
 from langbench.runs.loop import evaluate_dataset
 from langbench.runs.explorer import ExplorerAgent
@@ -252,8 +253,7 @@ def main() -> None:
     parser.add_argument("--keep", type=Path, help="generate under this directory (ours/, baseline/) and keep it, instead of a temporary one")
     args = parser.parse_args()
     if args.splits == ["all"]:
-        from langbench.domain import DOMAIN
-from langbench.episodes.splits import load_splits
+        from langbench.episodes.splits import load_splits
 
         args.splits = list(load_splits())
     with tempfile.TemporaryDirectory() as tmp:

@@ -11,7 +11,6 @@ click's `default_map`, so the command line wins; `config_of` writes the options 
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
