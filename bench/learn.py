@@ -15,8 +15,9 @@ marked) and OUT/curve.png from every result kept so far.
   --eval-episodes episodes plus the fresh sample; success and the standard error over seeds, beside the
   paper's LSTM-Flan and LLaRP-Scratch rows (its appendix, Table 5).
 - ablation: BC at each of --ablation-points train episodes, one seed, as the full episode policy (GRU state and
-  memory), without the memory, without the recurrence and without both, on the fresh sample and
-  --ablation-splits (every split when empty): what each part adds.
+  memory), without the memory, without the recurrence and without both, with the scratch text encoder
+  instead of the bag, and without the detoured replays, on the fresh sample and --ablation-splits
+  (every split when empty): what each part adds.
 - curve: BC and PPO (sb3-contrib MaskablePPO, invalid skills masked, --ppo-steps env steps) at each point of
   --points train episodes, one seed a point (Figure 4c of the paper).
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
@@ -72,7 +73,8 @@ def _train_child(settings: dict[str, Any], queue: Any) -> None:
     started = time.perf_counter()
     result = train(TrainSettings(Algo(settings["algo"]), Path(settings["data"]), Path(settings["out"]), seed=settings["seed"],
                                  episodes=settings["episodes"], epochs=settings.get("epochs"), steps=settings.get("steps"),
-                                 workers=2, policy=settings.get("policy", "recurrent"), memory=settings.get("memory", True)))
+                                 workers=2, policy=settings.get("policy", "recurrent"), memory=settings.get("memory", True),
+                                 text_encoder=settings.get("text_encoder"), detours=settings.get("detours", True)))
     queue.put({"seconds": time.perf_counter() - started, "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                "metrics": result.metrics})
 
@@ -152,9 +154,11 @@ def replay_rate(data: Path, episodes: int = 2_000) -> tuple[float, float]:
 
 
 ABLATION = {"full": {"policy": "recurrent", "memory": True}, "no-memory": {"policy": "recurrent", "memory": False},
-            "no-recurrence": {"policy": "feedforward", "memory": True}, "neither": {"policy": "feedforward", "memory": False}}
+            "no-recurrence": {"policy": "feedforward", "memory": True}, "neither": {"policy": "feedforward", "memory": False},
+            "scratch-encoder": {"text_encoder": "scratch"}, "no-detours": {"detours": False}}
 ABLATION_TITLES = {"full": "GRU state + memory", "no-memory": "GRU state, no memory", "no-recurrence": "memory, no GRU (feed-forward)",
-                   "neither": "neither (feed-forward, no memory)"}
+                   "neither": "neither (feed-forward, no memory)", "scratch-encoder": "full, the scratch GRU text encoder instead of the bag",
+                   "no-detours": "full, trained on the plans alone (no detours)"}
 
 
 def agent_step_seconds(fresh: Path, rounds: int = 5, steps: int = 300) -> dict[str, float]:
@@ -175,7 +179,9 @@ def agent_step_seconds(fresh: Path, rounds: int = 5, steps: int = 300) -> dict[s
     catalogue = load_catalogue()
     env = LanguageRearrangementEnv(fresh / "train", catalogue=catalogue)
     vocabulary = Vocabulary.build((episode.instruction for episode in env.episodes), observer_lexicon(catalogue))
-    specs = {"sb3": PolicySpec(architecture="sb3", memory=False), "recurrent": PolicySpec(), "feedforward": PolicySpec(architecture="feedforward")}
+    specs = {"sb3": PolicySpec(architecture="sb3", memory=False), "recurrent": PolicySpec(text_encoder="bag"),
+             "feedforward": PolicySpec(architecture="feedforward", text_encoder="bag"),  # the episode policies as bc trains them
+             "recurrent-scratch": PolicySpec(text_encoder="scratch")}
     spent = dict.fromkeys(specs, 0.0)
     for _ in range(rounds):
         for name, spec in specs.items():
@@ -251,7 +257,7 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
             step = baseline["agent_step_seconds"]
             lines.append("A learned agent's step (observation to skill), against the feed-forward sb3 policy's "
                          f"({1e3 * step['sb3']:.2f} ms, measured in the same run): " +
-                         ", ".join(f"{name} {1e3 * step[name]:.2f} ms ({step[name] / step['sb3']:.2f}x)" for name in ("recurrent", "feedforward")) + ".")
+                         ", ".join(f"{name} {1e3 * step[name]:.2f} ms ({step[name] / step['sb3']:.2f}x)" for name in ("recurrent", "feedforward", "recurrent-scratch") if name in step) + ".")
         bc_rates = [float(r["samples_per_second"]) for n, res in results.items() if n.startswith("bc") for r in res["metrics"]]
         if bc_rates:
             steps = FULL * baseline["steps_per_episode"]

@@ -325,11 +325,13 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @click.option("--epochs", type=int, default=None, help="bc: epochs [default: until the loss on held-out train episodes stops improving, or 4,000,000 samples]; dagger: rounds, round 0 being bc [default: 4].")
 @click.option("--steps", type=click.IntRange(min=1), default=None, help="ppo: environment steps [default: 100,000]; dagger: labelled learner steps per round [default: 2,000].")
 @click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
-@click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
+@click.option("--text-encoder", default=None, help="bag (hashed words and word pairs; bc and dagger's default), scratch (a GRU learned on the train vocabulary; ppo's default) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
 @click.option("--policy", type=click.Choice(["recurrent", "feedforward", "llarp"]), default=None,
               help="bc, dagger: recurrent (a GRU state carried across the episode's steps; the default) or feedforward (none); "
                    "ppo: sb3-contrib's feed-forward policy by default, or llarp (a transformer LM over the instruction and the episode's observations; needs --llm).")
 @click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
+@click.option("--detours/--no-detours", default=True, show_default=True,
+              help="bc, dagger: also train on each stored plan replayed with detours to other receptacles before its empty-handed navigations.")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
 @click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 64].")
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True, help="ppo: where the policy runs (auto: the GPU when torch sees one); the env stays on the CPU.")
@@ -338,7 +340,7 @@ def learned_agent(checkpoint: Path | None, sample: bool) -> Any:
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str, policy: str | None, memory: bool, workers: int, envs: int | None, device: str, tensorboard: Path | None,
+          text_encoder: str | None, policy: str | None, memory: bool, detours: bool, workers: int, envs: int | None, device: str, tensorboard: Path | None,
           llm: str | None, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
@@ -359,7 +361,7 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
 
     try:
         result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers,
-                                         policy=policy, memory=memory, envs=envs, device=device, tensorboard=tensorboard, llm=llm), progress)
+                                         policy=policy, memory=memory, detours=detours, envs=envs, device=device, tensorboard=tensorboard, llm=llm), progress)
     finally:
         for bar in bars.values():
             bar.close()

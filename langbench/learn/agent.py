@@ -22,7 +22,7 @@ from sb3_contrib.common.maskable.policies import MaskableMultiInputActorCriticPo
 from langbench.env.actions import action_space_names
 from langbench.env.wrappers import ObservationEncoder, Tokenizer, Vocabulary
 from langbench.errors import LangbenchError
-from langbench.learn.encoders import SCRATCH, load_hf
+from langbench.learn.encoders import BAG, SCRATCH, HashedNgrams, load_hf
 from langbench.learn.policy import PolicySpec, build_sb3_policy
 from langbench.learn.recurrent import EpisodePolicy, State
 from langbench.learn.rundir import Run
@@ -31,7 +31,10 @@ from langbench.world import Catalogue, load_catalogue
 
 def observation_encoder(spec: PolicySpec, vocabulary: Vocabulary, catalogue: Catalogue) -> ObservationEncoder:
     """The encoder a policy reads its observations through: the run's vocabulary, its instruction tokenizer and lengths."""
-    tokenizer: Tokenizer = vocabulary if spec.text_encoder == SCRATCH else load_hf(spec.text_encoder)[1]
+    if spec.text_encoder == BAG:
+        tokenizer: Tokenizer = HashedNgrams()
+    else:
+        tokenizer = vocabulary if spec.text_encoder == SCRATCH else load_hf(spec.text_encoder)[1]
     return ObservationEncoder(catalogue, vocabulary, tokenizer, spec.instruction_length, spec.feedback_length)
 
 
@@ -61,6 +64,11 @@ def load_policy(path: Path, catalogue: Catalogue | None = None) -> LoadedPolicy:
     encoder = observation_encoder(run.config.policy, run.vocabulary, catalogue)
     policy = build_policy(run.config.policy, encoder, catalogue)
     checkpoint = run.checkpoint()
+    weights = checkpoint.get("policy")
+    if isinstance(weights, dict) and set(weights) != set(policy.state_dict()):
+        missing, extra = sorted(set(policy.state_dict()) - set(weights)), sorted(set(weights) - set(policy.state_dict()))
+        raise LangbenchError(f"the checkpoint does not fit the policy config.json describes (missing {', '.join(missing[:3]) or 'nothing'}; "
+                             f"not in this policy {', '.join(extra[:3]) or 'nothing'}): a run of another policy layout, train it again", path)
     try:
         policy.load_state_dict(checkpoint["policy"])
     except (KeyError, RuntimeError) as exc:

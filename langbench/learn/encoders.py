@@ -1,6 +1,9 @@
-"""Instruction encoders: a GRU learned from scratch on the train vocabulary, or a frozen Hugging Face model.
+"""Instruction encoders: a bag of hashed word n-grams, a GRU learned from scratch on the train vocabulary, or a frozen Hugging Face model.
 
-`--text-encoder scratch` (default) embeds the run's own word ids (unknown words share one id) and
+`--text-encoder bag` (default) hashes each word and each pair of adjacent words (zlib.crc32, the same
+id in every process and on every machine) into one of `NGRAM_BUCKETS` ids and sums their learned
+embeddings: no vocabulary, so a word train never used still keeps its own id instead of sharing the
+unknown one. `--text-encoder scratch` embeds the run's own word ids (unknown words share one id) and
 reads them with a GRU and as a bag of word pairs. `--text-encoder hf:NAME` loads NAME (a hub id or a local directory) with
 transformers from local files only, so nothing downloads at run time, keeps it frozen as the paper's
 LSTM-Flan keeps Flan-T5, and mean-pools its last hidden states over the instruction's tokens.
@@ -8,6 +11,7 @@ LSTM-Flan keeps Flan-T5, and mean-pools its last hidden states over the instruct
 
 from __future__ import annotations
 
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -15,17 +19,39 @@ import numpy as np
 import torch
 from torch import nn
 
+from langbench.env.wrappers import words
 from langbench.errors import LangbenchError
 
+BAG = "bag"
 SCRATCH = "scratch"
 HF_PREFIX = "hf:"
+NGRAM_BUCKETS = 1 << 15  # hashed n-gram ids: 30,000 train episodes hold 1,401 distinct n-grams, about 2% of which share an id
 
 
 def check_encoder_name(name: str) -> str:
-    """The name itself if it is `scratch` or `hf:NAME`, else a one-line error."""
-    if name == SCRATCH or (name.startswith(HF_PREFIX) and len(name) > len(HF_PREFIX)):
+    """The name itself if it is `bag`, `scratch` or `hf:NAME`, else a one-line error."""
+    if name in (BAG, SCRATCH) or (name.startswith(HF_PREFIX) and len(name) > len(HF_PREFIX)):
         return name
-    raise LangbenchError(f"--text-encoder {name!r}: use {SCRATCH} or {HF_PREFIX}NAME (a Hugging Face model id or directory)")
+    raise LangbenchError(f"--text-encoder {name!r}: use {BAG}, {SCRATCH} or {HF_PREFIX}NAME (a Hugging Face model id or directory)")
+
+
+class HashedNgrams:
+    """A `langbench.env.wrappers.Tokenizer` of hashed n-grams: word, word pair, next word, next pair, ... (0 pads).
+
+    Interleaved so that a text longer than `length` ids loses its end, not all of its pairs.
+    """
+
+    def __init__(self, buckets: int = NGRAM_BUCKETS) -> None:
+        self.buckets = buckets
+        self.size = buckets + 1
+
+    def encode(self, text: str, length: int) -> np.ndarray:
+        said = words(text)
+        grams = [gram for i, word in enumerate(said) for gram in (word, f"{word} {said[i + 1]}" if i + 1 < len(said) else None) if gram]
+        out = np.zeros(length, np.int64)
+        ids = [zlib.crc32(gram.encode("utf-8")) % self.buckets + 1 for gram in grams[:length]]
+        out[: len(ids)] = ids
+        return out
 
 
 class HFTokenizer:
@@ -85,6 +111,22 @@ class ScratchText(nn.Module):
         return torch.cat([last[-1], pairs.masked_fill(~inside[:, None], 0).amax(2)], dim=1)
 
 
+class BagText(nn.Module):
+    """The sum of the instruction's n-gram embeddings; id 0 pads and is skipped.
+
+    The embeddings start at zero, so an n-gram never seen in training adds nothing rather than noise.
+    """
+
+    def __init__(self, size: int, hidden: int) -> None:
+        super().__init__()
+        self.bag = nn.EmbeddingBag(size, hidden, mode="sum", padding_idx=0)
+        nn.init.zeros_(self.bag.weight)
+        self.output_dim = hidden
+
+    def forward(self, ids: torch.Tensor) -> torch.Tensor:
+        return self.bag(ids)
+
+
 class FrozenHFText(nn.Module):
     """A pretrained transformers encoder, frozen; the mean of its last hidden states over non-pad tokens."""
 
@@ -114,5 +156,7 @@ class FrozenHFText(nn.Module):
 
 
 def text_module(name: str, vocabulary_size: int, embed: int, hidden: int) -> nn.Module:
-    """The instruction encoder a run's `text_encoder` names."""
+    """The instruction encoder a run's `text_encoder` names (`vocabulary_size`: its tokenizer's ids)."""
+    if name == BAG:
+        return BagText(vocabulary_size, hidden)
     return ScratchText(vocabulary_size, embed, hidden) if name == SCRATCH else FrozenHFText(name)

@@ -3,9 +3,15 @@
 Each step's input is the instruction (through the pluggable text encoder, encoded once per episode and
 kept in the state), the feedback line, the symbolic view and the agent's memory of its episode
 (learn.memory). With `recurrent` off the same network has no GRU: a feed-forward policy reading the
-same memory. The interface is the one recurrent RL code uses (sb3-contrib's RecurrentPPO passes
-lstm_states and episode_starts): `initial_state(batch)`, `step(observation, state, episode_start, masks)`
-for acting, and `sequence(...)` over [batch, time] for training; both return masked logits and values.
+same memory. Two more paths reach the skill logits beside the step MLP, each measured on BC (README,
+"Train a baseline"): the instruction through one linear map (`instruction_to_skills`), since which
+object to pick is named by the instruction alone and the MLP over a thousand state features learnt it
+slowly; and, for each receptacle's navigation, whether the agent stands there and whether it has stood
+there, weighed by two state-dependent scalars (`nav_terms`), one rule for every receptacle, so going
+back to a receptacle just seen is learnt once rather than once per receptacle. The interface is the
+one recurrent RL code uses (sb3-contrib's RecurrentPPO passes lstm_states and episode_starts):
+`initial_state(batch)`, `step(observation, state, episode_start, masks)` for acting, and
+`sequence(...)` over [batch, time] for training; both return masked logits and values.
 """
 
 from __future__ import annotations
@@ -15,7 +21,8 @@ from gymnasium import spaces
 from torch import nn
 from torch.nn import functional as F
 
-from langbench.env.observe import Door
+from langbench.env.actions import SkillKind, build_actions
+from langbench.env.observe import Door, Observer
 from langbench.learn.encoders import text_module
 from langbench.learn.memory import EpisodeMemory
 from langbench.learn.policy import PolicySpec
@@ -43,6 +50,12 @@ class EpisodePolicy(nn.Module):
         self.core = nn.GRUCell(spec.core, spec.core) if spec.architecture == "recurrent" else None
         heads = 2 * spec.core if self.core is not None else spec.core
         self.actor = nn.Sequential(nn.Linear(heads, spec.head), nn.ReLU(), nn.Linear(spec.head, actions))
+        self.instruction_to_skills = nn.Linear(self.text.output_dim, actions)
+        places = Observer(catalogue).receptacle_index
+        navs = sorted((places[a.argument], a.index) for a in build_actions(catalogue) if a.kind is SkillKind.NAV)
+        self.register_buffer("nav_place", torch.tensor([place for place, _ in navs]), persistent=False)
+        self.register_buffer("nav_action", torch.tensor([index for _, index in navs]), persistent=False)
+        self.nav_terms = nn.Linear(heads, 2)  # how much standing at, and having stood at, a receptacle weighs on going there
         self.critic = nn.Sequential(nn.Linear(heads, spec.head), nn.ReLU(), nn.Linear(spec.head, 1))
         self.optimizer = torch.optim.Adam(self.parameters(), lr=spec.learning_rate)
 
@@ -81,7 +94,12 @@ class EpisodePolicy(nn.Module):
                 core = self.core(features[:, t], torch.where(starts[:, t, None], torch.zeros_like(core), core))
                 outputs.append(core)
             features = torch.cat([torch.stack(outputs, 1), features], dim=2)
-        logits = self.actor(features).masked_fill(~masks.bool(), MASKED)
+        weights = self.nav_terms(features)
+        here = (observations["location"].long()[..., None] == self.nav_place).float()
+        stood = observations["visited"][..., self.nav_place].float()
+        logits = (self.actor(features) + self.instruction_to_skills(instruction)).index_add(2, self.nav_action, weights[..., :1] * here
+                                                                                            + weights[..., 1:] * stood)
+        logits = logits.masked_fill(~masks.bool(), MASKED)
         return logits, self.critic(features)[..., 0], {"core": core, "instruction": instruction[:, -1], **memory}
 
     def _instructions(self, ids: torch.Tensor, starts: torch.Tensor, carried: torch.Tensor) -> torch.Tensor:

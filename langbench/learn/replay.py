@@ -10,6 +10,13 @@ encoder's layout, and holds a digest of its arrays and its key: a file edited, t
 another key is refused by name. Refused, not rebuilt: the steps are the labels a policy learns, so a
 changed file is a fact to see (the cache is shared by every run) rather than to paper over; deleting
 it is the one-word fix, and the next run replays the shard again.
+
+With `detours`, each stored plan is replayed a second time with detours before every navigation it
+makes empty-handed: first to one, two or three other receptacles (open ones, drawn with the episode
+id's crc32 as the seed), then on as the plan goes. Every step is labelled with the plan's next skill,
+so at each wrong receptacle the label is the plan's navigation. The plans alone never show a
+receptacle without the object the instruction names, the state a policy is in after a wrong guess of
+where an unnamed object is; the detours show it, and what the plan does from there.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ from __future__ import annotations
 import hashlib
 import io
 import zipfile
+import zlib
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -37,6 +45,7 @@ from langbench.files import atomic_write
 from langbench.world import Catalogue, load_catalogue
 
 CACHE_FORMAT = 2  # 2: a digest in every file, the encoder in the key
+MOST_DETOURS = 3  # wrong receptacles visited before one of a plan's empty-handed navigations
 DIGEST = "digest"  # the member of a step file that holds the sha256 of the others and of its key
 VIEW_KEYS = ("location", "holding", "visible", "opened", "left", "right", "visited", "last_action")
 
@@ -144,22 +153,44 @@ class StepRecorder:
                      view, np.array(columns["mask"], bool).reshape(-1, len(encoder.actions)), np.array(columns["label"], np.int16), list(self.table))
 
 
-def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogue) -> Steps:
+def _argument(skill: str) -> str:
+    return skill[skill.index("(") + 1 : -1] if "(" in skill else ""
+
+
+def detoured(plan: Sequence[str], episode_id: str, surfaces: Sequence[str]) -> list[tuple[str, str]]:
+    """The plan as (skill taken, skill taught) pairs: before each empty-handed navigation, navigations to other surfaces."""
+    rng = np.random.default_rng(zlib.crc32(episode_id.encode("utf-8")))
+    out, holding, here = [], False, ""
+    for skill in plan:
+        target = _argument(skill)
+        if skill.startswith("nav(") and not holding:
+            others = [name for name in surfaces if name not in (target, here)]
+            chosen = rng.choice(len(others), size=int(rng.integers(1, MOST_DETOURS + 1)), replace=False)
+            out.extend((f"nav({others[int(i)]})", skill) for i in chosen)
+        out.append((skill, skill))
+        holding = True if skill.startswith("pick(") else False if skill.startswith("place(") else holding
+        here = target if skill.startswith("nav(") else here
+    return out
+
+
+def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogue, detours: bool = False) -> Steps:
     """Each stored plan replayed step by step (the env privileged only here, to read the plan); episodes numbered from `first`."""
     env = LanguageRearrangementEnv(episodes, privileged=True, catalogue=catalogue)
     env.cache_size = 1
     encoder = ObservationEncoder(catalogue, Vocabulary(()))
     index = {name: i for i, name in enumerate(env.action_names)}
+    surfaces = sorted(name for name, receptacle in catalogue.receptacles.items() if not receptacle.opens)
     recorder = StepRecorder()
     for number in range(len(episodes)):
         observation, info = env.reset(options={"episode_index": number})
         encoder.reset()
         success = False
-        for position, skill in enumerate(info["plan"], start=1):
+        skills = detoured(info["plan"], info["episode_id"], surfaces) if detours else [(skill, skill) for skill in info["plan"]]
+        for position, (skill, taught) in enumerate(skills, start=1):
             if skill not in index:
                 raise ShardError(f"stored plan step {position} is {skill!r}, not a skill of the action space", info["episode_id"])
             action = index[skill]
-            recorder.add(first + number, observation, encoder.view(observation), encoder.action_mask(observation), action)
+            recorder.add(first + number, observation, encoder.view(observation), encoder.action_mask(observation), index[taught])
             observation, _, _, _, step = env.step(action)
             encoder.record(action)
             success = step["success"]
@@ -168,10 +199,10 @@ def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogu
     return recorder.steps(encoder)
 
 
-def _replay_shard(path: Path, first: int, target: Path, key: str) -> int:
+def _replay_shard(path: Path, first: int, target: Path, key: str, detours: bool) -> int:
     """Worker: replay one shard into its cache file; returns the episodes replayed."""
     episodes = list(read_episodes(path))
-    replay_episodes(episodes, first, load_catalogue()).save(target, key)
+    replay_episodes(episodes, first, load_catalogue(), detours).save(target, key)
     return len(episodes)
 
 
@@ -183,8 +214,11 @@ def _cached(target: Path, key: str) -> Steps:
 
 
 def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int = 1,
-                   on_progress: Callable[[int, int], None] | None = None) -> Steps:
-    """The steps of the split's first `episodes` episodes (all when None), replaying only shards not cached yet."""
+                   on_progress: Callable[[int, int], None] | None = None, detours: bool = False) -> Steps:
+    """The steps of the split's first `episodes` episodes (all when None), replaying only shards not cached yet.
+
+    With `detours`, then each plan again with its detours (module docstring), numbered after the plain episodes.
+    """
     shards = listed_shards(split, True, exported_manifest(split))
     available = sum(entry.episodes for _, entry in shards if entry is not None)
     wanted = available if episodes is None else episodes
@@ -195,29 +229,40 @@ def replayed_steps(split: Path, episodes: int | None, cache: Path, workers: int 
     except OSError as exc:
         raise LangbenchError(f"cannot create the step cache ({exc.strerror})", cache) from None
     encoder = encoder_digest(ObservationEncoder(load_catalogue(), Vocabulary(())))
-    plan: list[tuple[Path, int, Path, str]] = []
-    first = 0
-    for path, entry in shards:
-        assert entry is not None
-        if first >= wanted:
-            break
-        verified_bytes(path, entry)  # cached or not: the steps stand for these bytes
-        key = f"{entry.sha256} {__version__} {CACHE_FORMAT} {encoder}"
-        plan.append((path, first, cache / f"v{__version__}-f{CACHE_FORMAT}-{entry.sha256[:24]}-e{encoder[:12]}.npz", key))
-        first += entry.episodes
+    plan: list[tuple[Path, int, Path, str, bool]] = []
+    for variant in (False, True) if detours else (False,):
+        first = 0
+        for path, entry in shards:
+            assert entry is not None
+            if first >= wanted:
+                break
+            if not variant:
+                verified_bytes(path, entry)  # cached or not: the steps stand for these bytes
+            detour = f"-detours{MOST_DETOURS}" if variant else ""
+            key = f"{entry.sha256} {__version__} {CACHE_FORMAT} {encoder}{detour}"
+            name = f"v{__version__}-f{CACHE_FORMAT}-{entry.sha256[:24]}-e{encoder[:12]}{detour}.npz"
+            plan.append((path, first, cache / name, key, variant))
+            first += entry.episodes
     missing = [item for item in plan if not item[2].exists()]
-    done = sum(min(wanted, f + e.episodes) - f for (p, f, t, k), (_, e) in zip(plan, shards) if t.exists())
+    sizes = {path: entry.episodes for path, entry in shards if entry is not None}
+    total = wanted * (2 if detours else 1)
+    done = sum(min(wanted, f + sizes[p]) - f for p, f, t, _, _ in plan if t.exists())
     if on_progress:
-        on_progress(done, wanted)
+        on_progress(done, total)
     if missing:
         pool = ProcessPoolExecutor(max(1, min(workers, len(missing))), mp_context=get_context("spawn")) if workers > 1 else None
         try:
             for count in (pool.map if pool else map)(_replay_shard, *zip(*missing)):
                 done += count
                 if on_progress:
-                    on_progress(min(done, wanted), wanted)
+                    on_progress(min(done, total), total)
         finally:
             if pool:
                 pool.shutdown(cancel_futures=True)
-    steps = Steps.concat([_cached(target, key) for _, _, target, key in plan])
-    return steps.rows(steps.episode < wanted)
+    parts = []
+    for variant in (False, True) if detours else (False,):
+        steps = Steps.concat([_cached(target, key) for _, _, target, key, v in plan if v == variant])
+        steps = steps.rows(steps.episode < wanted)
+        steps.episode += wanted if variant else 0
+        parts.append(steps)
+    return Steps.concat(parts)

@@ -27,6 +27,7 @@ class Hyperparameters:
     patience: int = 3  # epochs without a better held-out loss, and at least patience_samples samples since the best
     patience_samples: int = 100_000
     held_out_every: int = 20
+    detours: bool = True  # also train on each plan replayed with detours (learn.replay), BC and DAgger's round 0
     dagger_rounds: int = 4  # round 0 is BC on the stored plans
     dagger_steps: int = 2_000  # labelled learner steps a round
     dagger_epochs: int = 2  # epochs over the aggregate a round

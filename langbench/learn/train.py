@@ -30,7 +30,7 @@ from langbench.episodes.reader import dataset_splits
 from langbench.files import writer_lock
 from langbench.learn import bc, dagger, ppo
 from langbench.learn.agent import build_policy, load_policy, observation_encoder
-from langbench.learn.encoders import SCRATCH, check_encoder_name
+from langbench.learn.encoders import BAG, SCRATCH, check_encoder_name
 from langbench.learn.policy import PolicySpec
 from langbench.learn.replay import Steps, replayed_steps
 from langbench.learn.rundir import CONFIG, Run, RunConfig
@@ -64,11 +64,12 @@ class TrainSettings:
     epochs: int | None = None
     steps: int | None = None
     init: Path | None = None
-    text_encoder: str = SCRATCH
+    text_encoder: str | None = None  # [default: bag for bc and dagger, scratch for ppo's sb3 policy]
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
     policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: sb3's, or llarp
     memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
+    detours: bool = True  # bc, dagger: also train on the plans replayed with detours (learn.replay)
     envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
     tensorboard: Path | None = None  # ppo: a TensorBoard log directory for stable-baselines3's writer
@@ -77,11 +78,11 @@ class TrainSettings:
     def hyperparameters(self) -> Hyperparameters:
         """The defaults with this command's budgets (one-line errors for a budget below 1)."""
         if self.algo is Algo.BC:
-            return Hyperparameters(epochs=self.epochs)
+            return Hyperparameters(epochs=self.epochs, detours=self.detours)
         if self.algo is Algo.DAGGER:
             defaults = Hyperparameters()
             return Hyperparameters(dagger_rounds=defaults.dagger_rounds if self.epochs is None else self.epochs,
-                                   dagger_steps=defaults.dagger_steps if self.steps is None else self.steps)
+                                   dagger_steps=defaults.dagger_steps if self.steps is None else self.steps, detours=self.detours)
         return Hyperparameters()
 
     @property
@@ -146,7 +147,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     if settings.policy == LLARP or settings.llm is not None:
         return _train_llarp(settings, progress)
-    check_encoder_name(settings.text_encoder)
+    if settings.text_encoder is not None:
+        check_encoder_name(settings.text_encoder)
     if settings.algo is Algo.PPO:
         ppo.check_outputs(settings.device, settings.tensorboard)
     hyper = settings.hyperparameters()
@@ -154,7 +156,7 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     catalogue = load_catalogue()
     names = tuple(action_space_names(catalogue))
     init = Run.open(settings.init, names) if settings.init else None
-    if init and settings.text_encoder not in (SCRATCH, init.config.policy.text_encoder):
+    if init and settings.text_encoder not in (None, init.config.policy.text_encoder):
         raise LangbenchError(f"--text-encoder {settings.text_encoder}: the --init run uses {init.config.policy.text_encoder}", settings.init)
     if init and (init.config.policy.architecture == "sb3") != (settings.algo is Algo.PPO):
         trains = "sb3-contrib's feed-forward policy" if settings.algo is Algo.PPO else "the episode policy"
@@ -163,8 +165,9 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     resuming = _existing_run(settings.out)
     existing = Run.open(settings.out, names) if resuming else None
     on_replay = (lambda done, total: progress("replay", done, total)) if progress else None
-    steps = replayed_steps(split, settings.episodes, settings.cache or default_cache(), settings.workers, on_replay)
-    episodes = int(steps.episode.max()) + 1 if len(steps) else 0
+    detours = hyper.detours and settings.algo is not Algo.PPO
+    steps = replayed_steps(split, settings.episodes, settings.cache or default_cache(), settings.workers, on_replay, detours)
+    episodes = (int(steps.episode.max()) + 1) // (2 if detours else 1) if len(steps) else 0  # the detoured copies are not more episodes
     spec = init.config.policy if init else _spec(settings)
     config = RunConfig(settings.algo.value, settings.seed, str(split.resolve()), episodes, spec, names,
                        str(settings.init.resolve()) if settings.init else None, hyper, ppo=_ppo_settings(settings, existing))
@@ -191,11 +194,11 @@ def _spec(settings: TrainSettings) -> PolicySpec:
     if settings.algo is Algo.PPO:
         if settings.policy is not None:
             raise LangbenchError(f"--policy {settings.policy}: ppo trains sb3-contrib's feed-forward policy, or --policy llarp")
-        return PolicySpec(architecture="sb3", memory=False, text_encoder=settings.text_encoder)
+        return PolicySpec(architecture="sb3", memory=False, text_encoder=settings.text_encoder or SCRATCH)
     architecture = settings.policy or EPISODE_POLICIES[0]
     if architecture not in EPISODE_POLICIES:
         raise LangbenchError(f"--policy {architecture}: {settings.algo.value} trains a recurrent or feedforward episode policy")
-    return PolicySpec(architecture=architecture, memory=settings.memory, text_encoder=settings.text_encoder)
+    return PolicySpec(architecture=architecture, memory=settings.memory, text_encoder=settings.text_encoder or BAG)
 
 
 def _flat(identity: dict[str, Any]) -> dict[str, Any]:
@@ -224,7 +227,7 @@ def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainRes
     llm = check_llm(settings.llm)
     if settings.algo is not Algo.PPO:
         raise LangbenchError(f"--policy llarp trains by PPO: use --algo ppo, not {settings.algo.value}")
-    if settings.init is not None or settings.text_encoder != SCRATCH or settings.epochs is not None:
+    if settings.init is not None or settings.text_encoder is not None or settings.epochs is not None:
         raise LangbenchError("--policy llarp takes neither --init, --text-encoder nor --epochs (the LM reads the instruction)")
     split = train_split(settings.data)
     resumed = _existing_run(settings.out)
