@@ -134,7 +134,8 @@ def random_step_rate(data: Path, steps: int = 20_000) -> float:
 
 
 def replay_rate(data: Path, episodes: int = 2_000) -> tuple[float, float]:
-    """Episodes per second (one process) that the stored plans replay into a fresh step cache, and steps per episode."""
+    """Episodes per second (one process) that the stored plans replay into a fresh step cache, each plan and its detoured
+    copy as BC trains on them (learn.replay), and the steps BC trains on per episode."""
     import tempfile
 
     from langbench.episodes import read_manifest
@@ -149,7 +150,7 @@ def replay_rate(data: Path, episodes: int = 2_000) -> tuple[float, float]:
         count += shard.episodes
     with tempfile.TemporaryDirectory() as cache:
         started = time.perf_counter()
-        steps = replayed_steps(split, count, Path(cache))
+        steps = replayed_steps(split, count, Path(cache), detours=True)
         return count / (time.perf_counter() - started), len(steps) / count
 
 

@@ -79,6 +79,15 @@ def held_out(episodes: int, every: int) -> np.ndarray:
     return keep
 
 
+def split_held_out(plans: int, replays: int, every: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """The episodes BC trains on and those its stopping rule is judged on, of `replays` episodes that are the
+    `plans` plans and then each plan's detoured copy: a held-out plan's copy is kept out of training too, and
+    only the plans judge, since a detour's wrong turns are no one's to predict."""
+    held = np.tile(held_out(plans, every), replays // max(plans, 1))
+    judged = held & (np.arange(len(held)) < plans)
+    return torch.from_numpy(np.flatnonzero(~held)), torch.from_numpy(np.flatnonzero(judged))
+
+
 def _batches(episodes: torch.Tensor, size: int, generator: torch.Generator | None) -> Iterator[torch.Tensor]:
     order = episodes[torch.randperm(len(episodes), generator=generator)] if generator is not None else episodes
     for start in range(0, len(order), size):

@@ -1,7 +1,7 @@
 """Every setting BC and DAgger train with, recorded in config.json's `training` and read from there.
 
 Without `epochs`, BC trains until the loss on held-out train episodes (every `held_out_every`-th
-episode, never trained on) has not improved for `patience` epochs and `patience_samples` samples (a
+plan, never trained on, nor is its detoured copy: bc.split_held_out) has not improved for `patience` epochs and `patience_samples` samples (a
 small dataset's epoch is a few updates), or `max_samples` samples have been seen, and keeps the weights of its best held-out epoch: small data is trained to the end and large
 data stops at the budget. The CLI and bench/learn.py both use these defaults.
 """

@@ -264,8 +264,7 @@ def _train_bc(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, stat
     """Epochs over the episodes not held out, to the budget or the stopping rule (learn.schedule); resumable after each."""
     hyper = run.config.training
     data = bc.episode_tensors(steps, loaded.encoder)
-    held = bc.held_out(len(data.length), hyper.held_out_every)
-    trained, checked = torch.from_numpy(np.flatnonzero(~held)), torch.from_numpy(np.flatnonzero(held))
+    trained, checked = bc.split_held_out(run.config.episodes, len(data.length), hyper.held_out_every)
     epoch, seen, stale, since = int(state["done"]), int(state.get("samples", 0)), int(state.get("stale", 0)), int(state.get("since_best", 0))
     best, best_policy = state.get("best_loss"), state.get("best_policy")
     while not hyper.finished(epoch, seen, stale, since):

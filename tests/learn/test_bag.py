@@ -15,7 +15,7 @@ from click.testing import CliRunner, Result
 
 from langbench.cli import cli
 from langbench.env.wrappers import ObservationEncoder, Vocabulary, words
-from langbench.learn import checkpoint
+from langbench.learn import bc, checkpoint
 from langbench.learn.agent import load_policy
 from langbench.learn.encoders import HashedNgrams
 from langbench.learn.replay import replayed_steps
@@ -87,3 +87,11 @@ def test_the_scratch_encoder_still_trains_and_a_run_of_the_layout_before_is_refu
     checkpoint.write(old / "checkpoint.safetensors", state)
     assert_one_line_error(run("evaluate", "--agent", "learned", "--checkpoint", old, "--data", learn_root, "--max-episodes", 1),
                           "does not fit the policy", "instruction_to_skills")
+
+
+def test_the_stopping_rule_is_judged_on_held_out_plans_whose_detoured_copies_are_not_trained_on() -> None:
+    trained, judged = bc.split_held_out(100, 200, 20)
+    assert judged.tolist() == [19, 39, 59, 79, 99]
+    assert set(trained.tolist()) == set(range(200)) - {19, 39, 59, 79, 99, 119, 139, 159, 179, 199}
+    plain_trained, plain_judged = bc.split_held_out(100, 100, 20)
+    assert plain_judged.tolist() == [19, 39, 59, 79, 99] and len(plain_trained) == 95
