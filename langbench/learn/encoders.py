@@ -25,7 +25,7 @@ from langbench.errors import LangbenchError
 BAG = "bag"
 SCRATCH = "scratch"
 HF_PREFIX = "hf:"
-NGRAM_BUCKETS = 1 << 15  # hashed n-gram ids: 30,000 train episodes hold 1,401 distinct n-grams, about 2% of which share an id
+NGRAM_BUCKETS = 1 << 15  # hashed n-gram ids: 30,000 train episodes hold 1,401 distinct n-grams, 58 of which share an id
 
 
 def check_encoder_name(name: str) -> str:

@@ -25,7 +25,7 @@ import hashlib
 import io
 import zipfile
 import zlib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import get_context
@@ -35,6 +35,7 @@ import numpy as np
 import orjson
 
 from langbench import __version__
+from langbench.env.actions import Action, SkillKind, build_actions
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.env.wrappers import ObservationEncoder, Vocabulary
 from langbench.episodes import Episode
@@ -153,23 +154,20 @@ class StepRecorder:
                      view, np.array(columns["mask"], bool).reshape(-1, len(encoder.actions)), np.array(columns["label"], np.int16), list(self.table))
 
 
-def _argument(skill: str) -> str:
-    return skill[skill.index("(") + 1 : -1] if "(" in skill else ""
-
-
-def detoured(plan: Sequence[str], episode_id: str, surfaces: Sequence[str]) -> list[tuple[str, str]]:
+def detoured(plan: Sequence[str], episode_id: str, actions: Mapping[str, Action], surfaces: Sequence[str]) -> list[tuple[str, str]]:
     """The plan as (skill taken, skill taught) pairs: before each empty-handed navigation, navigations to other surfaces."""
     rng = np.random.default_rng(zlib.crc32(episode_id.encode("utf-8")))
     out, holding, here = [], False, ""
     for skill in plan:
-        target = _argument(skill)
-        if skill.startswith("nav(") and not holding:
-            others = [name for name in surfaces if name not in (target, here)]
+        action = actions.get(skill)  # None: not a skill of the action space, which the replay refuses by name
+        if action is not None and action.kind is SkillKind.NAV and not holding:
+            others = [name for name in surfaces if name not in (action.argument, here)]
             chosen = rng.choice(len(others), size=int(rng.integers(1, MOST_DETOURS + 1)), replace=False)
             out.extend((f"nav({others[int(i)]})", skill) for i in chosen)
         out.append((skill, skill))
-        holding = True if skill.startswith("pick(") else False if skill.startswith("place(") else holding
-        here = target if skill.startswith("nav(") else here
+        if action is not None:
+            holding = action.kind is SkillKind.PICK or (holding and action.kind is not SkillKind.PLACE)
+            here = action.argument if action.kind is SkillKind.NAV else here
     return out
 
 
@@ -179,13 +177,14 @@ def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogu
     env.cache_size = 1
     encoder = ObservationEncoder(catalogue, Vocabulary(()))
     index = {name: i for i, name in enumerate(env.action_names)}
+    parsed = {action.name: action for action in build_actions(catalogue)}
     surfaces = sorted(name for name, receptacle in catalogue.receptacles.items() if not receptacle.opens)
     recorder = StepRecorder()
     for number in range(len(episodes)):
         observation, info = env.reset(options={"episode_index": number})
         encoder.reset()
         success = False
-        skills = detoured(info["plan"], info["episode_id"], surfaces) if detours else [(skill, skill) for skill in info["plan"]]
+        skills = detoured(info["plan"], info["episode_id"], parsed, surfaces) if detours else [(skill, skill) for skill in info["plan"]]
         for position, (skill, taught) in enumerate(skills, start=1):
             if skill not in index:
                 raise ShardError(f"stored plan step {position} is {skill!r}, not a skill of the action space", info["episode_id"])
