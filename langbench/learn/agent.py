@@ -24,6 +24,7 @@ from langbench.env.wrappers import ObservationEncoder, Tokenizer, Vocabulary
 from langbench.errors import LangbenchError
 from langbench.learn.encoders import SCRATCH, load_hf
 from langbench.learn.policy import PolicySpec, build_sb3_policy
+from langbench.learn.ppo_policy import BagPolicy
 from langbench.learn.recurrent import EpisodePolicy, State
 from langbench.learn.rundir import Run
 from langbench.world import Catalogue, load_catalogue
@@ -35,13 +36,15 @@ def observation_encoder(spec: PolicySpec, vocabulary: Vocabulary, catalogue: Cat
     return ObservationEncoder(catalogue, vocabulary, tokenizer, spec.instruction_length, spec.feedback_length)
 
 
-Policy = EpisodePolicy | MaskableMultiInputActorCriticPolicy
+Policy = EpisodePolicy | BagPolicy | MaskableMultiInputActorCriticPolicy
 
 
 def build_policy(spec: PolicySpec, encoder: ObservationEncoder, catalogue: Catalogue) -> Policy:
-    """A fresh policy of the spec's architecture (weights from torch's global generator), with its optimizer."""
+    """A fresh policy of the spec's architecture (weights from torch's global generator); the episode policy with its optimizer."""
     if spec.architecture == "sb3":
         return build_sb3_policy(spec, encoder.space, spaces.Discrete(len(encoder.actions)))
+    if spec.architecture == "bag":
+        return BagPolicy(spec, encoder.space, len(encoder.actions))
     return EpisodePolicy(spec, encoder.space, len(encoder.actions), catalogue)
 
 
@@ -88,6 +91,8 @@ class Actor:
                 state = self.policy.initial_state(1) if self.start else self.state
                 logits, _, self.state = self.policy.step(observation, state, torch.tensor([self.start]), torch.as_tensor(mask)[None])
                 self.start = False
+            elif isinstance(self.policy, BagPolicy):
+                logits, _ = self.policy(self.policy.instruction(observation["instruction"]), observation, torch.as_tensor(mask)[None])
             else:  # the actor's logits straight from its layers: no distribution objects for one row
                 logits = self.policy.action_net(self.policy.mlp_extractor.forward_actor(self.policy.extract_features(observation)))
         return pick(logits[0].numpy(), mask, greedy, rng)

@@ -23,7 +23,7 @@ from langbench.errors import LangbenchError
 from langbench.learn.encoders import text_module
 
 TEXT_KEYS = ("instruction", "feedback")
-ARCHITECTURES = ("recurrent", "feedforward", "sb3")
+ARCHITECTURES = ("recurrent", "feedforward", "bag", "sb3")  # bag: PPO's (learn/ppo_policy.py); sb3: 0.4.0's PPO runs
 MAX_SIZE = 4096  # a layer's width or a token length past this is not a config.json any run wrote (64 and 128 are)
 
 

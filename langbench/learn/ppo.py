@@ -1,20 +1,24 @@
-"""PPO on the environment's reward: sb3-contrib's MaskablePPO stepping the batched env (env/vector.py) through learn/vecenv.py.
+"""Masked PPO of our own over the batched env (env/vector.py): arrays in, arrays out, one policy call a step.
 
-Invalid skills are masked (`action_masks`: only what the observation proves invalid), so results
-from this trainer are those of masked PPO. Episodes are drawn from the run's first `episodes`
-train episodes. Every hyperparameter is a field of `PPOSettings`, written to config.json's `ppo`
-and read back from there when a run resumes. Training proceeds in chunks of `chunk_rollouts`
-rollouts; after each, the checkpoint holds the policy, its optimizer and the step count, and
-`resume_state` everything else the next chunk depends on (every copy's state and generator, the
-last observations' episode starts, torch's, numpy's and Python's random states), so a run killed
-and rerun continues exactly as the uninterrupted run (tests/learn/test_ppo.py).
+sb3-contrib's MaskablePPO over the same env ran at 1,914 env steps/s: the env took 2-6% of its time,
+the policy's forward and backward passes and sb3's per-minibatch Python about 80% (bench/vecenv.py,
+README). This trainer steps `LanguageRearrangementVectorEnv` directly (same-step autoreset, so every
+step is a real transition; the budget's end counts as the episode's end, as the task scores it a
+failure), keeps each copy's instruction encoding from its episode's start, and trains the cheap
+default policy (learn/ppo_policy.py) on large minibatches. Invalid skills are masked (`action_masks`:
+only what the observation proves invalid), so results are those of masked PPO. Every hyperparameter is
+a field of `PPOSettings`, written to config.json's `ppo` and read back when a run resumes. Training
+runs in chunks of `chunk_rollouts` rollouts; after each, the checkpoint holds the policy, its
+optimizer, the step count and `resume_state` (every copy's state and generator, the kept instruction
+encodings, the sampling generator), so a run killed and rerun continues exactly as the uninterrupted
+run (tests/learn/test_ppo.py). The policy may sit on a GPU; the env, the rollout's arrays and the
+sampling generator stay on the CPU.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import math
-import random
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
@@ -24,18 +28,16 @@ from typing import Any
 import numpy as np
 import torch
 from gymnasium.vector import AutoresetMode
-from sb3_contrib import MaskablePPO
-from stable_baselines3.common.callbacks import BaseCallback
+from torch.nn import functional as F
 
 from langbench.env.vector import LanguageRearrangementVectorEnv
+from langbench.env.wrappers import ObservationEncoder
 from langbench.episodes import Episode
 from langbench.errors import LangbenchError
-from langbench.learn.agent import observation_encoder
-from langbench.learn.policy import PolicySpec, policy_kwargs
-from langbench.learn.vecenv import SB3VectorEnv
+from langbench.learn.ppo_policy import BagPolicy
 from langbench.world import Catalogue
 
-PPO_METRICS = ("timesteps", "episodes", "success_rate", "mean_reward", "steps_per_second", "seconds")
+PPO_METRICS = ("timesteps", "episodes", "success_rate", "mean_reward", "policy_loss", "value_loss", "entropy", "steps_per_second", "seconds")
 MAX_ENVS = 65_536
 
 
@@ -43,18 +45,18 @@ MAX_ENVS = 65_536
 class PPOSettings:
     """Every PPO hyperparameter (config.json's `ppo`); a rerun resumes only with the same ones."""
 
-    envs: int = 64  # copies of the batched env
-    rollout: int = 128  # steps per copy between updates
-    batch_size: int = 1024
-    epochs: int = 4  # passes over each rollout
-    learning_rate: float = 3e-4
+    envs: int = 256  # copies of the batched env
+    rollout: int = 64  # steps per copy between updates
+    batch_size: int = 2048
+    epochs: int = 2  # passes over each rollout
+    learning_rate: float = 5e-4
     gamma: float = 0.99
     gae_lambda: float = 0.95
     clip_range: float = 0.2
     ent_coef: float = 0.01
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
-    chunk_rollouts: int = 4  # rollouts between checkpoints
+    chunk_rollouts: int = 16  # rollouts between checkpoints
 
     def __post_init__(self) -> None:
         for field in fields(self):
@@ -67,8 +69,12 @@ class PPOSettings:
                 raise LangbenchError(f"ppo.{field.name} must be a finite number in its range (gamma and gae_lambda in [0, 1]), not {value!r}")
 
     @property
+    def per_rollout(self) -> int:
+        return self.envs * self.rollout
+
+    @property
     def chunk(self) -> int:
-        return self.envs * self.rollout * self.chunk_rollouts
+        return self.per_rollout * self.chunk_rollouts
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -79,22 +85,6 @@ class PPOSettings:
         if unknown:
             raise LangbenchError(f"ppo.{unknown[0]} is not a PPO setting")
         return cls(**data)
-
-
-class _Outcomes(BaseCallback):
-    """Counts finished episodes, successes and returns from the adapter's episode infos."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.successes: list[float] = []
-        self.returns: list[float] = []
-
-    def _on_step(self) -> bool:
-        for info in self.locals.get("infos", ()):
-            if "episode" in info:
-                self.successes.append(float(info.get("success", False)))
-                self.returns.append(float(info["episode"]["r"]))
-        return True
 
 
 def device_for(asked: str) -> str:
@@ -111,75 +101,187 @@ def check_outputs(device: str, tensorboard: Path | None) -> None:
     """Refuse, before a run directory exists, a device torch does not see and TensorBoard logs without the tensorboard package."""
     device_for(device)
     if tensorboard is not None:
-        if importlib.util.find_spec("tensorboard") is None:  # stable-baselines3's writer needs it
+        if importlib.util.find_spec("tensorboard") is None:  # torch.utils.tensorboard's SummaryWriter needs it
             raise LangbenchError("--tensorboard needs the tensorboard package (pip install tensorboard)")
         if tensorboard.exists() and not tensorboard.is_dir():
             raise LangbenchError("--tensorboard must be a directory", tensorboard)
 
 
-def make_model(spec: PolicySpec, settings: PPOSettings, vocabulary: Any, episodes: Sequence[Episode], catalogue: Catalogue, seed: int,
-               device: str = "cpu", tensorboard: Path | None = None) -> MaskablePPO:
-    """MaskablePPO with the run's policy architecture over `settings.envs` copies of the batched env (copy i seeded seed + i)."""
-    encoder = observation_encoder(spec, vocabulary, catalogue)
-    env = LanguageRearrangementVectorEnv(episodes, settings.envs, vocabulary=vocabulary, instruction_tokens=encoder.instruction_tokens,
-                                         instruction_length=spec.instruction_length, feedback_length=spec.feedback_length,
-                                         catalogue=catalogue, autoreset_mode=AutoresetMode.SAME_STEP)
-    return MaskablePPO("MultiInputPolicy", SB3VectorEnv(env), n_steps=settings.rollout, batch_size=settings.batch_size,
-                       n_epochs=settings.epochs, learning_rate=settings.learning_rate, gamma=settings.gamma, gae_lambda=settings.gae_lambda,
-                       clip_range=settings.clip_range, ent_coef=settings.ent_coef, vf_coef=settings.vf_coef,
-                       max_grad_norm=settings.max_grad_norm, seed=seed, policy_kwargs=policy_kwargs(spec), verbose=0, device=device,
-                       tensorboard_log=str(tensorboard) if tensorboard else None)
+def vector_env(episodes: Sequence[Episode], settings: PPOSettings, encoder: ObservationEncoder,
+               catalogue: Catalogue) -> LanguageRearrangementVectorEnv:
+    """`settings.envs` copies of the batched env with the policy's tokenizer and lengths, autoresetting in the same step."""
+    return LanguageRearrangementVectorEnv(episodes, settings.envs, vocabulary=encoder.vocabulary, instruction_tokens=encoder.instruction_tokens,
+                                          instruction_length=encoder.instruction_length, feedback_length=encoder.feedback_length,
+                                          catalogue=catalogue, autoreset_mode=AutoresetMode.SAME_STEP, copy=False)
 
 
-def train_chunk(model: MaskablePPO, timesteps: int, on_steps: Callable[[int], None] | None = None) -> dict[str, float]:
-    """Run PPO for about `timesteps` more env steps; the chunk's metrics."""
-    outcomes = _Outcomes()
-    before, started = model.num_timesteps, time.perf_counter()
-    model.learn(timesteps, reset_num_timesteps=False, callback=outcomes, progress_bar=False, tb_log_name="ppo")
+class Trainer:
+    """PPO's state across rollouts: the env, the policy and its Adam optimizer, the kept instruction encodings, the generator.
+
+    Copy i of the env is seeded seed + i; actions and minibatch orders are drawn from one torch
+    generator seeded `seed`; the policy's initial weights are the caller's.
+    """
+
+    def __init__(self, env: LanguageRearrangementVectorEnv, policy: BagPolicy, settings: PPOSettings, seed: int, device: str = "cpu") -> None:
+        self.env, self.settings, self.device = env, settings, torch.device(device)
+        self.policy = policy.to(self.device)
+        self.optimizer = torch.optim.Adam(policy.parameters(), lr=settings.learning_rate, eps=1e-5)
+        self.generator = torch.Generator().manual_seed(seed)
+        self.timesteps, self.updates = 0, 0
+        n, rollout = env.num_envs, settings.rollout
+        self.returns = np.zeros(n)  # each copy's return so far in its episode
+        observations, _ = env.reset(seed=seed)
+        self.buffer = {key: np.zeros((rollout, *value.shape), value.dtype) for key, value in observations.items() if key != "instruction"}
+        self.masks = np.zeros((rollout, n, len(env.actions)), bool)
+        self.slots = np.zeros((rollout, n), np.int64)
+        self.kept = self._encode(observations["instruction"])
+
+    # -- acting ---------------------------------------------------------------------------------------------------------------
+
+    def _encode(self, ids: np.ndarray) -> torch.Tensor:
+        with torch.no_grad():
+            return self.policy.instruction(torch.from_numpy(ids).to(self.device))
+
+    def _tensors(self, arrays: Mapping[str, np.ndarray]) -> dict[str, torch.Tensor]:
+        return {key: torch.from_numpy(value).to(self.device) for key, value in arrays.items()}
+
+    def _rollout(self) -> tuple[dict[str, torch.Tensor], np.ndarray, list[float], list[float]]:
+        env, settings, n = self.env, self.settings, self.env.num_envs
+        observations = env.observations()
+        instructions, slot = [observations["instruction"].copy()], np.arange(n)
+        actions, rewards, dones = np.zeros((settings.rollout, n), np.int64), np.zeros((settings.rollout, n), np.float32), np.zeros((settings.rollout, n), bool)
+        log_probs, values = torch.zeros(settings.rollout, n), torch.zeros(settings.rollout, n)
+        successes: list[float] = []
+        returns: list[float] = []
+        for t in range(settings.rollout):
+            for key, stored in self.buffer.items():
+                stored[t] = observations[key]
+            self.masks[t], self.slots[t] = env.action_masks(), slot
+            with torch.no_grad():
+                logits, value = self.policy(self.kept, self._tensors({key: stored[t] for key, stored in self.buffer.items()}),
+                                            torch.from_numpy(self.masks[t]).to(self.device))
+                logp = torch.log_softmax(logits, dim=1).cpu()
+                noise = torch.rand(logp.shape, generator=self.generator)  # Gumbel-max: a draw from softmax(logp), cheaper than multinomial
+                action = (logp - torch.log(-torch.log(noise))).argmax(1, keepdim=True)
+            log_probs[t], values[t] = logp.gather(1, action)[:, 0], value.cpu()
+            actions[t] = action[:, 0].numpy()
+            observations, reward, terminated, truncated, infos = env.step(actions[t])
+            rewards[t], dones[t] = reward, terminated | truncated
+            self.returns += reward
+            if dones[t].any():
+                rows = np.flatnonzero(dones[t])
+                successes.extend(infos["success"][rows].astype(float).tolist())
+                returns.extend(self.returns[rows].tolist())
+                self.returns[rows] = 0.0
+                fresh = observations["instruction"][rows]
+                slot = slot.copy()
+                slot[rows] = sum(len(block) for block in instructions) + np.arange(len(rows))
+                instructions.append(fresh)
+                self.kept[torch.from_numpy(rows).to(self.device)] = self._encode(fresh)
+        with torch.no_grad():
+            last = self.policy(self.kept, self._tensors({key: observations[key] for key in self.buffer}),
+                               torch.from_numpy(env.action_masks()).to(self.device))[1].cpu()
+        advantages = gae(torch.from_numpy(rewards), values, torch.from_numpy(dones), last, settings.gamma, settings.gae_lambda)
+        batch = {"actions": torch.from_numpy(actions), "log_probs": log_probs, "advantages": advantages, "returns": advantages + values}
+        return batch, np.concatenate(instructions), successes, returns
+
+    # -- learning -------------------------------------------------------------------------------------------------------------
+
+    def _update(self, batch: dict[str, torch.Tensor], instructions: np.ndarray) -> dict[str, float]:
+        settings, device = self.settings, self.device
+        total = settings.per_rollout
+        flat = {key: torch.from_numpy(value.reshape(total, *value.shape[2:])).to(device) for key, value in self.buffer.items()}
+        masks, slots = torch.from_numpy(self.masks.reshape(total, -1)).to(device), torch.from_numpy(self.slots.reshape(total)).to(device)
+        taken = {key: value.reshape(total).to(device) for key, value in batch.items()}
+        ids = torch.from_numpy(instructions).to(device)
+        sums, count = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}, 0
+        for _ in range(settings.epochs):
+            order = torch.randperm(total, generator=self.generator).to(device)
+            for start in range(0, total, settings.batch_size):
+                rows = order[start: start + settings.batch_size]
+                logits, values = self.policy(self.policy.instruction(ids)[slots[rows]], {key: value[rows] for key, value in flat.items()},
+                                             masks[rows])
+                logp = torch.log_softmax(logits, dim=1)
+                advantages = taken["advantages"][rows]
+                if len(rows) > 1:
+                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+                ratio = torch.exp(logp.gather(1, taken["actions"][rows, None])[:, 0] - taken["log_probs"][rows])
+                clip = settings.clip_range
+                policy_loss = -torch.min(ratio * advantages, ratio.clamp(1 - clip, 1 + clip) * advantages).mean()
+                value_loss = F.mse_loss(values, taken["returns"][rows])
+                entropy = -(logp.exp() * logp).sum(1).mean()  # masked skills: probability 0 and a finite log, so they add 0
+                loss = policy_loss + settings.vf_coef * value_loss - settings.ent_coef * entropy
+                self.optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.policy.parameters(), settings.max_grad_norm)
+                self.optimizer.step()
+                for key, value in (("policy_loss", policy_loss), ("value_loss", value_loss), ("entropy", entropy)):
+                    sums[key] += float(value.detach())
+                count += 1
+        self.updates += 1
+        return {key: value / max(count, 1) for key, value in sums.items()}
+
+    def iterate(self) -> tuple[dict[str, float], list[float], list[float]]:
+        """One rollout and its update: the update's mean losses, and the successes and returns of the episodes that ended."""
+        batch, instructions, successes, returns = self._rollout()
+        losses = self._update(batch, instructions)
+        self.timesteps += self.settings.per_rollout
+        return losses, successes, returns
+
+    # -- resuming -------------------------------------------------------------------------------------------------------------
+
+    def resume_state(self) -> dict[str, Any]:
+        """Everything besides the weights and the optimizer that the next rollout depends on, as tensors, numbers and strings."""
+        return {"env": _tensors(self.env.get_state()), "kept": self.kept.cpu().clone(), "generator": self.generator.get_state(),
+                "returns": torch.from_numpy(self.returns.copy()), "updates": self.updates}
+
+    def restore(self, saved: Mapping[str, Any], timesteps: int) -> None:
+        """Continue where `resume_state` found the run, `timesteps` env steps in."""
+        self.env.set_state(_arrays(saved["env"]))
+        self.kept = saved["kept"].to(self.device).clone()
+        self.generator.set_state(saved["generator"])
+        self.returns[:] = saved["returns"].numpy()
+        self.updates, self.timesteps = int(saved["updates"]), timesteps
+
+
+def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor, last: torch.Tensor, gamma: float, lam: float) -> torch.Tensor:
+    """Generalised advantage estimates of a [T, N] rollout; an episode's end (`dones`) cuts the bootstrap."""
+    advantages = torch.zeros_like(values)
+    running, following = torch.zeros_like(last), last
+    for t in reversed(range(len(rewards))):
+        alive = (~dones[t]).float()
+        delta = rewards[t] + gamma * following * alive - values[t]
+        running = delta + gamma * lam * alive * running
+        advantages[t] = running
+        following = values[t]
+    return advantages
+
+
+def train_chunk(trainer: Trainer, timesteps: int, on_steps: Callable[[int], None] | None = None,
+                writer: Any = None) -> dict[str, float]:
+    """Rollouts and updates for about `timesteps` more env steps (whole rollouts); the chunk's metrics row."""
+    started, before = time.perf_counter(), trainer.timesteps
+    losses: list[dict[str, float]] = []
+    successes: list[float] = []
+    returns: list[float] = []
+    for _ in range(max(1, math.ceil(timesteps / trainer.settings.per_rollout))):
+        update, ended, paid = trainer.iterate()
+        losses.append(update)
+        successes += ended
+        returns += paid
+        if on_steps:
+            on_steps(trainer.settings.per_rollout)
+        if writer is not None:
+            for key, value in update.items():
+                writer.add_scalar(f"train/{key}", value, trainer.timesteps)
+            if ended:
+                writer.add_scalar("rollout/success_rate", float(np.mean(ended)), trainer.timesteps)
+                writer.add_scalar("rollout/mean_reward", float(np.mean(paid)), trainer.timesteps)
     seconds = time.perf_counter() - started
-    done = model.num_timesteps - before
-    if on_steps:
-        on_steps(done)
-    return {"timesteps": model.num_timesteps, "episodes": len(outcomes.successes),
-            "success_rate": float(np.mean(outcomes.successes)) if outcomes.successes else 0.0,
-            "mean_reward": float(np.mean(outcomes.returns)) if outcomes.returns else 0.0,
-            "steps_per_second": done / seconds if seconds else 0.0, "seconds": seconds}
-
-
-def load_into(model: MaskablePPO, state: Mapping[str, Any]) -> None:
-    """A checkpoint's policy (and optimizer, when it has one of the same shape) into the model."""
-    model.policy.load_state_dict(state["policy"])
-    if state.get("optimizer") is not None and state.get("algo") == "ppo":
-        model.policy.optimizer.load_state_dict(state["optimizer"])
-
-
-def resume_state(model: MaskablePPO) -> dict[str, Any]:
-    """Everything besides the weights that the next chunk depends on, as tensors, numbers and strings (no pickled objects)."""
-    numpy_state = np.random.get_state(legacy=False)
-    return {"env": _tensors(model.get_env().get_state()), "episode_starts": torch.from_numpy(np.asarray(model._last_episode_starts).copy()),
-            "updates": int(model._n_updates), "episode_number": int(model._episode_num), "torch": torch.get_rng_state(),
-            "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else [],
-            "numpy": {**numpy_state, "state": {"key": torch.from_numpy(numpy_state["state"]["key"].astype(np.int64)),
-                                               "pos": int(numpy_state["state"]["pos"])}},
-            "python": [random.getstate()[0], list(random.getstate()[1]), random.getstate()[2]]}
-
-
-def restore(model: MaskablePPO, saved: Mapping[str, Any], timesteps: int) -> None:
-    """Put a model built afresh where `resume_state` found the run, `timesteps` env steps in."""
-    env = model.get_env()
-    env.set_state(_arrays(saved["env"]))
-    model.num_timesteps = timesteps
-    model._last_obs = env.observations()
-    model._last_episode_starts = saved["episode_starts"].numpy().copy()
-    model._n_updates, model._episode_num = int(saved["updates"]), int(saved["episode_number"])
-    torch.set_rng_state(saved["torch"])
-    if saved["cuda"] and torch.cuda.is_available():
-        torch.cuda.set_rng_state_all(saved["cuda"])
-    numpy_state = dict(saved["numpy"])
-    numpy_state["state"] = {"key": saved["numpy"]["state"]["key"].numpy().astype(np.uint32), "pos": saved["numpy"]["state"]["pos"]}
-    np.random.set_state(numpy_state)
-    version, values, gauss = saved["python"]
-    random.setstate((version, tuple(values), gauss))
+    return {"timesteps": trainer.timesteps, "episodes": len(successes), "success_rate": float(np.mean(successes)) if successes else 0.0,
+            "mean_reward": float(np.mean(returns)) if returns else 0.0,
+            **{key: float(np.mean([row[key] for row in losses])) for key in losses[0]},
+            "steps_per_second": (trainer.timesteps - before) / seconds if seconds else 0.0, "seconds": seconds}
 
 
 def _tensors(value: Any) -> Any:

@@ -50,6 +50,7 @@ class Algo(str, enum.Enum):
 
 
 PPO_STEPS = 100_000  # PPO's default env steps (its other settings live in learn.ppo)
+PPO_POLICY = "bag"  # learn/ppo_policy.py
 LLARP = "llarp"
 EPISODE_POLICIES = ("recurrent", "feedforward")
 
@@ -156,8 +157,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     init = Run.open(settings.init, names) if settings.init else None
     if init and settings.text_encoder not in (SCRATCH, init.config.policy.text_encoder):
         raise LangbenchError(f"--text-encoder {settings.text_encoder}: the --init run uses {init.config.policy.text_encoder}", settings.init)
-    if init and (init.config.policy.architecture == "sb3") != (settings.algo is Algo.PPO):
-        trains = "sb3-contrib's feed-forward policy" if settings.algo is Algo.PPO else "the episode policy"
+    if init and (init.config.policy.architecture == PPO_POLICY) != (settings.algo is Algo.PPO):
+        trains = "its bag-of-words policy" if settings.algo is Algo.PPO else "the episode policy"
         raise LangbenchError(f"--init: this run's policy is {init.config.policy.architecture}, and {settings.algo.value} trains {trains}",
                              settings.init)
     resuming = _existing_run(settings.out)
@@ -180,7 +181,7 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
         run = _create(settings, config, steps, init, catalogue)
     loaded = load_policy(run.path, catalogue)
     state = run.checkpoint()
-    if state.get("optimizer") is not None and state.get("algo") == settings.algo.value:
+    if state.get("optimizer") is not None and state.get("algo") == settings.algo.value and settings.algo is not Algo.PPO:  # PPO's: learn.ppo
         loaded.policy.optimizer.load_state_dict(state["optimizer"])
     trainer = {Algo.BC: _train_bc, Algo.DAGGER: _train_dagger, Algo.PPO: _train_ppo}[settings.algo]
     trainer(settings, run, loaded, steps, state, split, catalogue, progress)
@@ -190,8 +191,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
 def _spec(settings: TrainSettings) -> PolicySpec:
     if settings.algo is Algo.PPO:
         if settings.policy is not None:
-            raise LangbenchError(f"--policy {settings.policy}: ppo trains sb3-contrib's feed-forward policy, or --policy llarp")
-        return PolicySpec(architecture="sb3", memory=False, text_encoder=settings.text_encoder)
+            raise LangbenchError(f"--policy {settings.policy}: ppo trains its bag-of-words policy, or --policy llarp")
+        return PolicySpec(architecture=PPO_POLICY, memory=False, text_encoder=settings.text_encoder)
     architecture = settings.policy or EPISODE_POLICIES[0]
     if architecture not in EPISODE_POLICIES:
         raise LangbenchError(f"--policy {architecture}: {settings.algo.value} trains a recurrent or feedforward episode policy")
@@ -322,16 +323,26 @@ def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, 
 
 def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, state: dict[str, Any], split: Path, catalogue: Any,
                progress: Progress | None) -> None:
-    episodes = first_episodes(split, run.config.episodes)
     hyper = ppo.PPOSettings.from_json(run.config.ppo or {})
-    model = ppo.make_model(run.config.policy, hyper, run.vocabulary, episodes, catalogue, settings.seed, ppo.device_for(settings.device),
-                           settings.tensorboard)
-    ppo.load_into(model, state)
+    env = ppo.vector_env(first_episodes(split, run.config.episodes), hyper, loaded.encoder, catalogue)
+    trainer = ppo.Trainer(env, loaded.policy, hyper, settings.seed, ppo.device_for(settings.device))
+    if state.get("optimizer") is not None and state.get("algo") == Algo.PPO.value:
+        trainer.optimizer.load_state_dict(state["optimizer"])
     if state.get("resume") is not None:
-        ppo.restore(model, state["resume"], int(state["done"]))
-    while model.num_timesteps < settings.ppo_steps:
-        metrics = ppo.train_chunk(model, min(hyper.chunk, settings.ppo_steps - model.num_timesteps))
-        run.record([metrics], ppo.PPO_METRICS)
-        _save(run, Algo.PPO, model.policy, model.num_timesteps, resume=ppo.resume_state(model))
-        if progress:
-            progress("ppo env steps", model.num_timesteps, settings.ppo_steps)
+        trainer.restore(state["resume"], int(state["done"]))
+    writer = None
+    if settings.tensorboard is not None:
+        from torch.utils.tensorboard import SummaryWriter  # here: it imports the tensorboard package, which only --tensorboard needs
+
+        writer = SummaryWriter(str(settings.tensorboard / f"ppo_{run.path.name}"))
+    try:
+        while trainer.timesteps < settings.ppo_steps:
+            metrics = ppo.train_chunk(trainer, min(hyper.chunk, settings.ppo_steps - trainer.timesteps), writer=writer)
+            run.record([metrics], ppo.PPO_METRICS)
+            run.save_checkpoint({"algo": Algo.PPO.value, "policy": trainer.policy.state_dict(), "optimizer": trainer.optimizer.state_dict(),
+                                 "done": trainer.timesteps, "resume": trainer.resume_state()})
+            if progress:
+                progress("ppo env steps", trainer.timesteps, settings.ppo_steps)
+    finally:
+        if writer is not None:
+            writer.close()
