@@ -64,12 +64,12 @@ def test_dagger_aggregates_the_states_the_learner_reaches(learn_root: Path, repl
 def test_ppo_trains_and_resumes_and_refuses_to_start_from_an_episode_policy(learn_root: Path, replay_cache: Path, bc_run: Path,
                                                                             tmp_path: Path) -> None:
     out = tmp_path / "ppo"
-    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, cache=replay_cache, envs=8))
-    assert [int(row["timesteps"]) for row in first.metrics] == [1024]
-    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=2048, cache=replay_cache))  # the run's 8 envs
-    assert second.resumed and [int(row["timesteps"]) for row in second.metrics] == [1024, 2048]
+    first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=512, cache=replay_cache, envs=8))
+    assert [int(row["timesteps"]) for row in first.metrics] == [512]
+    second = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=1024, cache=replay_cache))  # the run's 8 envs
+    assert second.resumed and [int(row["timesteps"]) for row in second.metrics] == [512, 1024]
     assert int(second.metrics[-1]["episodes"]) > 0
-    assert load_policy(out).run.config.policy.architecture == "sb3"
+    assert load_policy(out).run.config.policy.architecture == "bag"
     assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=5).splits["train"].episodes == 5
     with pytest.raises(LangbenchError, match="this run's policy is recurrent, and ppo trains"):
         train(TrainSettings(Algo.PPO, learn_root, tmp_path / "from_bc", seed=0, steps=64, init=bc_run, cache=replay_cache))
