@@ -1,15 +1,17 @@
 """Batched env and PPO throughput, each as a ratio to its baseline measured in the same run.
 
     python bench/vecenv.py [--data SPLIT] [--episodes 200] [--envs 1024] [--steps 300] [--single-steps 20000]
-                           [--ppo-envs 256] [--ppo-rollouts 2] [--skip-ppo]
+                           [--ppo-envs 256] [--ppo-rollouts 8] [--sb3-rollouts 2] [--skip-ppo]
 
 Env alone, one process: masked random actions (drawn from the masks each step), observations and
 masks included, copies reset when they end. Baseline: one TokenObservation(LanguageRearrangementEnv)
 stepped the same way. Also: the same batched loop without numba (NUMBA_DISABLE_JIT=1, in a child
 process), the measured reason the loop is compiled. Targets: >= 1,000,000 steps/s and >= 100x.
-PPO end to end (collect + update, torch on one thread as `langbench train` sets it): MaskablePPO on
-the batched env (learn/ppo.py) against today's trainer, MaskablePPO on a DummyVecEnv of 8
-TokenObservation envs (n_steps 128, batch 256, 4 epochs). Targets: >= 25,000 env steps/s and >= 25x.
+PPO end to end (collect + update, torch on one thread as `langbench train` sets it): our PPO
+(learn/ppo.py, the bag policy, PPOSettings' defaults) and sb3-contrib's MaskablePPO on the batched env
+(the sb3 feed-forward policy, 0.4.0's train --algo ppo) against today's trainer, MaskablePPO on a
+DummyVecEnv of 8 TokenObservation envs (n_steps 128, batch 256, 4 epochs). Targets: >= 25,000 env
+steps/s and >= 25x.
 """
 
 from __future__ import annotations
@@ -76,21 +78,23 @@ def uncompiled_rate(data: Path, envs: int, steps: int) -> float:
     return float(result.stdout.strip().splitlines()[-1])
 
 
-def ppo_rates(data: Path, envs: int, rollouts: int) -> tuple[float, float]:
-    """(today's trainer, the batched one): env steps/s of MaskablePPO end to end."""
+def ppo_rates(data: Path, envs: int, rollouts: int, sb3_rollouts: int) -> tuple[float, float, float]:
+    """(today's trainer, MaskablePPO on the batched env, our PPO on it): env steps/s end to end (collect + update)."""
     import torch
     from sb3_contrib import MaskablePPO
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     from langbench.learn import ppo
+    from langbench.learn.agent import build_policy, observation_encoder
     from langbench.learn.policy import PolicySpec, policy_kwargs
+    from langbench.learn.vecenv import SB3VectorEnv
 
     torch.set_num_threads(1)
     catalogue = load_catalogue()
     episodes = EpisodeStore([data])
     vocabulary = Vocabulary.build((e.instruction for e in episodes), observer_lexicon(catalogue))
-    spec = PolicySpec(architecture="sb3", memory=False)  # what train --algo ppo trains
+    sb3_spec = PolicySpec(architecture="sb3", memory=False)  # what 0.4.0's train --algo ppo trained
 
     def single(rank: int) -> Monitor:
         env = TokenObservation(LanguageRearrangementEnv(episodes, catalogue=catalogue), vocabulary)
@@ -98,10 +102,24 @@ def ppo_rates(data: Path, envs: int, rollouts: int) -> tuple[float, float]:
         return Monitor(env)
 
     today = MaskablePPO("MultiInputPolicy", DummyVecEnv([lambda rank=rank: single(rank) for rank in range(8)]), n_steps=128, batch_size=256,
-                        n_epochs=4, learning_rate=3e-4, ent_coef=0.01, seed=0, policy_kwargs=policy_kwargs(spec), device="cpu")
-    batched = ppo.make_model(spec, ppo.PPOSettings(envs=envs), vocabulary, episodes, catalogue, 0)
-    spent = {"env": 0.0, "update": 0.0}
-    for name, owner, method in (("env", batched.get_env(), "step_wait"), ("update", batched, "train")):
+                        n_epochs=4, learning_rate=3e-4, ent_coef=0.01, seed=0, policy_kwargs=policy_kwargs(sb3_spec), device="cpu")
+    batched = MaskablePPO("MultiInputPolicy", SB3VectorEnv(LanguageRearrangementVectorEnv(episodes, envs, vocabulary=vocabulary, catalogue=catalogue,
+                                                                                          autoreset_mode="SameStep")),
+                          n_steps=128, batch_size=1024, n_epochs=4, learning_rate=3e-4, ent_coef=0.01, seed=0, policy_kwargs=policy_kwargs(sb3_spec),
+                          device="cpu")
+    rates = []
+    for model, per_rollout, count in ((today, 8 * 128, sb3_rollouts), (batched, envs * 128, sb3_rollouts)):
+        model.learn(per_rollout)  # warm: the first rollout and update
+        started = time.perf_counter()
+        model.learn(per_rollout * count, reset_num_timesteps=False)
+        rates.append(per_rollout * count / (time.perf_counter() - started))
+    spec = PolicySpec(architecture="bag", memory=False)  # what train --algo ppo trains now
+    encoder = observation_encoder(spec, vocabulary, catalogue)
+    settings = ppo.PPOSettings()
+    torch.manual_seed(0)
+    ours = ppo.Trainer(ppo.vector_env(episodes, settings, encoder, catalogue), build_policy(spec, encoder, catalogue), settings, seed=0)
+    spent = {"env": 0.0, "rollout": 0.0, "update": 0.0}
+    for name, owner, method in (("env", ours.env, "step"), ("rollout", ours, "_rollout"), ("update", ours, "_update")):
         def timed(*args: object, real: object = getattr(owner, method), name: str = name) -> object:
             started = time.perf_counter()
             try:
@@ -109,18 +127,17 @@ def ppo_rates(data: Path, envs: int, rollouts: int) -> tuple[float, float]:
             finally:
                 spent[name] += time.perf_counter() - started
         setattr(owner, method, timed)
-    rates = []
-    for model, per_rollout in ((today, 8 * 128), (batched, envs * 128)):
-        model.learn(per_rollout)  # warm: the first rollout and update
-        spent["env"] = spent["update"] = 0.0
-        started = time.perf_counter()
-        model.learn(per_rollout * rollouts, reset_num_timesteps=False)
-        seconds = time.perf_counter() - started
-        rates.append(per_rollout * rollouts / seconds)
-    print(f"PPO on the batched env, where the time goes: env steps {spent['env'] / seconds:.0%}, PPO updates (policy forward and "
-          f"backward) {spent['update'] / seconds:.0%}, the rest (rollout forward passes, SB3's bookkeeping) "
-          f"{1 - (spent['env'] + spent['update']) / seconds:.0%}")
-    return rates[0], rates[1]
+    ours.iterate()  # warm: the first rollout and update
+    spent.update(env=0.0, rollout=0.0, update=0.0)
+    started = time.perf_counter()
+    for _ in range(rollouts):
+        ours.iterate()
+    seconds = time.perf_counter() - started
+    rates.append(settings.per_rollout * rollouts / seconds)
+    print(f"our PPO ({settings.envs} copies, {settings.rollout}-step rollouts, {settings.epochs} epochs of {settings.batch_size}), where the "
+          f"time goes: env steps {spent['env'] / seconds:.0%}, the rollout's policy and bookkeeping {(spent['rollout'] - spent['env']) / seconds:.0%}, "
+          f"updates {spent['update'] / seconds:.0%}")
+    return rates[0], rates[1], rates[2]
 
 
 def main() -> None:
@@ -130,8 +147,9 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=1024)
     parser.add_argument("--steps", type=int, default=300, help="batched steps (each steps every copy)")
     parser.add_argument("--single-steps", type=int, default=20_000)
-    parser.add_argument("--ppo-envs", type=int, default=256)
-    parser.add_argument("--ppo-rollouts", type=int, default=2)
+    parser.add_argument("--ppo-envs", type=int, default=256, help="copies for MaskablePPO on the batched env (ours: PPOSettings')")
+    parser.add_argument("--ppo-rollouts", type=int, default=8, help="timed rollouts of our PPO (each 256 x 64 env steps)")
+    parser.add_argument("--sb3-rollouts", type=int, default=2, help="timed rollouts of each MaskablePPO")
     parser.add_argument("--skip-ppo", action="store_true")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
@@ -155,9 +173,10 @@ def main() -> None:
               f"target {ENV_TARGET:,.0f} ({'met' if rate >= ENV_TARGET else 'not met'}), {ENV_RATIO:.0f}x ({'met' if rate / base >= ENV_RATIO else 'not met'})")
         print(f"batched env, {args.envs} copies, plain Python {plain:>12,.0f} steps/s   {plain / base:,.1f}x   (numba gives {rate / plain:,.0f}x)")
         if not args.skip_ppo:
-            today, ours = ppo_rates(data, args.ppo_envs, args.ppo_rollouts)
+            today, sb3, ours = ppo_rates(data, args.ppo_envs, args.ppo_rollouts, args.sb3_rollouts)
             print(f"PPO, today's trainer: DummyVecEnv of 8 (baseline) {today:>10,.0f} env steps/s   1.0x")
-            print(f"PPO, batched env, {args.ppo_envs} copies            {ours:>10,.0f} env steps/s   {ours / today:,.1f}x   "
+            print(f"PPO, MaskablePPO on the batched env, {args.ppo_envs} copies {sb3:>10,.0f} env steps/s   {sb3 / today:,.1f}x")
+            print(f"PPO, ours on the batched env (train --algo ppo) {ours:>10,.0f} env steps/s   {ours / today:,.1f}x   "
                   f"target {PPO_TARGET:,.0f} ({'met' if ours >= PPO_TARGET else 'not met'}), {PPO_RATIO:.0f}x ({'met' if ours / today >= PPO_RATIO else 'not met'})")
 
 

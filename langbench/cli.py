@@ -286,10 +286,10 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
 @click.option("--text-encoder", default="scratch", show_default=True, help="scratch (a GRU learned on the train vocabulary) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
 @click.option("--policy", type=click.Choice(["recurrent", "feedforward", "llarp"]), default=None,
               help="bc, dagger: recurrent (a GRU state carried across the episode's steps; the default) or feedforward (none); "
-                   "ppo: sb3-contrib's feed-forward policy by default, or llarp (a transformer LM over the instruction and the episode's observations; needs --llm).")
+                   "ppo: a bag-of-words feed-forward policy by default (learn/ppo_policy.py), or llarp (a transformer LM over the instruction and the episode's observations; needs --llm).")
 @click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
-@click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 64].")
+@click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 256].")
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True, help="ppo: where the policy runs (auto: the GPU when torch sees one); the env stays on the CPU.")
 @click.option("--tensorboard", type=click.Path(path_type=Path, file_okay=False), default=None, help="ppo: write TensorBoard logs here (needs the tensorboard package).")
 @click.option("--llm", default=None, help="--policy llarp: scratch:LAYERS:WIDTH (LLaRP-Scratch, trained whole) or hf:PATH (a local pretrained causal LM, frozen).")
