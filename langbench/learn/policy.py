@@ -1,9 +1,11 @@
-"""What rebuilds a policy (`PolicySpec`), and PPO's feed-forward network: sb3-contrib's maskable actor-critic.
+"""What rebuilds a policy (`PolicySpec`), and 0.4.0's PPO network: sb3-contrib's maskable actor-critic.
 
-BC and DAgger train the episode policy (learn.recurrent, `architecture` recurrent or feedforward).
-PPO trains `MaskableMultiInputActorCriticPolicy` (`architecture` sb3) with `ObservationFeatures` as its
-feature extractor: the instruction encoder's output, the mean of the feedback's word embeddings, and an
-MLP over the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them).
+BC and DAgger train the episode policy (learn.recurrent, `architecture` recurrent or feedforward); PPO
+trains the bag policy (learn.ppo_policy, `architecture` bag). 0.4.0's PPO trained
+`MaskableMultiInputActorCriticPolicy` (`architecture` sb3) with `ObservationFeatures` as its feature
+extractor: the instruction encoder's output, the mean of the feedback's word embeddings, and an MLP over
+the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them). Its runs still
+load for evaluation, and bench/vecenv.py measures it as the baseline.
 """
 
 from __future__ import annotations

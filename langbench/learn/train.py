@@ -68,11 +68,11 @@ class TrainSettings:
     text_encoder: str = SCRATCH
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
-    policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: sb3's, or llarp
+    policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: the bag policy, or llarp
     memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
     envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
-    tensorboard: Path | None = None  # ppo: a TensorBoard log directory for stable-baselines3's writer
+    tensorboard: Path | None = None  # ppo: a TensorBoard log directory (torch's SummaryWriter)
     llm: str | None = None  # --policy llarp: its language model (learn/llarp.py)
 
     def hyperparameters(self) -> Hyperparameters:
