@@ -149,8 +149,9 @@ class Trainer:
         env, settings, n = self.env, self.settings, self.env.num_envs
         observations = env.observations()
         instructions, slot = [observations["instruction"].copy()], np.arange(n)
-        actions, rewards, dones = np.zeros((settings.rollout, n), np.int64), np.zeros((settings.rollout, n), np.float32), np.zeros((settings.rollout, n), bool)
-        log_probs, values = torch.zeros(settings.rollout, n), torch.zeros(settings.rollout, n)
+        shape = (settings.rollout, n)
+        actions, rewards, dones = np.zeros(shape, np.int64), np.zeros(shape, np.float32), np.zeros(shape, bool)
+        log_probs, values = torch.zeros(shape), torch.zeros(shape)
         successes: list[float] = []
         returns: list[float] = []
         for t in range(settings.rollout):
