@@ -17,7 +17,7 @@ marked) and OUT/curve.png from every result kept so far.
 - ablation: BC at each of --ablation-points train episodes, one seed, as the full episode policy (GRU state and
   memory), without the memory, without the recurrence and without both, on the fresh sample and
   --ablation-splits (every split when empty): what each part adds.
-- curve: BC and PPO (sb3-contrib MaskablePPO, invalid skills masked, --ppo-steps env steps) at each point of
+- curve: BC and PPO (train --algo ppo: learn/ppo.py, invalid skills masked, --ppo-steps env steps) at each point of
   --points train episodes, one seed a point (Figure 4c of the paper).
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
   env steps/s, with each run's wall time and peak memory; and a learned agent's step (observation to skill)
@@ -234,7 +234,7 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
             lines.append(f"| {point:,} | {title} | " + " | ".join(cells) + " |")
     curve = [results[f"{a}-{p}-s0"] for p in points for a in ("bc", "ppo") if f"{a}-{p}-s0" in results]
     lines += ["", f"## Data efficiency (one seed a point{', ' + _minutes(curve) if curve else ''})", "",
-              "PPO is sb3-contrib's MaskablePPO: invalid skills are masked (TokenObservation.action_masks).", "",
+              "PPO is train --algo ppo (learn/ppo.py, the bag policy): invalid skills are masked (TokenObservation.action_masks).", "",
               "| train episodes | BC epochs | BC Total | BC Train (unseen) | PPO Total | PPO Train (unseen) |", "|---|---|---|---|---|---|"]
     for point in points:
         bc = results.get(f"bc-{point}-s0")
