@@ -1,9 +1,11 @@
-"""What rebuilds a policy (`PolicySpec`), and PPO's feed-forward network: sb3-contrib's maskable actor-critic.
+"""What rebuilds a policy (`PolicySpec`), and 0.4.0's PPO network: sb3-contrib's maskable actor-critic.
 
-BC and DAgger train the episode policy (learn.recurrent, `architecture` recurrent or feedforward).
-PPO trains `MaskableMultiInputActorCriticPolicy` (`architecture` sb3) with `ObservationFeatures` as its
-feature extractor: the instruction encoder's output, the mean of the feedback's word embeddings, and an
-MLP over the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them).
+BC and DAgger train the episode policy (learn.recurrent, `architecture` recurrent or feedforward); PPO
+trains the bag policy (learn.ppo_policy, `architecture` bag). 0.4.0's PPO trained
+`MaskableMultiInputActorCriticPolicy` (`architecture` sb3) with `ObservationFeatures` as its feature
+extractor: the instruction encoder's output, the mean of the feedback's word embeddings, and an MLP over
+the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them). Its runs still
+load for evaluation, and bench/vecenv.py measures it as the baseline.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from langbench.errors import LangbenchError
 from langbench.learn.encoders import text_module
 
 TEXT_KEYS = ("instruction", "feedback")
-ARCHITECTURES = ("recurrent", "feedforward", "sb3")
+ARCHITECTURES = ("recurrent", "feedforward", "bag", "sb3")  # bag: PPO's (learn/ppo_policy.py); sb3: 0.4.0's PPO runs
 MAX_SIZE = 4096  # a layer's width or a token length past this is not a config.json any run wrote (64 and 128 are)
 
 

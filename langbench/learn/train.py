@@ -50,6 +50,7 @@ class Algo(str, enum.Enum):
 
 
 PPO_STEPS = 100_000  # PPO's default env steps (its other settings live in learn.ppo)
+PPO_POLICY = "bag"  # learn/ppo_policy.py
 LLARP = "llarp"
 EPISODE_POLICIES = ("recurrent", "feedforward")
 
@@ -67,12 +68,12 @@ class TrainSettings:
     text_encoder: str | None = None  # [default: bag for bc and dagger, scratch for ppo's sb3 policy]
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
-    policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: sb3's, or llarp
+    policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: the bag policy, or llarp
     memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
     detours: bool = True  # bc, dagger: also train on the plans replayed with detours (learn.replay)
     envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
-    tensorboard: Path | None = None  # ppo: a TensorBoard log directory for stable-baselines3's writer
+    tensorboard: Path | None = None  # ppo: a TensorBoard log directory (torch's SummaryWriter)
     llm: str | None = None  # --policy llarp: its language model (learn/llarp.py)
 
     def hyperparameters(self) -> Hyperparameters:
@@ -158,8 +159,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     init = Run.open(settings.init, names) if settings.init else None
     if init and settings.text_encoder not in (None, init.config.policy.text_encoder):
         raise LangbenchError(f"--text-encoder {settings.text_encoder}: the --init run uses {init.config.policy.text_encoder}", settings.init)
-    if init and (init.config.policy.architecture == "sb3") != (settings.algo is Algo.PPO):
-        trains = "sb3-contrib's feed-forward policy" if settings.algo is Algo.PPO else "the episode policy"
+    if init and (init.config.policy.architecture == PPO_POLICY) != (settings.algo is Algo.PPO):
+        trains = "its bag-of-words policy" if settings.algo is Algo.PPO else "the episode policy"
         raise LangbenchError(f"--init: this run's policy is {init.config.policy.architecture}, and {settings.algo.value} trains {trains}",
                              settings.init)
     resuming = _existing_run(settings.out)
@@ -183,7 +184,7 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
         run = _create(settings, config, steps, init, catalogue)
     loaded = load_policy(run.path, catalogue)
     state = run.checkpoint()
-    if state.get("optimizer") is not None and state.get("algo") == settings.algo.value:
+    if state.get("optimizer") is not None and state.get("algo") == settings.algo.value and settings.algo is not Algo.PPO:  # PPO's: learn.ppo
         loaded.policy.optimizer.load_state_dict(state["optimizer"])
     trainer = {Algo.BC: _train_bc, Algo.DAGGER: _train_dagger, Algo.PPO: _train_ppo}[settings.algo]
     trainer(settings, run, loaded, steps, state, split, catalogue, progress)
@@ -193,8 +194,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
 def _spec(settings: TrainSettings) -> PolicySpec:
     if settings.algo is Algo.PPO:
         if settings.policy is not None:
-            raise LangbenchError(f"--policy {settings.policy}: ppo trains sb3-contrib's feed-forward policy, or --policy llarp")
-        return PolicySpec(architecture="sb3", memory=False, text_encoder=settings.text_encoder or SCRATCH)
+            raise LangbenchError(f"--policy {settings.policy}: ppo trains its bag-of-words policy, or --policy llarp")
+        return PolicySpec(architecture=PPO_POLICY, memory=False, text_encoder=settings.text_encoder or SCRATCH)
     architecture = settings.policy or EPISODE_POLICIES[0]
     if architecture not in EPISODE_POLICIES:
         raise LangbenchError(f"--policy {architecture}: {settings.algo.value} trains a recurrent or feedforward episode policy")
@@ -324,16 +325,26 @@ def _train_dagger(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, 
 
 def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, state: dict[str, Any], split: Path, catalogue: Any,
                progress: Progress | None) -> None:
-    episodes = first_episodes(split, run.config.episodes)
     hyper = ppo.PPOSettings.from_json(run.config.ppo or {})
-    model = ppo.make_model(run.config.policy, hyper, run.vocabulary, episodes, catalogue, settings.seed, ppo.device_for(settings.device),
-                           settings.tensorboard)
-    ppo.load_into(model, state)
+    env = ppo.vector_env(first_episodes(split, run.config.episodes), hyper, loaded.encoder, catalogue)
+    trainer = ppo.Trainer(env, loaded.policy, hyper, settings.seed, ppo.device_for(settings.device))
+    if state.get("optimizer") is not None and state.get("algo") == Algo.PPO.value:
+        trainer.optimizer.load_state_dict(state["optimizer"])
     if state.get("resume") is not None:
-        ppo.restore(model, state["resume"], int(state["done"]))
-    while model.num_timesteps < settings.ppo_steps:
-        metrics = ppo.train_chunk(model, min(hyper.chunk, settings.ppo_steps - model.num_timesteps))
-        run.record([metrics], ppo.PPO_METRICS)
-        _save(run, Algo.PPO, model.policy, model.num_timesteps, resume=ppo.resume_state(model))
-        if progress:
-            progress("ppo env steps", model.num_timesteps, settings.ppo_steps)
+        trainer.restore(state["resume"], int(state["done"]))
+    writer = None
+    if settings.tensorboard is not None:
+        from torch.utils.tensorboard import SummaryWriter  # here: it imports the tensorboard package, which only --tensorboard needs
+
+        writer = SummaryWriter(str(settings.tensorboard / f"ppo_{run.path.name}"))
+    try:
+        while trainer.timesteps < settings.ppo_steps:
+            metrics = ppo.train_chunk(trainer, min(hyper.chunk, settings.ppo_steps - trainer.timesteps), writer=writer)
+            run.record([metrics], ppo.PPO_METRICS)
+            run.save_checkpoint({"algo": Algo.PPO.value, "policy": trainer.policy.state_dict(), "optimizer": trainer.optimizer.state_dict(),
+                                 "done": trainer.timesteps, "resume": trainer.resume_state()})
+            if progress:
+                progress("ppo env steps", trainer.timesteps, settings.ppo_steps)
+    finally:
+        if writer is not None:
+            writer.close()
