@@ -4,8 +4,8 @@ BC and DAgger train the episode policy (learn.recurrent, `architecture` recurren
 trains the bag policy (learn.ppo_policy, `architecture` bag). 0.4.0's PPO trained
 `MaskableMultiInputActorCriticPolicy` (`architecture` sb3) with `ObservationFeatures` as its feature
 extractor: the instruction encoder's output, the mean of the feedback's word embeddings, and an MLP over
-the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them). Its runs still
-load for evaluation, and bench/vecenv.py measures it as the baseline.
+the symbolic view (one-hot and counts, as stable-baselines3's preprocessing gives them). It stays as the
+baseline bench/vecenv.py and bench/learn.py measure against (runs of 0.4.0 are refused, as every version's).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from langbench.errors import LangbenchError
 from langbench.learn.encoders import text_module
 
 TEXT_KEYS = ("instruction", "feedback")
-ARCHITECTURES = ("recurrent", "feedforward", "bag", "sb3")  # bag: PPO's (learn/ppo_policy.py); sb3: 0.4.0's PPO runs
+ARCHITECTURES = ("recurrent", "feedforward", "bag", "sb3")  # bag: PPO's (learn/ppo_policy.py); sb3: 0.4.0's PPO policy, the benches' baseline
 MAX_SIZE = 4096  # a layer's width or a token length past this is not a config.json any run wrote (64 and 128 are)
 
 
