@@ -23,6 +23,7 @@ import torch
 from langbench.env.vector import LanguageRearrangementVectorEnv
 from langbench.env.wrappers import Tokenizer, Vocabulary
 from langbench.learn.llarp import HORIZON, LlarpPolicy, LlarpSpec
+from langbench.learn.ppo import gae
 from langbench.world import Catalogue
 
 ROLLOUT = 32
@@ -162,7 +163,7 @@ class Trainer:
         with torch.no_grad():  # the value of the next observation, from a copy of the cache
             probe = {key: value.clone() for key, value in self.state.items()}
             last = self._bootstrap(probe)
-        advantages = _gae(torch.as_tensor(rewards), values, torch.as_tensor(dones), last)
+        advantages = gae(torch.as_tensor(rewards), values, torch.as_tensor(dones), last, GAMMA, LAMBDA)
         batch = {"actions": torch.as_tensor(actions), "log_probs": log_probs, "advantages": advantages, "returns": advantages + values,
                  "masks": torch.as_tensor(masks)}
         return batch, segments, (successes, returns)
@@ -238,19 +239,6 @@ class Trainer:
 def make_optimizer(policy: LlarpPolicy) -> torch.optim.Optimizer:
     """AdamW (the paper's) over the parameters that train: the adapters, and the LM for scratch:."""
     return torch.optim.AdamW([p for p in policy.parameters() if p.requires_grad], lr=policy.spec.learning_rate)
-
-
-def _gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor, last: torch.Tensor) -> torch.Tensor:
-    advantages = torch.zeros_like(values)
-    running = torch.zeros_like(last)
-    following = last
-    for t in reversed(range(len(rewards))):
-        alive = (~dones[t]).float()
-        delta = rewards[t] + GAMMA * following * alive - values[t]
-        running = delta + GAMMA * LAMBDA * alive * running
-        advantages[t] = running
-        following = values[t]
-    return advantages
 
 
 def _pad(array: np.ndarray, length: int) -> np.ndarray:
