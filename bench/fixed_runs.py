@@ -27,8 +27,8 @@ HERE = Path(__file__).resolve().parents[1]
 AGENT = '''
 import numpy as np
 
-class FirstListed:
-    """Picks the lowest action index that is not STOP, then STOP after eight steps: a plain user agent."""
+class EightRandom:
+    """Eight random actions from its own generator, then STOP: a plain user agent."""
 
     def __init__(self, action_names, rng):
         self.names = list(action_names)
@@ -62,7 +62,7 @@ def prepare(out: Path) -> Path:
         if run.returncode:
             sys.exit(run.stderr)
     (out / "agent").mkdir(exist_ok=True)
-    (out / "agent" / "first_listed.py").write_text(AGENT)
+    (out / "agent" / "eight_random.py").write_text(AGENT)
     return data
 
 
@@ -108,7 +108,7 @@ def main() -> None:
     players = {
         "random": ("--agent", "random", "--seed", "3"),
         "explorer": ("--agent", "explorer"),
-        "sandboxed": ("--agent", "first_listed:FirstListed", "--seed", "4"),
+        "sandboxed": ("--agent", "eight_random:EightRandom", "--seed", "4"),
         "learned": ("--agent", "learned", "--checkpoint", str(out / "bc")),
     }
     for name, options in players.items():

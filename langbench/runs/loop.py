@@ -119,11 +119,11 @@ async def _play_split(name: str, store: Sequence[Episode], count: int, repeats: 
         if on_play is not None:
             on_play()
 
+    finished = log.finished if log is not None else {}
     pending = []
     try:
         for index, repeat in plays:
-            episode = store[index] if log is not None and log.finished else None
-            record = log.finished.get((episode.split, episode.episode_id, repeat)) if episode is not None and log is not None else None
+            record = finished.get((store[index].split, store[index].episode_id, repeat)) if finished else None
             if record is not None and record.gave_up is None:
                 outcomes[index, repeat] = EpisodeOutcome.of(record)
                 player.skip(index, repeat)

@@ -30,8 +30,8 @@ def agent_player(agent: str, options: Options) -> Player:
         raise LangbenchError("--sealed and --no-seal contradict each other")
     seal = Seal.REQUIRED if options.get("sealed") else Seal.OFF if options.get("no_seal") else Seal.AUTO
     hidden = tuple(Path(path) for path in (options.get("data"), options.get("log_dir")) if path is not None)
-    containment = Containment(seal, bool(options.get("agent_network")), int(options.get("agent_memory", 4.0) * 2**30), hidden=hidden)
-    return AgentPlayer(agent_factory(agent, options.get("step_timeout", 60.0), containment), agent, options.get("seed") or 0)
+    containment = Containment(seal, bool(options.get("agent_network")), int(options["agent_memory"] * 2**30), hidden=hidden)
+    return AgentPlayer(agent_factory(agent, options["step_timeout"], containment), agent, options.get("seed") or 0)
 
 
 def learned_player(agent: str, options: Options) -> Player:

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -44,21 +45,25 @@ MALFORMED: dict[str, tuple[Raw, str]] = {
 }
 
 
-@pytest.mark.parametrize("case", MALFORMED)
-def test_a_malformed_reply_is_a_counted_failed_request_not_a_traceback(env_root: Path, env_episodes: list[Episode], tmp_path: Path,
-                                                                     case: str) -> None:
-    raw, says = MALFORMED[case]
-    plans = stored_plans(env_episodes)
-    doomed = env_episodes[0].instruction
+def failing_first(episodes: list[Episode], bad: Callable[[str], Answer], good: Callable[[str], Answer]) -> Callable[[dict[str, Any]], Answer]:
+    """A server that answers `bad` to the first episode always and to the others on their first try, `good` after."""
+    doomed = episodes[0].instruction
     calls: dict[str, int] = {}
 
     def respond(body: dict[str, Any]) -> Answer:
         instruction = instruction_of(body)
         calls[instruction] = calls.get(instruction, 0) + 1
-        if instruction == doomed or calls[instruction] == 1:  # the first episode always, the others on their first try
-            return raw
-        return "\n".join(plans[instruction])
+        return bad(instruction) if instruction == doomed or calls[instruction] == 1 else good(instruction)
 
+    return respond
+
+
+@pytest.mark.parametrize("case", MALFORMED)
+def test_a_malformed_reply_is_a_counted_failed_request_not_a_traceback(env_root: Path, env_episodes: list[Episode], tmp_path: Path,
+                                                                     case: str) -> None:
+    raw, says = MALFORMED[case]
+    plans = stored_plans(env_episodes)
+    respond = failing_first(env_episodes, lambda instruction: raw, lambda instruction: "\n".join(plans[instruction]))
     with ChatServer(respond) as server:
         result = evaluate(server, env_root, "--json", "--protocol", "plan", "--max-episodes", "3", "--max-tries", "2",
                           "--log-dir", str(tmp_path / "log"))
@@ -126,17 +131,15 @@ def test_a_streaming_only_server(env_root: Path, env_episodes: list[Episode]) ->
 def test_a_reply_cut_mid_body_is_a_failed_request_not_a_traceback(env_root: Path, env_episodes: list[Episode], tmp_path: Path,
                                                                   streamed: bool) -> None:
     plans = stored_plans(env_episodes)
-    doomed = env_episodes[0].instruction
-    calls: dict[str, int] = {}
 
-    def respond(body: dict[str, Any]) -> Answer:
-        instruction = instruction_of(body)
-        calls[instruction] = calls.get(instruction, 0) + 1
-        whole = events("\n".join(plans[instruction])) if streamed else Raw(json.dumps(completion("\n".join(plans[instruction]))).encode())
-        if instruction == doomed or calls[instruction] == 1:  # the first episode always, the others on their first try
-            return Raw(whole.body, whole.content_type, cut=len(whole.body) // 2)
-        return whole
+    def whole(instruction: str) -> Raw:
+        return events("\n".join(plans[instruction])) if streamed else Raw(json.dumps(completion("\n".join(plans[instruction]))).encode())
 
+    def cut(instruction: str) -> Raw:
+        reply = whole(instruction)
+        return Raw(reply.body, reply.content_type, cut=len(reply.body) // 2)
+
+    respond = failing_first(env_episodes, cut, whole)
     with ChatServer(respond) as server:
         result = evaluate(server, env_root, "--json", "--protocol", "plan", "--max-episodes", "3", "--max-tries", "2",
                           "--retry-delay", "0", *(["--stream"] if streamed else []), "--log-dir", str(tmp_path / "log"))
