@@ -288,6 +288,9 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
               help="bc, dagger: recurrent (a GRU state carried across the episode's steps; the default) or feedforward (none); "
                    "ppo: a bag-of-words feed-forward policy by default (learn/ppo_policy.py), or llarp (a transformer LM over the instruction and the episode's observations; needs --llm).")
 @click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
+@click.option("--mentions/--no-mentions", default=None,
+              help="bc, dagger: score each skill by where the instruction names its object or receptacle and the words around the name "
+                   "[default: with the bag encoder, which it needs].")
 @click.option("--detours/--no-detours", default=True, show_default=True,
               help="bc, dagger: also train on each stored plan replayed with detours to other receptacles before its empty-handed navigations.")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
@@ -298,7 +301,7 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
-          text_encoder: str | None, policy: str | None, memory: bool, detours: bool, workers: int, envs: int | None, device: str, tensorboard: Path | None,
+          text_encoder: str | None, policy: str | None, memory: bool, mentions: bool | None, detours: bool, workers: int, envs: int | None, device: str, tensorboard: Path | None,
           llm: str | None, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
@@ -319,7 +322,7 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
 
     try:
         result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers,
-                                         policy=policy, memory=memory, detours=detours, envs=envs, device=device, tensorboard=tensorboard, llm=llm), progress)
+                                         policy=policy, memory=memory, mentions=mentions, detours=detours, envs=envs, device=device, tensorboard=tensorboard, llm=llm), progress)
     finally:
         for bar in bars.values():
             bar.close()

@@ -40,6 +40,7 @@ class PolicySpec:
 
     architecture: str = "recurrent"
     memory: bool = True
+    mentions: bool = False
     text_encoder: str = "scratch"
     instruction_length: int = 64
     feedback_length: int = 64
@@ -54,8 +55,11 @@ class PolicySpec:
         """Refuse what no run writes (another architecture, a negative, zero or absurd size, a rate outside its range) before a layer is built of it."""
         if self.architecture not in ARCHITECTURES:
             raise LangbenchError(f"policy architecture {self.architecture!r}: use one of {', '.join(ARCHITECTURES)}")
-        if not isinstance(self.text_encoder, str) or not isinstance(self.memory, bool):
-            raise ValueError(f"policy.text_encoder is {self.text_encoder!r} and policy.memory {self.memory!r}: a name and true or false")
+        if not isinstance(self.text_encoder, str) or not isinstance(self.memory, bool) or not isinstance(self.mentions, bool):
+            raise ValueError(f"policy.text_encoder is {self.text_encoder!r}, policy.memory {self.memory!r} and policy.mentions "
+                             f"{self.mentions!r}: a name and true or false")
+        if self.mentions and self.text_encoder != "bag":
+            raise LangbenchError(f"--mentions reads the bag encoder's hashed words: it needs --text-encoder bag, not {self.text_encoder!r}")
         for name in ("instruction_length", "feedback_length", "embed", "hidden", "core", "head"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= MAX_SIZE:

@@ -3,14 +3,16 @@
 Each step's input is the instruction (through the pluggable text encoder, encoded once per episode and
 kept in the state), the feedback line, the symbolic view and the agent's memory of its episode
 (learn.memory). With `recurrent` off the same network has no GRU: a feed-forward policy reading the
-same memory. Two more paths reach the skill logits beside the step MLP, each measured on BC (README,
+same memory. Three more paths reach the skill logits beside the step MLP, each measured on BC (README,
 "Train a baseline"): the instruction through one linear map (`instruction_to_skills`), since which
 object to pick is named by the instruction alone and the MLP over a thousand state features learnt it
 slowly; and, for each receptacle's navigation, whether the agent stands there and whether it has stood
 there, weighed by two state-dependent scalars (`nav_terms`), one rule for every receptacle, so going
-back to a receptacle just seen is learnt once rather than once per receptacle. The interface is the
-one recurrent RL code uses (sb3-contrib's RecurrentPPO passes lstm_states and episode_starts):
-`initial_state(batch)`, `step(observation, state, episode_start, masks)` for acting, and
+back to a receptacle just seen is learnt once rather than once per receptacle; and (`mentions`, with the
+bag encoder) a pointer: each skill's argument's mention features (learn.mentions: named or not, in which
+order, the words around the name) weighed by the state per skill kind, so "pick the object the
+instruction names" is one rule for every object, not one per pick skill. The interface is the one
+recurrent RL code uses (sb3-contrib's RecurrentPPO passes lstm_states and episode_starts): `initial_state(batch)`, `step(observation, state, episode_start, masks)` for acting, and
 `sequence(...)` over [batch, time] for training; both return masked logits and values.
 """
 
@@ -25,6 +27,7 @@ from langbench.env.actions import SkillKind, build_actions
 from langbench.env.observe import Door, Observer
 from langbench.learn.encoders import text_module
 from langbench.learn.memory import EpisodeMemory
+from langbench.learn.mentions import ArgumentMentions
 from langbench.learn.policy import PolicySpec
 from langbench.world import Catalogue
 
@@ -51,18 +54,21 @@ class EpisodePolicy(nn.Module):
         heads = 2 * spec.core if self.core is not None else spec.core
         self.actor = nn.Sequential(nn.Linear(heads, spec.head), nn.ReLU(), nn.Linear(spec.head, actions))
         self.instruction_to_skills = nn.Linear(self.text.output_dim, actions)
+        self.mentions = ArgumentMentions(catalogue, spec.instruction_length) if spec.mentions else None
+        if self.mentions is not None:  # a skill's argument's features, weighed per skill kind by the state
+            self.pointer = nn.Linear(heads, len(SkillKind) * self.mentions.pointer_width)
         places = Observer(catalogue).receptacle_index
         navs = sorted((places[a.argument], a.index) for a in build_actions(catalogue) if a.kind is SkillKind.NAV)
         self.register_buffer("nav_place", torch.tensor([place for place, _ in navs]), persistent=False)
         self.register_buffer("nav_action", torch.tensor([index for _, index in navs]), persistent=False)
         self.nav_terms = nn.Linear(heads, 2)  # how much standing at, and having stood at, a receptacle weighs on going there
         self.critic = nn.Sequential(nn.Linear(heads, spec.head), nn.ReLU(), nn.Linear(spec.head, 1))
-        self.optimizer = torch.optim.Adam(self.parameters(), lr=spec.learning_rate)
+        self.optimizer = torch.optim.Adam(self.parameters(), lr=spec.learning_rate, fused=True)  # one kernel: 1.5x BC's samples/s
 
     def initial_state(self, batch: int) -> State:
         """The state before any episode (every row is reset at its first step anyway)."""
         state = {"core": torch.zeros(batch, self.spec.core if self.core is not None else 0),
-                 "instruction": torch.zeros(batch, self.text.output_dim)}
+                 "instruction": torch.zeros(batch, self.text.output_dim + (self.mentions.width if self.mentions else 0))}
         return {**state, **(self.memory.initial(batch) if self.memory else {})}
 
     def step(self, observation: dict[str, torch.Tensor], state: State, episode_start: torch.Tensor,
@@ -77,14 +83,21 @@ class EpisodePolicy(nn.Module):
         """[B, T] steps from `state`: masked logits [B, T, A], values [B, T] and the state after the last step."""
         starts = episode_starts.bool()
         batch, steps = starts.shape
-        instruction = self._instructions(observations["instruction"], starts, state["instruction"])
+        encoded = self._instructions(observations["instruction"], starts, state["instruction"])
+        instruction = encoded[..., : self.text.output_dim]
         parts = [instruction, self.feedback(observations["feedback"].long().flatten(0, 1)).view(batch, steps, -1), self._view(observations)]
         memory = {key: state[key] for key in self.memory.initial(0)} if self.memory else {}
-        if self.memory:
-            reads = []
-            for t in range(steps):
-                memory = self.memory.update(memory, {key: value[:, t] for key, value in observations.items()}, starts[:, t])
+        if self.mentions:
+            named = encoded[..., self.text.output_dim :].view(batch, steps, self.mentions.arguments, self.mentions.features)[..., 0]
+        reads, argument_states = [], []
+        for t in range(steps) if self.memory or self.mentions else ():
+            now = {key: value[:, t] for key, value in observations.items()}
+            if self.memory:
+                memory = self.memory.update(memory, now, starts[:, t])
                 reads.append(self.memory.read(memory))
+            if self.mentions:
+                argument_states.append(self.mentions.argument_state(now, memory or None, named[:, t]))
+        if self.memory:
             parts.append(torch.stack(reads, 1))
         features = self.encode_step(torch.cat(parts, dim=2))
         core = state["core"]
@@ -99,14 +112,29 @@ class EpisodePolicy(nn.Module):
         stood = observations["visited"][..., self.nav_place].float()
         logits = (self.actor(features) + self.instruction_to_skills(instruction)).index_add(2, self.nav_action, weights[..., :1] * here
                                                                                             + weights[..., 1:] * stood)
+        if self.mentions is not None:
+            logits = logits + self._pointer(features, encoded[..., self.text.output_dim :], torch.stack(argument_states, 1))
         logits = logits.masked_fill(~masks.bool(), MASKED)
-        return logits, self.critic(features)[..., 0], {"core": core, "instruction": instruction[:, -1], **memory}
+        return logits, self.critic(features)[..., 0], {"core": core, "instruction": encoded[:, -1], **memory}
+
+    def _pointer(self, features: torch.Tensor, mentions: torch.Tensor, argument_state: torch.Tensor) -> torch.Tensor:
+        """[B, T, A]: each skill's weighing (by its kind, from the state) of its argument's mention features and state."""
+        assert self.mentions is not None
+        batch, steps = features.shape[:2]
+        said = mentions.view(batch, steps, self.mentions.arguments, self.mentions.features)
+        per_argument = torch.cat([said, argument_state, said[..., :1] * argument_state], dim=3)
+        per_argument = F.pad(per_argument, (0, 0, 0, 1))  # the last row: a skill without an argument (STOP)
+        weights = self.pointer(features).view(batch, steps, len(SkillKind), self.mentions.pointer_width)
+        return (weights[:, :, self.mentions.kind_of] * per_argument[:, :, self.mentions.argument_of]).sum(3)
 
     def _instructions(self, ids: torch.Tensor, starts: torch.Tensor, carried: torch.Tensor) -> torch.Tensor:
-        """[B, T, D]: the encoding of each row's instruction, computed once at each episode start."""
+        """[B, T, D]: the encoding of each row's instruction (and its mention features), computed once at each episode start."""
         if not bool(starts.any()):
             return carried[:, None].expand(-1, starts.shape[1], -1)
-        encoded = self.text(ids[starts].long())
+        chosen = ids[starts].long()
+        encoded = self.text(chosen)
+        if self.mentions is not None:
+            encoded = torch.cat([encoded, self.mentions(chosen)], dim=1)
         index = torch.full(starts.shape, -1, dtype=torch.long)
         index[starts] = torch.arange(len(encoded))
         latest = torch.cummax(index, dim=1).values  # the row's latest episode start so far, -1 before the first

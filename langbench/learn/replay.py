@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import re
 import zipfile
 import zlib
 from collections.abc import Callable, Mapping, Sequence
@@ -45,7 +46,7 @@ from langbench.errors import LangbenchError, ShardError
 from langbench.files import atomic_write
 from langbench.world import Catalogue, load_catalogue
 
-CACHE_FORMAT = 2  # 2: a digest in every file, the encoder in the key
+CACHE_FORMAT = 3  # 2: a digest in every file, the encoder in the key; 3: detours look into closed containers too
 MOST_DETOURS = 3  # wrong receptacles visited before one of a plan's empty-handed navigations
 DIGEST = "digest"  # the member of a step file that holds the sha256 of the others and of its key
 VIEW_KEYS = ("location", "holding", "visible", "opened", "left", "right", "visited", "last_action")
@@ -154,21 +155,38 @@ class StepRecorder:
                      view, np.array(columns["mask"], bool).reshape(-1, len(encoder.actions)), np.array(columns["label"], np.int16), list(self.table))
 
 
-def detoured(plan: Sequence[str], episode_id: str, actions: Mapping[str, Action], surfaces: Sequence[str]) -> list[tuple[str, str]]:
-    """The plan as (skill taken, skill taught) pairs: before each empty-handed navigation, navigations to other surfaces."""
+def detoured(plan: Sequence[str], episode_id: str, actions: Mapping[str, Action], looks: Mapping[str, bool]) -> list[tuple[str, str]]:
+    """The plan as (skill taken, skill taught) pairs: before each empty-handed navigation, looks at other receptacles.
+
+    `looks` names the receptacles a detour may visit, each with whether looking needs opening its door
+    first (a closed container: nav then open, left open); detour_targets leaves out every receptacle the
+    plan or the goal acts on, so the plan still reaches the goal after its detours.
+    """
     rng = np.random.default_rng(zlib.crc32(episode_id.encode("utf-8")))
     out, holding, here = [], False, ""
     for skill in plan:
         action = actions.get(skill)  # None: not a skill of the action space, which the replay refuses by name
         if action is not None and action.kind is SkillKind.NAV and not holding:
-            others = [name for name in surfaces if name not in (action.argument, here)]
-            chosen = rng.choice(len(others), size=int(rng.integers(1, MOST_DETOURS + 1)), replace=False)
-            out.extend((f"nav({others[int(i)]})", skill) for i in chosen)
+            others = [name for name in looks if name not in (action.argument, here)]
+            chosen = rng.choice(len(others), size=min(len(others), int(rng.integers(1, MOST_DETOURS + 1))), replace=False)
+            for name in (others[int(i)] for i in chosen):
+                out.append((f"nav({name})", skill))
+                if looks[name]:
+                    out.append((f"open({name})", skill))
+                    looks = {**looks, name: False}  # open from now on
         out.append((skill, skill))
         if action is not None:
             holding = action.kind is SkillKind.PICK or (holding and action.kind is not SkillKind.PLACE)
             here = action.argument if action.kind is SkillKind.NAV else here
     return out
+
+
+def detour_targets(episode: Episode, actions: Mapping[str, Action], catalogue: Catalogue) -> dict[str, bool]:
+    """The receptacles a detour may look at, each with whether its door is shut at the start: every one the plan and the goal leave alone."""
+    touched = {actions[skill].argument for skill in episode.plan if skill in actions}
+    shut = {receptacle.name: catalogue.receptacles[receptacle.name].opens and not receptacle.opened for receptacle in episode.receptacles}
+    named = set(re.findall(r"[a-z0-9_]+", episode.goal_pddl))
+    return {name: closed for name, closed in sorted(shut.items()) if name not in touched | named}
 
 
 def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogue, detours: bool = False) -> Steps:
@@ -178,13 +196,15 @@ def replay_episodes(episodes: Sequence[Episode], first: int, catalogue: Catalogu
     encoder = ObservationEncoder(catalogue, Vocabulary(()))
     index = {name: i for i, name in enumerate(env.action_names)}
     parsed = {action.name: action for action in build_actions(catalogue)}
-    surfaces = sorted(name for name, receptacle in catalogue.receptacles.items() if not receptacle.opens)
     recorder = StepRecorder()
     for number in range(len(episodes)):
         observation, info = env.reset(options={"episode_index": number})
         encoder.reset()
         success = False
-        skills = detoured(info["plan"], info["episode_id"], parsed, surfaces) if detours else [(skill, skill) for skill in info["plan"]]
+        if detours:
+            skills = detoured(info["plan"], info["episode_id"], parsed, detour_targets(episodes[number], parsed, catalogue))
+        else:
+            skills = [(skill, skill) for skill in info["plan"]]
         for position, (skill, taught) in enumerate(skills, start=1):
             if skill not in index:
                 raise ShardError(f"stored plan step {position} is {skill!r}, not a skill of the action space", info["episode_id"])

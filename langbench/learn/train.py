@@ -70,6 +70,7 @@ class TrainSettings:
     workers: int = 1
     policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: the bag policy, or llarp
     memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
+    mentions: bool | None = None  # bc, dagger: the pointer features of learn.mentions (None: with the bag encoder)
     detours: bool = True  # bc, dagger: also train on the plans replayed with detours (learn.replay)
     envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
@@ -199,7 +200,9 @@ def _spec(settings: TrainSettings) -> PolicySpec:
     architecture = settings.policy or EPISODE_POLICIES[0]
     if architecture not in EPISODE_POLICIES:
         raise LangbenchError(f"--policy {architecture}: {settings.algo.value} trains a recurrent or feedforward episode policy")
-    return PolicySpec(architecture=architecture, memory=settings.memory, text_encoder=settings.text_encoder or BAG)
+    encoder = settings.text_encoder or BAG
+    mentions = settings.mentions if settings.mentions is not None else encoder == BAG
+    return PolicySpec(architecture=architecture, memory=settings.memory, mentions=mentions, text_encoder=encoder)
 
 
 def _flat(identity: dict[str, Any]) -> dict[str, Any]:

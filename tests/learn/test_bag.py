@@ -67,12 +67,36 @@ def test_detours_visit_other_surfaces_first_and_teach_the_plans_next_skill(learn
     taken = np.r_[detoured.view["last_action"][1:], -1]  # the skill each step took is the next step's last_action
     taken[ends] = detoured.label[ends]  # an episode's last step is the plan's
     away = taken != detoured.label
-    assert 20 <= away.sum() <= 3 * len(plain), away.sum()  # one to three detours before each empty-handed navigation
+    assert 20 <= away.sum() <= 6 * len(plain), away.sum()  # one to three detours (a closed container's two skills) before each
     assert (detoured.label[~away] == plain.label).all()  # besides the detours, the plan's own steps in order
+    opened = 0
     for row in np.flatnonzero(away):
-        assert names[detoured.label[row]].startswith("nav(") and names[taken[row]].startswith("nav(")
-        assert detoured.view["holding"][row] == 0 and detoured.view["location"][row + 1] != detoured.view["location"][row]
+        assert names[detoured.label[row]].startswith("nav(") and detoured.view["holding"][row] == 0
+        if names[taken[row]].startswith("open("):  # looking into a closed container it stands at
+            opened += 1
+            assert names[taken[row]][5:] == names[taken[row - 1]][4:] and detoured.view["location"][row + 1] == detoured.view["location"][row]
+        else:
+            assert names[taken[row]].startswith("nav(") and detoured.view["location"][row + 1] != detoured.view["location"][row]
+    assert opened > 0
     assert not (detoured.mask[np.arange(len(detoured)), detoured.label] == 0).any()  # what it is taught is never masked
+
+
+def test_detours_leave_alone_what_the_plan_and_the_goal_act_on(learn_root: Path) -> None:
+    from langbench.env.actions import build_actions
+    from langbench.episodes.reader import read_episodes
+    from langbench.learn.replay import detour_targets, detoured
+
+    catalogue = load_catalogue()
+    actions = {action.name: action for action in build_actions(catalogue)}
+    for path in sorted((learn_root / "train").glob("*.jsonl.gz")):
+        for episode in read_episodes(path):
+            looks = detour_targets(episode, actions, catalogue)
+            touched = {actions[skill].argument for skill in episode.plan}
+            assert not touched & set(looks) and not any(name in episode.goal_pddl for name in looks)
+            shut = {r.name for r in episode.receptacles if catalogue.receptacles[r.name].opens and not r.opened}
+            assert {name for name, closed in looks.items() if closed} == shut & set(looks)
+            taken = [skill for skill, taught in detoured(episode.plan, episode.episode_id, actions, looks) if skill != taught]
+            assert all(actions[skill].argument in looks for skill in taken)
 
 
 def test_the_scratch_encoder_still_trains_and_a_run_of_the_layout_before_is_refused_in_one_line(
