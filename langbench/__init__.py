@@ -1,3 +1,3 @@
 """langbench: the Language Rearrangement benchmark as a pip-installable generator, validator and environment."""
 
-__version__ = "0.5.0"
+__version__ = "0.6.0"
