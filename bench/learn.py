@@ -2,7 +2,7 @@
 
     python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part costs|ablation|curve|table ...]
         [--seeds 3] [--points 500,2000,10000,50000,150000] [--ablation-points 3000,30000] [--ppo-steps 200000]
-        [--eval-episodes 100] [--ablation-splits new_scenes,rephrasing]
+        [--eval-episodes 100] [--ablation-splits new_scenes,rephrasing] [--ablation-variants full,no-mentions,...]
 
 ROOT holds the default splits (`langbench generate --split all --seed 0`); FRESH_ROOT/train is a fresh
 sample of the train distribution (`langbench generate --split train --num-episodes 100 --seed 1`),
@@ -14,10 +14,10 @@ marked) and OUT/curve.png from every result kept so far.
 - table: BC on the first 150,000 train episodes (all of the default split), --seeds seeds, every split at
   --eval-episodes episodes plus the fresh sample; success and the standard error over seeds, beside the
   paper's LSTM-Flan and LLaRP-Scratch rows (its appendix, Table 5).
-- ablation: BC at each of --ablation-points train episodes, one seed, as the full episode policy (GRU state and
-  memory), without the memory, without the recurrence and without both, with the scratch text encoder
-  instead of the bag, and without the detoured replays, on the fresh sample and --ablation-splits
-  (every split when empty): what each part adds.
+- ablation: BC at each of --ablation-points train episodes, one seed, as the full episode policy (GRU state,
+  memory, pointer features, detours), without the pointer, without the memory, without the recurrence and
+  without both, with the scratch text encoder instead of the bag, and without the detoured replays, on the
+  fresh sample and --ablation-splits (every split when empty): what each part adds.
 - curve: BC and PPO (train --algo ppo: learn/ppo.py, invalid skills masked, --ppo-steps env steps) at each point of
   --points train episodes, one seed a point (Figure 4c of the paper).
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
@@ -75,7 +75,8 @@ def _train_child(settings: dict[str, Any], queue: Any) -> None:
     result = train(TrainSettings(Algo(settings["algo"]), Path(settings["data"]), Path(settings["out"]), seed=settings["seed"],
                                  episodes=settings["episodes"], epochs=settings.get("epochs"), steps=settings.get("steps"),
                                  workers=2, policy=settings.get("policy", "recurrent"), memory=settings.get("memory", True),
-                                 text_encoder=settings.get("text_encoder"), detours=settings.get("detours", True)))
+                                 text_encoder=settings.get("text_encoder"), detours=settings.get("detours", True),
+                                 mentions=settings.get("mentions")))
     queue.put({"seconds": time.perf_counter() - started, "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                "metrics": result.metrics})
 
@@ -155,11 +156,13 @@ def replay_rate(data: Path, episodes: int = 2_000) -> tuple[float, float]:
         return count / (time.perf_counter() - started), len(steps) / count
 
 
-ABLATION = {"full": {"policy": "recurrent", "memory": True}, "no-memory": {"policy": "recurrent", "memory": False},
-            "no-recurrence": {"policy": "feedforward", "memory": True}, "neither": {"policy": "feedforward", "memory": False},
-            "scratch-encoder": {"text_encoder": "scratch"}, "no-detours": {"detours": False}}
-ABLATION_TITLES = {"full": "GRU state + memory", "no-memory": "GRU state, no memory", "no-recurrence": "memory, no GRU (feed-forward)",
-                   "neither": "neither (feed-forward, no memory)", "scratch-encoder": "full, the scratch GRU text encoder instead of the bag",
+ABLATION = {"full": {"policy": "recurrent", "memory": True}, "no-mentions": {"mentions": False},
+            "no-memory": {"policy": "recurrent", "memory": False}, "no-recurrence": {"policy": "feedforward", "memory": True},
+            "neither": {"policy": "feedforward", "memory": False}, "scratch-encoder": {"text_encoder": "scratch"},
+            "no-detours": {"detours": False}}
+ABLATION_TITLES = {"full": "the default: GRU state, memory, pointer, detours", "no-mentions": "full, without the pointer (--no-mentions)",
+                   "no-memory": "full, without the memory", "no-recurrence": "full, without the GRU (feed-forward)",
+                   "neither": "full, without the GRU and the memory", "scratch-encoder": "the scratch GRU text encoder (so no pointer)",
                    "no-detours": "full, trained on the plans alone (no detours)"}
 
 
@@ -181,8 +184,8 @@ def agent_step_seconds(fresh: Path, rounds: int = 5, steps: int = 300) -> dict[s
     catalogue = load_catalogue()
     env = LanguageRearrangementEnv(fresh / "train", catalogue=catalogue)
     vocabulary = Vocabulary.build((episode.instruction for episode in env.episodes), observer_lexicon(catalogue))
-    specs = {"sb3": PolicySpec(architecture="sb3", memory=False), "recurrent": PolicySpec(text_encoder="bag"),
-             "feedforward": PolicySpec(architecture="feedforward", text_encoder="bag"),  # the episode policies as bc trains them
+    specs = {"sb3": PolicySpec(architecture="sb3", memory=False), "recurrent": PolicySpec(text_encoder="bag", mentions=True),
+             "feedforward": PolicySpec(architecture="feedforward", text_encoder="bag", mentions=True),  # the episode policies as bc trains them
              "recurrent-scratch": PolicySpec(text_encoder="scratch")}
     spent = dict.fromkeys(specs, 0.0)
     for _ in range(rounds):
@@ -231,7 +234,7 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
     kept = [results[f"ablation-{p}-{v}"] for p in ablation for v in ABLATION if f"ablation-{p}-{v}" in results]
     aggregates = ("total", "behavior_generalization", "paraphrastic_robustness")  # over the few splits evaluated: not the paper's
     measured = [c for c in COLUMNS if c not in aggregates and any(c in r["success"] for r in kept)]
-    lines += ["", f"## Ablation: BC with and without the GRU state and the memory (one seed{', ' + _minutes(kept) if kept else ''})", "",
+    lines += ["", f"## Ablation: BC without each part of the episode policy (one seed{', ' + _minutes(kept) if kept else ''})", "",
               "| train episodes | policy | epochs | " + " | ".join(TITLES[c] for c in measured) + " |", "|---|---|---|" + "---|" * len(measured)]
     for point in ablation:
         for variant, title in ABLATION_TITLES.items():
@@ -317,6 +320,7 @@ def main() -> None:
     parser.add_argument("--points", default="500,2000,10000,50000,150000")
     parser.add_argument("--ablation-points", default="3000,30000")
     parser.add_argument("--ablation-splits", default="new_scenes,rephrasing", help="Splits the ablation evaluates besides the fresh sample [empty: all].")
+    parser.add_argument("--ablation-variants", default=",".join(ABLATION), help="Which ablation runs to train [default: all].")
     parser.add_argument("--ppo-steps", type=int, default=200_000)
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--report-only", action="store_true", help="Rewrite learn.md and curve.png from the kept results only.")
@@ -334,7 +338,8 @@ def main() -> None:
     baseline = json.loads(baseline_file.read_text()) if baseline_file.exists() else None
     if not args.report_only:
         for point in ablation if "ablation" in parts else ():
-            for variant, settings in ABLATION.items():
+            for variant in args.ablation_variants.split(","):
+                settings = ABLATION[variant]
                 run_once(args.out, f"ablation-{point}-{variant}", {"algo": "bc", "seed": 0, "episodes": point, **settings}, args.data,
                          args.fresh, args.eval_episodes, ablation_splits)
         for point in points if "curve" in parts else ():

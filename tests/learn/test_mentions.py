@@ -73,3 +73,28 @@ def test_a_trained_run_records_and_uses_its_mentions(bc_run: Path) -> None:
     assert config["policy"]["mentions"] is True  # the default with the bag encoder
     policy = load_policy(bc_run).policy
     assert policy.mentions is not None and policy.mentions.before.weight.abs().sum() > 0  # trained away from zero
+
+
+def pick_logits(run: Path, named: str, other: str) -> tuple[float, float]:
+    """The trained policy's logits for pick(named) and pick(other), both in view, told "Pick up the <named>."."""
+    loaded = load_policy(run)
+    encoder, policy = loaded.encoder, loaded.policy
+    categories = list(CATALOGUE.categories)
+    visible = np.zeros(len(categories), np.uint8)
+    visible[[categories.index(named), categories.index(other)]] = 1
+    observation = {"instruction": f"Pick up the {CATALOGUE.noun(named)}.", "feedback": "", "holding": 0, "visible": visible,
+                   "location": encoder.observer.receptacle_index["sink"], "opened": encoder.observer.doors_unknown.copy(), "left": 0, "right": 0}
+    encoder.reset()
+    arrays = {key: torch.as_tensor(np.asarray(value))[None] for key, value in encoder.encode(observation).items()}
+    with torch.no_grad():
+        logits, _, _ = policy.step(arrays, policy.initial_state(1), torch.tensor([True]), torch.as_tensor(encoder.action_mask(observation))[None])
+    names = [action.name for action in encoder.actions]
+    return float(logits[0, names.index(f"pick({named})")]), float(logits[0, names.index(f"pick({other})")])
+
+
+def test_the_policy_picks_the_object_the_instruction_names_even_one_train_never_named(bc_run: Path) -> None:
+    held_out = CATALOGUE.heldout_categories
+    assert "mug" in held_out and "wrench" in held_out  # never a train episode's object (the splits' rule)
+    for named, other in (("apple", "cup"), ("cup", "apple"), ("mug", "cup"), ("wrench", "apple")):
+        chosen, passed = pick_logits(bc_run, named, other)
+        assert chosen > passed + 5, (named, other, chosen, passed)
