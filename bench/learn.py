@@ -169,8 +169,11 @@ ABLATION_TITLES = {"full": "the default: GRU state, memory, pointer, detours", "
 def agent_step_seconds(fresh: Path, rounds: int = 5, steps: int = 300) -> dict[str, float]:
     """Seconds per learned-agent step (encode the observation, choose a skill) of each architecture, one core.
 
-    Untrained weights (the cost does not depend on them), rounds interleaved so that a shared machine's
-    load falls on every architecture alike; the feed-forward sb3 policy is the one before the episode policy.
+    Untrained weights, rounds interleaved so that a shared machine's load falls on every architecture
+    alike; the feed-forward sb3 policy is the one before the episode policy. The env is stepped with a
+    random valid skill other than STOP, not the untrained policy's own choice: an untrained episode policy
+    says STOP at once, and its "steps" would all be episode starts (the instruction encoded each time),
+    where a trained one's episodes run their course.
     """
     import torch
 
@@ -198,9 +201,11 @@ def agent_step_seconds(fresh: Path, rounds: int = 5, steps: int = 300) -> dict[s
             observation, _ = env.reset(seed=0)
             for _ in range(steps):
                 started = time.perf_counter()
-                action = actor.choose(encoder.encode(observation), encoder.action_mask(observation), True, rng)
-                encoder.record(action)
+                mask = encoder.action_mask(observation)
+                actor.choose(encoder.encode(observation), mask, True, rng)
                 spent[name] += time.perf_counter() - started
+                action = int(rng.choice(np.flatnonzero(mask[:-1])))  # STOP is the last skill
+                encoder.record(action)
                 observation, _, terminated, truncated, _ = env.step(action)
                 if terminated or truncated:
                     observation, _ = env.reset()
