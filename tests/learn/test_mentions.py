@@ -8,13 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from click.testing import CliRunner
 
+from langbench.cli import cli
 from langbench.errors import LangbenchError
 from langbench.learn.agent import load_policy
 from langbench.learn.encoders import HashedNgrams
 from langbench.learn.mentions import ORDINALS, ArgumentMentions
 from langbench.learn.policy import PolicySpec
 from langbench.world import load_catalogue
+from tests.one_line import assert_one_line_error
 
 CATALOGUE = load_catalogue()
 
@@ -63,9 +66,13 @@ def test_the_words_around_a_mention_change_its_features_and_nothing_else_does() 
     assert torch.equal(out[0, sink], out[2, sink])  # "Bring" against "Take" is more than three words from the sink
 
 
-def test_mentions_need_the_bag_encoder() -> None:
+def test_mentions_need_the_bag_encoder(learn_root: Path, tmp_path: Path) -> None:
     with pytest.raises(LangbenchError, match="needs --text-encoder bag"):
         PolicySpec(mentions=True, text_encoder="scratch")
+    result = CliRunner().invoke(cli, ["train", "--algo", "bc", "--data", str(learn_root), "--out", str(tmp_path / "run"),
+                                      "--text-encoder", "scratch", "--mentions"], catch_exceptions=False)
+    assert_one_line_error(result, "--mentions", "--text-encoder bag")
+    assert not (tmp_path / "run").exists()
 
 
 def test_a_trained_run_records_and_uses_its_mentions(bc_run: Path) -> None:
