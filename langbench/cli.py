@@ -280,7 +280,7 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
 @click.option("--out", type=click.Path(path_type=Path, file_okay=False), required=True, help="Run directory to write; rerunning the same command resumes it.")
 @click.option("--seed", type=click.IntRange(min=0, max=2**31 - 1), default=0, show_default=True, help="Seed of the weights, the batch order and the rollouts.")
 @click.option("--episodes", type=click.IntRange(min=1), default=None, help="Train on the first N train episodes [default: all].")
-@click.option("--epochs", type=int, default=None, help="bc: epochs [default: until the loss on held-out train episodes stops improving, or 4,000,000 samples]; dagger: rounds, round 0 being bc [default: 4].")
+@click.option("--epochs", type=int, default=None, help="bc: epochs [default: until the loss on held-out train episodes stops improving, or 2,500,000 samples]; dagger: rounds, round 0 being bc [default: 4].")
 @click.option("--steps", type=click.IntRange(min=1), default=None, help="ppo: environment steps [default: 100,000]; dagger: labelled learner steps per round [default: 2,000].")
 @click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
 @click.option("--text-encoder", default=None, help="bag (hashed words and word pairs; bc and dagger's default), scratch (a GRU learned on the train vocabulary; ppo's default) or hf:NAME (a frozen Hugging Face encoder, from local files only).")

@@ -23,7 +23,7 @@ class Hyperparameters:
     batch_episodes: int = 64
     gradient_clip: float = 1.0
     epochs: int | None = None  # None: until the held-out loss stops improving or max_samples
-    max_samples: int = 4_000_000
+    max_samples: int = 2_500_000  # checked at an epoch's end: 2 epochs at 150,000 episodes, where a third never improved the held-out loss
     patience: int = 3  # epochs without a better held-out loss, and at least patience_samples samples since the best
     patience_samples: int = 100_000
     held_out_every: int = 20
