@@ -74,7 +74,7 @@ def _train_child(settings: dict[str, Any], queue: Any) -> None:
     started = time.perf_counter()
     result = train(TrainSettings(Algo(settings["algo"]), Path(settings["data"]), Path(settings["out"]), seed=settings["seed"],
                                  episodes=settings["episodes"], epochs=settings.get("epochs"), steps=settings.get("steps"),
-                                 workers=2, policy=settings.get("policy", "recurrent"), memory=settings.get("memory", True),
+                                 workers=2, policy=settings.get("policy"), memory=settings.get("memory", True),
                                  text_encoder=settings.get("text_encoder"), detours=settings.get("detours", True),
                                  mentions=settings.get("mentions")))
     queue.put({"seconds": time.perf_counter() - started, "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
