@@ -282,11 +282,13 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
 @click.option("--episodes", type=click.IntRange(min=1), default=None, help="Train on the first N train episodes [default: all].")
 @click.option("--epochs", type=int, default=None, help="bc: epochs [default: until the loss on held-out train episodes stops improving, or 2,500,000 samples]; dagger: rounds, round 0 being bc [default: 4].")
 @click.option("--steps", type=click.IntRange(min=1), default=None, help="ppo: environment steps [default: 100,000]; dagger: labelled learner steps per round [default: 2,000].")
-@click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run).")
+@click.option("--init", "init", type=click.Path(path_type=Path, file_okay=False), default=None, help="Start from this run's policy and vocabulary (e.g. ppo from a bc run, which trains bc's episode policy).")
 @click.option("--text-encoder", default=None, help="bag (hashed words and word pairs; bc and dagger's default), scratch (a GRU learned on the train vocabulary; ppo's default) or hf:NAME (a frozen Hugging Face encoder, from local files only).")
-@click.option("--policy", type=click.Choice(["recurrent", "feedforward", "llarp"]), default=None,
+@click.option("--policy", type=click.Choice(["recurrent", "feedforward", "bag", "llarp"]), default=None,
               help="bc, dagger: recurrent (a GRU state carried across the episode's steps; the default) or feedforward (none); "
-                   "ppo: a bag-of-words feed-forward policy by default (learn/ppo_policy.py), or llarp (a transformer LM over the instruction and the episode's observations; needs --llm).")
+                   "ppo: bag, a cheap bag-of-words feed-forward policy (learn/ppo_policy.py; the default without --init), the episode policy "
+                   "(recurrent or feedforward, as bc trains it; with --init of a bc run, the default), or llarp (a transformer LM over "
+                   "the instruction and the episode's observations; needs --llm).")
 @click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
 @click.option("--mentions/--no-mentions", default=None,
               help="bc, dagger: score each skill by where the instruction names its object or receptacle and the words around the name "

@@ -161,11 +161,9 @@ class Trainer:
             with torch.no_grad():
                 logits, value = self.policy(self.kept, self._tensors({key: stored[t] for key, stored in self.buffer.items()}),
                                             torch.from_numpy(self.masks[t]).to(self.device))
-                logp = torch.log_softmax(logits, dim=1).cpu()
-                noise = torch.rand(logp.shape, generator=self.generator)  # Gumbel-max: a draw from softmax(logp), cheaper than multinomial
-                action = (logp - torch.log(-torch.log(noise))).argmax(1, keepdim=True)
-            log_probs[t], values[t] = logp.gather(1, action)[:, 0], value.cpu()
-            actions[t] = action[:, 0].numpy()
+                action, log_probs[t] = sample(logits, self.generator)
+            values[t] = value.cpu()
+            actions[t] = action.numpy()
             observations, reward, terminated, truncated, infos = env.step(actions[t])
             rewards[t], dones[t] = reward, terminated | truncated
             self.returns += reward
@@ -202,22 +200,9 @@ class Trainer:
                 rows = order[start: start + settings.batch_size]
                 logits, values = self.policy(self.policy.instruction(ids)[slots[rows]], {key: value[rows] for key, value in flat.items()},
                                              masks[rows])
-                logp = torch.log_softmax(logits, dim=1)
-                advantages = taken["advantages"][rows]
-                if len(rows) > 1:
-                    advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
-                ratio = torch.exp(logp.gather(1, taken["actions"][rows, None])[:, 0] - taken["log_probs"][rows])
-                clip = settings.clip_range
-                policy_loss = -torch.min(ratio * advantages, ratio.clamp(1 - clip, 1 + clip) * advantages).mean()
-                value_loss = F.mse_loss(values, taken["returns"][rows])
-                entropy = -(logp.exp() * logp).sum(1).mean()  # masked skills: probability 0 and a finite log, so they add 0
-                loss = policy_loss + settings.vf_coef * value_loss - settings.ent_coef * entropy
-                self.optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(self.policy.parameters(), settings.max_grad_norm)
-                self.optimizer.step()
-                for key, value in (("policy_loss", policy_loss), ("value_loss", value_loss), ("entropy", entropy)):
-                    sums[key] += float(value.detach())
+                terms = descend(self.policy, self.optimizer, settings, logits, values, {key: value[rows] for key, value in taken.items()})
+                for key, value in terms.items():
+                    sums[key] += value
                 count += 1
         self.updates += 1
         return {key: value / max(count, 1) for key, value in sums.items()}
@@ -233,16 +218,45 @@ class Trainer:
 
     def resume_state(self) -> dict[str, Any]:
         """Everything besides the weights and the optimizer that the next rollout depends on, as tensors, numbers and strings."""
-        return {"env": _tensors(self.env.get_state()), "kept": self.kept.cpu().clone(), "generator": self.generator.get_state(),
+        return {"env": as_tensors(self.env.get_state()), "kept": self.kept.cpu().clone(), "generator": self.generator.get_state(),
                 "returns": torch.from_numpy(self.returns.copy()), "updates": self.updates}
 
     def restore(self, saved: Mapping[str, Any], timesteps: int) -> None:
         """Continue where `resume_state` found the run, `timesteps` env steps in."""
-        self.env.set_state(_arrays(saved["env"]))
+        self.env.set_state(as_arrays(saved["env"]))
         self.kept = saved["kept"].to(self.device).clone()
         self.generator.set_state(saved["generator"])
         self.returns[:] = saved["returns"].numpy()
         self.updates, self.timesteps = int(saved["updates"]), timesteps
+
+
+def sample(logits: torch.Tensor, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    """[N] skills drawn from the masked softmax of [N, A] logits with `generator` (on the CPU), and their log-probabilities."""
+    logp = torch.log_softmax(logits, dim=1).cpu()
+    noise = torch.rand(logp.shape, generator=generator)  # Gumbel-max: a draw from softmax(logp), cheaper than multinomial
+    action = (logp - torch.log(-torch.log(noise))).argmax(1, keepdim=True)
+    return action[:, 0], logp.gather(1, action)[:, 0]
+
+
+def descend(policy: torch.nn.Module, optimizer: torch.optim.Optimizer, settings: PPOSettings, logits: torch.Tensor, values: torch.Tensor,
+            taken: Mapping[str, torch.Tensor]) -> dict[str, float]:
+    """One gradient step on a minibatch's clipped PPO loss (`taken`: the rollout's actions, log-probabilities, advantages and
+    returns of the rows `logits` [R, A] and `values` [R] recompute); the loss terms."""
+    logp = torch.log_softmax(logits, dim=1)
+    advantages = taken["advantages"]
+    if len(advantages) > 1:
+        advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+    ratio = torch.exp(logp.gather(1, taken["actions"][:, None])[:, 0] - taken["log_probs"])
+    clip = settings.clip_range
+    policy_loss = -torch.min(ratio * advantages, ratio.clamp(1 - clip, 1 + clip) * advantages).mean()
+    value_loss = F.mse_loss(values, taken["returns"])
+    entropy = -(logp.exp() * logp).sum(1).mean()  # masked skills: probability 0 and a finite log, so they add 0
+    loss = policy_loss + settings.vf_coef * value_loss - settings.ent_coef * entropy
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(policy.parameters(), settings.max_grad_norm)
+    optimizer.step()
+    return {"policy_loss": float(policy_loss.detach()), "value_loss": float(value_loss.detach()), "entropy": float(entropy.detach())}
 
 
 def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor, last: torch.Tensor, gamma: float, lam: float) -> torch.Tensor:
@@ -285,21 +299,21 @@ def train_chunk(trainer: Trainer, timesteps: int, on_steps: Callable[[int], None
             "steps_per_second": (trainer.timesteps - before) / seconds if seconds else 0.0, "seconds": seconds}
 
 
-def _tensors(value: Any) -> Any:
+def as_tensors(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return torch.from_numpy(value.copy())
     if isinstance(value, Mapping):
-        return {key: _tensors(item) for key, item in value.items()}
+        return {key: as_tensors(item) for key, item in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_tensors(item) for item in value]
+        return [as_tensors(item) for item in value]
     return value
 
 
-def _arrays(value: Any) -> Any:
+def as_arrays(value: Any) -> Any:
     if isinstance(value, torch.Tensor):
         return value.numpy().copy()
     if isinstance(value, Mapping):
-        return {key: _arrays(item) for key, item in value.items()}
+        return {key: as_arrays(item) for key, item in value.items()}
     if isinstance(value, list):
-        return [_arrays(item) for item in value]
+        return [as_arrays(item) for item in value]
     return value

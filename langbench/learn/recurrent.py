@@ -127,14 +127,17 @@ class EpisodePolicy(nn.Module):
         weights = self.pointer(features).view(batch, steps, len(SkillKind), self.mentions.pointer_width)
         return (weights[:, :, self.mentions.kind_of] * per_argument[:, :, self.mentions.argument_of]).sum(3)
 
+    def encode_instruction(self, ids: torch.Tensor) -> torch.Tensor:
+        """[N, D]: what the state keeps of [N, L] instruction ids for the episode (the text encoding, then the mention features)."""
+        ids = ids.long()
+        encoded = self.text(ids)
+        return torch.cat([encoded, self.mentions(ids)], dim=1) if self.mentions is not None else encoded
+
     def _instructions(self, ids: torch.Tensor, starts: torch.Tensor, carried: torch.Tensor) -> torch.Tensor:
         """[B, T, D]: the encoding of each row's instruction (and its mention features), computed once at each episode start."""
         if not bool(starts.any()):
             return carried[:, None].expand(-1, starts.shape[1], -1)
-        chosen = ids[starts].long()
-        encoded = self.text(chosen)
-        if self.mentions is not None:
-            encoded = torch.cat([encoded, self.mentions(chosen)], dim=1)
+        encoded = self.encode_instruction(ids[starts])
         index = torch.full(starts.shape, -1, dtype=torch.long)
         index[starts] = torch.arange(len(encoded))
         latest = torch.cummax(index, dim=1).values  # the row's latest episode start so far, -1 before the first

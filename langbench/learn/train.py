@@ -32,6 +32,8 @@ from langbench.learn import bc, dagger, ppo
 from langbench.learn.agent import build_policy, load_policy, observation_encoder
 from langbench.learn.encoders import BAG, SCRATCH, check_encoder_name
 from langbench.learn.policy import PolicySpec
+from langbench.learn.ppo_episode import EpisodeTrainer
+from langbench.learn.recurrent import EpisodePolicy
 from langbench.learn.replay import Steps, replayed_steps
 from langbench.learn.rundir import CONFIG, Run, RunConfig
 from langbench.learn.schedule import Hyperparameters
@@ -68,7 +70,7 @@ class TrainSettings:
     text_encoder: str | None = None  # [default: bag for bc and dagger, scratch for ppo's sb3 policy]
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
-    policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: the bag policy, or llarp
+    policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: the bag policy, the episode policy, or llarp
     memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
     mentions: bool | None = None  # bc, dagger: the pointer features of learn.mentions (None: with the bag encoder)
     detours: bool = True  # bc, dagger: also train on the plans replayed with detours (learn.replay)
@@ -160,10 +162,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     init = Run.open(settings.init, names) if settings.init else None
     if init and settings.text_encoder not in (None, init.config.policy.text_encoder):
         raise LangbenchError(f"--text-encoder {settings.text_encoder}: the --init run uses {init.config.policy.text_encoder}", settings.init)
-    if init and (init.config.policy.architecture == PPO_POLICY) != (settings.algo is Algo.PPO):
-        trains = "its bag-of-words policy" if settings.algo is Algo.PPO else "the episode policy"
-        raise LangbenchError(f"--init: this run's policy is {init.config.policy.architecture}, and {settings.algo.value} trains {trains}",
-                             settings.init)
+    if init:
+        _check_init(settings, init.config.policy.architecture)
     resuming = _existing_run(settings.out)
     existing = Run.open(settings.out, names) if resuming else None
     on_replay = (lambda done, total: progress("replay", done, total)) if progress else None
@@ -171,6 +171,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     steps = replayed_steps(split, settings.episodes, settings.cache or default_cache(), settings.workers, on_replay, detours)
     episodes = (int(steps.episode.max()) + 1) // (2 if detours else 1) if len(steps) else 0  # the detoured copies are not more episodes
     spec = init.config.policy if init else _spec(settings)
+    if settings.algo is Algo.PPO and spec.architecture in EPISODE_POLICIES and settings.device == "cuda":
+        raise LangbenchError("--device cuda: ppo trains the episode policy on the CPU (its memory of the episode is computed there)")
     config = RunConfig(settings.algo.value, settings.seed, str(split.resolve()), episodes, spec, names,
                        str(settings.init.resolve()) if settings.init else None, hyper, ppo=_ppo_settings(settings, existing))
     if existing is not None:
@@ -192,10 +194,20 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     return TrainResult(run.path, existing is not None, run.metrics())
 
 
-def _spec(settings: TrainSettings) -> PolicySpec:
+def _check_init(settings: TrainSettings, architecture: str) -> None:
+    """--init's policy must be the one this command trains: the episode policy for bc and dagger; for ppo, --policy's (if given)."""
     if settings.algo is Algo.PPO:
-        if settings.policy is not None:
-            raise LangbenchError(f"--policy {settings.policy}: ppo trains its bag-of-words policy, or --policy llarp")
+        wanted = settings.policy or architecture
+        fits = wanted == architecture and (architecture == PPO_POLICY or architecture in EPISODE_POLICIES)
+        trains = f"--policy {settings.policy}" if settings.policy else "its bag-of-words policy or the episode policy"
+    else:
+        fits, trains = architecture in EPISODE_POLICIES, "the episode policy"
+    if not fits:
+        raise LangbenchError(f"--init: this run's policy is {architecture}, and {settings.algo.value} trains {trains}", settings.init)
+
+
+def _spec(settings: TrainSettings) -> PolicySpec:
+    if settings.algo is Algo.PPO and settings.policy in (None, PPO_POLICY):
         return PolicySpec(architecture=PPO_POLICY, memory=False, text_encoder=settings.text_encoder or SCRATCH)
     architecture = settings.policy or EPISODE_POLICIES[0]
     if architecture not in EPISODE_POLICIES:
@@ -330,7 +342,11 @@ def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, sta
                progress: Progress | None) -> None:
     hyper = ppo.PPOSettings.from_json(run.config.ppo or {})
     env = ppo.vector_env(first_episodes(split, run.config.episodes), hyper, loaded.encoder, catalogue)
-    trainer = ppo.Trainer(env, loaded.policy, hyper, settings.seed, ppo.device_for(settings.device))
+    trainer: ppo.Trainer | EpisodeTrainer
+    if isinstance(loaded.policy, EpisodePolicy):
+        trainer = EpisodeTrainer(env, loaded.policy, hyper, settings.seed)
+    else:
+        trainer = ppo.Trainer(env, loaded.policy, hyper, settings.seed, ppo.device_for(settings.device))
     if state.get("optimizer") is not None and state.get("algo") == Algo.PPO.value:
         trainer.optimizer.load_state_dict(state["optimizer"])
     if state.get("resume") is not None:

@@ -61,8 +61,8 @@ def test_dagger_aggregates_the_states_the_learner_reaches(learn_root: Path, repl
     assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=20).splits["train"].episodes == 20
 
 
-def test_ppo_trains_and_resumes_and_refuses_to_start_from_an_episode_policy(learn_root: Path, replay_cache: Path, bc_run: Path,
-                                                                            tmp_path: Path) -> None:
+def test_ppo_trains_and_resumes_and_its_bag_policy_cannot_start_from_an_episode_policy(learn_root: Path, replay_cache: Path, bc_run: Path,
+                                                                                      tmp_path: Path) -> None:
     out = tmp_path / "ppo"
     first = train(TrainSettings(Algo.PPO, learn_root, out, seed=0, steps=512, cache=replay_cache, envs=8))
     assert [int(row["timesteps"]) for row in first.metrics] == [512]
@@ -71,6 +71,8 @@ def test_ppo_trains_and_resumes_and_refuses_to_start_from_an_episode_policy(lear
     assert int(second.metrics[-1]["episodes"]) > 0
     assert load_policy(out).run.config.policy.architecture == "bag"
     assert evaluate_dataset(learn_root, learned_agent_factory(out), max_episodes=5).splits["train"].episodes == 5
-    with pytest.raises(LangbenchError, match="this run's policy is recurrent, and ppo trains"):
-        train(TrainSettings(Algo.PPO, learn_root, tmp_path / "from_bc", seed=0, steps=64, init=bc_run, cache=replay_cache))
-    assert not (tmp_path / "from_bc").exists()
+    with pytest.raises(LangbenchError, match="this run's policy is recurrent, and ppo trains --policy bag"):
+        train(TrainSettings(Algo.PPO, learn_root, tmp_path / "from_bc", seed=0, steps=64, init=bc_run, cache=replay_cache, policy="bag"))
+    with pytest.raises(LangbenchError, match="this run's policy is bag, and bc trains the episode policy"):
+        train(TrainSettings(Algo.BC, learn_root, tmp_path / "bc_from_ppo", seed=0, epochs=1, init=out, cache=replay_cache))
+    assert not (tmp_path / "from_bc").exists() and not (tmp_path / "bc_from_ppo").exists()
