@@ -1,6 +1,6 @@
 """Learned baselines: the generalization table, the data-efficiency curve and the training costs, resumable.
 
-    python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part costs|ablation|curve|table ...]
+    python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part costs|ablation|curve|table|finetune ...]
         [--seeds 3] [--points 500,2000,10000,50000,150000] [--ablation-points 3000,30000] [--ppo-steps 200000]
         [--eval-episodes 100] [--ablation-splits new_scenes,rephrasing] [--ablation-variants full,no-mentions,...]
 
@@ -20,6 +20,8 @@ marked) and OUT/curve.png from every result kept so far.
   fresh sample and --ablation-splits (every split when empty): what each part adds.
 - curve: BC and PPO (train --algo ppo: learn/ppo.py, invalid skills masked, --ppo-steps env steps) at each point of
   --points train episodes, one seed a point (Figure 4c of the paper).
+- finetune: PPO of the episode policy (learn/ppo_episode.py) from the seed-0 table run's weights, --finetune-steps env steps
+  on the 150,000 train episodes, every split evaluated: what RL on the reward adds to (or takes from) the clone.
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
   env steps/s, with each run's wall time and peak memory; and a learned agent's step (observation to skill)
   for each architecture against the feed-forward sb3 policy's (the one before the episode policy).
@@ -76,7 +78,7 @@ def _train_child(settings: dict[str, Any], queue: Any) -> None:
                                  episodes=settings["episodes"], epochs=settings.get("epochs"), steps=settings.get("steps"),
                                  workers=2, policy=settings.get("policy"), memory=settings.get("memory", True),
                                  text_encoder=settings.get("text_encoder"), detours=settings.get("detours", True),
-                                 mentions=settings.get("mentions")))
+                                 mentions=settings.get("mentions"), init=Path(settings["init"]) if settings.get("init") else None))
     queue.put({"seconds": time.perf_counter() - started, "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                "metrics": result.metrics})
 
@@ -234,6 +236,10 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
     lines += [f"## BC on 150,000 episodes ({len(table)}/{seeds} seeds{', ' + _minutes(table) if table else ''})", "",
               "| | " + " | ".join(TITLES[c] for c in COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
     lines.append("| BC (ours) | " + " | ".join(_cell([r["success"][c] for r in table if c in r["success"]]) for c in COLUMNS) + " |")
+    tuned = results.get(f"ppo-from-bc-{FULL}-s0")
+    if tuned:
+        title = f"PPO from BC seed 0, {tuned['settings']['steps']:,} env steps (ours)"
+        lines.append(f"| {title} | " + " | ".join(_cell([tuned["success"][c]]) if c in tuned["success"] else "-" for c in COLUMNS) + " |")
     for name, row in PAPER.items():
         lines.append(f"| {name} (paper) | " + " | ".join(str(row.get(c, "-")) for c in COLUMNS) + " |")
     kept = [results[f"ablation-{p}-{v}"] for p in ablation for v in ABLATION if f"ablation-{p}-{v}" in results]
@@ -320,17 +326,18 @@ def main() -> None:
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--fresh", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--part", action="append", choices=["costs", "ablation", "curve", "table"], help="[default: all, in this order]")
+    parser.add_argument("--part", action="append", choices=["costs", "ablation", "curve", "table", "finetune"], help="[default: all, in this order]")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--points", default="500,2000,10000,50000,150000")
     parser.add_argument("--ablation-points", default="3000,30000")
     parser.add_argument("--ablation-splits", default="new_scenes,rephrasing", help="Splits the ablation evaluates besides the fresh sample [empty: all].")
     parser.add_argument("--ablation-variants", default=",".join(ABLATION), help="Which ablation runs to train [default: all].")
     parser.add_argument("--ppo-steps", type=int, default=200_000)
+    parser.add_argument("--finetune-steps", type=int, default=2_000_000, help="PPO env steps from the seed-0 BC run (--part finetune).")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--report-only", action="store_true", help="Rewrite learn.md and curve.png from the kept results only.")
     args = parser.parse_args()
-    parts = args.part or ["costs", "ablation", "curve", "table"]
+    parts = args.part or ["costs", "ablation", "curve", "table", "finetune"]
     points = [int(p) for p in args.points.split(",")]
     ablation = [int(p) for p in args.ablation_points.split(",") if p]
     ablation_splits = tuple(s for s in args.ablation_splits.split(",") if s)
@@ -353,6 +360,9 @@ def main() -> None:
                          args.eval_episodes)
         for seed in range(args.seeds) if "table" in parts else ():
             run_once(args.out, f"bc-{FULL}-s{seed}", {"algo": "bc", "seed": seed, "episodes": FULL}, args.data, args.fresh, args.eval_episodes)
+        if "finetune" in parts:  # the episode policy by PPO on the reward, from BC's weights (learn/ppo_episode.py)
+            run_once(args.out, f"ppo-from-bc-{FULL}-s0", {"algo": "ppo", "seed": 0, "episodes": FULL, "steps": args.finetune_steps,
+                                                       "init": str(args.out / "runs" / f"bc-{FULL}-s0")}, args.data, args.fresh, args.eval_episodes)
     results = {path.stem: json.loads(path.read_text()) for path in sorted((args.out / "results").glob("*-*.json")) if path.stem != "baseline"}
     print(report(args.out, results, args.seeds, points, ablation, baseline))
 

@@ -89,16 +89,11 @@ class EpisodePolicy(nn.Module):
         memory = {key: state[key] for key in self.memory.initial(0)} if self.memory else {}
         if self.mentions:
             named = encoded[..., self.text.output_dim :].view(batch, steps, self.mentions.arguments, self.mentions.features)[..., 0]
-        reads, argument_states = [], []
-        for t in range(steps) if self.memory or self.mentions else ():
-            now = {key: value[:, t] for key, value in observations.items()}
-            if self.memory:
-                memory = self.memory.update(memory, now, starts[:, t])
-                reads.append(self.memory.read(memory))
-            if self.mentions:
-                argument_states.append(self.mentions.argument_state(now, memory or None, named[:, t]))
+        history: dict[str, torch.Tensor] | None = None
         if self.memory:
-            parts.append(torch.stack(reads, 1))
+            steps_memory, memory = self.memory.sequence(memory, observations, starts)
+            history = {key: value.flatten(0, 1) for key, value in steps_memory.items()}  # one row a step
+            parts.append(self.memory.read(history).view(batch, steps, -1))
         features = self.encode_step(torch.cat(parts, dim=2))
         core = state["core"]
         if self.core is not None:
@@ -113,7 +108,9 @@ class EpisodePolicy(nn.Module):
         logits = (self.actor(features) + self.instruction_to_skills(instruction)).index_add(2, self.nav_action, weights[..., :1] * here
                                                                                             + weights[..., 1:] * stood)
         if self.mentions is not None:
-            logits = logits + self._pointer(features, encoded[..., self.text.output_dim :], torch.stack(argument_states, 1))
+            now = {key: value.flatten(0, 1) for key, value in observations.items()}
+            argument_state = self.mentions.argument_state(now, history, named.flatten(0, 1)).view(batch, steps, self.mentions.arguments, -1)
+            logits = logits + self._pointer(features, encoded[..., self.text.output_dim :], argument_state)
         logits = logits.masked_fill(~masks.bool(), MASKED)
         return logits, self.critic(features)[..., 0], {"core": core, "instruction": encoded[:, -1], **memory}
 
