@@ -17,6 +17,7 @@ sampling generator stay on the CPU.
 
 from __future__ import annotations
 
+import abc
 import importlib.util
 import math
 import time
@@ -115,7 +116,72 @@ def vector_env(episodes: Sequence[Episode], settings: PPOSettings, encoder: Obse
                                           catalogue=catalogue, autoreset_mode=AutoresetMode.SAME_STEP, copy=False)
 
 
-class Trainer:
+class RolloutTrainer(abc.ABC):
+    """What PPO's trainers share: an iteration is a rollout and its update, and the resume state holds the env's, the generator's
+    and the episodes' running returns. A trainer sets env, settings, generator, returns, timesteps and updates, and defines
+    `_rollout() -> (rollout, successes, returns)`, `_update(rollout) -> mean losses` and its own part of the resume state."""
+
+    env: LanguageRearrangementVectorEnv
+    settings: PPOSettings
+    generator: torch.Generator
+    returns: np.ndarray
+    timesteps: int
+    updates: int
+
+    @abc.abstractmethod
+    def _rollout(self) -> tuple[Any, list[float], list[float]]:
+        ...
+
+    @abc.abstractmethod
+    def _update(self, rollout: Any) -> dict[str, float]:
+        ...
+
+    @abc.abstractmethod
+    def _own_state(self) -> dict[str, Any]:
+        ...
+
+    @abc.abstractmethod
+    def _restore_own(self, saved: Mapping[str, Any]) -> None:
+        ...
+
+    def _step_env(self, actions: np.ndarray, successes: list[float], returns: list[float]) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+        """Step every copy, and add the success and return of each episode that ended; the observations, rewards and ends."""
+        observations, reward, terminated, truncated, infos = self.env.step(actions)
+        done = terminated | truncated
+        self.returns += reward
+        rows = np.flatnonzero(done)
+        successes.extend(infos["success"][rows].astype(float).tolist())
+        returns.extend(self.returns[rows].tolist())
+        self.returns[rows] = 0.0
+        return observations, reward, done
+
+    def iterate(self) -> tuple[dict[str, float], list[float], list[float]]:
+        """One rollout and its update: the update's mean losses, and the successes and returns of the episodes that ended."""
+        rollout, successes, returns = self._rollout()
+        losses = self._update(rollout)
+        self.timesteps += self.settings.per_rollout
+        return losses, successes, returns
+
+    def resume_state(self) -> dict[str, Any]:
+        """Everything besides the weights and the optimizer that the next rollout depends on, as tensors and numbers."""
+        return {"env": as_tensors(self.env.get_state()), "generator": self.generator.get_state(), "returns": torch.from_numpy(self.returns.copy()),
+                "updates": self.updates, **self._own_state()}
+
+    def restore(self, saved: Mapping[str, Any], timesteps: int) -> None:
+        """Continue where `resume_state` found the run, `timesteps` env steps in."""
+        self.env.set_state(as_arrays(saved["env"]))
+        self.generator.set_state(saved["generator"])
+        self.returns[:] = saved["returns"].numpy()
+        self.updates, self.timesteps = int(saved["updates"]), timesteps
+        self._restore_own(saved)
+
+
+def mean_terms(terms: Sequence[Mapping[str, float]]) -> dict[str, float]:
+    """The mean of each loss term over an update's minibatches."""
+    return {key: sum(row[key] for row in terms) / len(terms) for key in terms[0]} if terms else {}
+
+
+class Trainer(RolloutTrainer):
     """PPO's state across rollouts: the env, the policy and its Adam optimizer, the kept instruction encodings, the generator.
 
     Copy i of the env is seeded seed + i; actions and minibatch orders are drawn from one torch
@@ -145,7 +211,7 @@ class Trainer:
     def _tensors(self, arrays: Mapping[str, np.ndarray]) -> dict[str, torch.Tensor]:
         return {key: torch.from_numpy(value).to(self.device) for key, value in arrays.items()}
 
-    def _rollout(self) -> tuple[dict[str, torch.Tensor], np.ndarray, list[float], list[float]]:
+    def _rollout(self) -> tuple[tuple[dict[str, torch.Tensor], np.ndarray], list[float], list[float]]:
         env, settings, n = self.env, self.settings, self.env.num_envs
         observations = env.observations()
         instructions, slot = [observations["instruction"].copy()], np.arange(n)
@@ -164,14 +230,9 @@ class Trainer:
                 action, log_probs[t] = sample(logits, self.generator)
             values[t] = value.cpu()
             actions[t] = action.numpy()
-            observations, reward, terminated, truncated, infos = env.step(actions[t])
-            rewards[t], dones[t] = reward, terminated | truncated
-            self.returns += reward
+            observations, rewards[t], dones[t] = self._step_env(actions[t], successes, returns)
             if dones[t].any():
                 rows = np.flatnonzero(dones[t])
-                successes.extend(infos["success"][rows].astype(float).tolist())
-                returns.extend(self.returns[rows].tolist())
-                self.returns[rows] = 0.0
                 fresh = observations["instruction"][rows]
                 slot = slot.copy()
                 slot[rows] = sum(len(block) for block in instructions) + np.arange(len(rows))
@@ -182,52 +243,34 @@ class Trainer:
                                torch.from_numpy(env.action_masks()).to(self.device))[1].cpu()
         advantages = gae(torch.from_numpy(rewards), values, torch.from_numpy(dones), last, settings.gamma, settings.gae_lambda)
         batch = {"actions": torch.from_numpy(actions), "log_probs": log_probs, "advantages": advantages, "returns": advantages + values}
-        return batch, np.concatenate(instructions), successes, returns
+        return (batch, np.concatenate(instructions)), successes, returns
 
     # -- learning -------------------------------------------------------------------------------------------------------------
 
-    def _update(self, batch: dict[str, torch.Tensor], instructions: np.ndarray) -> dict[str, float]:
-        settings, device = self.settings, self.device
+    def _update(self, rollout: tuple[dict[str, torch.Tensor], np.ndarray]) -> dict[str, float]:
+        """`epochs` passes over the rollout's steps in shuffled minibatches; `rollout` is the batch and every instruction played."""
+        (batch, instructions), settings, device = rollout, self.settings, self.device
         total = settings.per_rollout
         flat = {key: torch.from_numpy(value.reshape(total, *value.shape[2:])).to(device) for key, value in self.buffer.items()}
         masks, slots = torch.from_numpy(self.masks.reshape(total, -1)).to(device), torch.from_numpy(self.slots.reshape(total)).to(device)
         taken = {key: value.reshape(total).to(device) for key, value in batch.items()}
         ids = torch.from_numpy(instructions).to(device)
-        sums, count = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}, 0
+        terms = []
         for _ in range(settings.epochs):
             order = torch.randperm(total, generator=self.generator).to(device)
             for start in range(0, total, settings.batch_size):
                 rows = order[start: start + settings.batch_size]
                 logits, values = self.policy(self.policy.instruction(ids)[slots[rows]], {key: value[rows] for key, value in flat.items()},
                                              masks[rows])
-                terms = descend(self.policy, self.optimizer, settings, logits, values, {key: value[rows] for key, value in taken.items()})
-                for key, value in terms.items():
-                    sums[key] += value
-                count += 1
+                terms.append(descend(self.policy, self.optimizer, settings, logits, values, {key: value[rows] for key, value in taken.items()}))
         self.updates += 1
-        return {key: value / max(count, 1) for key, value in sums.items()}
+        return mean_terms(terms)
 
-    def iterate(self) -> tuple[dict[str, float], list[float], list[float]]:
-        """One rollout and its update: the update's mean losses, and the successes and returns of the episodes that ended."""
-        batch, instructions, successes, returns = self._rollout()
-        losses = self._update(batch, instructions)
-        self.timesteps += self.settings.per_rollout
-        return losses, successes, returns
+    def _own_state(self) -> dict[str, Any]:
+        return {"kept": self.kept.cpu().clone()}
 
-    # -- resuming -------------------------------------------------------------------------------------------------------------
-
-    def resume_state(self) -> dict[str, Any]:
-        """Everything besides the weights and the optimizer that the next rollout depends on, as tensors, numbers and strings."""
-        return {"env": as_tensors(self.env.get_state()), "kept": self.kept.cpu().clone(), "generator": self.generator.get_state(),
-                "returns": torch.from_numpy(self.returns.copy()), "updates": self.updates}
-
-    def restore(self, saved: Mapping[str, Any], timesteps: int) -> None:
-        """Continue where `resume_state` found the run, `timesteps` env steps in."""
-        self.env.set_state(as_arrays(saved["env"]))
+    def _restore_own(self, saved: Mapping[str, Any]) -> None:
         self.kept = saved["kept"].to(self.device).clone()
-        self.generator.set_state(saved["generator"])
-        self.returns[:] = saved["returns"].numpy()
-        self.updates, self.timesteps = int(saved["updates"]), timesteps
 
 
 def sample(logits: torch.Tensor, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
@@ -272,7 +315,7 @@ def gae(rewards: torch.Tensor, values: torch.Tensor, dones: torch.Tensor, last: 
     return advantages
 
 
-def train_chunk(trainer: Trainer, timesteps: int, on_steps: Callable[[int], None] | None = None,
+def train_chunk(trainer: RolloutTrainer, timesteps: int, on_steps: Callable[[int], None] | None = None,
                 writer: Any = None) -> dict[str, float]:
     """Rollouts and updates for about `timesteps` more env steps (whole rollouts); the chunk's metrics row."""
     started, before = time.perf_counter(), trainer.timesteps

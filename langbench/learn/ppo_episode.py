@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 from langbench.env.vector import LanguageRearrangementVectorEnv
-from langbench.learn.ppo import PPOSettings, as_arrays, as_tensors, descend, gae, sample
+from langbench.learn.ppo import PPOSettings, RolloutTrainer, descend, gae, mean_terms, sample
 from langbench.learn.recurrent import EpisodePolicy, State
 
 
@@ -28,7 +28,7 @@ def _rows(state: State, rows: torch.Tensor | np.ndarray) -> State:
     return {key: value[rows] for key, value in state.items()}
 
 
-class EpisodeTrainer:
+class EpisodeTrainer(RolloutTrainer):
     """PPO's state across rollouts for the episode policy: the env, the policy and its Adam optimizer, every copy's policy state.
 
     Copy i of the env is seeded seed + i; actions and minibatch orders are drawn from one torch
@@ -66,15 +66,8 @@ class EpisodeTrainer:
                                                                  torch.from_numpy(starts[t]), torch.from_numpy(masks[t]))
                 action, log_probs[t] = sample(logits, self.generator)
             actions[t] = action.numpy()
-            observations, reward, terminated, truncated, infos = env.step(actions[t])
-            rewards[t], dones[t] = reward, terminated | truncated
+            observations, rewards[t], dones[t] = self._step_env(actions[t], successes, returns)
             self.starts = dones[t].copy()  # same-step autoreset: a copy that ended already shows its next episode
-            self.returns += reward
-            if dones[t].any():
-                rows = np.flatnonzero(dones[t])
-                successes.extend(infos["success"][rows].astype(float).tolist())
-                returns.extend(self.returns[rows].tolist())
-                self.returns[rows] = 0.0
         with torch.no_grad():
             last = self.policy.step({key: torch.from_numpy(value) for key, value in observations.items() if key in stored}, self.state,
                                     torch.from_numpy(self.starts), torch.from_numpy(env.action_masks()))[1]
@@ -91,7 +84,7 @@ class EpisodeTrainer:
         starts = torch.from_numpy(np.ascontiguousarray(rollout["starts"].T))
         taken = {key: rollout[key].T.contiguous() for key in ("actions", "log_probs", "advantages", "returns")}
         copies = max(1, settings.batch_size // settings.rollout)
-        sums, count = {"policy_loss": 0.0, "value_loss": 0.0, "entropy": 0.0}, 0
+        terms = []
         for _ in range(settings.epochs):
             order = torch.randperm(n, generator=self.generator)
             for start in range(0, n, copies):
@@ -99,32 +92,14 @@ class EpisodeTrainer:
                 state = _rows(rollout["state"], rows)
                 state["instruction"] = self.policy.encode_instruction(observations["instruction"][rows, 0])  # today's weights
                 logits, values, _ = self.policy.sequence(_rows(observations, rows), state, starts[rows], masks[rows])
-                terms = descend(self.policy, self.optimizer, settings, logits.flatten(0, 1), values.flatten(),
-                                {key: value[rows].flatten() for key, value in taken.items()})
-                for key, value in terms.items():
-                    sums[key] += value
-                count += 1
+                terms.append(descend(self.policy, self.optimizer, settings, logits.flatten(0, 1), values.flatten(),
+                                     {key: value[rows].flatten() for key, value in taken.items()}))
         self.updates += 1
-        return {key: value / max(count, 1) for key, value in sums.items()}
+        return mean_terms(terms)
 
-    def iterate(self) -> tuple[dict[str, float], list[float], list[float]]:
-        """One rollout and its update: the update's mean losses, and the successes and returns of the episodes that ended."""
-        rollout, successes, returns = self._rollout()
-        losses = self._update(rollout)
-        self.timesteps += self.settings.per_rollout
-        return losses, successes, returns
+    def _own_state(self) -> dict[str, Any]:
+        return {"state": {key: value.clone() for key, value in self.state.items()}, "starts": torch.from_numpy(self.starts.copy())}
 
-    def resume_state(self) -> dict[str, Any]:
-        """Everything besides the weights and the optimizer that the next rollout depends on, as tensors and numbers."""
-        return {"env": as_tensors(self.env.get_state()), "state": {key: value.clone() for key, value in self.state.items()},
-                "starts": torch.from_numpy(self.starts.copy()), "generator": self.generator.get_state(),
-                "returns": torch.from_numpy(self.returns.copy()), "updates": self.updates}
-
-    def restore(self, saved: Mapping[str, Any], timesteps: int) -> None:
-        """Continue where `resume_state` found the run, `timesteps` env steps in."""
-        self.env.set_state(as_arrays(saved["env"]))
+    def _restore_own(self, saved: Mapping[str, Any]) -> None:
         self.state = {key: value.clone() for key, value in saved["state"].items()}
         self.starts = saved["starts"].numpy().copy()
-        self.generator.set_state(saved["generator"])
-        self.returns[:] = saved["returns"].numpy()
-        self.updates, self.timesteps = int(saved["updates"]), timesteps

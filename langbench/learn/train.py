@@ -342,7 +342,7 @@ def _train_ppo(settings: TrainSettings, run: Run, loaded: Any, steps: Steps, sta
                progress: Progress | None) -> None:
     hyper = ppo.PPOSettings.from_json(run.config.ppo or {})
     env = ppo.vector_env(first_episodes(split, run.config.episodes), hyper, loaded.encoder, catalogue)
-    trainer: ppo.Trainer | EpisodeTrainer
+    trainer: ppo.RolloutTrainer
     if isinstance(loaded.policy, EpisodePolicy):
         trainer = EpisodeTrainer(env, loaded.policy, hyper, settings.seed)
     else:

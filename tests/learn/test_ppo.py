@@ -72,10 +72,10 @@ def test_every_hyperparameter_is_in_config_json_and_read_from_there(learn_root: 
             assert self.env.num_envs == settings.envs and self.masks.shape[0] == settings.rollout
             assert self.optimizer.param_groups[0]["lr"] == settings.learning_rate
 
-        def _update(self, batch: dict[str, torch.Tensor], instructions: np.ndarray) -> dict[str, float]:
+        def _update(self, rollout: tuple[dict[str, torch.Tensor], np.ndarray]) -> dict[str, float]:
             steps = float(self.optimizer.state_dict()["state"].get(0, {}).get("step", 0.0))  # Adam's count of its steps
-            losses = super()._update(batch, instructions)
-            updates.append((int(float(self.optimizer.state_dict()["state"][0]["step"]) - steps), len(batch["actions"].reshape(-1))))
+            losses = super()._update(rollout)
+            updates.append((int(float(self.optimizer.state_dict()["state"][0]["step"]) - steps), len(rollout[0]["actions"].reshape(-1))))
             return losses
 
     monkeypatch.setattr(ppo, "Trainer", Recording)
@@ -142,7 +142,7 @@ def _trainer(root: Path, envs: int = 6) -> ppo.Trainer:
 
 def test_each_copy_keeps_its_current_episodes_instruction_encoding_and_acts_only_within_the_masks(learn_root: Path) -> None:
     trainer = _trainer(learn_root)
-    batch, instructions, successes, _ = trainer._rollout()
+    (batch, instructions), successes, _ = trainer._rollout()
     assert successes or len(instructions) > trainer.env.num_envs  # episodes ended inside the rollout, so copies changed instructions
     now = trainer.env.observations()["instruction"]
     with torch.no_grad():
