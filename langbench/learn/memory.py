@@ -6,8 +6,8 @@ saw at each container and which containers it opened or closed. Everything is de
 TokenObservation's arrays (`location`, `holding`, `visible`, `opened`, `last_action`) step after step,
 so it cannot hold the plan, the goal or the contents of a receptacle it has not stood at. The state is
 a dict of [N, ...] tensors; rows whose `episode_start` is set start from nothing, so one code path
-serves one env (N=1), a batch of envs and a padded batch of training episodes, a step at a time or a
-whole [N, T] sequence at once (BC's batches, PPO's update): no loop over the steps.
+serves one env (N=1), a batch of envs and a padded batch of training episodes: `update` a step at a time
+(acting), `sequence` a whole [N, T] sequence at once (BC's batches, PPO's update), the same values.
 """
 
 from __future__ import annotations
@@ -50,13 +50,38 @@ class EpisodeMemory:
                 "prev_location": torch.zeros(batch, dtype=torch.long), "prev_holding": torch.zeros(batch, dtype=torch.long)}
 
     def update(self, state: MemoryState, observation: dict[str, torch.Tensor], episode_start: torch.Tensor) -> MemoryState:
-        """The memory after this observation ([N] rows); rows with `episode_start` forget everything first."""
-        _, last = self.sequence(state, {key: value[:, None] for key, value in observation.items()}, episode_start[:, None])
-        return last
+        """The memory after one step's observation ([N] rows; rows with `episode_start` forget everything first), by
+        indexing in place: for one step (acting) cheaper than `sequence`'s running maxima, whose every step it equals."""
+        keep = ~episode_start.bool()
+        fresh = self.initial(len(keep))
+        state = {key: torch.where(keep.view(-1, *([1] * (value.dim() - 1))), value, fresh[key]) for key, value in state.items()}
+        rows = torch.arange(len(keep))
+        location, holding = observation["location"].long(), observation["holding"].long()
+        last, doors = observation["last_action"].long(), observation["opened"].long()
+        previous_location, previous_holding = state["prev_location"], state["prev_holding"]
+        seen = state["seen"].clone()
+        here = location > 0  # the start pose is not a receptacle
+        seen[rows[here], location[here]] = observation["visible"].float()[here]
+        picked = state["picked"].clone()
+        took = self.is_pick[last] & (previous_holding == 0) & (holding > 0)
+        picked[rows[took], holding[took] - 1] += 1
+        placed = state["placed"].clone()
+        put = self.is_place[last] & (previous_holding > 0) & (holding == 0)
+        placed[rows[put], previous_location[put], previous_holding[put] - 1] += 1
+        door_seen = torch.where(doors != int(Door.UNKNOWN), doors, state["door_seen"])
+        slot = self.door_of[last]
+        now = door_seen[rows, slot.clamp(min=0)]
+        opened = (slot >= 0) & self.is_open[last] & (now == int(Door.OPEN))
+        closed = (slot >= 0) & ~self.is_open[last] & (now == int(Door.CLOSED))
+        opened_by_me, closed_by_me = state["opened_by_me"].clone(), state["closed_by_me"].clone()
+        opened_by_me[rows[opened], slot[opened]] = 1
+        closed_by_me[rows[closed], slot[closed]] = 1
+        return {"seen": seen, "placed": placed, "picked": picked, "door_seen": door_seen, "opened_by_me": opened_by_me,
+                "closed_by_me": closed_by_me, "prev_location": location, "prev_holding": holding}
 
     def sequence(self, state: MemoryState, observations: dict[str, torch.Tensor], episode_starts: torch.Tensor) -> tuple[MemoryState, MemoryState]:
-        """The memory after each of [B, T] observations from `state` (each value [B, T, ...]; the GRU's time loop is the
-        policy's only one), and after the last (the next state). A row forgets everything at each of its episode starts.
+        """The memory after each of [B, T] observations from `state` (each value [B, T, ...]; training's batches, without a
+        loop over the steps), and after the last (the next state). A row forgets everything at each of its episode starts.
 
         Every entry is "the latest observation of it since the episode began" or "how many times it happened since",
         so each is a running maximum of step indices or a running sum, restarted at the episode's start; a row

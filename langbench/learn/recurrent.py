@@ -90,9 +90,12 @@ class EpisodePolicy(nn.Module):
         if self.mentions:
             named = encoded[..., self.text.output_dim :].view(batch, steps, self.mentions.arguments, self.mentions.features)[..., 0]
         history: dict[str, torch.Tensor] | None = None
-        if self.memory:
+        if self.memory and steps == 1:  # acting
+            memory = history = self.memory.update(memory, {key: value[:, 0] for key, value in observations.items()}, starts[:, 0])
+        elif self.memory:
             steps_memory, memory = self.memory.sequence(memory, observations, starts)
             history = {key: value.flatten(0, 1) for key, value in steps_memory.items()}  # one row a step
+        if history is not None:
             parts.append(self.memory.read(history).view(batch, steps, -1))
         features = self.encode_step(torch.cat(parts, dim=2))
         core = state["core"]

@@ -8,7 +8,6 @@ import numpy as np
 import torch
 
 from langbench.env.actions import SkillKind, build_actions
-from langbench.env.observe import Door
 from langbench.env.wrappers import ObservationEncoder, Vocabulary
 from langbench.learn import bc
 from langbench.learn.memory import EpisodeMemory
@@ -48,33 +47,6 @@ def test_the_memory_of_replayed_plans_holds_what_was_seen_picked_and_placed_wher
     assert checked > 100 and placed_checked > 20
 
 
-def _one_step(memory: EpisodeMemory, state: dict, observation: dict, episode_start: torch.Tensor) -> dict:
-    """The memory's definition, one step at a time: what `EpisodeMemory.sequence` computes for whole sequences at once."""
-    keep = ~episode_start.bool()
-    fresh = memory.initial(len(keep))
-    state = {key: torch.where(keep.view(-1, *([1] * (value.dim() - 1))), value, fresh[key]) for key, value in state.items()}
-    rows = torch.arange(len(keep))
-    location, holding = observation["location"].long(), observation["holding"].long()
-    last, doors = observation["last_action"].long(), observation["opened"].long()
-    seen, picked, placed = state["seen"].clone(), state["picked"].clone(), state["placed"].clone()
-    here = location > 0
-    seen[rows[here], location[here]] = observation["visible"].float()[here]
-    took = memory.is_pick[last] & (state["prev_holding"] == 0) & (holding > 0)
-    picked[rows[took], holding[took] - 1] += 1
-    put = memory.is_place[last] & (state["prev_holding"] > 0) & (holding == 0)
-    placed[rows[put], state["prev_location"][put], state["prev_holding"][put] - 1] += 1
-    door_seen = torch.where(doors != int(Door.UNKNOWN), doors, state["door_seen"])
-    slot = memory.door_of[last]
-    now = door_seen[rows, slot.clamp(min=0)]
-    opened_by_me, closed_by_me = state["opened_by_me"].clone(), state["closed_by_me"].clone()
-    opened = (slot >= 0) & memory.is_open[last] & (now == int(Door.OPEN))
-    closed = (slot >= 0) & ~memory.is_open[last] & (now == int(Door.CLOSED))
-    opened_by_me[rows[opened], slot[opened]] = 1
-    closed_by_me[rows[closed], slot[closed]] = 1
-    return {"seen": seen, "placed": placed, "picked": picked, "door_seen": door_seen, "opened_by_me": opened_by_me,
-            "closed_by_me": closed_by_me, "prev_location": location, "prev_holding": holding}
-
-
 def test_the_whole_sequence_memory_is_the_step_by_step_one_across_episode_starts_and_a_carried_state(learn_root: Path,
                                                                                                     replay_cache: Path) -> None:
     catalogue = load_catalogue()
@@ -91,7 +63,7 @@ def test_the_whole_sequence_memory_is_the_step_by_step_one_across_episode_starts
     head, carried = memory.sequence(memory.initial(count), {k: v[:, :10] for k, v in observations.items()}, starts[:, :10])
     tail, last = memory.sequence(carried, {k: v[:, 10:] for k, v in observations.items()}, starts[:, 10:])
     for t in range(width):
-        stepped = _one_step(memory, stepped, {key: value[:, t] for key, value in observations.items()}, starts[:, t])
+        stepped = memory.update(stepped, {key: value[:, t] for key, value in observations.items()}, starts[:, t])  # acting's path
         for key, value in history.items():
             assert torch.equal(value[:, t], stepped[key]), (key, t)
             assert torch.equal((head if t < 10 else tail)[key][:, t if t < 10 else t - 10], stepped[key]), (key, t)
