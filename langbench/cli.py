@@ -289,9 +289,9 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
                    "ppo: bag, a cheap bag-of-words feed-forward policy (learn/ppo_policy.py; the default without --init), the episode policy "
                    "(recurrent or feedforward, as bc trains it; with --init of a bc run, the default), or llarp (a transformer LM over "
                    "the instruction and the episode's observations; needs --llm).")
-@click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
+@click.option("--memory/--no-memory", default=True, show_default=True, help="bc, dagger, and ppo with the episode policy: give the policy its memory of the episode (what it saw where, picked, placed, opened).")
 @click.option("--mentions/--no-mentions", default=None,
-              help="bc, dagger: score each skill by where the instruction names its object or receptacle and the words around the name "
+              help="bc, dagger, and ppo with the episode policy: score each skill by where the instruction names its object or receptacle and the words around the name "
                    "[default: with the bag encoder, which it needs].")
 @click.option("--detours/--no-detours", default=True, show_default=True,
               help="bc, dagger: also train on each stored plan replayed with detours to other receptacles before its empty-handed navigations.")

@@ -71,8 +71,8 @@ class TrainSettings:
     cache: Path | None = None  # the replayed-step cache [default: ~/.cache/langbench/replay]
     workers: int = 1
     policy: str | None = None  # bc, dagger: the episode policy (recurrent, the default, or feedforward); ppo: the bag policy, the episode policy, or llarp
-    memory: bool = True  # bc, dagger: feed the policy its memory of the episode (learn.memory)
-    mentions: bool | None = None  # bc, dagger: the pointer features of learn.mentions (None: with the bag encoder)
+    memory: bool = True  # bc, dagger, ppo with the episode policy: feed the policy its memory of the episode (learn.memory)
+    mentions: bool | None = None  # bc, dagger, ppo with the episode policy: the pointer features of learn.mentions (None: with the bag encoder)
     detours: bool = True  # bc, dagger: also train on the plans replayed with detours (learn.replay)
     envs: int | None = None  # ppo: copies of the batched env [default: the run's, else PPOSettings.envs]
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
