@@ -177,8 +177,8 @@ class RolloutTrainer(abc.ABC):
 
 
 def mean_terms(terms: Sequence[Mapping[str, float]]) -> dict[str, float]:
-    """The mean of each loss term over an update's minibatches."""
-    return {key: sum(row[key] for row in terms) / len(terms) for key in terms[0]} if terms else {}
+    """The mean of each loss term over an update's minibatches (there is at least one)."""
+    return {key: sum(row[key] for row in terms) / len(terms) for key in terms[0]}
 
 
 class Trainer(RolloutTrainer):

@@ -69,7 +69,7 @@ class EpisodeTrainer(RolloutTrainer):
             observations, rewards[t], dones[t] = self._step_env(actions[t], successes, returns)
             self.starts = dones[t].copy()  # same-step autoreset: a copy that ended already shows its next episode
         with torch.no_grad():
-            last = self.policy.step({key: torch.from_numpy(value) for key, value in observations.items() if key in stored}, self.state,
+            last = self.policy.step({key: torch.from_numpy(value) for key, value in observations.items()}, self.state,
                                     torch.from_numpy(self.starts), torch.from_numpy(env.action_masks()))[1]
         advantages = gae(torch.from_numpy(rewards), values, torch.from_numpy(dones), last, settings.gamma, settings.gae_lambda)
         rollout = {"observations": stored, "masks": masks, "starts": starts, "state": first_state, "actions": torch.from_numpy(actions),
