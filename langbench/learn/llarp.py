@@ -209,13 +209,15 @@ class LlarpPolicy(nn.Module):
     # -- training, whole episodes with the episode-local mask ----------------------------------------------------------------
 
     def sequence(self, instruction: torch.Tensor, observations: dict[str, torch.Tensor], lengths: torch.Tensor,
-                 masks: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+                 masks: torch.Tensor, at: tuple[torch.Tensor, torch.Tensor] | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """S episodes from their start: instruction [S, k], observations [S, L, ...] of which the first `lengths` are real.
 
         Masked logits [S, L, A] and values [S, L] at the observation positions (the instruction's are skipped).
+        With `at` = (episodes, positions), [N] each, only those N positions: logits [N, A] and values [N], masks
+        [N, A]; the action module, wider than a small LM, then runs where it is needed and not on the padding.
         The instruction's trailing padding columns are dropped (masked either way); positions stay as `step` gives them.
         """
-        k, steps, device = self.spec.instruction_length, masks.shape[1], self.device
+        k, steps, device = self.spec.instruction_length, observations["feedback"].shape[1], self.device
         observations = {key: value.to(device) for key, value in observations.items()}
         instruction, lengths, masks = instruction.to(device), lengths.to(device), masks.to(device)
         valid = self._instruction_valid(instruction.long())
@@ -225,8 +227,10 @@ class LlarpPolicy(nn.Module):
         real = torch.arange(steps, device=device)[None] < lengths[:, None]
         attention = torch.cat([valid[:, :used], real], 1).long()
         positions = torch.cat([torch.arange(used, device=device), k + torch.arange(steps, device=device)])[None].expand(len(instruction), -1)
-        hidden = self.lm(inputs_embeds=inputs, attention_mask=attention, position_ids=positions, use_cache=False).last_hidden_state
-        return self._heads(hidden[:, used:], masks)
+        hidden = self.lm(inputs_embeds=inputs, attention_mask=attention, position_ids=positions, use_cache=False).last_hidden_state[:, used:]
+        if at is not None:
+            hidden = hidden[at[0].to(device), at[1].to(device)]
+        return self._heads(hidden, masks)
 
     # -- inside ---------------------------------------------------------------------------------------------------------------
 

@@ -28,6 +28,7 @@ from langbench.world import Catalogue
 
 ROLLOUT = 32
 EPOCHS, MINIBATCHES = 1, 4
+GROUPS = 4  # LM calls per minibatch, by length (bench/llarp.py)
 GAMMA, LAMBDA, CLIP, ENTROPY, VALUE = 0.99, 0.95, 0.2, 0.01, 0.5
 MAX_GRAD_NORM = 0.5
 METRICS = ("timesteps", "episodes", "success_rate", "mean_reward", "policy_loss", "value_loss", "entropy", "steps_per_second", "seconds")
@@ -112,11 +113,9 @@ class Trainer:
         lengths = torch.as_tensor(episodes.length)
         history = {key: torch.as_tensor(value[:, : int(lengths.max())]) for key, value in episodes.history.items()}
         with torch.no_grad():
-            logits, values = self.policy.sequence(torch.as_tensor(episodes.instruction), history, lengths,
-                                                  torch.as_tensor(masks)[:, None].expand(-1, history["feedback"].shape[1], -1))
-        last = lengths - 1
-        rows = torch.arange(len(last))
-        return logits.cpu()[rows, last], values.cpu()[rows, last]
+            logits, values = self.policy.sequence(torch.as_tensor(episodes.instruction), history, lengths, torch.as_tensor(masks),
+                                                  at=(torch.arange(len(lengths)), lengths - 1))
+        return logits.cpu(), values.cpu()
 
     def _record(self, observations: dict[str, np.ndarray], starts: np.ndarray) -> None:
         """Append this step's observation to each copy's episode (a copy that starts one forgets the last)."""
@@ -202,24 +201,27 @@ class Trainer:
         return {key: value / max(count, 1) for key, value in sums.items()}
 
     def _minibatch(self, batch: dict[str, torch.Tensor], segments: list[Segment]) -> dict[str, float]:
-        longest = max(len(s.history["feedback"]) for s in segments)
-        lengths = torch.tensor([len(s.history["feedback"]) for s in segments])
-        observations = {key: torch.as_tensor(np.stack([_pad(s.history[key], longest) for s in segments]))
-                        for key in segments[0].history}
-        rows, positions, times, envs = [], [], [], []
-        for row, s in enumerate(segments):
-            taken = np.arange(s.first, len(s.history["feedback"]))
-            rows.extend([row] * len(taken))
-            positions.extend(taken.tolist())
-            times.extend((s.first_time + taken - s.first).tolist())
-            envs.extend([s.env] * len(taken))
-        rows_t, positions_t, times_t, envs_t = (torch.tensor(x, dtype=torch.long) for x in (rows, positions, times, envs))
-        masks = torch.ones(len(segments), longest, batch["masks"].shape[-1], dtype=torch.bool)
-        masks[rows_t, positions_t] = batch["masks"][times_t, envs_t]
-        instruction = torch.as_tensor(np.stack([s.instruction for s in segments]))
-        logits, values = self.policy.sequence(instruction, observations, lengths, masks)
+        logits, values, times, envs = [], [], [], []
+        for group in _by_length(segments, self.policy.pad_id):  # one LM call per group of like lengths: the same loss, less padding
+            longest = max(len(s.history["feedback"]) for s in group)
+            lengths = torch.tensor([len(s.history["feedback"]) for s in group])
+            observations = {key: torch.as_tensor(np.stack([_pad(s.history[key], longest) for s in group])) for key in group[0].history}
+            rows, positions = [], []
+            for row, s in enumerate(group):
+                taken = np.arange(s.first, len(s.history["feedback"]))
+                rows.extend([row] * len(taken))
+                positions.extend(taken.tolist())
+                times.extend((s.first_time + taken - s.first).tolist())
+                envs.extend([s.env] * len(taken))
+            at = (torch.tensor(rows, dtype=torch.long), torch.tensor(positions, dtype=torch.long))
+            group_times, group_envs = torch.tensor(times[-len(rows):], dtype=torch.long), torch.tensor(envs[-len(rows):], dtype=torch.long)
+            instruction = torch.as_tensor(np.stack([s.instruction for s in group]))
+            group_logits, group_values = self.policy.sequence(instruction, observations, lengths, batch["masks"][group_times, group_envs], at)
+            logits.append(group_logits)
+            values.append(group_values)
+        times_t, envs_t = torch.tensor(times, dtype=torch.long), torch.tensor(envs, dtype=torch.long)
+        logits, values = torch.cat(logits), torch.cat(values)
         device = logits.device
-        logits, values = logits[rows_t.to(device), positions_t.to(device)], values[rows_t.to(device), positions_t.to(device)]
         distribution = torch.distributions.Categorical(logits=logits)
         taken = {key: batch[key][times_t, envs_t].to(device) for key in ("actions", "advantages", "log_probs", "returns")}
         actions, advantages = taken["actions"], taken["advantages"]
@@ -239,6 +241,12 @@ class Trainer:
 def make_optimizer(policy: LlarpPolicy) -> torch.optim.Optimizer:
     """AdamW (the paper's) over the parameters that train: the adapters, and the LM for scratch:."""
     return torch.optim.AdamW([p for p in policy.parameters() if p.requires_grad], lr=policy.spec.learning_rate)
+
+
+def _by_length(segments: list[Segment], pad_id: int) -> list[list[Segment]]:
+    """A minibatch's episodes in GROUPS runs of like length (instruction and observations): each LM call pads to its own longest."""
+    order = sorted(segments, key=lambda s: int((s.instruction != pad_id).sum()) + len(s.history["feedback"]))
+    return [[order[i] for i in part] for part in np.array_split(np.arange(len(order)), min(GROUPS, len(order)))]
 
 
 def _pad(array: np.ndarray, length: int) -> np.ndarray:

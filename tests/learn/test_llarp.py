@@ -131,6 +131,46 @@ def test_ppo_recomputes_the_rollout_log_probabilities(episodes: EpisodeStore, vo
     assert any(s.first > 0 for s in segments)
 
 
+def test_the_update_by_length_groups_equals_one_padded_forward(episodes: EpisodeStore, vocabulary: Vocabulary,
+                                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Running a minibatch as several LM calls of like lengths changes neither the losses nor the trained weights."""
+    from langbench.learn import llarp_ppo
+
+    policy = scratch_policy(vocabulary)
+    trainer = Trainer(vector_env(episodes, 8, vocabulary, vocabulary, policy.spec, load_catalogue()), policy, make_optimizer(policy), 0)
+    trainer._rollout()
+    batch, segments, _ = trainer._rollout()
+    start = {k: v.clone() for k, v in policy.state_dict().items()}
+    after = []
+    for groups in (1, llarp_ppo.GROUPS):
+        monkeypatch.setattr(llarp_ppo, "GROUPS", groups)
+        policy.load_state_dict(start)
+        optimizer = make_optimizer(policy)
+        trainer.optimizer = optimizer
+        losses = trainer._minibatch(batch, segments)
+        after.append((losses, {k: v.clone() for k, v in policy.state_dict().items()}))
+    assert len(llarp_ppo._by_length(segments, policy.pad_id)) > 1
+    for key in after[0][0]:
+        assert after[0][0][key] == pytest.approx(after[1][0][key], rel=1e-4, abs=1e-6)
+    for key, value in after[0][1].items():
+        assert torch.allclose(value, after[1][1][key], atol=1e-6), key
+    assert not all(torch.equal(value, start[key]) for key, value in after[0][1].items())  # the update did train
+
+
+def test_sequence_at_chosen_positions_equals_the_whole_output(episodes: EpisodeStore, vocabulary: Vocabulary) -> None:
+    policy = scratch_policy(vocabulary)
+    steps = episode_observations(episodes, vocabulary, policy, 0, seed=0)
+    observations = {k: torch.as_tensor(np.concatenate([s["observation"][k] for s in steps]))[None] for k in steps[0]["observation"]}
+    masks = torch.as_tensor(np.concatenate([s["mask"] for s in steps]))[None]
+    instruction = observations.pop("instruction")[:, 0]
+    positions = torch.arange(len(steps)).flip(0)
+    with torch.no_grad():
+        logits, values = policy.sequence(instruction, observations, torch.tensor([len(steps)]), masks)
+        chosen, chosen_values = policy.sequence(instruction, observations, torch.tensor([len(steps)]), masks[0, positions],
+                                                at=(torch.zeros_like(positions), positions))
+    assert torch.allclose(chosen, logits[0, positions], atol=1e-6) and torch.allclose(chosen_values, values[0, positions], atol=1e-6)
+
+
 def test_attention_never_crosses_an_episode_boundary(episodes: EpisodeStore, vocabulary: Vocabulary) -> None:
     """The same episode after two different previous episodes in the same row: the same logits."""
     policy = scratch_policy(vocabulary)
