@@ -44,7 +44,53 @@ from langbench.world import Catalogue, load_catalogue
 STEP = -1  # new_episode value: step the copy with its action
 OBSERVATION_KEYS = ("instruction", "feedback", "location", "holding", "visible", "opened", "left", "right", "visited", "last_action")
 STATE_KEYS = ("location", "held", "at", "opened", "episode", "steps", "progress", "visited", "last_action", "counts")
+DRAWN = 64  # episode indices each copy draws at once (EpisodeDraws)
 INFO_KEYS = ("success", "invalid", "failure", "steps", "subgoals_reached", "disturbed")
+
+
+class EpisodeDraws:
+    """Each copy's generator of episode indices, drawn DRAWN at a time.
+
+    `Generator.integers(n, size=k)` gives exactly the k values (and the end state) of k calls one by one,
+    the single env's reset(), at the cost of one call: one call per ended copy had been a third of a step.
+    `states()` gives each generator's state as if only the values taken so far had been drawn.
+    """
+
+    def __init__(self, generators: list[np.random.Generator], episodes: int) -> None:
+        self.generators, self.episodes = generators, episodes
+        self.values = np.zeros((len(generators), DRAWN), np.int64)
+        self.taken = np.full(len(generators), DRAWN, np.int64)  # all taken: the next take draws again
+        self.before: list[dict[str, Any] | None] = [None] * len(generators)  # each generator's state before its values were drawn
+
+    def take(self, copies: np.ndarray) -> np.ndarray:
+        for copy in copies[self.taken[copies] == DRAWN]:
+            generator = self.generators[copy]
+            self.before[copy] = generator.bit_generator.state
+            self.values[copy] = generator.integers(self.episodes, size=DRAWN)
+            self.taken[copy] = 0
+        values = self.values[copies, self.taken[copies]]
+        self.taken[copies] += 1
+        return values
+
+    def states(self) -> list[dict[str, Any]]:
+        states = []
+        for copy, generator in enumerate(self.generators):
+            before = self.before[copy]
+            if before is None or self.taken[copy] == DRAWN:
+                states.append(generator.bit_generator.state)
+                continue
+            replay = np.random.Generator(type(generator.bit_generator)())
+            replay.bit_generator.state = before
+            replay.integers(self.episodes, size=int(self.taken[copy]))
+            states.append(replay.bit_generator.state)
+        return states
+
+    @classmethod
+    def restore(cls, states: list[dict[str, Any]], episodes: int) -> "EpisodeDraws":
+        generators = [seeding.np_random(0)[0] for _ in states]
+        for generator, state in zip(generators, states):
+            generator.bit_generator.state = state
+        return cls(generators, episodes)
 
 
 class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
@@ -91,7 +137,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         self._rewards, self._terminated, self._truncated = np.zeros(n), np.zeros(n, bool), np.zeros(n, bool)
         self._success, self._failure, self._disturbed = np.zeros(n, bool), np.full(n, -1, np.int64), np.zeros(n, np.int64)
         self._autoreset = np.zeros(n, bool)
-        self._rngs: list[np.random.Generator] = []
+        self._draws: EpisodeDraws | None = None
         self._started = False
         self._arguments: tuple[Any, ...] | None = None
         self.closed = False
@@ -104,8 +150,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         seeds = [None if seed is None else seed + i for i in range(self.num_envs)] if not isinstance(seed, Sequence) else list(seed)
         if len(seeds) != self.num_envs:
             raise LangbenchError(f"reset(seed=...) needs {self.num_envs} seeds, one per copy, not {len(seeds)}")
-        if seed is not None or not self._rngs:
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        if seed is not None or self._draws is None:
+            self._draws = EpisodeDraws([seeding.np_random(s)[0] for s in seeds], len(self.episodes))
         chosen = (options or {}).get("episode_index")
         if chosen is not None:
             chosen = np.broadcast_to(np.asarray(chosen), (self.num_envs,))
@@ -118,7 +164,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
                                            options=None if chosen is None else {"episode_index": int(chosen[i])})
                 self._write_reference(i, observation, env)
         else:
-            new = np.array([self._draw(i) if chosen is None else self._ready(int(chosen[i])) for i in range(self.num_envs)], np.int64)
+            new = self._draw(np.arange(self.num_envs)) if chosen is None else self._ready_all(np.array(chosen, np.int64))
             self._advance(np.zeros(self.num_envs, np.int64), new)
         self._autoreset[:] = False
         self._started = True
@@ -131,8 +177,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         actions = self._checked(actions)
         stepped = ~self._autoreset if self.autoreset_mode is AutoresetMode.NEXT_STEP else np.ones(self.num_envs, bool)
         new = np.full(self.num_envs, STEP, np.int64)
-        for i in np.flatnonzero(~stepped):
-            new[i] = self._draw(int(i))
+        rows = np.flatnonzero(~stepped)
+        new[rows] = self._draw(rows)
         if self.reference:
             self._step_reference(actions, new)
         else:
@@ -144,8 +190,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             infos["final_obs"] = {key: value[rows].copy() for key, value in self._out.items()}
             infos["final_rows"] = rows
             again = np.full(self.num_envs, KEEP, np.int64)
-            for i in rows:
-                again[i] = self._draw(int(i))
+            again[rows] = self._draw(rows)
             results = [array.copy() for array in self._results()]
             if self.reference:
                 self._step_reference(actions, again)
@@ -199,7 +244,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             raise LangbenchError("a batched env over a non-standard skill table cannot save its state")
         arrays = {**{f"state.{k}": v.copy() for k, v in self._state.items()}, **{f"out.{k}": v.copy() for k, v in self._out.items()},
                   "masks": self._masks.copy(), "autoreset": self._autoreset.copy()}
-        return {"arrays": arrays, "generators": [rng.bit_generator.state for rng in self._rngs]}
+        assert self._draws is not None
+        return {"arrays": arrays, "generators": self._draws.states()}
 
     def set_state(self, saved: dict[str, Any]) -> None:
         """Continue from `get_state()`'s result (of a batched env with as many copies over the same episodes)."""
@@ -218,9 +264,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             self._out[key][:] = arrays[f"out.{key}"]
         self._masks[:] = arrays["masks"]
         self._autoreset[:] = arrays["autoreset"]
-        self._rngs = [seeding.np_random(0)[0] for _ in saved["generators"]]
-        for rng, state in zip(self._rngs, saved["generators"]):
-            rng.bit_generator.state = state
+        self._draws = EpisodeDraws.restore(saved["generators"], len(self.episodes))
         self._widen()
         self._started = True
 
@@ -238,9 +282,17 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             raise LangbenchError(f"actions must lie in 0..{len(self.actions) - 1} (Discrete({len(self.actions)})), not {int(array.min())}..{int(array.max())}")
         return array.astype(np.int64, copy=False)
 
-    def _draw(self, copy: int) -> int:
-        """The next episode of one copy: its generator's draw, as the single env's reset() draws it."""
-        return self._ready(int(self._rngs[copy].integers(len(self.episodes)))) if not self.reference else 0  # the single env draws its own
+    def _draw(self, copies: np.ndarray) -> np.ndarray:
+        """The next episode of each of `copies`: its generator's draw, as the single env's reset() draws it."""
+        if self.reference:
+            return np.zeros(len(copies), np.int64)  # the single envs draw their own
+        assert self._draws is not None
+        return self._ready_all(self._draws.take(copies))
+
+    def _ready_all(self, indices: np.ndarray) -> np.ndarray:
+        for index in np.unique(indices[~self.compiled.ready[indices]]):
+            self._ready(int(index))
+        return indices
 
     def _ready(self, index: int) -> int:
         """Compile episode `index` into the tables the first time it is drawn."""

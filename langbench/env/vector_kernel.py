@@ -190,7 +190,9 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
         position = _emit(holding_phrase[category[e, held[n]]], o_feedback, n, position, bank, phrase_start, phrase_length)
     if failure >= 0:
         position = _emit(failure_phrase[action, failure, here], o_feedback, n, position, bank, phrase_start, phrase_length)
-    for i in range(position, o_feedback.shape[1]):
+    for i in range(position, o_feedback.shape[1]):  # the last line's tail; a phrase holds no PAD, so its first PAD ends it
+        if o_feedback[n, i] == 0:
+            break
         o_feedback[n, i] = 0
     for i in masked_rows:  # env/wrappers.py's action_mask: only what the observation proves invalid; nav and STOP stay True
         masks[n, i] = False

@@ -22,7 +22,7 @@ from langbench.domain import HAND_EMPTY, START, Failure, robot_location
 from langbench.env.actions import Action, SkillKind
 from langbench.env.dataset import CompiledEpisode
 from langbench.env.observe import Observer
-from langbench.env.wrappers import Tokenizer, Vocabulary, words
+from langbench.env.wrappers import PAD, Tokenizer, Vocabulary, words
 from langbench.errors import LangbenchError
 from langbench.logic import And, Atom, Expr, Fact, Not, Or
 
@@ -52,7 +52,9 @@ class PhraseBank:
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         lengths = np.array([len(row) for row in self._rows], np.int64)
         starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
-        return np.concatenate(self._rows).astype(np.int64), starts, lengths
+        bank = np.concatenate(self._rows).astype(np.int64)
+        assert not (bank == PAD).any(), "a feedback phrase holds PAD: the step's clearing of the last line stops at the first PAD"
+        return bank, starts, lengths
 
 
 class CatalogueTables:

@@ -233,6 +233,29 @@ def test_a_saved_state_continues_as_the_run_would(forms_episodes: list[Episode])
         LanguageRearrangementVectorEnv(forms_episodes, 3).set_state(saved)
 
 
+def test_episode_draws_are_the_one_by_one_draws_and_save_the_one_by_one_state() -> None:
+    """Drawn DRAWN at a time, yet the values and the saved generator states of draws made one by one (the single env's reset)."""
+    from gymnasium.utils import seeding
+
+    from langbench.env.vector import DRAWN, EpisodeDraws
+
+    draws = EpisodeDraws([seeding.np_random(s)[0] for s in (4, 5, 6)], 1000)
+    one_by_one = [seeding.np_random(s)[0] for s in (4, 5, 6)]
+    rng, draws_made = np.random.default_rng(0), [0, 0, 0]
+    for round_ in range(3 * DRAWN):
+        copies = np.flatnonzero(rng.random(3) < 0.7)
+        for c in copies:
+            draws_made[c] += 1
+        assert draws.take(copies).tolist() == [int(one_by_one[c].integers(1000)) for c in copies]
+        if round_ % 37 == 0 or round_ == 3 * DRAWN - 1:
+            assert draws.states() == [g.bit_generator.state for g in one_by_one]
+            resumed = EpisodeDraws.restore(draws.states(), 1000)
+            assert resumed.take(np.arange(3)).tolist() == draws.take(np.arange(3)).tolist()
+            for generator in one_by_one:
+                generator.integers(1000)
+    assert min(draws_made) > DRAWN  # every copy refilled its values at least once
+
+
 @pytest.mark.parametrize("copies", [0, -1, 2.5, True])
 def test_a_bad_number_of_copies_is_refused(env_episodes: list[Episode], copies: object) -> None:
     with pytest.raises(LangbenchError, match="num_envs must be a whole number of at least 1"):
