@@ -4,8 +4,10 @@
                            [--ppo-envs 256] [--ppo-rollouts 8] [--sb3-rollouts 2] [--skip-ppo]
 
 Env alone, one process: masked random actions (drawn from the masks each step), observations and
-masks included, copies reset when they end. Baseline: one TokenObservation(LanguageRearrangementEnv)
-stepped the same way. Also: the same batched loop without numba (NUMBA_DISABLE_JIT=1, in a child
+masks included, copies reset when they end; the env's own calls (step, action_masks) are timed, the
+random draw between them is not (the whole loop's rate is printed too). The batched env runs with
+copy=False, as both trainers step it (its arrays are its own until the next step), and with copy=True.
+Baseline: one TokenObservation(LanguageRearrangementEnv) stepped and timed the same way. Also: the same batched loop without numba (NUMBA_DISABLE_JIT=1, in a child
 process), the measured reason the loop is compiled. Targets: >= 1,000,000 steps/s and >= 100x.
 PPO end to end (collect + update, torch on one thread as `langbench train` sets it): our PPO
 (learn/ppo.py, the bag policy, PPOSettings' defaults) and sb3-contrib's MaskablePPO on the batched env
@@ -46,33 +48,46 @@ def masked_choice(masks: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def single_rate(env: TokenObservation, steps: int, seed: int = 0) -> float:
+    """Steps/s of the env's own calls (step, action_masks, reset); the random draw between them is not timed."""
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
-    started = time.perf_counter()
+    spent = 0.0
     for _ in range(steps):
-        action = int(rng.choice(np.flatnonzero(env.action_masks())))
+        started = time.perf_counter()
+        masks = env.action_masks()
+        spent += time.perf_counter() - started
+        action = int(rng.choice(np.flatnonzero(masks)))
+        started = time.perf_counter()
         _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             env.reset()
-    return steps / (time.perf_counter() - started)
+        spent += time.perf_counter() - started
+    return steps / spent
 
 
-def batched_rate(env: LanguageRearrangementVectorEnv, steps: int, seed: int = 0) -> float:
+def batched_rate(env: LanguageRearrangementVectorEnv, steps: int, seed: int = 0) -> tuple[float, float]:
+    """(the env's own calls, the whole loop with the masked random draw): steps/s of every copy."""
     rng = np.random.default_rng(seed)
     env.reset(seed=seed)
     for _ in range(20):  # warm: the loop compiled (or loaded from numba's cache), the first episodes drawn
         env.step(masked_choice(env.action_masks(), rng))
-    started = time.perf_counter()
+    spent, loop = 0.0, time.perf_counter()
     for _ in range(steps):
-        env.step(masked_choice(env.action_masks(), rng))
-    return steps * env.num_envs / (time.perf_counter() - started)
+        started = time.perf_counter()
+        masks = env.action_masks()
+        spent += time.perf_counter() - started
+        actions = masked_choice(masks, rng)
+        started = time.perf_counter()
+        env.step(actions)
+        spent += time.perf_counter() - started
+    return steps * env.num_envs / spent, steps * env.num_envs / (time.perf_counter() - loop)
 
 
 def uncompiled_rate(data: Path, envs: int, steps: int) -> float:
     """The same batched loop as plain Python: numba's JIT disabled in a child process."""
     code = (f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import vecenv as b; "
             f"from langbench.env.vector import LanguageRearrangementVectorEnv as V; "
-            f"print(b.batched_rate(V({str(data)!r}, {envs}), {steps}))")
+            f"print(b.batched_rate(V({str(data)!r}, {envs}, copy=False), {steps})[0])")
     result = subprocess.run([sys.executable, "-c", code], env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, capture_output=True, text=True,
                             check=True)
     return float(result.stdout.strip().splitlines()[-1])
@@ -157,7 +172,7 @@ def main() -> None:
         if data is None:
             data = Path(tmp) / "train"
             generate_split(GenerateSettings(load_splits()["train"], args.episodes, seed=1, workers=1, shard_size=args.episodes), data)
-        batch = LanguageRearrangementVectorEnv(data, args.envs)
+        batch = LanguageRearrangementVectorEnv(data, args.envs, copy=False)  # as the trainers step it: the arrays are the env's own
         started = time.perf_counter()
         for index in range(len(batch.episodes)):
             batch._ready(index)
@@ -165,12 +180,15 @@ def main() -> None:
         single = TokenObservation(LanguageRearrangementEnv(batch.episodes), batch.vocabulary)
         single_rate(single, 2_000)  # warm: every episode compiled into the single env's cache
         base = single_rate(single, args.single_steps)
-        rate = batched_rate(batch, args.steps)
+        rate, looped = batched_rate(batch, args.steps)
+        copied = batched_rate(LanguageRearrangementVectorEnv(data, args.envs), args.steps)[0]
         plain = uncompiled_rate(data, args.envs, max(2, args.steps // 100))
         print(f"episodes {len(batch.episodes)}, tables compiled in {compile_seconds:.2f}s ({compile_seconds / len(batch.episodes) * 1e3:.1f} ms each)")
         print(f"single TokenObservation env (baseline)      {base:>12,.0f} steps/s   1.0x")
         print(f"batched env, {args.envs} copies, numba        {rate:>12,.0f} steps/s   {rate / base:,.1f}x   "
               f"target {ENV_TARGET:,.0f} ({'met' if rate >= ENV_TARGET else 'not met'}), {ENV_RATIO:.0f}x ({'met' if rate / base >= ENV_RATIO else 'not met'})")
+        print(f"  the same with copy=True (every call copies)  {copied:>12,.0f} steps/s   {copied / base:,.1f}x")
+        print(f"  the loop, the masked random draw timed too  {looped:>12,.0f} steps/s   (the draw: {1 - looped / rate:.0%} of the loop)")
         print(f"batched env, {args.envs} copies, plain Python {plain:>12,.0f} steps/s   {plain / base:,.1f}x   (numba gives {rate / plain:,.0f}x)")
         if not args.skip_ppo:
             today, sb3, ours = ppo_rates(data, args.ppo_envs, args.ppo_rollouts, args.sb3_rollouts)

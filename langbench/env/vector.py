@@ -264,6 +264,7 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             self._out[key][:] = arrays[f"out.{key}"]
         self._masks[:] = arrays["masks"]
         self._autoreset[:] = arrays["autoreset"]
+        self._disturbed[:] = [len(self.disturbed_objects(i)) for i in range(self.num_envs)]
         self._draws = EpisodeDraws.restore(saved["generators"], len(self.episodes))
         self._widen()
         self._started = True
@@ -328,7 +329,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         advance(actions, new, *self._arguments)
 
     def _results(self) -> tuple[np.ndarray, ...]:
-        return self._rewards, self._terminated, self._truncated, self._success, self._failure, self._disturbed
+        """What a step reports beside infos; `_disturbed` is not among them: the loop carries it over an episode's steps."""
+        return self._rewards, self._terminated, self._truncated, self._success, self._failure
 
     def observations(self) -> dict[str, np.ndarray]:
         """The copies' observations as the last reset() or step() returned them."""

@@ -133,7 +133,7 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
     objects, category, _, _, _, container, _, left, right, instruction, _, _, _, _, _, _, _ = episodes
     location, held, at, opened, _, _, _, visited, last_action, counts = state
     o_instruction, o_feedback, o_location, o_holding, o_visible, o_opened, o_left, o_right, o_visited, o_last, masks = out
-    here = location[n]
+    here, before = location[n], o_location[n]
     if action < 0:  # a new episode: the instruction stays for all its steps
         for i in range(o_instruction.shape[1]):
             o_instruction[n, i] = instruction[e, i]
@@ -164,8 +164,11 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
                 if counts[n, c] == 0:
                     items, only = items + 1, c
                 counts[n, c] += 1
-    for c in range(counts.shape[1]):
+    hand_free = held[n] < 0
+    for c in range(counts.shape[1]):  # with each category's pick: allowed when it is seen and the hand is free
         o_visible[n, c] = counts[n, c]
+        if pick_row[c] >= 0:
+            masks[n, pick_row[c]] = hand_free and counts[n, c] > 0
     position = _emit(at_phrase[here], o_feedback, n, 0, bank, phrase_start, phrase_length)
     if here != 0:
         position = _emit(beside[left[e, here], right[e, here]], o_feedback, n, position, bank, phrase_start, phrase_length)
@@ -194,14 +197,16 @@ def _observe(n: int, e: int, action: int, failure: int, catalogue: Any, episodes
         if o_feedback[n, i] == 0:
             break
         o_feedback[n, i] = 0
-    for i in masked_rows:  # env/wrappers.py's action_mask: only what the observation proves invalid; nav and STOP stay True
-        masks[n, i] = False
-    if held[n] < 0:
-        if items:
-            for c in range(counts.shape[1]):
-                if counts[n, c] > 0 and pick_row[c] >= 0:
-                    masks[n, pick_row[c]] = True
-    elif place_row[here] >= 0 and (door_slot[here] < 0 or opened[n, here]):
+    # env/wrappers.py's action_mask: only what the observation proves invalid; nav and STOP stay True. The picks are set
+    # above; of the rest only the last location's rows can be True, so only they are cleared (all of them at a reset)
+    if action < 0:
+        for i in masked_rows:
+            masks[n, i] = False
+    else:
+        for row in (place_row[before], open_row[before], close_row[before]):
+            if row >= 0:
+                masks[n, row] = False
+    if held[n] >= 0 and place_row[here] >= 0 and (door_slot[here] < 0 or opened[n, here]):
         masks[n, place_row[here]] = True
     if slot >= 0:
         row = close_row[here] if opened[n, here] else open_row[here]
@@ -259,11 +264,13 @@ def advance(actions: np.ndarray, new_episode: np.ndarray, harder: bool, budget: 
                 reward += SUBGOAL_REWARD * reached
                 if not harder and _holds(ops, program_start[goal[e]], program_length[goal[e]], n, location, held, at, opened, stack):
                     won = ended = True
-        moved = 0
-        for o in range(objects[e]):
-            if not named[e, o] and at[n, o] != start[e, o]:
-                moved += 1
-        disturbed[n] = moved
+        if failure < 0 and (kind == PICK or kind == PLACE):  # only these move an object: otherwise the count stands
+            moved = 0
+            for o in range(objects[e]):
+                if not named[e, o] and at[n, o] != start[e, o]:
+                    moved += 1
+            disturbed[n] = moved
+        moved = disturbed[n]
         if kind == STOP:
             won = harder and moved == 0 and _holds(ops, program_start[goal[e]], program_length[goal[e]], n, location, held, at, opened, stack)
         if won:

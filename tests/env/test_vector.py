@@ -226,9 +226,10 @@ def test_a_saved_state_continues_as_the_run_would(forms_episodes: list[Episode])
     for env in (batch, LanguageRearrangementVectorEnv(forms_episodes, 4)):
         if env is not batch:
             env.set_state(saved)
-        runs.append([env.step(row)[:4] for row in actions])
-    for (o1, r1, t1, u1), (o2, r2, t2, u2) in zip(*runs):
+        runs.append([env.step(row) for row in actions])
+    for (o1, r1, t1, u1, i1), (o2, r2, t2, u2, i2) in zip(*runs):
         assert all(np.array_equal(o1[key], o2[key]) for key in o1) and np.array_equal(r1, r2) and np.array_equal(t1, t2) and np.array_equal(u1, u2)
+        assert all(np.array_equal(i1[key], i2[key]) for key in i1)  # disturbed too, which the loop carries from step to step
     with pytest.raises(LangbenchError, match="holds 4 copies"):
         LanguageRearrangementVectorEnv(forms_episodes, 3).set_state(saved)
 
