@@ -191,6 +191,23 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
         return self.compiled.facts(int(state["episode"][index]), int(state["location"][index]), int(state["held"][index]),
                                    state["at"][index, : self.compiled.objects[state["episode"][index]]], state["opened"][index])
 
+    def camera_state(self, index: int) -> tuple[str, dict[str, str | None], frozenset[str]]:
+        """Where copy `index`'s robot stands, where each object is (None: held) and which containers are open, as the
+        single env hands its camera (env/vector_camera.py draws the frames)."""
+        if self.reference:
+            raise LangbenchError("a batched env over a non-standard skill table does not draw frames (see `reference`)")
+        state, places = self._state, self.tables.places
+        e = int(state["episode"][index])
+        ids, at = self.compiled.object_ids[e], state["at"][index]
+        where = {obj: None if at[o] < 0 else places[at[o]] for o, obj in enumerate(ids)}
+        opened = frozenset(places[p] for p in np.flatnonzero(state["opened"][index] & self.compiled.container[e]))
+        return places[int(state["location"][index])], where, opened
+
+    @property
+    def steps(self) -> np.ndarray:
+        """The steps each copy has taken in its episode (0 right after it started)."""
+        return self._state["steps"].copy()
+
     # -- resuming ---------------------------------------------------------------------------------------------------------------
 
     def get_state(self) -> dict[str, Any]:

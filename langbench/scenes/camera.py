@@ -44,6 +44,8 @@ _UPRIGHT = (0.0, 0.0, 0.0, 1.0)
 SPACING = 0.02  # metres kept free around an object the agent places
 _SAMPLE_GRID = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], dtype=np.float64)
 LIGHT = {"lightAmbientCoeff": 0.65, "lightDiffuseCoeff": 0.45, "lightSpecularCoeff": 0.02}
+Pose = tuple[tuple[float, float, float], tuple[float, float, float, float]]
+Arrangement = tuple[tuple[str, str | None, Pose], ...]  # (object, receptacle or None when held, pose), in load order
 
 
 class ReceptacleLike(Protocol):
@@ -220,6 +222,28 @@ class HouseCamera:
             if all(math.hypot(x - p[0], y - p[1]) >= reach + radius + SPACING for p, radius in others):
                 return (x, y, r.position[2] + region.z + sz / 2)
         return self._local(r, region.cx, region.cy, region.z + sz / 2)
+
+    def arrangement(self) -> Arrangement:
+        """Where each object is and how it stands: with the location and its door, all the overview depends on.
+
+        Where a placed object lands depends on where the others stood when it was placed, so two
+        histories that end with the same `where` can draw different pictures; this tells them apart.
+        """
+        return tuple((obj, self._where[obj], self._pose[obj]) for obj in self._bodies)
+
+    def restore(self, arrangement: Arrangement) -> None:
+        """Stand the objects as `arrangement` (one this camera's episode gave) says, so that another copy's history draws on."""
+        for obj, receptacle, pose in arrangement:
+            if self._pose[obj] != pose:
+                for body in self._bodies[obj]:
+                    self._move(body, *pose)
+            self._where[obj], self._pose[obj] = receptacle, pose
+
+    def moved(self, arrangement: Arrangement, where: Mapping[str, str | None]) -> Arrangement:
+        """`arrangement` after its objects go to `where`, placed as `render` would place them (the doors stay as they are)."""
+        self.restore(arrangement)
+        self._arrange(where, self._opened)
+        return self.arrangement()
 
     def render(self, location: str, where: Mapping[str, str | None], opened: Set[str]) -> np.ndarray:
         """The view from `location` after moving bodies to `where` (object -> receptacle, None when held).

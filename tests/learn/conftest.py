@@ -1,4 +1,4 @@
-"""A 300-episode train split and a trained BC run, made once per session, for the learning tests."""
+"""A 300-episode train split and a trained BC run, and the LLaRP tests' 40-episode split, made once per session."""
 
 from __future__ import annotations
 
@@ -7,9 +7,12 @@ from pathlib import Path
 import pytest
 import torch
 
+from langbench.env.dataset import EpisodeStore
+from langbench.env.wrappers import Vocabulary, observer_lexicon
 from langbench.learn.train import Algo, TrainSettings, train  # the learn extra, which `make install` installs
 from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.episodes.splits import load_splits
+from langbench.world import load_catalogue
 
 EPISODES = 300
 torch.set_num_threads(1)  # as `langbench train` runs; threads fighting over a shared machine's cores only slow tiny models
@@ -34,3 +37,21 @@ def bc_run(learn_root: Path, replay_cache: Path, tmp_path_factory: pytest.TempPa
     out = tmp_path_factory.mktemp("runs") / "bc"
     train(TrainSettings(Algo.BC, learn_root, out, seed=0, epochs=40, cache=replay_cache))
     return out
+
+
+@pytest.fixture(scope="session")
+def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 40-episode train split, for the LLaRP tests."""
+    root = tmp_path_factory.mktemp("llarp_data")
+    generate_split(GenerateSettings(load_splits()["train"], episodes=40, seed=3, workers=1, shard_size=40), root / "train")
+    return root
+
+
+@pytest.fixture(scope="session")
+def episodes(root: Path) -> EpisodeStore:
+    return EpisodeStore([root / "train"])
+
+
+@pytest.fixture(scope="session")
+def vocabulary(episodes: EpisodeStore) -> Vocabulary:
+    return Vocabulary.build((e.instruction for e in episodes), observer_lexicon(load_catalogue()))

@@ -1,6 +1,7 @@
 """LLaRP: the cached step against the whole-episode forward, episode-local attention, the frozen LM, checkpoints, bad input.
 
-Every LM here is built from a config in the test (a one- or two-layer LLaMA, 32 wide); nothing downloads.
+Every LM here is built from a config in the test (a one- or two-layer LLaMA, 32 wide); nothing downloads. The 40-episode
+split (`root`, `episodes`, `vocabulary`) is conftest.py's.
 """
 
 from __future__ import annotations
@@ -15,35 +16,16 @@ from click.testing import CliRunner
 
 from langbench.cli import cli
 from langbench.env.dataset import EpisodeStore
-from langbench.env.wrappers import Vocabulary, observer_lexicon
+from langbench.env.wrappers import Vocabulary
 from langbench.errors import LangbenchError
 from langbench.learn.llarp import LlarpPolicy, LlarpSpec, weights_digest
 from langbench.learn.llarp_ppo import MINIBATCHES, ROLLOUT, Trainer, make_optimizer, vector_env
 from langbench.learn import checkpoint
 from langbench.learn.llarp_run import CHECKPOINT, LlarpSettings, _create, build_llarp_policy, load_llarp, train_llarp
-from langbench.episodes.splits import load_splits
-from langbench.pipeline.generate import GenerateSettings, generate_split
 from langbench.world import load_catalogue
 from tests.one_line import assert_one_line_error
 
 SCRATCH = "scratch:2:32"
-
-
-@pytest.fixture(scope="module")
-def root(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    root = tmp_path_factory.mktemp("llarp_data")
-    generate_split(GenerateSettings(load_splits()["train"], episodes=40, seed=3, workers=1, shard_size=40), root / "train")
-    return root
-
-
-@pytest.fixture(scope="module")
-def episodes(root: Path) -> EpisodeStore:
-    return EpisodeStore([root / "train"])
-
-
-@pytest.fixture(scope="module")
-def vocabulary(episodes: EpisodeStore) -> Vocabulary:
-    return Vocabulary.build((e.instruction for e in episodes), observer_lexicon(load_catalogue()))
 
 
 def save_hf_model(path: Path, episodes: EpisodeStore, seed: int) -> Path:
