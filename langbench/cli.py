@@ -300,11 +300,15 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True, help="ppo: where the policy runs (auto: the GPU when torch sees one); the env stays on the CPU.")
 @click.option("--tensorboard", type=click.Path(path_type=Path, file_okay=False), default=None, help="ppo: write TensorBoard logs here (needs the tensorboard package).")
 @click.option("--llm", default=None, help="--policy llarp: scratch:LAYERS:WIDTH (LLaRP-Scratch, trained whole) or hf:PATH (a local pretrained causal LM, frozen).")
+@click.option("--observation", type=click.Choice(["text", "image"]), default="text", show_default=True,
+              help="--policy llarp: text = the symbolic view and the feedback line; image = also the robot's camera overview through --image-encoder.")
+@click.option("--image-encoder", default=None, help="--observation image: hf:PATH, a local pretrained vision model (ViT, CLIP or SigLIP vision, DINOv2), frozen.")
+@click.option("--image-size", type=click.IntRange(min=16, max=1024), default=None, help="--observation image: the camera frames' side in pixels [default: the image encoder's input size].")
 @json_option
 @user_errors
 def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epochs: int | None, steps: int | None, init: Path | None,
           text_encoder: str | None, policy: str | None, memory: bool, mentions: bool | None, detours: bool, workers: int, envs: int | None, device: str, tensorboard: Path | None,
-          llm: str | None, as_json: bool) -> None:
+          llm: str | None, observation: str, image_encoder: str | None, image_size: int | None, as_json: bool) -> None:
     """Train a policy on the train split (behaviour cloning, DAgger or PPO) into a run directory for `evaluate --agent learned`.
 
     Needs pip install 'langbench-rearrangement[learn]' (PyTorch, stable-baselines3, sb3-contrib, transformers, numba, tensorboard).
@@ -324,7 +328,8 @@ def train(algo: str, data: Path, out: Path, seed: int, episodes: int | None, epo
 
     try:
         result = train_run(TrainSettings(Algo(algo), data, out, seed, episodes, epochs, steps, init, text_encoder, workers=workers,
-                                         policy=policy, memory=memory, mentions=mentions, detours=detours, envs=envs, device=device, tensorboard=tensorboard, llm=llm), progress)
+                                         policy=policy, memory=memory, mentions=mentions, detours=detours, envs=envs, device=device, tensorboard=tensorboard, llm=llm,
+                                         observation=observation, image_encoder=image_encoder, image_size=image_size), progress)
     finally:
         for bar in bars.values():
             bar.close()

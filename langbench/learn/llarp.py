@@ -6,6 +6,8 @@ observation encoder, an MLP onto the LM's embedding size; the sequence [instruct
 through the LM, attention inside the current episode only (the context is the episode's 32-step
 horizon); the action output module (2-layer MLP, ReLU, LayerNorm, hidden 512) maps each observation
 position's hidden state to masked skill logits and a value, the k instruction positions skipped.
+With `--observation image` the camera's overview, embedded by a frozen vision model
+(learn/llarp_image.py), is one more input of the observation encoder (observations["image"]).
 `--llm hf:PATH` loads a pretrained causal LM from local files and freezes it (LLaRP); `--llm
 scratch:LAYERS:WIDTH` builds a LLaMA-architecture transformer from a config and trains it whole
 (LLaRP-Scratch). Acting uses the LM's key-value cache: `step` adds one position per copy. Training
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import inspect
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -40,7 +43,7 @@ State = dict[str, torch.Tensor]
 
 @dataclass(frozen=True)
 class LlarpSpec:
-    """What rebuilds a LLaRP policy (config.json's `spec`): the LM and the adapters' sizes."""
+    """What rebuilds a LLaRP policy (config.json's `spec`): the LM, the camera's encoder and the adapters' sizes."""
 
     llm: str
     instruction_length: int = 32  # tokens; the longest train instruction has 28 words
@@ -49,6 +52,8 @@ class LlarpSpec:
     observation_hidden: int = 256
     action_hidden: int = 512  # the paper's action output module
     learning_rate: float = 3e-4  # the paper's (AdamW)
+    image_encoder: str | None = None  # --observation image: hf:PATH of the frozen vision model; None reads no frames
+    image_size: int | None = None  # the camera's side in pixels (with image_encoder)
 
     @property
     def frozen(self) -> bool:
@@ -109,8 +114,13 @@ def load_llm(name: str, vocabulary_size: int, instruction_length: int) -> tuple[
 
 def weights_digest(module: nn.Module) -> str:
     """sha256 of a module's tensors (names, dtypes, shapes, bytes) in name order: the LM's identity in a checkpoint."""
+    return tensors_digest(module.state_dict())
+
+
+def tensors_digest(tensors: Mapping[str, torch.Tensor]) -> str:
+    """sha256 of named tensors (names, dtypes, shapes, bytes) in name order."""
     digest = hashlib.sha256()
-    for name, tensor in sorted(module.state_dict().items()):
+    for name, tensor in sorted(tensors.items()):
         flat = tensor.detach().cpu().contiguous().reshape(-1)
         digest.update(f"{name}\0{flat.dtype}\0{tuple(tensor.shape)}\0".encode())
         digest.update(flat.view(torch.uint8).numpy().tobytes())

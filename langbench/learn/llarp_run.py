@@ -5,7 +5,9 @@ checkpoint.safetensors and metrics.csv. The checkpoint holds only what trained (
 LM itself for scratch:), the optimizer and the step count, as safetensors with a JSON header: loading
 it runs no code. The LM's identity is its name and a sha256 of its weights: a frozen hf: model that
 is not the one the run trained with, or a scratch: LM whose saved weights do not match the digest
-the checkpoint recorded, is refused in one line, as is a rerun asked for another LM.
+the checkpoint recorded, is refused in one line, as is a rerun asked for another LM. An `--observation image` run records its
+frozen image encoder the same way (config.json's "image": name, sha256 of its weights, the camera's
+size) and never checkpoints it; its learned agent asks the env for `rgb` frames at that size.
 """
 
 from __future__ import annotations
@@ -19,12 +21,15 @@ from typing import Any
 
 import numpy as np
 import torch
+from gymnasium import spaces
+
 from langbench import __version__
 from langbench.env.actions import action_space_names
 from langbench.env.wrappers import ObservationEncoder, Tokenizer, Vocabulary, observer_lexicon
 from langbench.errors import LangbenchError
 from langbench.learn import checkpoint
 from langbench.learn.llarp import LlarpPolicy, LlarpSpec, check_llm, load_llm, weights_digest
+from langbench.learn.llarp_image import IMAGE, CameraObservations, ImageEncoder, check_image_encoder, image_space
 from langbench.learn.llarp_ppo import METRICS, Trainer, make_optimizer, vector_env
 from langbench.learn.rundir import CHECKPOINT, CONFIG, LLARP_KIND, VOCABULARY, Run, assemble, is_llarp_run
 from langbench.learn.rundir import METRICS as METRICS_FILE
@@ -43,7 +48,9 @@ class LlarpSettings:
     seed: int = 0
     steps: int = 100_000  # rounded up to whole rollouts (envs x 32 steps)
     envs: int = DEFAULT_ENVS
-    device: str = "cpu"  # the policy's; the env stays on the CPU
+    device: str = "cpu"  # the policy's and the image encoder's; the env stays on the CPU
+    image_encoder: str | None = None  # --observation image: hf:PATH of the frozen vision model
+    image_size: int | None = None  # the camera's side [default: the image encoder's input size]
 
 
 @dataclass
@@ -55,20 +62,23 @@ class LoadedLlarp:
     policy: LlarpPolicy
     meta: dict[str, Any]
     optimizer_state: dict[str, Any] | None
+    image: ImageEncoder | None = None  # an --observation image run's frozen encoder
 
 
-def build_llarp_policy(spec: LlarpSpec, vocabulary: Vocabulary, catalogue: Catalogue) -> tuple[LlarpPolicy, Tokenizer]:
-    """A LLaRP policy (fresh adapters and, for scratch:, a fresh LM from torch's global generator) and its instruction tokenizer."""
+def build_llarp_policy(spec: LlarpSpec, vocabulary: Vocabulary, catalogue: Catalogue, image_width: int = 0) -> tuple[LlarpPolicy, Tokenizer]:
+    """A LLaRP policy (fresh adapters and, for scratch:, a fresh LM from torch's global generator) and its instruction tokenizer;
+    `image_width` > 0 adds a frame embedding of that width to the observation encoder's inputs."""
     lm, hf_tokenizer = load_llm(spec.llm, vocabulary.size, spec.instruction_length)
     tokenizer: Tokenizer = hf_tokenizer or vocabulary
     encoder = ObservationEncoder(catalogue, vocabulary, tokenizer, spec.instruction_length, spec.feedback_length)
-    policy = LlarpPolicy(spec, lm, encoder.space, len(encoder.actions), hf_tokenizer.pad_id if hf_tokenizer else 0)
+    space = spaces.Dict({**encoder.space.spaces, IMAGE: image_space(image_width)}) if image_width else encoder.space
+    policy = LlarpPolicy(spec, lm, space, len(encoder.actions), hf_tokenizer.pad_id if hf_tokenizer else 0)
     policy.train(False)
     return policy, tokenizer
 
 
 def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
-    """A LLaRP run as its last checkpoint left it; refuses another version, action space or LM in one line."""
+    """A LLaRP run as its last checkpoint left it; refuses another version, action space, LM or image encoder in one line."""
     catalogue = catalogue or load_catalogue()
     try:
         config = json.loads((path / CONFIG).read_text(encoding="utf-8"))
@@ -88,7 +98,11 @@ def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
     if not isinstance(trained, dict) or not all(isinstance(v, torch.Tensor) for v in trained.values()) or not isinstance(optimizer, (dict, type(None))):
         raise LangbenchError("not a LLaRP checkpoint (its policy or optimizer is not a state dict)", path / CHECKPOINT)
     meta = {key: value for key, value in state.items() if key not in ("policy", "optimizer")}
-    policy, tokenizer = build_llarp_policy(spec, vocabulary, catalogue)
+    image = ImageEncoder(spec.image_encoder) if spec.image_encoder else None
+    if image is not None and image.digest != config["image"]["digest"]:
+        raise LangbenchError(f"the image encoder at {spec.image_encoder} is not the one this run trained with (weights sha256 "
+                             f"{image.digest[:12]}, the run's {config['image']['digest'][:12]})", path / CONFIG)
+    policy, tokenizer = build_llarp_policy(spec, vocabulary, catalogue, image.width if image else 0)
     lm = config["lm"]
     if spec.frozen:
         found = weights_digest(policy.lm)
@@ -100,7 +114,7 @@ def load_llarp(path: Path, catalogue: Catalogue | None = None) -> LoadedLlarp:
         raise LangbenchError(f"the checkpoint does not fit the policy {CONFIG} describes ({(unexpected or missing)[0]})", path / CHECKPOINT)
     if not spec.frozen and weights_digest(policy.lm) != meta.get("lm_digest"):
         raise LangbenchError("the checkpoint's LM weights are not the ones it recorded (sha256 differs)", path / CHECKPOINT)
-    return LoadedLlarp(path, config, vocabulary, tokenizer, policy, meta, optimizer)
+    return LoadedLlarp(path, config, vocabulary, tokenizer, policy, meta, optimizer, image)
 
 
 def _state(policy: LlarpPolicy, optimizer: torch.optim.Optimizer, done: int) -> dict[str, Any]:
@@ -115,11 +129,14 @@ def _save(run: LoadedLlarp, optimizer: torch.optim.Optimizer, done: int) -> None
 def _create(settings: LlarpSettings, episodes: Sequence[Any], catalogue: Catalogue) -> Path:
     """A complete run at step 0 (config, vocabulary, checkpoint, empty metrics), assembled aside and renamed in."""
     vocabulary = Vocabulary.build((episode.instruction for episode in episodes), observer_lexicon(catalogue))
-    spec = LlarpSpec(settings.llm, instruction_length=64 if settings.llm.startswith("hf:") else 32)  # subword tokens run longer than words
+    image = ImageEncoder(settings.image_encoder) if settings.image_encoder else None
+    spec = LlarpSpec(settings.llm, instruction_length=64 if settings.llm.startswith("hf:") else 32,  # subword tokens run longer than words
+                     image_encoder=settings.image_encoder, image_size=(settings.image_size or image.size) if image else None)
     torch.manual_seed(settings.seed)
-    policy, _ = build_llarp_policy(spec, vocabulary, catalogue)
+    policy, _ = build_llarp_policy(spec, vocabulary, catalogue, image.width if image else 0)
+    recorded = {"image": {"name": image.name, "digest": image.digest, "size": spec.image_size}} if image else {}
     config = {"policy": LLARP_KIND, "algo": "ppo", "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes),
-              "envs": settings.envs, "spec": spec.to_json(), "lm": {"name": settings.llm, "digest": weights_digest(policy.lm)},
+              "envs": settings.envs, "spec": spec.to_json(), "lm": {"name": settings.llm, "digest": weights_digest(policy.lm)}, **recorded,
               "action_names": list(action_space_names(catalogue)), "version": __version__, "format": RUN_FORMAT}
     assemble(settings.out, {CONFIG: (json.dumps(config, indent=2) + "\n").encode("utf-8"),
                             VOCABULARY: (json.dumps(vocabulary.to_json()) + "\n").encode("utf-8"),
@@ -133,6 +150,8 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     """Train (or resume) the LLaRP run at settings.out to settings.steps env steps, or until `until(metrics)` says so
     after an update (a wall-clock budget: the run is checkpointed there); its metrics rows."""
     check_llm(settings.llm)
+    if settings.image_encoder is not None:
+        check_image_encoder(settings.image_encoder)
     if settings.device != "cpu" and not torch.cuda.is_available():
         raise LangbenchError(f"--device {settings.device}: torch sees no GPU here (torch {torch.__version__})")
     catalogue = load_catalogue()
@@ -140,17 +159,24 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
         if not is_llarp_run(settings.out):
             raise LangbenchError("this run is not a LLaRP run: choose a new --out", settings.out)
         config = json.loads((settings.out / CONFIG).read_text(encoding="utf-8"))
-        ours = {"llm": settings.llm, "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes), "envs": settings.envs}
-        theirs = {"llm": config["lm"]["name"], **{key: config[key] for key in ("seed", "data", "episodes", "envs")}}
+        image = config["spec"].get("image_encoder")
+        ours = {"llm": settings.llm, "observation": "image" if settings.image_encoder else "text", "image_encoder": settings.image_encoder,
+                "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes), "envs": settings.envs}
+        theirs = {"llm": config["lm"]["name"], "observation": "image" if image else "text", "image_encoder": image,
+                  **{key: config[key] for key in ("seed", "data", "episodes", "envs")}}
+        if settings.image_size is not None:
+            ours["image_size"], theirs["image_size"] = settings.image_size, config["spec"].get("image_size")
         if ours != theirs:
             field = next(key for key in ours if ours[key] != theirs[key])
-            what = "LM" if field == "llm" else field
+            what = {"llm": "LM", "image_encoder": "image encoder", "image_size": "image size"}.get(field, field)
             raise LangbenchError(f"this run was trained with another {what} ({theirs[field]!r}, not {ours[field]!r}): "
                                  "choose a new --out to train afresh", settings.out)
     else:
         _create(settings, episodes, catalogue)  # builds the policy (refusing a missing model) before writing anything
     run = load_llarp(settings.out, catalogue)
     run.policy.to(settings.device)
+    if run.image is not None:
+        run.image.model.to(settings.device)
     optimizer = make_optimizer(run.policy)
     if run.optimizer_state is not None and run.optimizer_state.get("state"):
         try:
@@ -159,6 +185,8 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
             raise LangbenchError(f"the checkpoint's optimizer state does not fit the policy ({type(exc).__name__})", settings.out / CHECKPOINT) from None
     done = int(run.meta.get("done", 0))
     env = vector_env(episodes, settings.envs, run.vocabulary, run.tokenizer, run.policy.spec, catalogue)
+    if run.image is not None:
+        env = CameraObservations(env, run.image, run.policy.spec.image_size or run.image.size)  # type: ignore[assignment]
     trainer = Trainer(env, run.policy, optimizer, settings.seed + done, timesteps=done)
     log = Run(settings.out, None, run.vocabulary)  # type: ignore[arg-type]  # a run directory's metrics.csv, written as every run's
     rows: list[dict[str, Any]] = []
@@ -177,7 +205,8 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
 
 
 class LlarpAgent:
-    """Plays a LLaRP run: the cached step, one position per skill, the cache cleared at each episode's start."""
+    """Plays a LLaRP run: the cached step, one position per skill, the cache cleared at each episode's start; an image run's
+    frames (the env's `rgb`, at the run's size) go through its frozen encoder."""
 
     def __init__(self, action_names: Sequence[str], rng: np.random.Generator, *, loaded: LoadedLlarp, catalogue: Catalogue,
                  greedy: bool = True) -> None:
@@ -195,6 +224,10 @@ class LlarpAgent:
 
     def act(self, observation: Mapping[str, Any]) -> int:
         arrays = {key: torch.as_tensor(np.asarray(value))[None] for key, value in self.encoder.encode(observation).items()}
+        if self.loaded.image is not None:
+            if "rgb" not in observation:
+                raise LangbenchError("this LLaRP run reads camera frames: play it in an env made with rgb=True", self.loaded.path)
+            arrays[IMAGE] = torch.as_tensor(self.loaded.image.encode([observation["rgb"]]))
         mask = torch.as_tensor(self.encoder.action_mask(observation))[None]
         logits, _, self.state = self.loaded.policy.step(arrays, self.state, torch.tensor([self.start]), mask)
         self.start = False
@@ -209,7 +242,12 @@ class LlarpAgent:
 
 
 def llarp_agent_factory(path: Path, greedy: bool = True) -> Any:
-    """An agent factory (action_names, rng) -> LlarpAgent over the run at `path`; torch on one thread, as in training."""
+    """An agent factory (action_names, rng) -> LlarpAgent over the run at `path`; torch on one thread, as in training.
+    An image run's factory says the camera size its env must draw (`rgb_size`, runs/agents.py's `camera_size`)."""
     torch.set_num_threads(1)
     catalogue = load_catalogue()
-    return functools.partial(LlarpAgent, loaded=load_llarp(path, catalogue), catalogue=catalogue, greedy=greedy)
+    loaded = load_llarp(path, catalogue)
+    factory = functools.partial(LlarpAgent, loaded=loaded, catalogue=catalogue, greedy=greedy)
+    if loaded.image is not None:
+        factory.rgb_size = loaded.policy.spec.image_size  # type: ignore[attr-defined]
+    return factory

@@ -78,6 +78,9 @@ class TrainSettings:
     device: str = "auto"  # ppo: where the policy runs (the env stays on the CPU)
     tensorboard: Path | None = None  # ppo: a TensorBoard log directory (torch's SummaryWriter)
     llm: str | None = None  # --policy llarp: its language model (learn/llarp.py)
+    observation: str = "text"  # --policy llarp: text (the symbolic view and the feedback line), or image (also the camera)
+    image_encoder: str | None = None  # --observation image: the frozen vision model (learn/llarp_image.py)
+    image_size: int | None = None  # --observation image: the camera's side [default: the image encoder's input size]
 
     def hyperparameters(self) -> Hyperparameters:
         """The defaults with this command's budgets (one-line errors for a budget below 1)."""
@@ -151,6 +154,8 @@ def _train(settings: TrainSettings, progress: Progress | None) -> TrainResult:
     torch.set_num_threads(1)  # results do not depend on the core count; a busy machine's spare cores replay the data
     if settings.policy == LLARP or settings.llm is not None:
         return _train_llarp(settings, progress)
+    if settings.observation != "text" or settings.image_encoder is not None or settings.image_size is not None:
+        raise LangbenchError("--observation image, --image-encoder and --image-size go with --policy llarp only")
     if settings.text_encoder is not None:
         check_encoder_name(settings.text_encoder)
     if settings.algo is Algo.PPO:
@@ -241,6 +246,7 @@ def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainRes
     if settings.policy != LLARP:
         raise LangbenchError("--llm is the language model of --policy llarp: add --policy llarp")
     llm = check_llm(settings.llm)
+    image = _image_encoder(settings)
     if settings.algo is not Algo.PPO:
         raise LangbenchError(f"--policy llarp trains by PPO: use --algo ppo, not {settings.algo.value}")
     if settings.init is not None or settings.text_encoder is not None or settings.epochs is not None:
@@ -248,9 +254,21 @@ def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainRes
     split = train_split(settings.data)
     resumed = _existing_run(settings.out)
     episodes = first_episodes(split, settings.episodes) if settings.episodes else EpisodeStore([split])
-    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.ppo_steps,
-                                        device=ppo.device_for(settings.device)), episodes, progress)
+    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.ppo_steps, device=ppo.device_for(settings.device),
+                                        image_encoder=image, image_size=settings.image_size), episodes, progress)
     return TrainResult(settings.out, resumed, metrics)
+
+
+def _image_encoder(settings: TrainSettings) -> str | None:
+    """--observation image's encoder (hf:PATH), None for text; the options that do not go together refused in one line."""
+    from langbench.learn.llarp_image import check_image_encoder
+
+    if settings.observation == "image":
+        return check_image_encoder(settings.image_encoder)
+    if settings.image_encoder is not None or settings.image_size is not None:
+        given = "--image-encoder" if settings.image_encoder is not None else "--image-size"
+        raise LangbenchError(f"{given} is the camera's, which only --observation image reads: add --observation image")
+    return None
 
 
 def _create(settings: TrainSettings, config: RunConfig, steps: Steps, init: Run | None, catalogue: Any) -> Run:

@@ -90,6 +90,12 @@ def is_privileged(factory: AgentFactory) -> bool:
     return getattr(factory, "privileged", False) is True
 
 
+def camera_size(factory: AgentFactory) -> int | None:
+    """The side of the camera frames (`rgb`) the agent reads, when it declares one (a LLaRP run with --observation image)."""
+    size = getattr(factory, "rgb_size", None)
+    return size if isinstance(size, int) and not isinstance(size, bool) else None
+
+
 def is_sealed(factory: AgentFactory) -> bool | None:
     """Whether a user's agent ran sealed (sandbox/seal.py); None for langbench's own agents, which run in our process."""
     return factory.sealed if isinstance(factory, SandboxedFactory) else None

@@ -22,7 +22,7 @@ import numpy as np
 from langbench.env.env import LanguageRearrangementEnv
 from langbench.world import Catalogue
 from langbench.errors import LangbenchError
-from langbench.runs.agents import Agent, AgentFactory, is_privileged, is_sealed
+from langbench.runs.agents import Agent, AgentFactory, camera_size, is_privileged, is_sealed
 from langbench.runs.recording import EpisodeRecorder
 from langbench.runs.runlog import Key
 from langbench.runs.spec import ModelSettings
@@ -100,9 +100,14 @@ class AgentPlayer(Player):
 
     def __init__(self, factory: AgentFactory, name: str = "agent", seed: int = 0) -> None:
         self.factory, self.name, self.seed = factory, name, seed
-        self.privileged, self.sealed = is_privileged(factory), is_sealed(factory)
+        self.privileged, self.sealed, self.rgb_size = is_privileged(factory), is_sealed(factory), camera_size(factory)
         self.rng = np.random.default_rng(seed)
         self.agent: Agent | None = None
+
+    def env_options(self) -> dict[str, Any]:
+        """The privileged info it declares, and camera frames at the size it reads them, if it does."""
+        camera = {"rgb": True, "rgb_size": self.rgb_size} if self.rgb_size else {}
+        return {**super().env_options(), **camera}
 
     def start_split(self, split: str, env: LanguageRearrangementEnv) -> None:
         self.rng = np.random.default_rng([self.seed, zlib.crc32(split.encode())])
