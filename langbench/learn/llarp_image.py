@@ -63,6 +63,7 @@ class ImageEncoder:
 
         self.name, path = check_image_encoder(name), name[len(HF):]
         hf_logging.set_verbosity_error()
+        hf_logging.disable_progress_bar()  # loading the weights is not progress a run reports
         try:
             self.processor = AutoImageProcessor.from_pretrained(path, local_files_only=True)
             model, loading = AutoModel.from_pretrained(path, local_files_only=True, output_loading_info=True)
