@@ -6,8 +6,10 @@ placed object goes to a free spot among the objects on its receptacle at that mo
 keeps its own arrangement, moved after every reset and step as the single env moves its camera's
 bodies each step. `update()` gives each copy's `FrameKey`, which names its frame exactly, and
 `render(key)` draws it, so a caller can cache frames (or their embeddings) by key: states repeat a
-lot and a frame costs about 10 ms at 128 px. Cameras (a pybullet scene each) are shared by the
-copies playing one episode and kept for the CAMERAS episodes used last.
+lot and a frame costs about 10 ms at 128 px. Cameras (a pybullet scene each, about 34 MB) are shared
+by the copies playing one episode and kept for the episodes used last: by default one a copy and
+SPARE_CAMERAS more, because loading a house into a scene costs about four frames (43 ms; 170 ms for
+a new scene) and fewer cameras than episodes in flight would reload them at nearly every frame.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from langbench.env.vector import LanguageRearrangementVectorEnv
 if TYPE_CHECKING:
     from langbench.scenes.camera import Arrangement, HouseCamera
 
-CAMERAS = 32  # episodes whose cameras are kept (a pybullet scene of one house each)
+SPARE_CAMERAS = 8  # cameras kept beyond one a copy, for episodes that come back
 
 
 @dataclass(frozen=True)
@@ -39,8 +41,9 @@ class FrameKey:
 class VectorCamera:
     """The overviews of a batched env's copies, `size` pixels square (see the module docstring)."""
 
-    def __init__(self, env: LanguageRearrangementVectorEnv, size: int, cameras: int = CAMERAS) -> None:
-        self.env, self.size, self.capacity = env, size, cameras
+    def __init__(self, env: LanguageRearrangementVectorEnv, size: int, cameras: int | None = None) -> None:
+        self.env, self.size = env, size
+        self.capacity = cameras if cameras is not None else env.num_envs + SPARE_CAMERAS
         self._cameras: OrderedDict[int, tuple[HouseCamera, Arrangement]] = OrderedDict()  # episode -> camera, start arrangement
         self._episode = np.full(env.num_envs, -1, np.int64)
         self._where: list[dict[str, str | None]] = [{} for _ in range(env.num_envs)]
