@@ -296,7 +296,7 @@ def compare(run_a: Path, run_b: Path, seed: int, as_json: bool) -> None:
 @click.option("--detours/--no-detours", default=True, show_default=True,
               help="bc, dagger: also train on each stored plan replayed with detours to other receptacles before its empty-handed navigations.")
 @click.option("--workers", type=click.IntRange(min=1), default=2, show_default=True, help="Processes that replay the stored plans into the step cache.")
-@click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 256].")
+@click.option("--envs", type=click.IntRange(min=1, max=65_536), default=None, help="ppo: copies of the batched env stepped at once [default: the run's, else 256; 128 for --policy llarp].")
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True, help="ppo: where the policy runs (auto: the GPU when torch sees one); the env stays on the CPU.")
 @click.option("--tensorboard", type=click.Path(path_type=Path, file_okay=False), default=None, help="ppo: write TensorBoard logs here (needs the tensorboard package).")
 @click.option("--llm", default=None, help="--policy llarp: scratch:LAYERS:WIDTH (LLaRP-Scratch, trained whole) or hf:PATH (a local pretrained causal LM, frozen).")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import functools
 import json
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +47,7 @@ class LlarpSettings:
     llm: str
     seed: int = 0
     steps: int = 100_000  # rounded up to whole rollouts (envs x 32 steps)
-    envs: int = DEFAULT_ENVS
+    envs: int | None = None  # copies of the batched env [default: the run's when it resumes, else DEFAULT_ENVS]
     device: str = "cpu"  # the policy's and the image encoder's; the env stays on the CPU
     image_encoder: str | None = None  # --observation image: hf:PATH of the frozen vision model
     image_size: int | None = None  # the camera's side [default: the image encoder's input size]
@@ -159,6 +159,7 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
         if not is_llarp_run(settings.out):
             raise LangbenchError("this run is not a LLaRP run: choose a new --out", settings.out)
         config = json.loads((settings.out / CONFIG).read_text(encoding="utf-8"))
+        settings = replace(settings, envs=config["envs"] if settings.envs is None else settings.envs)
         image = config["spec"].get("image_encoder")
         ours = {"llm": settings.llm, "observation": "image" if settings.image_encoder else "text", "image_encoder": settings.image_encoder,
                 "seed": settings.seed, "data": str(settings.data.resolve()), "episodes": len(episodes), "envs": settings.envs}
@@ -172,6 +173,7 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
             raise LangbenchError(f"this run was trained with another {what} ({theirs[field]!r}, not {ours[field]!r}): "
                                  "choose a new --out to train afresh", settings.out)
     else:
+        settings = replace(settings, envs=DEFAULT_ENVS if settings.envs is None else settings.envs)
         _create(settings, episodes, catalogue)  # builds the policy (refusing a missing model) before writing anything
     run = load_llarp(settings.out, catalogue)
     run.policy.to(settings.device)

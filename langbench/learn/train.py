@@ -254,7 +254,7 @@ def _train_llarp(settings: TrainSettings, progress: Progress | None) -> TrainRes
     split = train_split(settings.data)
     resumed = _existing_run(settings.out)
     episodes = first_episodes(split, settings.episodes) if settings.episodes else EpisodeStore([split])
-    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.ppo_steps, device=ppo.device_for(settings.device),
+    metrics = train_llarp(LlarpSettings(split, settings.out, llm, settings.seed, settings.ppo_steps, envs=settings.envs, device=ppo.device_for(settings.device),
                                         image_encoder=image, image_size=settings.image_size), episodes, progress)
     return TrainResult(settings.out, resumed, metrics)
 

@@ -249,6 +249,19 @@ def test_evaluate_plays_a_llarp_run(root: Path, episodes: EpisodeStore, tmp_path
         assert [step["skill"] for step in record["steps"]] == greedy_skills(loaded.policy, episodes, loaded.vocabulary, by_id[record["episode_id"]])
 
 
+def test_train_envs_reaches_a_llarp_run_and_a_rerun_keeps_them(root: Path, tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    train = ["train", "--algo", "ppo", "--policy", "llarp", "--llm", SCRATCH, "--data", str(root), "--out", str(out)]
+    first = CliRunner().invoke(cli, [*train, "--envs", "4", "--steps", str(ROLLOUT * 4)])
+    assert first.exit_code == 0, first.output
+    assert json.loads((out / "config.json").read_text())["envs"] == 4 and load_llarp(out).meta["done"] == ROLLOUT * 4
+    resumed = CliRunner().invoke(cli, [*train, "--steps", str(ROLLOUT * 8)])  # no --envs: the run's own
+    assert resumed.exit_code == 0, resumed.output
+    assert load_llarp(out).meta["done"] == ROLLOUT * 8
+    other = CliRunner().invoke(cli, [*train, "--envs", "8", "--steps", str(ROLLOUT * 16)])
+    assert_one_line_error(other, "another envs")
+
+
 def greedy_skills(policy: LlarpPolicy, episodes: EpisodeStore, vocabulary: Vocabulary, index: int) -> list[str]:
     """The skills the greedy policy runs in episode `index`, played in the batched env."""
     env = vector_env(episodes, 1, vocabulary, vocabulary, policy.spec, load_catalogue())
