@@ -49,7 +49,7 @@ class PPOSettings:
     envs: int = 256  # copies of the batched env
     rollout: int = 64  # steps per copy between updates
     batch_size: int = 2048
-    epochs: int = 2  # passes over each rollout
+    epochs: int = 1  # passes over each rollout: the paper's one; two learned no better per step and ran 1.5x slower (README)
     learning_rate: float = 5e-4
     gamma: float = 0.99
     gae_lambda: float = 0.95
