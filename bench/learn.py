@@ -1,7 +1,8 @@
 """Learned baselines: the generalization table, the data-efficiency curve and the training costs, resumable.
 
-    python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part costs|ablation|curve|table|finetune ...]
-        [--seeds 3] [--points 500,2000,10000,50000,150000] [--ablation-points 3000,30000] [--ppo-steps 200000]
+    python bench/learn.py --data ROOT --fresh FRESH_ROOT --out OUT [--part costs|ablation|curve|table|finetune|scale ...]
+        [--seeds 3] [--points 500,2000,10000,50000,150000] [--ablation-points 3000,30000] [--ppo-steps 10000000]
+        [--scale-steps 10000000,50000000]
         [--eval-episodes 100] [--ablation-splits new_scenes,rephrasing] [--ablation-variants full,no-mentions,...]
 
 ROOT holds the default splits (`langbench generate --split all --seed 0`); FRESH_ROOT/train is a fresh
@@ -22,6 +23,9 @@ marked) and OUT/curve.png from every result kept so far.
   --points train episodes, one seed a point (Figure 4c of the paper).
 - finetune: PPO of the episode policy (learn/ppo_episode.py) from the seed-0 table run's weights, --finetune-steps env steps
   on the 150,000 train episodes, every split evaluated: what RL on the reward adds to (or takes from) the clone.
+- scale: PPO from scratch (the bag policy, `train --algo ppo`'s defaults) on the 150,000 train episodes at each of
+  --scale-steps env steps, one run continued from each budget to the next (a resumed PPO run is the run left alone),
+  every split evaluated at each budget. PPO from BC's weights at any budget is --part finetune --finetune-steps N.
 - costs: the random agent's env.step throughput (the baseline, measured here) against BC samples/s and PPO
   env steps/s, with each run's wall time and peak memory; and a learned agent's step (observation to skill)
   for each architecture against the feed-forward sb3 policy's (the one before the episode policy).
@@ -109,15 +113,16 @@ def evaluate_run(run: Path, data: Path, fresh: Path, episodes: int, splits: tupl
 
 
 def run_once(out: Path, name: str, settings: dict[str, Any], data: Path, fresh: Path, episodes: int,
-             splits: tuple[str, ...] = ()) -> dict[str, Any]:
-    """The run's kept result, or train it (resuming), evaluate it and keep the result."""
+             splits: tuple[str, ...] = (), run: str | None = None) -> dict[str, Any]:
+    """The run's kept result, or train it (resuming), evaluate it and keep the result; `run` names a run directory
+    other than `name`, which a larger budget continues."""
     target = out / "results" / f"{name}.json"
     if target.exists():
         return json.loads(target.read_text(encoding="utf-8"))
     print(f"== {name}: training", flush=True)
-    report = train_run({**settings, "data": str(data), "out": str(out / "runs" / name)})
+    report = train_run({**settings, "data": str(data), "out": str(out / "runs" / (run or name))})
     print(f"== {name}: trained in {report['seconds']:.0f} s, evaluating", flush=True)
-    result = {"name": name, "settings": settings, **report, **evaluate_run(out / "runs" / name, data, fresh, episodes, splits)}
+    result = {"name": name, "settings": settings, **report, **evaluate_run(out / "runs" / (run or name), data, fresh, episodes, splits)}
     _write(target, json.dumps(result, indent=1))
     print(f"== {name}: unseen train {100 * result['success']['fresh']:.1f}%", flush=True)
     return result
@@ -229,7 +234,7 @@ def _minutes(results: list[dict[str, Any]]) -> str:
 
 
 def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: list[int], ablation: list[int],
-           baseline: dict[str, Any] | None) -> str:
+           baseline: dict[str, Any] | None, scale: list[int]) -> str:
     lines = ["# Learned baselines", "", "Success %; BC (ours): mean ± standard error over seeds. Train: episodes trained on; "
              "Train (unseen): a fresh sample of the train distribution. BC trains with `langbench train`'s defaults.", ""]
     table = [results[f"bc-{FULL}-s{seed}"] for seed in range(seeds) if f"bc-{FULL}-s{seed}" in results]
@@ -264,6 +269,19 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
             result = results.get(f"{algo}-{point}-s0")
             cells += [_cell([result["success"][c]]) if result and c in result["success"] else "not yet measured" for c in ("total", "fresh")]
         lines.append(f"| {point:,} | " + " | ".join(cells) + " |")
+    lines += ["", "## PPO at scale: from scratch on 150,000 episodes, one run continued from budget to budget (seed 0)", "",
+              "| env steps | wall time (the run so far) | env steps/s | peak memory | Total | Train | Train (unseen) | Scene | Rephrasing |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    spent = 0.0
+    for steps in scale:
+        result = results.get(f"ppo-scale-{steps}-s0")
+        if result is None:
+            lines.append(f"| {steps:,} | not yet measured | | | | | | | |")
+            continue
+        spent += result["seconds"]
+        rate = float(np.mean([float(r["steps_per_second"]) for r in result["metrics"][-8:]]))
+        lines.append(f"| {steps:,} | {spent / 60:.1f} min | {rate:,.0f} | {result['peak_mib'] / 1024:.1f} GiB | " +
+                     " | ".join(_cell([result["success"][c]]) for c in ("total", "train", "fresh", "new_scenes", "rephrasing")) + " |")
     lines += ["", "## Costs (2 cores, shared)", ""]
     if baseline:
         lines.append(f"Baseline: the random agent's env.step, {baseline['random_env_steps_per_second']:,.0f} steps/s on one core. "
@@ -326,18 +344,21 @@ def main() -> None:
     parser.add_argument("--data", type=Path, required=True)
     parser.add_argument("--fresh", type=Path, required=True)
     parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--part", action="append", choices=["costs", "ablation", "curve", "table", "finetune"], help="[default: all, in this order]")
+    parser.add_argument("--part", action="append", choices=["costs", "ablation", "curve", "table", "finetune", "scale"],
+                        help="[default: all, in this order]")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--points", default="500,2000,10000,50000,150000")
     parser.add_argument("--ablation-points", default="3000,30000")
     parser.add_argument("--ablation-splits", default="new_scenes,rephrasing", help="Splits the ablation evaluates besides the fresh sample [empty: all].")
     parser.add_argument("--ablation-variants", default=",".join(ABLATION), help="Which ablation runs to train [default: all].")
-    parser.add_argument("--ppo-steps", type=int, default=200_000)
+    parser.add_argument("--ppo-steps", type=int, default=10_000_000, help="PPO env steps at each curve point.")
+    parser.add_argument("--scale-steps", default="10000000,50000000", help="--part scale: the budgets, one run continued from each to the next.")
     parser.add_argument("--finetune-steps", type=int, default=2_000_000, help="PPO env steps from the seed-0 BC run (--part finetune).")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--report-only", action="store_true", help="Rewrite learn.md and curve.png from the kept results only.")
     args = parser.parse_args()
-    parts = args.part or ["costs", "ablation", "curve", "table", "finetune"]
+    parts = args.part or ["costs", "ablation", "curve", "table", "finetune", "scale"]
+    scale = [int(s) for s in args.scale_steps.split(",") if s]
     points = [int(p) for p in args.points.split(",")]
     ablation = [int(p) for p in args.ablation_points.split(",") if p]
     ablation_splits = tuple(s for s in args.ablation_splits.split(",") if s)
@@ -363,8 +384,11 @@ def main() -> None:
         if "finetune" in parts:  # the episode policy by PPO on the reward, from BC's weights (learn/ppo_episode.py)
             run_once(args.out, f"ppo-from-bc-{FULL}-s0", {"algo": "ppo", "seed": 0, "episodes": FULL, "steps": args.finetune_steps,
                                                        "init": str(args.out / "runs" / f"bc-{FULL}-s0")}, args.data, args.fresh, args.eval_episodes)
+        for steps in scale if "scale" in parts else ():  # PPO from scratch past the curve's budget: each budget continues the last
+            run_once(args.out, f"ppo-scale-{steps}-s0", {"algo": "ppo", "seed": 0, "episodes": FULL, "steps": steps}, args.data, args.fresh,
+                     args.eval_episodes, run="ppo-scale-s0")
     results = {path.stem: json.loads(path.read_text()) for path in sorted((args.out / "results").glob("*-*.json")) if path.stem != "baseline"}
-    print(report(args.out, results, args.seeds, points, ablation, baseline))
+    print(report(args.out, results, args.seeds, points, ablation, baseline, scale))
 
 
 if __name__ == "__main__":

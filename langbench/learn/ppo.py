@@ -205,7 +205,7 @@ class Trainer(RolloutTrainer):
     # -- acting ---------------------------------------------------------------------------------------------------------------
 
     def _encode(self, ids: np.ndarray) -> torch.Tensor:
-        with torch.no_grad():
+        with torch.inference_mode():
             return self.policy.instruction(torch.from_numpy(ids).to(self.device))
 
     def _tensors(self, arrays: Mapping[str, np.ndarray]) -> dict[str, torch.Tensor]:
@@ -224,7 +224,7 @@ class Trainer(RolloutTrainer):
             for key, stored in self.buffer.items():
                 stored[t] = observations[key]
             self.masks[t], self.slots[t] = env.action_masks(), slot
-            with torch.no_grad():
+            with torch.inference_mode():  # cheaper than no_grad per op, and acting's tensors never reach a backward pass
                 logits, value = self.policy(self.kept, self._tensors({key: stored[t] for key, stored in self.buffer.items()}),
                                             torch.from_numpy(self.masks[t]).to(self.device))
                 action, log_probs[t] = sample(logits, self.generator)
@@ -237,8 +237,9 @@ class Trainer(RolloutTrainer):
                 slot = slot.copy()
                 slot[rows] = sum(len(block) for block in instructions) + np.arange(len(rows))
                 instructions.append(fresh)
-                self.kept[torch.from_numpy(rows).to(self.device)] = self._encode(fresh)
-        with torch.no_grad():
+                with torch.inference_mode():
+                    self.kept[torch.from_numpy(rows).to(self.device)] = self._encode(fresh)
+        with torch.inference_mode():
             last = self.policy(self.kept, self._tensors({key: observations[key] for key in self.buffer}),
                                torch.from_numpy(env.action_masks()).to(self.device))[1].cpu()
         advantages = gae(torch.from_numpy(rewards), values, torch.from_numpy(dones), last, settings.gamma, settings.gae_lambda)
