@@ -270,7 +270,7 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
             cells += [_cell([result["success"][c]]) if result and c in result["success"] else "not yet measured" for c in ("total", "fresh")]
         lines.append(f"| {point:,} | " + " | ".join(cells) + " |")
     lines += ["", "## PPO at scale: from scratch on 150,000 episodes, one run continued from budget to budget (seed 0)", "",
-              "| env steps | wall time (the run so far) | env steps/s | peak memory | Total | Train | Train (unseen) | Scene | Rephrasing |",
+              "| env steps | wall time (the run so far) | env steps/s (the run so far) | peak memory | Total | Train | Train (unseen) | Scene | Rephrasing |",
               "|---|---|---|---|---|---|---|---|---|"]
     spent = 0.0
     for steps in scale:
@@ -279,8 +279,7 @@ def report(out: Path, results: dict[str, dict[str, Any]], seeds: int, points: li
             lines.append(f"| {steps:,} | not yet measured | | | | | | | |")
             continue
         spent += result["seconds"]
-        rate = float(np.mean([float(r["steps_per_second"]) for r in result["metrics"][-8:]]))
-        lines.append(f"| {steps:,} | {spent / 60:.1f} min | {rate:,.0f} | {result['peak_mib'] / 1024:.1f} GiB | " +
+        lines.append(f"| {steps:,} | {spent / 60:.1f} min | {steps / spent:,.0f} | {result['peak_mib'] / 1024:.1f} GiB | " +
                      " | ".join(_cell([result["success"][c]]) for c in ("total", "train", "fresh", "new_scenes", "rephrasing")) + " |")
     lines += ["", "## Costs (2 cores, shared)", ""]
     if baseline:
@@ -327,7 +326,9 @@ def _plot(out: Path, results: dict[str, dict[str, Any]], points: list[int]) -> N
             measured = [(p, results[f"{algo}-{p}-s0"]["success"][column]) for p in points
                         if column in results.get(f"{algo}-{p}-s0", {}).get("success", {})]
             if measured:
-                axis.plot([p for p, _ in measured], [100 * s for _, s in measured], marker="o", label=label)
+                budgets = {results[f"{algo}-{p}-s0"]["settings"].get("steps") for p, _ in measured} - {None}
+                named = f"{label}, {budgets.pop() / 1e6:g}M env steps" if len(budgets) == 1 else label
+                axis.plot([p for p, _ in measured], [100 * s for _, s in measured], marker="o", label=named)
         axis.set_xscale("log")
         axis.set_xlabel("train episodes")
         axis.set_ylabel("success %")
