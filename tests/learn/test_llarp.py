@@ -96,6 +96,12 @@ def test_ppo_recomputes_the_rollout_log_probabilities(episodes: EpisodeStore, vo
     trainer = Trainer(vector_env(episodes, 4, vocabulary, vocabulary, policy.spec, load_catalogue()), policy, make_optimizer(policy), 0)
     trainer._rollout()  # the second rollout starts inside episodes: their earlier steps are context only
     batch, segments, _ = trainer._rollout()
+    assert assert_update_recomputes_the_rollout(policy, batch, segments) == ROLLOUT * 4
+    assert any(s.first > 0 for s in segments)
+
+
+def assert_update_recomputes_the_rollout(policy: LlarpPolicy, batch: dict, segments: list) -> int:
+    """Each segment's whole-episode forward gives the log-probabilities its rollout steps acted with; the steps checked."""
     covered = 0
     for s in segments:
         length = len(s.history["feedback"])
@@ -109,8 +115,7 @@ def test_ppo_recomputes_the_rollout_log_probabilities(episodes: EpisodeStore, vo
         log_probs = torch.distributions.Categorical(logits=logits[0, taken]).log_prob(batch["actions"][times, s.env])
         assert torch.allclose(log_probs, batch["log_probs"][times, s.env], atol=1e-4)
         covered += len(taken)
-    assert covered == ROLLOUT * 4
-    assert any(s.first > 0 for s in segments)
+    return covered
 
 
 def test_the_update_by_length_groups_equals_one_padded_forward(episodes: EpisodeStore, vocabulary: Vocabulary,

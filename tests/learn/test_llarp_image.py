@@ -28,7 +28,7 @@ from langbench.learn.llarp_image import IMAGE, CameraObservations, ImageEncoder
 from langbench.learn.llarp_ppo import ROLLOUT, Trainer, make_optimizer, vector_env
 from langbench.learn.llarp_run import CHECKPOINT, LlarpSettings, _create, load_llarp, train_llarp
 from langbench.world import load_catalogue
-from tests.learn.test_llarp import SCRATCH, save_hf_model
+from tests.learn.test_llarp import SCRATCH, assert_update_recomputes_the_rollout, save_hf_model
 from tests.one_line import assert_one_line_error
 
 SIZE = 32
@@ -94,16 +94,7 @@ def test_cached_rollout_with_images_gives_the_whole_episode_forward(root: Path, 
     batch, segments, _ = trainer._rollout()
     for s in segments:
         assert s.history[IMAGE].dtype == np.float32 and s.history[IMAGE].shape[1] == loaded.image.width  # embeddings, not pixels
-        length = len(s.history["feedback"])
-        taken = np.arange(s.first, length)
-        times = s.first_time + taken - s.first
-        masks = torch.ones(1, length, batch["masks"].shape[-1], dtype=torch.bool)
-        masks[0, taken] = batch["masks"][times, s.env]
-        with torch.no_grad():
-            logits, _ = policy.sequence(torch.as_tensor(s.instruction)[None], {k: torch.as_tensor(v)[None] for k, v in s.history.items()},
-                                        torch.tensor([length]), masks)
-        log_probs = torch.distributions.Categorical(logits=logits[0, taken]).log_prob(batch["actions"][times, s.env])
-        assert torch.allclose(log_probs, batch["log_probs"][times, s.env], atol=1e-4)
+    assert assert_update_recomputes_the_rollout(policy, batch, segments) == ROLLOUT * 4
     history = np.concatenate([s.history[IMAGE] for s in segments])
     assert len(np.unique(history, axis=0)) > 1  # the frames differ, and so do their embeddings
     assert 0.0 < env.hit_rate < 1.0
