@@ -261,7 +261,8 @@ class LanguageRearrangementVectorEnv(VectorEnv):  # type: ignore[type-arg]
             raise LangbenchError("a batched env over a non-standard skill table cannot save its state")
         arrays = {**{f"state.{k}": v.copy() for k, v in self._state.items()}, **{f"out.{k}": v.copy() for k, v in self._out.items()},
                   "masks": self._masks.copy(), "autoreset": self._autoreset.copy()}
-        assert self._draws is not None
+        if self._draws is None:
+            raise LangbenchError("call reset() before get_state()")
         return {"arrays": arrays, "generators": self._draws.states()}
 
     def set_state(self, saved: dict[str, Any]) -> None:

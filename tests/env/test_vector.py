@@ -232,6 +232,8 @@ def test_a_saved_state_continues_as_the_run_would(forms_episodes: list[Episode])
         assert all(np.array_equal(i1[key], i2[key]) for key in i1)  # disturbed too, which the loop carries from step to step
     with pytest.raises(LangbenchError, match="holds 4 copies"):
         LanguageRearrangementVectorEnv(forms_episodes, 3).set_state(saved)
+    with pytest.raises(LangbenchError, match="call reset"):
+        LanguageRearrangementVectorEnv(forms_episodes, 4).get_state()
 
 
 def test_episode_draws_are_the_one_by_one_draws_and_save_the_one_by_one_state() -> None:
