@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -251,7 +252,8 @@ def test_evaluate_plays_a_llarp_run(root: Path, episodes: EpisodeStore, tmp_path
     loaded = load_llarp(out)
     by_id = {episode.episode_id: i for i, episode in enumerate(episodes)}
     for record in records:
-        assert [step["skill"] for step in record["steps"]] == greedy_skills(loaded.policy, episodes, loaded.vocabulary, by_id[record["episode_id"]])
+        env = vector_env(episodes, 1, loaded.vocabulary, loaded.vocabulary, loaded.policy.spec, load_catalogue())
+        assert [step["skill"] for step in record["steps"]] == greedy_skills(loaded.policy, env, by_id[record["episode_id"]])
 
 
 def test_train_envs_reaches_a_llarp_run_and_a_rerun_keeps_them(root: Path, tmp_path: Path) -> None:
@@ -267,9 +269,8 @@ def test_train_envs_reaches_a_llarp_run_and_a_rerun_keeps_them(root: Path, tmp_p
     assert_one_line_error(other, "another envs")
 
 
-def greedy_skills(policy: LlarpPolicy, episodes: EpisodeStore, vocabulary: Vocabulary, index: int) -> list[str]:
-    """The skills the greedy policy runs in episode `index`, played in the batched env."""
-    env = vector_env(episodes, 1, vocabulary, vocabulary, policy.spec, load_catalogue())
+def greedy_skills(policy: LlarpPolicy, env: Any, index: int) -> list[str]:
+    """The skills the greedy policy runs in episode `index` of a one-copy batched env (closed at the end)."""
     observations, _ = env.reset(seed=0, options={"episode_index": index})
     state, start, skills = policy.initial_state(1), True, []
     while True:
@@ -280,6 +281,7 @@ def greedy_skills(policy: LlarpPolicy, episodes: EpisodeStore, vocabulary: Vocab
         observations, _, terminated, truncated, _ = env.step(np.array([action]))
         start = False
         if terminated[0] or truncated[0]:
+            env.close()
             return skills
 
 

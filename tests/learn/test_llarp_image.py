@@ -23,12 +23,11 @@ from langbench.env.vector_camera import VectorCamera
 from langbench.env.wrappers import Vocabulary
 from langbench.errors import LangbenchError
 from langbench.learn import checkpoint
-from langbench.learn.llarp import LlarpPolicy
 from langbench.learn.llarp_image import IMAGE, CameraObservations, ImageEncoder
 from langbench.learn.llarp_ppo import ROLLOUT, Trainer, make_optimizer, vector_env
 from langbench.learn.llarp_run import CHECKPOINT, LlarpSettings, _create, load_llarp, train_llarp
 from langbench.world import load_catalogue
-from tests.learn.test_llarp import SCRATCH, assert_update_recomputes_the_rollout, save_hf_model
+from tests.learn.test_llarp import SCRATCH, assert_update_recomputes_the_rollout, greedy_skills, save_hf_model
 from tests.one_line import assert_one_line_error
 
 SIZE = 32
@@ -137,26 +136,9 @@ def test_an_image_run_round_trips_and_evaluate_plays_it(root: Path, episodes: Ep
     assert len(records) == 2
     by_id = {episode.episode_id: i for i, episode in enumerate(episodes)}
     for record in records:
-        assert [step["skill"] for step in record["steps"]] == greedy_skills(loaded, episodes, by_id[record["episode_id"]])
-
-
-def greedy_skills(loaded: object, episodes: EpisodeStore, index: int) -> list[str]:
-    """The skills the greedy policy runs in episode `index`, played in the batched env with its frames' embeddings."""
-    policy: LlarpPolicy = loaded.policy  # type: ignore[attr-defined]
-    env = CameraObservations(vector_env(episodes, 1, loaded.vocabulary, loaded.tokenizer, policy.spec, load_catalogue()),  # type: ignore[attr-defined]
-                             loaded.image, SIZE)  # type: ignore[attr-defined]
-    observations, _ = env.reset(seed=0, options={"episode_index": index})
-    state, start, skills = policy.initial_state(1), True, []
-    while True:
-        logits, _, state = policy.step({k: torch.as_tensor(v) for k, v in observations.items()}, state, torch.tensor([start]),
-                                       torch.as_tensor(env.action_masks()))
-        action = int(logits[0].argmax())
-        skills.append(env.actions[action].name)
-        observations, _, terminated, truncated, _ = env.step(np.array([action]))
-        start = False
-        if terminated[0] or truncated[0]:
-            env.close()
-            return skills
+        env = CameraObservations(vector_env(episodes, 1, loaded.vocabulary, loaded.tokenizer, loaded.policy.spec, load_catalogue()),
+                                 loaded.image, SIZE)  # the frames' embeddings, as the run saw them
+        assert [step["skill"] for step in record["steps"]] == greedy_skills(loaded.policy, env, by_id[record["episode_id"]])
 
 
 def test_another_image_encoder_or_observation_is_refused(root: Path, episodes: EpisodeStore, tmp_path: Path) -> None:
