@@ -206,19 +206,20 @@ class Trainer:
             longest = max(len(s.history["feedback"]) for s in group)
             lengths = torch.tensor([len(s.history["feedback"]) for s in group])
             observations = {key: torch.as_tensor(np.stack([_pad(s.history[key], longest) for s in group])) for key in group[0].history}
-            rows, positions = [], []
+            rows, positions, group_times, group_envs = [], [], [], []
             for row, s in enumerate(group):
                 taken = np.arange(s.first, len(s.history["feedback"]))
                 rows.extend([row] * len(taken))
                 positions.extend(taken.tolist())
-                times.extend((s.first_time + taken - s.first).tolist())
-                envs.extend([s.env] * len(taken))
+                group_times.extend((s.first_time + taken - s.first).tolist())
+                group_envs.extend([s.env] * len(taken))
             at = (torch.tensor(rows, dtype=torch.long), torch.tensor(positions, dtype=torch.long))
-            group_times, group_envs = torch.tensor(times[-len(rows):], dtype=torch.long), torch.tensor(envs[-len(rows):], dtype=torch.long)
             instruction = torch.as_tensor(np.stack([s.instruction for s in group]))
             group_logits, group_values = self.policy.sequence(instruction, observations, lengths, batch["masks"][group_times, group_envs], at)
             logits.append(group_logits)
             values.append(group_values)
+            times.extend(group_times)
+            envs.extend(group_envs)
         times_t, envs_t = torch.tensor(times, dtype=torch.long), torch.tensor(envs, dtype=torch.long)
         logits, values = torch.cat(logits), torch.cat(values)
         device = logits.device

@@ -188,7 +188,7 @@ def train_llarp(settings: LlarpSettings, episodes: Sequence[Any], progress: Any 
     done = int(run.meta.get("done", 0))
     env = vector_env(episodes, settings.envs, run.vocabulary, run.tokenizer, run.policy.spec, catalogue)
     if run.image is not None:
-        env = CameraObservations(env, run.image, run.policy.spec.image_size or run.image.size)  # type: ignore[assignment]
+        env = CameraObservations(env, run.image, run.policy.spec.image_size)  # type: ignore[assignment]
     trainer = Trainer(env, run.policy, optimizer, settings.seed + done, timesteps=done)
     log = Run(settings.out, None, run.vocabulary)  # type: ignore[arg-type]  # a run directory's metrics.csv, written as every run's
     rows: list[dict[str, Any]] = []
